@@ -38,6 +38,8 @@ from dataclasses import dataclass, field
 from fractions import Fraction
 from typing import Any, NamedTuple
 
+import numpy as np
+
 from locomata import theory
 from locomata.theory.properties import pairings
 
@@ -96,19 +98,16 @@ def track_from_samples(
 ) -> LegTrack | None:
     """A track from sampled states (e.g. one per LEG_FB frame): a change at a sample time
     means the leg changed then.  None when there are no samples."""
-    import numpy as np
-
     t = np.asarray(times, dtype=np.float64)
     m = np.asarray(states, dtype=np.int64)
     if t.size == 0:
         return None
     change = np.flatnonzero(m[1:] != m[:-1]) + 1
-    bounds = [0, *change.tolist()]
+    bounds = np.concatenate(([0], change))
     starts = t[bounds].tolist()
     ends = [*t[change].tolist(), float(t[-1])]
-    vals = m[bounds].tolist()
-    runs = [Run(a, b, int(v)) for a, b, v in zip(starts, ends, vals, strict=True)]
-    return LegTrack(leg, runs, list(uncertain))
+    vals = m[bounds].tolist()  # Python ints
+    return LegTrack(leg, list(map(Run, starts, ends, vals)), list(uncertain))
 
 
 def track_from_events(
@@ -322,8 +321,6 @@ def _row_string(states: Sequence[int]) -> str:
 
 def _stat(values: Sequence[float]) -> Stat:
     """Mean and sample standard deviation (ddof 1; 0 for a single value)."""
-    import numpy as np
-
     v = np.asarray(values, dtype=np.float64)
     if v.size == 0:
         return Stat(math.nan, math.nan)
@@ -333,8 +330,6 @@ def _stat(values: Sequence[float]) -> Stat:
 
 def _phase_stat(values: Sequence[float], centre: float) -> Stat:
     """Phases are on a circle: unwrap around ``centre`` before mean and deviation."""
-    import numpy as np
-
     d = np.mod(np.asarray(values, dtype=np.float64) - centre + 0.5, 1.0) - 0.5
     s = _stat(d.tolist())
     return Stat(_r6((centre + s.mean) % 1.0), s.std)
@@ -458,6 +453,7 @@ def _merge_events(
     n = len(events)
     if n < 2 or min(b[0] - a[0] for a, b in itertools.pairwise(events)) >= threshold:
         return list(events), rows, cancelled  # no row is shorter than the threshold
+    # (analyze_tracks calls this only when some row is shorter.)
     state = dict(state_at)
     i = 0
     while i < n:
@@ -526,47 +522,72 @@ def analyze_tracks(tracks: Sequence[LegTrack], legs: int, options: Options) -> A
     if window[1] <= window[0]:
         raise NoCycleError("the legs were never observed at the same time")
 
-    # 3. All transitions in the common window, merged.
-    events: list[tuple[float, int, int]] = []
+    # 3. All transitions in the common window, in time order (leg order at equal times, a
+    # leg's own order kept: the sort is stable), then merged.
     state_at = {leg: state_at_time(t, window[0]) for leg, t in clean.items()}
+    lo, hi = window
+    per_leg = []
     for leg, tr in clean.items():
-        for time, s in tr.transitions():
-            if window[0] < time <= window[1]:
-                events.append((time, leg, s))
-    events.sort(key=lambda e: (e[0], e[1]))
-    landings = [e[0] for e in events if e[1] == 1 and e[2] == 0]
+        x = np.array(tr.runs[1:], dtype=np.float64).reshape(-1, 3)  # (start, end, state)
+        x = x[(x[:, 0] > lo) & (x[:, 0] <= hi)]
+        x[:, 1] = leg
+        per_leg.append(x[:, [0, 1, 2]])
+    ev = np.concatenate(per_leg)
+    ev = ev[np.lexsort((ev[:, 1], ev[:, 0]))]
+    landings = ev[(ev[:, 1] == 1) & (ev[:, 2] == 0), 0]
     median: float | None = None
-    if len(landings) >= 2:
-        median = statistics.median(b - a for a, b in itertools.pairwise(landings))
+    if landings.size >= 2:
+        median = statistics.median(np.diff(landings).tolist())
     if options.merge_is_fraction:
         threshold = options.merge * median if median is not None else 0.0
     else:
         threshold = options.merge
-    merged, merged_rows, cancelled = _merge_events(events, threshold, state_at, legs)
+    merged_rows: list[MergedRow] = []
+    cancelled: list[tuple[int, float]] = []
+    if ev.shape[0] >= 2 and float(np.diff(ev[:, 0]).min()) < threshold:
+        events = [(t, int(leg), int(st)) for t, leg, st in ev.tolist()]
+        merged, merged_rows, cancelled = _merge_events(events, threshold, state_at, legs)
+        ev = np.array(merged, dtype=np.float64).reshape(len(merged), 3)
 
-    # 4. Cycles between consecutive leg-1 landings.
-    marks = [i for i, e in enumerate(merged) if e[1] == 1 and e[2] == 0]
-    # The row (a string, leg 1 leftmost) after each event, through an integer bitmask.
+    # 4. Cycles between consecutive leg-1 landings, with numpy over all the events.
+    n_ev = ev.shape[0]
+    ev_t = ev[:, 0]
+    ev_leg = ev[:, 1].astype(np.int64)
+    ev_st = ev[:, 2].astype(np.int64)
+    marks = np.flatnonzero((ev_leg == 1) & (ev_st == 0)).tolist()
+    # The row after each event as a bitmask (leg i is bit i-1): each leg's state is that of
+    # its last event so far, or its state at the window's start.
+    mask = np.zeros(n_ev, dtype=np.int64)
+    order = np.arange(n_ev)
+    for leg in range(1, legs + 1):
+        last = np.maximum.accumulate(np.where(ev_leg == leg, order, -1))
+        st = np.where(last >= 0, ev_st[np.maximum(last, 0)], state_at[leg])
+        mask |= st << (leg - 1)
+    # Rows start at the distinct event times; the row from one is the row after the last
+    # event at that time.  A mark starts a row (leg 1 sorts first among equal times).
+    new = np.ones(n_ev, dtype=bool)
+    new[1:] = ev_t[1:] != ev_t[:-1]
+    row_of = (np.cumsum(new) - 1).tolist()  # per event, the index of its row
+    first = np.flatnonzero(new)
     names = [
         _row_string([(m >> (leg - 1)) & 1 for leg in range(1, legs + 1)]) for m in range(1 << legs)
     ]
-    mask = sum(st << (leg - 1) for leg, st in state_at.items())
-    rows_after: list[str] = []
-    for _, leg, st in merged:
-        bit = 1 << (leg - 1)
-        mask = (mask | bit) if st else (mask & ~bit)
-        rows_after.append(names[mask])
+    row_name = [names[m] for m in mask[np.append(first[1:], n_ev) - 1].tolist()]
+    row_start = ev_t[first].tolist()
+    row_len = np.diff(ev_t[first]).tolist()  # exactly the differences of row_start
     cycles: list[Cycle] = []
     partial: list[tuple[float, float]] = []
     if not marks:
         partial.append(window)
     else:
-        if merged[marks[0]][0] > window[0]:
-            partial.append((window[0], merged[marks[0]][0]))
-        if merged[marks[-1]][0] < window[1]:
-            partial.append((merged[marks[-1]][0], window[1]))
+        first_mark, last_mark = float(ev_t[marks[0]]), float(ev_t[marks[-1]])
+        if first_mark > window[0]:
+            partial.append((window[0], first_mark))
+        if last_mark < window[1]:
+            partial.append((last_mark, window[1]))
     for ci, (a, b) in enumerate(itertools.pairwise(marks)):
-        c0, c1 = merged[a][0], merged[b][0]
+        ra, rb = row_of[a], row_of[b]
+        c0, c1 = row_start[ra], row_start[rb]
         bad = (
             [(leg, u) for leg, us in uncertain.items() for u in us if u[0] < c1 and u[1] > c0]
             if uncertain
@@ -585,31 +606,31 @@ def analyze_tracks(tracks: Sequence[LegTrack], legs: int, options: Options) -> A
                 )
             )
             continue
-        # Row starts: distinct event times in [c0, c1).
-        starts: list[float] = []
-        rows: list[str] = []
-        for idx in range(a, b):
-            t = merged[idx][0]
-            row = rows_after[idx]
-            if starts and starts[-1] == t:
-                rows[-1] = row
-            else:
-                starts.append(t)
-                rows.append(row)
-        durations = [y - x for x, y in zip(starts, [*starts[1:], c1], strict=True)]
-        why = _invalid(legs, tuple(rows))
+        # The rows of the cycle: those starting at the distinct event times in [c0, c1).
+        rows = tuple(row_name[ra:rb])
+        durations = tuple(row_len[ra:rb])
+        why = _invalid(legs, rows)
         if why is not None:
-            cycles.append(Cycle(ci, c0, c1, "invalid", why, tuple(rows), tuple(durations)))
+            cycles.append(Cycle(ci, c0, c1, "invalid", why, rows, durations))
             continue
-        cycles.append(Cycle(ci, c0, c1, "valid", "", tuple(rows), tuple(durations)))
+        cycles.append(Cycle(ci, c0, c1, "valid", "", rows, durations))
 
     # 5. Segments.
     segments: list[Segment] = []
     group: list[Cycle] = []
 
+    done: dict[tuple[int, ...], Segment] = {}
+
+    def segment(cs: list[Cycle]) -> Segment:
+        """_segment, once per set of cycles (a segment often is a whole gait)."""
+        key = tuple(c.index for c in cs)
+        if key not in done:
+            done[key] = _segment(cs, options)
+        return done[key]
+
     def close_group() -> None:
         if group:
-            segments.append(_segment(list(group), options))
+            segments.append(segment(list(group)))
             group.clear()
 
     for c in cycles:
@@ -624,7 +645,7 @@ def analyze_tracks(tracks: Sequence[LegTrack], legs: int, options: Options) -> A
     for c in cycles:
         if c.status == "valid":
             by_matrix.setdefault(c.matrix, []).append(c)
-    gaits = [_segment(cs, options) for cs in by_matrix.values()]
+    gaits = [segment(cs) for cs in by_matrix.values()]
     gaits.sort(key=lambda g: (-len(g.cycles), g.start_s))
     return Analysis(
         legs=legs,
@@ -661,8 +682,6 @@ def per_cycle_formulas(matrix: Sequence[str], durations: Any) -> tuple[Any, Any,
     support rows of each leg (Definition 7) and each leg's landing row (Definition 8) — and
     numpy evaluates the sums for every cycle at once; tests check it against
     :meth:`locomata.theory.Realization.formula` cycle by cycle."""
-    import numpy as np
-
     g = theory.GaitMatrix.from_strings(list(matrix))
     d = np.asarray(durations, dtype=np.float64)
     tau = d.sum(axis=1)
@@ -684,7 +703,10 @@ def per_cycle_formulas(matrix: Sequence[str], durations: Any) -> tuple[Any, Any,
 def _segment(cycles: list[Cycle], options: Options) -> Segment:
     matrix = cycles[0].matrix
     n = len(matrix)
-    durations = tuple(_r6(statistics.fmean(c.durations[r] for c in cycles)) for r in range(n))
+    # The mean of each row's durations (math.fsum / n, exactly as statistics.fmean).
+    columns = list(zip(*(c.durations for c in cycles), strict=True))
+    durations = tuple(_r6(math.fsum(col) / len(col)) for col in columns)
+    assert len(durations) == n
     beta, phi = formula_of(matrix, durations)
     cb, cp, _ = per_cycle_formulas(matrix, [c.durations for c in cycles])
     k = len(beta)
@@ -729,8 +751,6 @@ def seq_losses(t_s: Any, seq: Any, refresh_s: float) -> Loss:
     A gap with lost frames that lasted longer than the sender's refresh period makes that
     interval uncertain: a change of state could have been sent and lost.
     """
-    import numpy as np
-
     t = np.asarray(t_s, dtype=np.float64)
     q = np.asarray(seq, dtype=np.int64)
     loss = Loss(frames=int(t.size))
@@ -760,8 +780,6 @@ def hbit_states(h1: Any, h2: Any, h3: Any) -> tuple[list[int | None], int]:
     (None) until the first rise.  Returns the states and the number of frames whose bits are
     not a threshold pattern (h3 without h2, or h2 without h1).
     """
-    import numpy as np
-
     b1 = np.asarray(h1, dtype=np.int64)
     b2 = np.asarray(h2, dtype=np.int64)
     b3 = np.asarray(h3, dtype=np.int64)
