@@ -18,7 +18,7 @@ ARM_SIZE:= arm-none-eabi-size
 ARM_NM  := arm-none-eabi-nm
 
 # Debian packages, by what needs them (installed by scripts/ensure-apt.sh).
-APT_HOST  := gcc make python3-venv valgrind
+APT_HOST  := gcc make python3-venv python3-dev valgrind
 APT_CROSS := gcc-arm-none-eabi libnewlib-arm-none-eabi
 APT_SIM   := libode-dev libcjson-dev pkg-config
 APT_CAN   := can-utils qemu-system-x86 busybox-static kmod cpio
@@ -77,11 +77,14 @@ apt:
 	@scripts/ensure-apt.sh $(APT_ALL)
 
 venv: $(VENV_STAMP)
-$(VENV_STAMP): tools/requirements.lock tools/pyproject.toml
-	@scripts/ensure-apt.sh python3-venv
+# The editable install also compiles the C scanner tools/locomata/_candump.c with the
+# project's warnings as errors (tools/setup.py reads LOCOMATA_CFLAGS).
+$(VENV_STAMP): tools/requirements.lock tools/pyproject.toml tools/setup.py tools/locomata/_candump.c
+	@scripts/ensure-apt.sh python3-venv python3-dev
 	@test -x $(VENV)/bin/python || $(PYTHON) -m venv $(VENV)
 	$(VENV)/bin/python -m pip install --quiet --disable-pip-version-check -r tools/requirements.lock
-	$(VENV)/bin/python -m pip install --quiet --disable-pip-version-check --no-deps --no-build-isolation -e tools
+	LOCOMATA_CFLAGS="$(CSTD) $(WARN)" $(VENV)/bin/python -m pip install --quiet \
+	    --disable-pip-version-check --no-deps --no-build-isolation -e tools
 	@touch $@
 
 tools: venv
@@ -180,9 +183,14 @@ unit: $(TEST_BINS)
 pytest: venv
 	$(VENV)/bin/python -m pytest -q tests/python --ignore-glob='tests/python/test_host_sim*'
 
+# The C candump scanner under ASan + UBSan, fuzzed against the numpy scanner.
+.PHONY: scanner-asan
+scanner-asan: venv
+	@scripts/check-scanner-asan.sh $(VENV)/bin/python $(BUILD)/asan $(CSTD) $(WARN)
+
 lint: venv
-	$(VENV)/bin/ruff check tools tests/python scripts
-	$(VENV)/bin/ruff format --check tools tests/python scripts
+	$(VENV)/bin/ruff check tools tests/python tests/fuzz scripts
+	$(VENV)/bin/ruff format --check tools tests/python tests/fuzz scripts
 	$(VENV)/bin/mypy tools/locomata
 
 # ---------------------------------------------------------------------------
@@ -253,7 +261,7 @@ bench-sim: sim
 # ---------------------------------------------------------------------------
 # The one test command: every suite runs even if an earlier one fails, then a
 # summary; the exit status is non-zero if any suite failed.
-TEST_SUITES := firmware firmware-cross unit pytest lint test-vcan e2e
+TEST_SUITES := firmware firmware-cross unit pytest scanner-asan lint test-vcan e2e
 
 test: deps
 	@scripts/run-suites.sh $(TEST_SUITES)

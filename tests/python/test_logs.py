@@ -9,12 +9,22 @@ from pathlib import Path
 import can
 import numpy as np
 import pytest
-from locomata import cmd_analyze, logs, reconstruct
+from locomata import candump_scan, cmd_analyze, logs, reconstruct
 
 sys.path.insert(0, str(Path(__file__).parent))
 import gaitgen
 
 DATA = Path(__file__).resolve().parent.parent / "data"
+
+
+@pytest.fixture(autouse=True, params=candump_scan.ENGINES)
+def engine(request: pytest.FixtureRequest, monkeypatch: pytest.MonkeyPatch) -> str:
+    """Every test here runs with each scanner behind the fast reader: the compiled one
+    (locomata._candump) and the numpy one."""
+    monkeypatch.setattr(candump_scan, "ENGINE", request.param)
+    return str(request.param)
+
+
 LEG_FB = [0x180 + n for n in range(1, 9)]
 ALL = [0x180, *LEG_FB]
 
@@ -418,16 +428,16 @@ def test_timestamps_of_every_width_and_beyond_4e9_seconds(tmp_path: Path) -> Non
     assert len(a.decoded) == 8
 
 
-def test_strict_lines_are_exactly_what_the_vectorised_check_accepts() -> None:
-    # The regular expression and the lane tests are two statements of one pattern.
-    from locomata import candump_scan
-
+def test_strict_lines_are_exactly_what_the_scanner_accepts(engine: str) -> None:
+    # The regular expression, the numpy lane tests and the C parser are three statements of
+    # one pattern; the two scanners also agree on every field the reader uses.
     rng = random.Random(11)
-    alphabet = b"0123456789abcdefABCDEFRrTt ()#.\t\x7fxyz-_"
+    alphabet = b"0123456789abcdefABCDEFRrTt ()#.\t\x7f\x80xyz-_"
     base = [
         b"(1700000000.000000) vcan0 181#2001000000000000 R",
         b"(1.000000) c 7FF#",
         b"(123.456789) abcdefghijklmnop 000#0011223344556677 t",
+        b"(3999999999.999999) can0 1A2#C0FFEE",
     ]
     lines = []
     for _ in range(6000):
@@ -443,16 +453,72 @@ def test_strict_lines_are_exactly_what_the_vectorised_check_accepts() -> None:
                 line.insert(k, rng.choice(alphabet))
         if line:
             lines.append(bytes(line))
-    # A line within a word row of the end of the text is left to python-can: end with a
-    # long line that is never strict, so that every line above is checked by the lanes.
-    lines.append(b"#" * 80)
-    text = b"\n".join(lines) + b"\n"
-    sc = candump_scan.scan(
-        np.frombuffer(text, dtype=np.uint8), np.ones(4096, dtype=bool)
-    )
+    # Every line break python-can knows, and a last line without one (strict or not, it is
+    # checked like the others: the numpy scanner reads it from a padded copy).
+    breaks = [rng.choice([b"\n", b"\r\n", b"\r"]) for _ in lines]
+    text = b"".join(ln + br for ln, br in zip(lines, breaks, strict=True))[
+        : -len(breaks[-1])
+    ]
+    wanted = np.zeros(4096, dtype=bool)
+    wanted[[0x181, 0x7FF, 0x000]] = True
+    sc = candump_scan.scan(np.frombuffer(text, dtype=np.uint8), wanted, engine)
     expect = [candump_scan.STRICT.fullmatch(ln) is not None for ln in lines]
+    assert sc.lines == len(lines) and sc.lineno is None
     assert sc.ok.tolist() == expect
     assert 0 < sum(expect) < len(expect)
+    other = candump_scan.scan(np.frombuffer(text, dtype=np.uint8), wanted, "numpy")
+    for k in ("s", "e", "ok", "want", "counts"):
+        assert np.array_equal(getattr(sc, k), getattr(other, k)), k
+    w = sc.want
+    assert 0 < w.sum() < sum(expect)
+    for k in ("fid", "nbytes", "t_us", "word"):
+        assert np.array_equal(getattr(sc, k)[w], getattr(other, k)[w]), k
+    # And the values are the line's own.
+    for i in np.flatnonzero(w).tolist()[:200]:
+        m = candump_scan.STRICT.fullmatch(lines[i])
+        assert m is not None
+        sec, us = lines[i][1:].split(b")")[0].split(b".")
+        assert sc.t_us[i] == int(sec) * 1_000_000 + int(us)
+        assert sc.word[i] == int.from_bytes(
+            bytes.fromhex(m.group(3).decode()), "little"
+        )
+        assert sc.nbytes[i] == len(m.group(3)) // 2
+
+
+def test_empty_lines_are_numbered_and_skipped_by_both_scanners(engine: str) -> None:
+    text = b"\n(1.000000) c 181#00\r\n\r\r\n(2.000000) c 182#\n\n"
+    sc = candump_scan.scan(
+        np.frombuffer(text, dtype=np.uint8), np.ones(4096, bool), engine
+    )
+    assert sc.lines == 6  # the last empty line counts, the last line break ends it
+    assert sc.lineno is not None and sc.lineno.tolist() == [2, 5]
+    assert sc.ok.tolist() == [True, True]
+    assert sc.t_us.tolist() == [1_000_000, 2_000_000]
+    assert sc.fid.tolist() == [0x181, 0x182]
+
+
+def test_the_compiled_scanner_is_built_and_the_numpy_one_stands_in_without_it() -> None:
+    # make venv builds locomata._candump; without it (LOCOMATA_NO_EXT=1) the numpy scanner
+    # is the default and nothing else changes.
+    import os
+    import subprocess
+
+    if not os.environ.get("LOCOMATA_NO_EXT"):
+        assert candump_scan.ENGINES == ("c", "numpy")
+    code = (
+        "import sys; sys.modules['locomata._candump'] = None\n"
+        "import numpy as np\n"
+        "from locomata import candump_scan\n"
+        "print(candump_scan.ENGINES, candump_scan.ENGINE)\n"
+        "try:\n"
+        "    candump_scan.scan(np.zeros(1, np.uint8), np.ones(4096, bool), 'c')\n"
+        "except ValueError as exc:\n"
+        "    print(exc)\n"
+    )
+    out = subprocess.run(
+        [sys.executable, "-c", code], check=True, capture_output=True, text=True
+    ).stdout.splitlines()
+    assert out == ["('numpy',) numpy", "scanner 'c' is not available (have: numpy)"]
 
 
 def test_fast_and_python_can_readers_agree_on_mutated_lines(tmp_path: Path) -> None:

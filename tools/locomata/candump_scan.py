@@ -35,6 +35,15 @@ from dataclasses import dataclass
 
 import numpy as np
 
+try:
+    from locomata import _candump
+except ImportError:  # not compiled (LOCOMATA_NO_EXT=1, or no C compiler): numpy alone
+    _candump = None  # type: ignore[assignment]
+
+#: The scanners available, and the one :func:`scan` uses unless told.
+ENGINES: tuple[str, ...] = ("c", "numpy") if _candump is not None else ("numpy",)
+ENGINE = ENGINES[0]
+
 #: The strict line (without its line end).
 STRICT = re.compile(
     rb"\(([0-3][0-9]{9}|[0-9]{1,9})\.[0-9]{6}\) ([\x21-\x7e]{1,16}) [0-9A-Fa-f]{3}#"
@@ -334,9 +343,56 @@ def _line_bounds(text: np.ndarray) -> tuple[int, np.ndarray, np.ndarray, np.ndar
     return int(starts.size), starts, ends, high
 
 
-def scan(text: np.ndarray, wanted: np.ndarray) -> Scan:
+def scan(text: np.ndarray, wanted: np.ndarray, engine: str | None = None) -> Scan:
     """Scan the bytes ``text`` (uint8, e.g. a memory map of the file); ``wanted`` is a
-    boolean table over ids 0x000-0xFFF of the frames whose time and data are wanted."""
+    boolean table over ids 0x000-0xFFF of the frames whose time and data are wanted.
+
+    ``engine``: ``"c"`` (the compiled scanner :mod:`locomata._candump`, the default when it
+    was built), ``"numpy"`` (:func:`scan_numpy`, the default otherwise).  Both give the same
+    ``ok``, ``want``, line positions and numbers and ``counts``, and the same ``fid``,
+    ``nbytes``, ``t_us`` and ``word`` wherever the reader uses them (the wanted lines, and
+    the times of the first and the last strict line); the C scanner fills these at every
+    strict line."""
+    engine = engine or ENGINE
+    if engine == "numpy":
+        return scan_numpy(text, wanted)
+    if engine != "c" or _candump is None:
+        raise ValueError(f"scanner {engine!r} is not available (have: {', '.join(ENGINES)})")
+    return _scan_c(text, wanted)
+
+
+def _scan_c(text: np.ndarray, wanted: np.ndarray) -> Scan:
+    assert _candump is not None
+    cap = _candump.breaks(text) + 1 if text.size else 0
+    s = np.empty(cap, dtype=np.int64)
+    e = np.empty(cap, dtype=np.int64)
+    ok = np.empty(cap, dtype=bool)
+    want = np.empty(cap, dtype=bool)
+    fid = np.empty(cap, dtype=np.int32)
+    nbytes = np.empty(cap, dtype=np.int16)
+    t_us = np.empty(cap, dtype=np.int64)
+    word = np.empty(cap, dtype=np.uint64)
+    counts = np.zeros(4096, dtype=np.int64)
+    lineno = np.empty(cap, dtype=np.int64)
+    lut = np.ascontiguousarray(wanted, dtype=bool)
+    lines, n = _candump.scan(text, lut, s, e, ok, want, fid, nbytes, t_us, word, counts, lineno)
+    return Scan(
+        lines,
+        None if n == lines else lineno[:n],
+        s[:n],
+        e[:n],
+        ok[:n],
+        want[:n],
+        fid[:n],
+        nbytes[:n],
+        t_us[:n],
+        word[:n],
+        counts,
+    )
+
+
+def scan_numpy(text: np.ndarray, wanted: np.ndarray) -> Scan:
+    """:func:`scan` with numpy alone (no compiled code): see the module docstring."""
     lines, s, e, high = _line_bounds(text)
     lineno = None
     length = e - s
@@ -376,20 +432,40 @@ CHUNK = 1 << 18
 BLOCK = 8192
 
 
+def _width(ln: int) -> int:
+    """Bytes of the word rows of a line ``ln`` long (whole words, one spare)."""
+    return 8 * ((ln + 7) // 8) + 8
+
+
 def _scan_group(buf: np.ndarray, out: Scan, group: np.ndarray, ln: int, wanted: np.ndarray) -> None:
     """Check and decode the lines ``group`` (indices of ``out``'s arrays), all ``ln`` long."""
+    width = _width(ln)
+    # The word rows are ``width`` bytes from each line start: the lines that close to the end
+    # of the text are read from a padded copy of the text's end (the text can be a map).
+    if group.size and out.s[group[-1]] + width > buf.size:
+        near = out.s[group] + width > buf.size
+        tail = group[near]
+        base = int(out.s[tail[0]])
+        pad = np.zeros(buf.size - base + width, dtype=np.uint8)
+        pad[: buf.size - base] = buf[base:]
+        _scan_lines(pad, out, tail, ln, wanted, base)
+        group = group[~near]
+    _scan_lines(buf, out, group, ln, wanted, 0)
+
+
+def _scan_lines(
+    buf: np.ndarray, out: Scan, group: np.ndarray, ln: int, wanted: np.ndarray, base: int
+) -> None:
+    """:func:`_scan_group` of lines that lie in ``buf``, which begins at byte ``base`` of
+    the text and holds a word row from each line's start."""
     s, e = out.s, out.e
-    width = 8 * ((ln + 7) // 8) + 8
-    # The word rows are ``width`` bytes from each line start: a line that close to the end of
-    # the text is left to python-can (no padding is needed, and the text can be a map).
-    if group.size and s[group[-1]] + width > buf.size:
-        group = group[s[group] + width <= buf.size]
+    width = _width(ln)
     while group.size:
         lay = None
         i = 0
         while i < group.size:
             r = int(group[i])
-            lay = layout_of(bytes(buf[s[r] : e[r]]))
+            lay = layout_of(bytes(buf[s[r] - base : e[r] - base]))
             if lay is not None:
                 break
             i += 1
@@ -400,7 +476,7 @@ def _scan_group(buf: np.ndarray, out: Scan, group: np.ndarray, ln: int, wanted: 
         last = -1
         for a in range(0, group.size, BLOCK):
             g = group[a : a + BLOCK]
-            m = _rows(buf, s[g], width)
+            m = _rows(buf, s[g] - base if base else s[g], width)
             good = _check(m, lay)
             every = bool(good.all())
             rows = g if every else g[good]
