@@ -129,7 +129,9 @@ def load(
     cyc = db.get_message_by_frame_id(LEG_FB_BASE + 1).cycle_time
     inp.refresh_s = refresh_s if refresh_s is not None else (cyc or 40) / 1000
     for leg in range(1, k + 1):
-        d = log.decoded.select(LEG_FB_BASE + leg)
+        d = log.decoded.select(
+            LEG_FB_BASE + leg, ("contact", "seq") if source == "contact" else None
+        )
         if len(d) == 0:
             continue
         t = d.t_us / 1e6

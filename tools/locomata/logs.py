@@ -77,10 +77,12 @@ class Decoded:
     def __len__(self) -> int:
         return int(self.frame_id.size)
 
-    def select(self, frame_id: int) -> Decoded:
+    def select(self, frame_id: int, signals: Sequence[str] | None = None) -> Decoded:
+        """The frames of one id, with all signals or only ``signals``."""
         i = np.flatnonzero(self.frame_id == frame_id)
+        names = self.signals if signals is None else signals
         return Decoded(
-            self.frame_id[i], self.t_us[i], self.line[i], {k: v[i] for k, v in self.signals.items()}
+            self.frame_id[i], self.t_us[i], self.line[i], {k: self.signals[k][i] for k in names}
         )
 
 

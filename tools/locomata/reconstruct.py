@@ -528,7 +528,10 @@ def analyze_tracks(tracks: Sequence[LegTrack], legs: int, options: Options) -> A
     lo, hi = window
     per_leg = []
     for leg, tr in clean.items():
-        x = np.array(tr.runs[1:], dtype=np.float64).reshape(-1, 3)  # (start, end, state)
+        changes = tr.runs[1:]
+        x = np.fromiter(  # (start, end, state) of every run after the first
+            itertools.chain.from_iterable(changes), np.float64, 3 * len(changes)
+        ).reshape(-1, 3)
         x = x[(x[:, 0] > lo) & (x[:, 0] <= hi)]
         x[:, 1] = leg
         per_leg.append(x[:, [0, 1, 2]])
