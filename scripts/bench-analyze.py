@@ -9,7 +9,9 @@ python-can's candump writer.  It is generated once into build/bench/ and reused.
 Measured, in one process, ``--repeat`` runs each, reporting the median (and the range) of
 both the CPU time of this process (``time.process_time``) and the wall time:
   read    iterating the file with python-can's ``can.LogReader`` (no decoding at all)
-  fast    the whole analysis (numpy reader, DBC decoding of LEG_FB, reconstruction, theory)
+  fast    the whole analysis (fast reader with the compiled scanner locomata._candump, DBC
+          decoding of LEG_FB, reconstruction, theory)
+  numpy   the same with the numpy scanner (the fallback when the C scanner is not built)
   slow    the whole analysis through python-can's LogReader + cantools (``--reader python-can``)
 and the wall time of the ``locomata analyze`` command itself (interpreter start included).
 This is a measurement, not a test: nothing fails on a slow machine.
@@ -30,7 +32,7 @@ from pathlib import Path
 
 import can
 import numpy as np
-from locomata import cmd_analyze, dbc, reconstruct
+from locomata import candump_scan, cmd_analyze, dbc, reconstruct
 
 ROOT = Path(__file__).resolve().parent.parent
 CRAWL = ("0000", "0001", "0000", "0100", "0000", "0010", "0000", "1000")
@@ -196,8 +198,12 @@ def main() -> int:
         reads.wall += tr.wall
         fasts.cpu += tf.cpu
         fasts.wall += tf.wall
+    engine = candump_scan.ENGINE
+    candump_scan.ENGINE = "numpy"
+    nump, r_numpy = measure(lambda: analyze(args.out, "fast"), args.repeat)
+    candump_scan.ENGINE = engine
     slow, r_slow = measure(lambda: analyze(args.out, "python-can"), 1)
-    same = r_fast == {**r_slow, "reader": "fast"}  # type: ignore[dict-item]
+    same = r_fast == r_numpy == {**r_slow, "reader": "fast"}  # type: ignore[dict-item]
     t = time.perf_counter()
     subprocess.run(
         [
@@ -232,6 +238,11 @@ def main() -> int:
         f"(per round {min(ratio_wall):.1f}-{max(ratio_wall):.1f}x)"
     )
     print(
+        f"analyze, numpy scanner          : {nump.cpu_med:6.3f} ({nump.wall_med:6.3f}) s "
+        f"{n / nump.cpu_med:11,.0f} frames/s cpu  "
+        f"{reads.cpu_med / nump.cpu_med:5.1f}x the read  [{nump.spread()}]"
+    )
+    print(
         f"analyze, python-can + cantools  : {slow.cpu_med:6.3f} ({slow.wall_med:6.3f}) s "
         f"{n / slow.cpu_med:11,.0f} frames/s cpu  "
         f"{reads.cpu_med / slow.cpu_med:5.2f}x the read"
@@ -239,7 +250,7 @@ def main() -> int:
     print(
         f"locomata analyze --json (CLI)   : {t_cli:6.3f} s wall, interpreter start included"
     )
-    print(f"same result from both readers   : {'yes' if same else 'NO'}")
+    print(f"same result from all three      : {'yes' if same else 'NO'}")
     r = r_fast
     assert isinstance(r, dict)
     print(
@@ -253,10 +264,13 @@ def main() -> int:
                 "read_wall_s": round(reads.wall_med, 4),
                 "fast_cpu_s": round(fasts.cpu_med, 4),
                 "fast_wall_s": round(fasts.wall_med, 4),
+                "numpy_cpu_s": round(nump.cpu_med, 4),
                 "slow_cpu_s": round(slow.cpu_med, 4),
                 "cli_wall_s": round(t_cli, 4),
                 "speedup_cpu": round(reads.cpu_med / fasts.cpu_med, 2),
                 "speedup_wall": round(reads.wall_med / fasts.wall_med, 2),
+                "speedup_cpu_worst_round": round(min(ratio_cpu), 2),
+                "speedup_cpu_numpy": round(reads.cpu_med / nump.cpu_med, 2),
                 "same": same,
             }
         )
