@@ -1,4 +1,9 @@
-"""The vectorised scanner of candump ``-l`` text behind :func:`locomata.logs.read_candump_fast`.
+"""The scanners of candump ``-l`` text behind :func:`locomata.logs.read_candump_fast`.
+
+:func:`scan` uses the compiled scanner :mod:`locomata._candump` (``tools/locomata/_candump.c``,
+one pass, each line parsed field by field) when it was built, else :func:`scan_numpy`
+(vectorised, described below); both give the same results (tests and ``make scanner-asan``
+compare them).
 
 A *strict* line is exactly::
 

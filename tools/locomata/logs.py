@@ -6,7 +6,8 @@ Two readers give the same answer:
   ``.trc``, also ``.gz`` of the text ones) and cantools' ``Message.decode`` per frame.
 * :func:`read_candump_fast` — candump ``-l`` text only: the strict line format
   ``(SECONDS.MICROS) CHANNEL ID#HEXDATA`` (python-can's writer adds `` R``/`` T``) checked
-  and parsed with numpy over the whole file at once (:mod:`locomata.candump_scan`); only the
+  and parsed in one pass over the whole file (:mod:`locomata.candump_scan`: the compiled
+  scanner :mod:`locomata._candump`, or numpy when it is not built); only the
   frames asked for are decoded, by shifting and masking with the bit layout cantools reads
   from the DBC.  A line that does not match the strict pattern (remote, error, extended or
   CAN FD frames, odd spacing, garbage) is handed to python-can's ``CanutilsLogReader``
@@ -520,7 +521,7 @@ def read_candump_fast(
     skip_bad: bool = False,
     signals: Sequence[str] | None = None,
 ) -> LogData:
-    """The numpy reader for candump ``-l`` text (see the module docstring and
+    """The fast reader for candump ``-l`` text (see the module docstring and
     :mod:`locomata.candump_scan`); ``signals`` as for :func:`read_python_can`."""
     name = str(path)
     buf = _map_file(name)
