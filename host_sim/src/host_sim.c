@@ -54,6 +54,7 @@ typedef struct {
     uint8_t code;
     uint8_t leg;
     uint16_t detail;
+    bool walking; /* raised after START (before it: e.g. legs that ran before the controller) */
 } sim_fault_rec;
 
 typedef struct {
@@ -88,7 +89,7 @@ typedef struct {
     unsigned clear_faults_sent;
     /* faults */
     sim_fault_rec faults[SIM_MAX_FAULTS];
-    unsigned nfaults, faults_total;
+    unsigned nfaults, faults_total, faults_walking;
     /* time accounting, wall seconds */
     double w_ode, w_fw, w_bus, w_other;
     /* the walk */
@@ -250,6 +251,9 @@ static void select_gait(sim_run *R)
 static void record_fault(sim_run *R, const lm_msg *m)
 {
     R->faults_total++;
+    if (R->started) {
+        R->faults_walking++;
+    }
     if (R->nfaults < SIM_MAX_FAULTS) {
         sim_fault_rec *f = &R->faults[R->nfaults++];
         f->t_s = (double)R->t_us * 1e-6;
@@ -257,6 +261,7 @@ static void record_fault(sim_run *R, const lm_msg *m)
         f->code = (uint8_t)m->fault.code;
         f->leg = m->fault.leg;
         f->detail = m->fault.detail;
+        f->walking = R->started;
     }
 }
 
@@ -466,10 +471,17 @@ static void summary(sim_run *R, double wall_s)
         cJSON_AddStringToObject(x, "name", lm_fault_name((lm_fault_code)f->code));
         cJSON_AddNumberToObject(x, "leg", f->leg);
         cJSON_AddNumberToObject(x, "detail", f->detail);
+        cJSON_AddBoolToObject(x, "walking", f->walking);
         cJSON_AddItemToArray(fa, x);
     }
     cJSON_AddItemToObject(j, "faults", fa);
     cJSON_AddNumberToObject(j, "faults_total", R->faults_total);
+    cJSON_AddNumberToObject(j, "faults_walking", R->faults_walking);
+    if (R->started) {
+        cJSON_AddNumberToObject(j, "start_s", round_to(R->start_s, 1e-6));
+    } else {
+        cJSON_AddNullToObject(j, "start_s");
+    }
     cJSON_AddNumberToObject(j, "operator_clear_faults", R->clear_faults_sent);
     cJSON *ts = cJSON_CreateObject();
     cJSON_AddNumberToObject(ts, "ode", R->w_ode / wsum);
@@ -545,12 +557,12 @@ static void summary(sim_run *R, double wall_s)
         printf("\n  %-28s %s (%d of %d steady cycles)\n", "observed matches commanded",
                matches ? "yes" : "NO", M->matching_cycles, M->steady_cycles);
     }
-    printf("  %-28s %u", "faults", R->faults_total);
+    printf("  %-28s %u (%u while walking)", "faults", R->faults_total, R->faults_walking);
     for (unsigned i = 0; i < R->nfaults && i < 8; i++) {
         const sim_fault_rec *f = &R->faults[i];
-        printf("%s node %u %s (leg %u, detail %u) at %.3f s", i ? ";" : ":", (unsigned)f->node,
-               lm_fault_name((lm_fault_code)f->code), (unsigned)f->leg,
-               (unsigned)f->detail, f->t_s);
+        printf("%s node %u %s (leg %u, detail %u) at %.3f s%s", i ? ";" : ":",
+               (unsigned)f->node, lm_fault_name((lm_fault_code)f->code), (unsigned)f->leg,
+               (unsigned)f->detail, f->t_s, f->walking ? "" : " before START");
     }
     printf("%s\n", R->nfaults > 8 ? " ..." : "");
     printf("  %-28s ODE %.0f %%, firmware %.0f %%, bus %.0f %%, other %.0f %%\n", "time share",

@@ -171,6 +171,43 @@ def twelfths(result: Any) -> list[float]:
     return [float(d) / (tau / 12) for d in result["durations"]]
 
 
+#: The one fault allowed before START: leg nodes that ran before the controller (the plant
+#: starts first) time out waiting for commands and hold, as on the real machine; the
+#: controller sees them, enters its safe state, and the operator's CLEAR_FAULT lets it go.
+START_ORDER_FAULT = "command_timeout"
+
+
+def check_faults(ctrl: dict[str, Any]) -> str:
+    """No fault while walking; before START only the start-order command timeouts, cleared
+    by the operator.  Returns a note on the faults before START ("" when none)."""
+    faults = ctrl.get("faults")
+    total = ctrl.get("faults_total")
+    if not isinstance(faults, list) or not isinstance(total, int):
+        raise CheckError(f"controller.json has no faults/faults_total: {ctrl}")
+    walking = [f for f in faults if f.get("walking", True)]
+    if ctrl.get("faults_walking", total) != 0 or walking:
+        raise CheckError(
+            f"the controller raised faults over vcan0 while walking: {walking or faults}"
+        )
+    if total > len(faults):
+        raise CheckError(
+            f"the controller raised {total} faults, only {len(faults)} listed"
+        )
+    odd = [f for f in faults if f.get("name") != START_ORDER_FAULT]
+    if odd:
+        raise CheckError(f"the controller raised faults over vcan0 before START: {odd}")
+    if faults and not ctrl.get("operator_clear_faults"):
+        raise CheckError(f"faults before START were never cleared: {faults}")
+    if not faults:
+        return ""
+    legs = sorted({int(f.get("leg", 0)) for f in faults})
+    return (
+        f"before START: {len(faults)} {START_ORDER_FAULT} of legs "
+        + ",".join(str(x) for x in legs)
+        + f" (the plant ran first), cleared by {ctrl['operator_clear_faults']} CLEAR_FAULT"
+    )
+
+
 def check_crawl(out: str) -> list[str]:
     """Analyze candump's capture of the two-process crawl; return the report lines."""
     folder = Path(out) / "crawl"
@@ -181,17 +218,15 @@ def check_crawl(out: str) -> list[str]:
     ticks = [int(t) for t in want["durations"]]
     ctrl = json.loads((folder / "controller.json").read_text())
     plant = json.loads((folder / "plant.json").read_text())
-    if ctrl.get("faults_total") != 0:
-        raise CheckError(
-            f"the controller raised faults over vcan0: {ctrl.get('faults')}"
-        )
+    start_faults = check_faults(ctrl)
     if plant.get("fell") is not False:
         raise CheckError(
             f"the simulated machine fell (plant.json fell = {plant.get('fell')})"
         )
     lines = [
-        f"crawl: host_sim --role controller: {ctrl['frames']} frames, no faults; "
-        + f"--role plant: walked {plant['distance_m']:.3f} m, did not fall",
+        f"crawl: host_sim --role controller: {ctrl['frames']} frames, no fault while walking"
+        + (f" ({start_faults})" if start_faults else "")
+        + f"; --role plant: walked {plant['distance_m']:.3f} m, did not fall",
     ]
     for source, (tolerance, phase_tolerance) in TOLERANCE.items():
         got = analyze(dump, source)

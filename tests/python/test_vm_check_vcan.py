@@ -108,7 +108,7 @@ def crawl_dir(tmp_path: Path) -> Path:
     folder.mkdir()
     (folder / "candump-2026-12-12_120000.log").write_text("")
     (folder / "controller.json").write_text(
-        json.dumps({"faults_total": 0, "frames": 10})
+        json.dumps({"faults": [], "faults_total": 0, "faults_walking": 0, "frames": 10})
     )
     (folder / "plant.json").write_text(json.dumps({"fell": False, "distance_m": 1.0}))
     return tmp_path
@@ -153,14 +153,56 @@ def test_feet_too_far_from_two_to_one_fail(
         check.check_crawl(str(crawl_dir))
 
 
-def test_controller_faults_fail(
+def controller(faults: list[dict[str, Any]], clears: int = 0) -> str:
+    walking = sum(1 for f in faults if f["walking"])
+    return json.dumps(
+        {
+            "faults": faults,
+            "faults_total": len(faults),
+            "faults_walking": walking,
+            "operator_clear_faults": clears,
+            "frames": 10,
+        }
+    )
+
+
+def timeout(leg: int, walking: bool) -> dict[str, Any]:
+    return {"name": "command_timeout", "leg": leg, "node": leg, "walking": walking}
+
+
+def test_controller_faults_while_walking_fail(
     check: ModuleType, crawl_dir: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
     fake_analyze(monkeypatch, check, analysis(FIG1, [0.5, 0.25] * 4, [0.5, 0.75, 0.25]))
-    (crawl_dir / "crawl" / "controller.json").write_text(
-        json.dumps({"faults_total": 1, "faults": [{"name": "feedback_timeout"}]})
+    ctrl = crawl_dir / "crawl" / "controller.json"
+    for faults in (
+        [{"name": "feedback_timeout", "leg": 2, "walking": True}],
+        [timeout(2, False), timeout(3, True)],
+    ):
+        ctrl.write_text(controller(faults, clears=1))
+        with pytest.raises(check.CheckError, match="faults over vcan0 while walking"):
+            check.check_crawl(str(crawl_dir))
+
+
+def test_start_order_timeouts_before_start_pass_when_cleared(
+    check: ModuleType, crawl_dir: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    # What a slow VM can show: the plant's legs time out (100 ms without commands) just as
+    # the controller starts; the controller goes safe, the operator clears it, it walks.
+    fake_analyze(monkeypatch, check, analysis(FIG1, [0.5, 0.25] * 4, [0.5, 0.75, 0.25]))
+    ctrl = crawl_dir / "crawl" / "controller.json"
+    ctrl.write_text(controller([timeout(2, False), timeout(3, False)], clears=1))
+    lines = check.check_crawl(str(crawl_dir))
+    assert (
+        "before START: 2 command_timeout of legs 2,3 (the plant ran first)" in lines[0]
     )
-    with pytest.raises(check.CheckError, match="controller raised faults"):
+    ctrl.write_text(controller([timeout(2, False)], clears=0))
+    with pytest.raises(check.CheckError, match="never cleared"):
+        check.check_crawl(str(crawl_dir))
+    ctrl.write_text(
+        controller([{"name": "feedback_timeout", "leg": 1, "walking": False}], clears=1)
+    )
+    with pytest.raises(check.CheckError, match="before START"):
         check.check_crawl(str(crawl_dir))
 
 
