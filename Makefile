@@ -270,4 +270,4 @@ clean:
 	rm -rf $(BUILD) host_sim/host_sim
 
 distclean: clean
-	rm -rf $(VENV)
+	rm -rf $(VENV) tools/build tools/locomata/_candump.*.so
