@@ -203,8 +203,9 @@ test-vcan: venv sim
 
 # ---------------------------------------------------------------------------
 # Benchmarks (measurements, not tests).  bench-firmware: callgrind instruction counts of
-# one step of each controller, the application and a leg node, at two run lengths, and the
-# Cortex-M0 RAM/code sizes (docs/firmware.md, "Measurements").
+# one step of each controller, the application and a leg node, at two run lengths, the
+# Cortex-M0 RAM/code sizes, and Cortex-M0 cycle counts of the same steps (emulated, the
+# core's instruction timings) (docs/firmware.md, "Measurements").
 BENCH_DIR := $(BUILD)/bench
 BENCH_SUPPORT := tests/support/hal_fake.c tests/support/leg_model.c
 
@@ -215,9 +216,22 @@ $(BENCH_DIR)/bench_firmware: scripts/bench_firmware.c $(FW_SRCS) $(BENCH_SUPPORT
 	$(Q)$(CC) $(CSTD) $(WARN) -O2 -g $(FW_INC) -Itests/support scripts/bench_firmware.c \
 	    $(FW_SRCS) $(BENCH_SUPPORT) -o $@
 
-bench-firmware: $(BENCH_DIR)/bench_firmware $(ARM_DIR)/blank.elf
+# The same driver for the Cortex-M0 (-Os, the firmware's flags), run in an emulator by
+# scripts/bench_m0.py, which counts cycles with the Cortex-M0's instruction timings.
+$(BENCH_DIR)/bench_m0.elf: scripts/bench_firmware.c scripts/bench_m0.ld $(FW_SRCS) \
+                           $(BENCH_SUPPORT) $(FW_HDRS) $(wildcard tests/support/*.h)
+	@scripts/ensure-apt.sh $(APT_CROSS)
+	@mkdir -p $(@D)
+	@echo "  ARMCC   $@"
+	$(Q)$(ARM_CC) $(ARM_CFLAGS) -DBENCH_M0 -Itests/support -g scripts/bench_firmware.c \
+	    $(FW_SRCS) $(BENCH_SUPPORT) -nostartfiles -Wl,--gc-sections -Tscripts/bench_m0.ld \
+	    -Wl,--start-group -lgcc -lc_nano -Wl,--end-group -o $@
+
+bench-firmware: $(BENCH_DIR)/bench_firmware $(ARM_DIR)/blank.elf $(BENCH_DIR)/bench_m0.elf venv
 	$(Q)ARM_SIZE=$(ARM_SIZE) scripts/bench-firmware.sh $(BENCH_DIR)/bench_firmware $(ARM_DIR) \
 	    $(BENCH_DIR)/firmware.md
+	$(Q)$(VENV)/bin/python scripts/bench_m0.py $(BENCH_DIR)/bench_m0.elf \
+	    --markdown $(BENCH_DIR)/firmware-m0.md
 
 # bench-analyze: `locomata analyze` on a generated 1,000,000-frame candump log against merely
 # reading it with python-can's LogReader (docs/tools.md, "Speed").

@@ -12,12 +12,21 @@
  * the catalog's Markov walk at 0.8 s per cycle.  1 ms per step.  The first WARM_CYCLES
  * cycles run unmeasured, then WINDOW_STEPS steps are measured (0 = one whole gait cycle).  On stderr: what ran and
  * whether anything faulted (a faulted controller does less work, so the number would lie).
- * Not firmware: a host measurement tool. */
+ * Not firmware: a host measurement tool.
+ *
+ * The same file is built for the Cortex-M0 with BENCH_M0 defined (no stdio, no main; see
+ * scripts/bench_m0.py): there the emulator calls bench_run() directly and counts the cycles
+ * of the bench_measured_* calls. */
 #include <stdbool.h>
 #include <stdint.h>
+#include <string.h>
+#ifdef BENCH_M0
+#define BENCH_LOG(...) ((void)0)
+#else
 #include <stdio.h>
 #include <stdlib.h>
-#include <string.h>
+#define BENCH_LOG(...) ((void)fprintf(stderr, __VA_ARGS__))
+#endif
 
 #include "hal_fake.h"
 #include "leg_model.h"
@@ -90,8 +99,8 @@ static const lm_gait *walk_gait(void)
 {
     int id = lm_gait_catalog_find("walk");
     if (id < 0) {
-        fprintf(stderr, "bench_firmware: the gait catalog has no \"walk\"\n");
-        exit(1);
+        BENCH_LOG("bench_firmware: the gait catalog has no \"walk\"\n");
+        return NULL;
     }
     return &lm_gait_catalog_get((uint8_t)id)->gait;
 }
@@ -118,7 +127,7 @@ static int run_controller(const lm_gait *g, uint32_t warm_steps, uint32_t window
     }
     }
     if (e != LM_OK) {
-        fprintf(stderr, "bench_firmware: controller init: %s\n", lm_err_name(e));
+        BENCH_LOG("bench_firmware: controller init: %s\n", lm_err_name(e));
         return 1;
     }
     leg_model_init(&model, g->legs);
@@ -143,7 +152,7 @@ static int run_controller(const lm_gait *g, uint32_t warm_steps, uint32_t window
         }
         leg_model_step(&model, STEP_US);
     }
-    fprintf(stderr, "bench_firmware: %u steps (%u measured), %u state changes, faults 0x%x\n",
+    BENCH_LOG("bench_firmware: %u steps (%u measured), %u state changes, faults 0x%x\n",
             (unsigned)(warm_steps + window), (unsigned)window, (unsigned)transfers,
             (unsigned)faults);
     return faults != 0u;
@@ -161,7 +170,7 @@ static int run_app(uint32_t warm_steps, uint32_t window, bool measure_legnode)
         e = lm_legnode_init(&node[leg - 1u], hal_fake_port(leg), leg, T0);
     }
     if (e != LM_OK) {
-        fprintf(stderr, "bench_firmware: init: %s\n", lm_err_name(e));
+        BENCH_LOG("bench_firmware: init: %s\n", lm_err_name(e));
         return 1;
     }
     leg_model_init(&model, 4);
@@ -202,25 +211,19 @@ static int run_app(uint32_t warm_steps, uint32_t window, bool measure_legnode)
         leg_model_step(&model, STEP_US);
     }
     bool ok = lm_app_get_state(&app) == LM_SAFETY_RUNNING && lm_app_active_faults(&app) == 0u;
-    fprintf(stderr,
-            "bench_firmware: %u steps (%u measured), app %s, faults 0x%x, frames in %u, "
-            "tx refused %u\n",
+    BENCH_LOG("bench_firmware: %u steps (%u measured), app %s, faults 0x%x, frames in %u, "
+              "tx refused %u\n",
             (unsigned)(warm_steps + window), (unsigned)window,
             lm_safety_state_name(lm_app_get_state(&app)), (unsigned)lm_app_active_faults(&app),
             (unsigned)app.stats.frames, (unsigned)app.stats.tx_refused);
     return ok ? 0 : 1;
 }
 
-int main(int argc, char **argv)
+/* Run PIECE: WARM_CYCLES gait cycles unmeasured, then WINDOW_STEPS measured steps (0 = one
+ * gait cycle).  0 when nothing faulted, 1 when something did, 2 for an unknown piece. */
+int bench_run(const char *piece, uint32_t warm_cycles, uint32_t window);
+int bench_run(const char *piece, uint32_t warm_cycles, uint32_t window)
 {
-    if (argc != 4) {
-        fprintf(stderr, "usage: %s sync|combinational|async|async_robust|app|legnode "
-                        "WARM_CYCLES WINDOW_STEPS\n", argv[0]);
-        return 2;
-    }
-    const char *piece = argv[1];
-    uint32_t warm_cycles = (uint32_t)strtoul(argv[2], NULL, 10);
-    uint32_t window = (uint32_t)strtoul(argv[3], NULL, 10);
     const uint32_t crawl_steps = 1200u;  /* 12 ticks x 100 ms at 1 ms per step */
     if (strcmp(piece, "app") == 0 || strcmp(piece, "legnode") == 0) {
         return run_app(warm_cycles * crawl_steps, window != 0u ? window : crawl_steps,
@@ -232,12 +235,15 @@ int main(int argc, char **argv)
     } else if (strcmp(piece, "combinational") == 0) {
         kind = LM_CTRL_COMBINATIONAL;
         g = walk_gait();
+        if (g == NULL) {
+            return 1;
+        }
     } else if (strcmp(piece, "async") == 0) {
         kind = LM_CTRL_ASYNC;
     } else if (strcmp(piece, "async_robust") == 0) {
         kind = LM_CTRL_ASYNC_ROBUST;
     } else {
-        fprintf(stderr, "bench_firmware: unknown piece \"%s\"\n", piece);
+        BENCH_LOG("bench_firmware: unknown piece \"%s\"\n", piece);
         return 2;
     }
     uint32_t tau = 0;
@@ -245,3 +251,16 @@ int main(int argc, char **argv)
     uint32_t cycle_steps = tau * 100u;  /* 100 ms per tick, 1 ms per step */
     return run_controller(g, warm_cycles * cycle_steps, window != 0u ? window : cycle_steps);
 }
+
+#ifndef BENCH_M0
+int main(int argc, char **argv)
+{
+    if (argc != 4) {
+        fprintf(stderr, "usage: %s sync|combinational|async|async_robust|app|legnode "
+                        "WARM_CYCLES WINDOW_STEPS\n", argv[0]);
+        return 2;
+    }
+    return bench_run(argv[1], (uint32_t)strtoul(argv[2], NULL, 10),
+                     (uint32_t)strtoul(argv[3], NULL, 10));
+}
+#endif

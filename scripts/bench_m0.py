@@ -1,0 +1,311 @@
+#!/usr/bin/env python3
+"""Cortex-M0 cycle counts of the firmware's steps (part of ``make bench-firmware``).
+
+``build/bench/bench_m0.elf`` is ``scripts/bench_firmware.c`` (the closed-loop driver of the
+x86 callgrind benchmark) with the firmware, the fake HAL and the leg model, compiled for the
+Cortex-M0 with the firmware's own flags (``-mcpu=cortex-m0 -mthumb -Os``).  It runs here in
+unicorn (QEMU's ARM core, CPU model Cortex-M0), and every basic block that executes inside a
+``bench_measured_*`` call is charged with the Cortex-M0's instruction timings (Cortex-M0
+Technical Reference Manual, r0p0, Table 3-1; instructions decoded with capstone).  An
+instruction without an entry below (of ARMv6-M only SVC, BKPT, WFI and WFE, which take an
+exception or wait; unicorn would also run ARMv7-M ones) is an error naming it and its
+address, never a guess:
+
+* 1 cycle: data processing, compares, shifts, extends, ADR, MOVS/MOV/ADD to a register,
+  MULS (the single-cycle multiplier; the small one takes 32);
+* 2: every load and store of one register (LDR/STR, B/H/SB/SH, any addressing mode);
+* 1 + N: LDM, STM, PUSH and POP of N registers; 4 + N: POP that loads PC;
+* 3: MOV or ADD writing PC, B, BX, BLX; 4: BL; conditional branches 3 taken, 1 not taken
+  (told apart by where the next block starts);
+* 4: MRS, MSR, DMB, DSB, ISB;
+* zero wait states for code and data (on an STM32F0 that holds up to 24 MHz).
+
+So the numbers are the core's own cycles, without flash wait states, bus contention or
+interrupts.  Per piece it reports the mean, the largest and the first step of a gait cycle
+over one whole cycle after a warm-up cycle, and the share of a 1 ms control period on a
+48 MHz part.  A measurement, not a test; it fails only if the emulation or the driver does
+(a faulted controller does less work, so the number would lie).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import statistics
+import sys
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import capstone
+import unicorn
+from elftools.elf.constants import SH_FLAGS
+from elftools.elf.elffile import ELFFile
+from unicorn import arm_const
+
+FLASH = (0x00000000, 512 * 1024)
+RAM = (0x20000000, 4 * 1024 * 1024)
+#: Where bench_run returns to (a word in flash after the image; never executed).
+RETURN = FLASH[0] + FLASH[1] - 16
+PIECES = ("sync", "combinational", "async", "async_robust", "app", "legnode")
+CONDITIONAL = {
+    "beq", "bne", "bcs", "bhs", "bcc", "blo", "bmi", "bpl",
+    "bvs", "bvc", "bhi", "bls", "bge", "blt", "bgt", "ble",
+}  # fmt: skip
+ONE = {
+    "movs", "mov", "adds", "add", "adcs", "subs", "sub", "sbcs", "rsbs", "negs", "muls",
+    "mul", "cmp", "cmn", "ands", "eors", "orrs", "bics", "mvns", "tst", "lsls", "lsrs",
+    "asrs", "rors", "sxtb", "sxth", "uxtb", "uxth", "rev", "rev16", "revsh", "adr", "nop",
+    "cpsid", "cpsie", "sev", "yield",
+}  # fmt: skip
+LOAD_STORE = {"ldr", "ldrb", "ldrh", "ldrsb", "ldrsh", "str", "strb", "strh"}
+MULTIPLE = {"ldm", "ldmia", "stm", "stmia", "push", "pop"}
+#: Leaves a block by a branch whose cost does not depend on the outcome.
+BRANCH = {"b": 3, "bx": 3, "blx": 3, "bl": 4}
+SYSTEM = {"mrs": 4, "msr": 4, "dmb": 4, "dsb": 4, "isb": 4}
+#: The 48 MHz budget of one 1 ms control step, in cycles.
+BUDGET = 48_000
+
+
+class BenchError(RuntimeError):
+    """The emulation or the benchmark driver failed."""
+
+
+@dataclass
+class Block:
+    """Cost of one basic block: fixed cycles, instructions, and whether it ends in a
+    conditional branch (+3 taken, +1 not: known when the next block starts)."""
+
+    cycles: int
+    instructions: int
+    conditional_end: int | None  # the fall-through address, when it ends in a B<cond>
+
+
+def cost(insn: Any) -> tuple[int, bool]:
+    """(cycles, is a conditional branch) of one instruction (conditional: 0 here)."""
+    m = insn.mnemonic
+    ops = insn.op_str
+    if m in CONDITIONAL:
+        return 0, True
+    if m in BRANCH:
+        return BRANCH[m], False
+    if m in SYSTEM:
+        return SYSTEM[m], False
+    if m in MULTIPLE:
+        regs = [o for o in insn.operands if o.type == capstone.arm.ARM_OP_REG]
+        n = len(regs) - (1 if m.startswith(("ldm", "stm")) else 0)
+        if m == "pop" and any(insn.reg_name(o.reg) == "pc" for o in regs):
+            return 4 + n, False
+        return 1 + n, False
+    if m in LOAD_STORE:
+        return 2, False
+    if m in ONE:
+        if m in ("mov", "add") and ops.startswith("pc,"):
+            return 3, False
+        return 1, False
+    raise BenchError(f"no Cortex-M0 timing for '{m} {ops}' at 0x{insn.address:x}")
+
+
+@dataclass
+class Counter:
+    """Counts the cycles of every bench_measured_* call."""
+
+    md: Any
+    code: bytes
+    entries: set[int]
+    blocks: dict[int, Block] = field(default_factory=dict)
+    ret: int | None = None
+    cycles: int = 0
+    instructions: int = 0
+    pending: int | None = None
+    calls: list[tuple[int, int]] = field(default_factory=list)
+
+    def block(self, address: int, size: int) -> Block:
+        b = self.blocks.get(address)
+        if b is None:
+            cyc = n = 0
+            cond = None
+            for insn in self.md.disasm(self.code[address : address + size], address):
+                c, is_cond = cost(insn)
+                cyc += c
+                n += 1
+                cond = insn.address + insn.size if is_cond else None
+            b = self.blocks[address] = Block(cyc, n, cond)
+        return b
+
+    def hook(self, uc: Any, address: int, size: int, _user: Any) -> None:
+        if self.ret is None:
+            if address not in self.entries:
+                return
+            self.ret = uc.reg_read(arm_const.UC_ARM_REG_LR) & ~1
+            self.cycles = self.instructions = 0
+            self.pending = None
+        elif address == self.ret:
+            if self.pending is not None:  # cannot happen: a return is unconditional
+                raise BenchError(
+                    f"conditional branch pending at the return 0x{address:x}"
+                )
+            self.calls.append((self.cycles, self.instructions))
+            self.ret = None
+            return
+        if self.pending is not None:
+            self.cycles += 1 if address == self.pending else 3
+            self.pending = None
+        b = self.block(address, size)
+        self.cycles += b.cycles
+        self.instructions += b.instructions
+        self.pending = b.conditional_end
+
+
+def load(path: Path) -> tuple[bytes, list[tuple[int, bytes]], dict[str, int]]:
+    """The flash image, the RAM contents to write and the symbols of the ELF."""
+    code = bytearray(FLASH[1])
+    ram: list[tuple[int, bytes]] = []
+    with path.open("rb") as f:
+        elf = ELFFile(f)
+        for sec in elf.iter_sections():
+            if (
+                not sec["sh_flags"] & SH_FLAGS.SHF_ALLOC
+                or sec["sh_type"] == "SHT_NOBITS"
+            ):
+                continue
+            addr, data = sec["sh_addr"], sec.data()
+            if FLASH[0] <= addr < FLASH[0] + FLASH[1]:
+                code[addr : addr + len(data)] = data
+            elif RAM[0] <= addr < RAM[0] + RAM[1]:
+                ram.append((addr, data))
+            else:
+                raise BenchError(
+                    f"{path}: section {sec.name} at 0x{addr:x} outside the map"
+                )
+        symtab = elf.get_section_by_name(".symtab")
+        if symtab is None:
+            raise BenchError(f"{path}: no symbol table")
+        syms = {s.name: s["st_value"] for s in symtab.iter_symbols() if s.name}
+    return bytes(code), ram, syms
+
+
+def emulate(
+    code: bytes,
+    start: int,
+    until: int,
+    entries: set[int],
+    ram: list[tuple[int, bytes]] = (),  # type: ignore[assignment]
+    regs: dict[int, int] | None = None,
+) -> tuple[Counter, int]:
+    """Run ``code`` (flash at 0) on the Cortex-M0 from ``start`` to ``until``, counting the
+    cycles of every call to an address in ``entries``; returns the counter and r0."""
+    uc = unicorn.Uc(unicorn.UC_ARCH_ARM, unicorn.UC_MODE_THUMB | unicorn.UC_MODE_MCLASS)
+    uc.ctl_set_cpu_model(arm_const.UC_CPU_ARM_CORTEX_M0)
+    uc.mem_map(FLASH[0], FLASH[1], unicorn.UC_PROT_READ | unicorn.UC_PROT_EXEC)
+    uc.mem_map(RAM[0], RAM[1], unicorn.UC_PROT_READ | unicorn.UC_PROT_WRITE)
+    flash = code.ljust(FLASH[1], b"\0")
+    uc.mem_write(FLASH[0], flash)
+    for addr, data in ram:
+        uc.mem_write(addr, data)
+    uc.reg_write(arm_const.UC_ARM_REG_SP, RAM[0] + RAM[1] - 128)
+    for reg, value in (regs or {}).items():
+        uc.reg_write(reg, value)
+    md = capstone.Cs(
+        capstone.CS_ARCH_ARM, capstone.CS_MODE_THUMB | capstone.CS_MODE_MCLASS
+    )
+    md.detail = True
+    counter = Counter(md, flash, entries)
+    uc.hook_add(unicorn.UC_HOOK_BLOCK, counter.hook)
+    try:
+        uc.emu_start(start | 1, until)
+    except unicorn.UcError as exc:
+        pc = uc.reg_read(arm_const.UC_ARM_REG_PC)
+        raise BenchError(f"emulation stopped at 0x{pc:x}: {exc}") from None
+    return counter, uc.reg_read(arm_const.UC_ARM_REG_R0)
+
+
+def run_piece(
+    image: tuple[bytes, list[tuple[int, bytes]], dict[str, int]], piece: str, warm: int
+) -> dict[str, Any]:
+    code, ram, syms = image
+    arg = RAM[0] + RAM[1] - 64
+    entries = {v & ~1 for k, v in syms.items() if k.startswith("bench_measured_")}
+    regs = {
+        arm_const.UC_ARM_REG_SP: arg - 64,
+        arm_const.UC_ARM_REG_LR: RETURN | 1,
+        arm_const.UC_ARM_REG_R0: arg,
+        arm_const.UC_ARM_REG_R1: warm,
+        arm_const.UC_ARM_REG_R2: 0,  # one whole gait cycle
+    }
+    try:
+        counter, status = emulate(
+            code,
+            syms["bench_run"],
+            RETURN,
+            entries,
+            [*ram, (arg, piece.encode() + b"\0")],
+            regs,
+        )
+    except BenchError as exc:
+        raise BenchError(f"{piece}: {exc}") from None
+    if status != 0:
+        raise BenchError(
+            f"{piece}: bench_run returned {status} (a fault: see bench_firmware)"
+        )
+    if not counter.calls:
+        raise BenchError(f"{piece}: no measured call")
+    cycles = [c for c, _ in counter.calls]
+    return {
+        "piece": piece,
+        "steps": len(cycles),
+        "mean_cycles": statistics.fmean(cycles),
+        "max_cycles": max(cycles),
+        "min_cycles": min(cycles),
+        "first_step_cycles": cycles[0],
+        "mean_instructions": statistics.fmean(i for _, i in counter.calls),
+        "budget_48mhz_1ms_pct": 100.0 * max(cycles) / BUDGET,
+    }
+
+
+def markdown(rows: list[dict[str, Any]]) -> str:
+    out = [
+        "### Step cost on the Cortex-M0 (cycles, arm-none-eabi-gcc -Os, zero wait states)",
+        "",
+        (
+            "| piece | steps | mean cycles/step | max | min | first step of a cycle "
+            "| mean instructions/step | max, % of 1 ms at 48 MHz |"
+        ),
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    for r in rows:
+        out.append(
+            f"| {r['piece']} | {r['steps']} | {r['mean_cycles']:.1f} | {r['max_cycles']} "
+            f"| {r['min_cycles']} | {r['first_step_cycles']} | {r['mean_instructions']:.1f} "
+            f"| {r['budget_48mhz_1ms_pct']:.2f} % |"
+        )
+    return "\n".join(out) + "\n"
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
+    ap.add_argument("elf", type=Path, help="build/bench/bench_m0.elf")
+    ap.add_argument("--piece", action="append", choices=PIECES, help="default: all")
+    ap.add_argument(
+        "--warm", type=int, default=1, help="gait cycles before the measured one"
+    )
+    ap.add_argument("--markdown", type=Path, help="also write the table here")
+    ap.add_argument("--json", action="store_true", help="print the numbers as JSON")
+    args = ap.parse_args()
+    try:
+        image = load(args.elf)
+        rows = [run_piece(image, p, args.warm) for p in args.piece or PIECES]
+    except (BenchError, OSError, KeyError) as exc:
+        print(f"bench_m0: {exc}", file=sys.stderr)
+        return 1
+    table = markdown(rows)
+    if args.markdown:
+        args.markdown.write_text(table)
+    print(json.dumps(rows, indent=2) if args.json else table)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,78 @@
+"""The Cortex-M0 cycle model of scripts/bench_m0.py, on hand-assembled Thumb code."""
+
+from __future__ import annotations
+
+import importlib.util
+import struct
+import sys
+from pathlib import Path
+from types import ModuleType
+
+import pytest
+
+SCRIPT = Path(__file__).resolve().parents[2] / "scripts" / "bench_m0.py"
+
+
+@pytest.fixture(scope="module")
+def m0() -> ModuleType:
+    spec = importlib.util.spec_from_file_location("bench_m0", SCRIPT)
+    assert spec is not None and spec.loader is not None
+    mod = importlib.util.module_from_spec(spec)
+    sys.modules["bench_m0"] = mod
+    spec.loader.exec_module(mod)
+    return mod
+
+
+def thumb(*halfwords: int) -> bytes:
+    return struct.pack(f"<{len(halfwords)}H", *halfwords)
+
+
+def measure(m0: ModuleType, func: bytes) -> tuple[int, int]:
+    """Cycles and instructions of one call of ``func`` (placed at 0x200), made by a BL at
+    0x100; emulation stops after the return."""
+    code = bytearray(0x300)
+    # 0x100: BL 0x200 (offset 0xFC: S=0, J1=J2=1, imm11=0x7E); 0x104, 0x106: NOP.
+    code[0x100:0x108] = thumb(0xF000, 0xF87E, 0xBF00, 0xBF00)
+    code[0x200 : 0x200 + len(func)] = func
+    counter, _ = m0.emulate(bytes(code), 0x100, 0x106, {0x200})
+    assert len(counter.calls) == 1
+    return counter.calls[0]
+
+
+def test_a_loop_charges_taken_and_untaken_branches(m0: ModuleType) -> None:
+    # movs r0,#3; loop: subs r0,#1; bne loop; bx lr
+    func = thumb(0x2003, 0x3801, 0xD1FD, 0x4770)
+    # 1 + 3 x 1 (subs) + 2 x 3 (bne taken) + 1 (bne not taken) + 3 (bx)
+    assert measure(m0, func) == (14, 8)
+
+
+def test_push_pop_with_pc_loads_and_moves(m0: ModuleType) -> None:
+    # push {r4, lr}; movs r4,#0; ldr r0,[sp,#0]; str r0,[sp,#0]; muls r0,r4; pop {r4, pc}
+    func = thumb(0xB510, 0x2400, 0x9800, 0x9000, 0x4360, 0xBD10)
+    # (1 + 2) + 1 + 2 + 2 + 1 + (4 + 2)
+    assert measure(m0, func) == (15, 6)
+
+
+def test_mov_to_pc_and_an_unconditional_branch(m0: ModuleType) -> None:
+    # b +0 (to the next halfword but one); nop (skipped); mov pc, lr
+    func = thumb(0xE000, 0xBF00, 0x46F7)
+    # 3 (b) + 3 (mov pc)
+    assert measure(m0, func) == (6, 2)
+
+
+def test_an_instruction_without_m0_timing_is_named(m0: ModuleType) -> None:
+    # svc #0 (only supervisor code uses it; the firmware has none): no timing here.
+    md = m0.capstone.Cs(m0.capstone.CS_ARCH_ARM, m0.capstone.CS_MODE_THUMB)
+    md.detail = True
+    insn = next(md.disasm(thumb(0xDF00), 0x40))
+    with pytest.raises(m0.BenchError, match="no Cortex-M0 timing for 'svc #0' at 0x40"):
+        m0.cost(insn)
+
+
+def test_an_instruction_the_m0_lacks_stops_the_count(m0: ModuleType) -> None:
+    # sdiv r0, r0, r1 (ARMv7-M, not ARMv6-M): unicorn's Cortex-M0 model would execute it,
+    # but it has no Cortex-M0 timing, so a measured step holding it is an error, not a number.
+    with pytest.raises(
+        m0.BenchError, match="no Cortex-M0 timing for 'sdiv r0, r0, r1' at 0x200"
+    ):
+        measure(m0, thumb(0xFB90, 0xF0F1, 0x4770))
