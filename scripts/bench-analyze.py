@@ -13,7 +13,8 @@ both the CPU time of this process (``time.process_time``) and the wall time:
           decoding of LEG_FB, reconstruction, theory)
   numpy   the same with the numpy scanner (the fallback when the C scanner is not built)
   slow    the whole analysis through python-can's LogReader + cantools (``--reader python-can``)
-and the wall time of the ``locomata analyze`` command itself (interpreter start included).
+and the wall time of the ``locomata analyze`` command itself (interpreter start included),
+and the peak memory of that command with each reader.
 This is a measurement, not a test: nothing fails on a slow machine.
 """
 
@@ -25,6 +26,7 @@ import os
 import statistics
 import subprocess
 import sys
+import tempfile
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -155,6 +157,36 @@ def measure(fn: Callable[[], object], repeat: int) -> tuple[Timing, object]:
     return Timing(cpus, walls), out
 
 
+#: Runs the CLI, then reports the process's peak resident memory (VmHWM: the peak of this
+#: program alone; ru_maxrss would include the benchmark process the child was forked from).
+PEAK = """
+import sys
+from locomata import cli
+try:
+    status = cli.main(sys.argv[2:])
+except SystemExit as exc:
+    status = exc.code
+for line in open("/proc/self/status"):
+    if line.startswith("VmHWM:"):
+        open(sys.argv[1], "w").write(line.split()[1])
+sys.exit(status)
+"""
+
+
+def cli(argv: list[str]) -> tuple[float, float]:
+    """Wall seconds and peak resident memory (MB) of one ``locomata`` command."""
+    with tempfile.NamedTemporaryFile("r") as peak:
+        t = time.perf_counter()
+        subprocess.run(
+            [sys.executable, "-c", PEAK, peak.name, *argv],
+            check=True,
+            stdout=subprocess.DEVNULL,
+            env={**os.environ},
+        )
+        wall = time.perf_counter() - t
+        return wall, int(peak.read()) / 1024
+
+
 def analyze(path: Path, reader: str) -> dict[str, object]:
     inp = cmd_analyze.load(str(path), reader=reader)
     a = cmd_analyze.run(inp, reconstruct.Options())
@@ -204,19 +236,9 @@ def main() -> int:
     candump_scan.ENGINE = engine
     slow, r_slow = measure(lambda: analyze(args.out, "python-can"), 1)
     same = r_fast == r_numpy == {**r_slow, "reader": "fast"}  # type: ignore[dict-item]
-    t = time.perf_counter()
-    subprocess.run(
-        [
-            str(Path(sys.executable).parent / "locomata"),
-            "analyze",
-            "--json",
-            str(args.out),
-        ],
-        check=True,
-        stdout=subprocess.DEVNULL,
-        env={**os.environ},
-    )
-    t_cli = time.perf_counter() - t
+    t_cli, rss_fast = cli(["analyze", "--json", str(args.out)])
+    _, rss_slow = cli(["analyze", "--json", "--reader", "python-can", str(args.out)])
+    _, rss_base = cli(["--version"])
     ratio_cpu = [r / f for r, f in zip(reads.cpu, fasts.cpu, strict=True)]
     ratio_wall = [r / f for r, f in zip(reads.wall, fasts.wall, strict=True)]
     print(
@@ -250,6 +272,11 @@ def main() -> int:
     print(
         f"locomata analyze --json (CLI)   : {t_cli:6.3f} s wall, interpreter start included"
     )
+    print(
+        f"peak memory (RSS) of the CLI    : {rss_fast:.0f} MB fast reader, "
+        f"{rss_slow:.0f} MB python-can reader, {rss_base:.0f} MB `locomata --version` "
+        f"(peak VmHWM; the mapped log counts while it is read)"
+    )
     print(f"same result from all three      : {'yes' if same else 'NO'}")
     r = r_fast
     assert isinstance(r, dict)
@@ -267,6 +294,9 @@ def main() -> int:
                 "numpy_cpu_s": round(nump.cpu_med, 4),
                 "slow_cpu_s": round(slow.cpu_med, 4),
                 "cli_wall_s": round(t_cli, 4),
+                "cli_rss_mb": round(rss_fast, 1),
+                "cli_rss_python_can_mb": round(rss_slow, 1),
+                "cli_rss_version_mb": round(rss_base, 1),
                 "speedup_cpu": round(reads.cpu_med / fasts.cpu_med, 2),
                 "speedup_wall": round(reads.wall_med / fasts.wall_med, 2),
                 "speedup_cpu_worst_round": round(min(ratio_cpu), 2),

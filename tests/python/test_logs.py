@@ -540,3 +540,60 @@ def test_fast_and_python_can_readers_agree_on_mutated_lines(tmp_path: Path) -> N
     p.write_bytes(("\n".join(lines) + "\n").encode())
     a, _ = both(p, ALL)
     assert a.skipped and len(a.decoded) > 1400
+
+
+def read_outcome(p: Path, ids: list[int], **kw: int) -> tuple[object, ...]:
+    """Everything the fast reader says about a file: its data with --skip-bad, and the
+    first error without it."""
+    a = logs.read_candump_fast(p, ids, skip_bad=True, **kw)
+    try:
+        logs.read_candump_fast(p, ids, **kw)
+        err = None
+    except logs.LogError as exc:
+        err = (exc.line, str(exc))
+    return a, err
+
+
+@pytest.mark.parametrize("chunk", [1, 37, 512, 4096])
+def test_chunk_boundaries_change_nothing(tmp_path: Path, chunk: int) -> None:
+    # The fast reader scans the file in chunks ending at line ends: any chunk size gives
+    # the answer of one chunk — frames, times (relative to a first frame in an earlier
+    # chunk), line numbers across empty lines, CRLF and lone CRs, counts, skipped lines and
+    # the first error — including chunks of one line and lines longer than a chunk.
+    rng = random.Random(chunk)
+    lines = []
+    for i in range(600):
+        fid = rng.choice(["181", "182", "180", "201", "700"])
+        data = "2001000000000000" if fid != "201" else "0200"
+        line = f"(1700000{i // 100:03d}.{i % 100:06d}) vcan0 {fid}#{data}" + rng.choice(
+            ["", " R"]
+        )
+        r = rng.random()
+        if r < 0.03:
+            line = line.replace("#", "#Z")  # malformed
+        elif r < 0.06:
+            line = ""  # empty line
+        elif r < 0.08:
+            line = f"(1700000{i // 100:03d}.{i % 100:06d})  vcan0 {fid}#{data}"  # python-can
+        lines.append(line + rng.choice(["\n", "\r\n", "\r"]))
+    lines[0] = (
+        "(1700000000.000000)  vcan0 181#2001000000000000\n"  # a first frame python-can reads
+    )
+    p = tmp_path / "chunks.log"
+    p.write_bytes("".join(lines).encode())
+    whole, err = read_outcome(p, ALL, chunk_bytes=1 << 30)
+    parts, err_parts = read_outcome(p, ALL, chunk_bytes=chunk)
+    assert isinstance(whole, logs.LogData) and isinstance(parts, logs.LogData)
+    assert_same(parts, whole)
+    assert err_parts == err and err is not None
+    assert whole.skipped and len(whole.decoded) > 200
+    b = logs.read_python_can(p, ALL, skip_bad=True)
+    assert_same(whole, b)
+
+
+def test_a_chunk_ends_only_after_a_line_feed() -> None:
+    text = np.frombuffer(b"ab\r\ncd\ref\n" + b"x" * 10 + b"\n", dtype=np.uint8)
+    assert logs._chunk_end(text, 0, 3) == 4  # not between the CR and the LF
+    assert logs._chunk_end(text, 0, 9) == 4  # a lone CR is not a chunk end
+    assert logs._chunk_end(text, 4, 2) == 10  # no LF within: the next one
+    assert logs._chunk_end(text, 10, 5) == text.size  # the last line

@@ -514,22 +514,67 @@ def _signal_checks(
     return sig
 
 
-def read_candump_fast(
-    path: str | Path,
-    frame_ids: Sequence[int],
-    *,
-    skip_bad: bool = False,
-    signals: Sequence[str] | None = None,
-) -> LogData:
-    """The fast reader for candump ``-l`` text (see the module docstring and
-    :mod:`locomata.candump_scan`); ``signals`` as for :func:`read_python_can`."""
-    name = str(path)
-    buf = _map_file(name)
-    layouts = {fid: _layout(fid) for fid in sorted(set(frame_ids))}
-    names = _kept(frame_ids, signals)
-    lut = np.zeros(4096, dtype=bool)
-    lut[[f for f in layouts if 0 <= f < 4096]] = True
-    sc = candump_scan.scan(buf, lut)
+#: Bytes of the log scanned at a time by the fast reader (the last chunk ends at a line end):
+#: the scan's per-line arrays stay about 12 MB whatever the size of the log.
+CHUNK_BYTES = 8 << 20
+
+
+def _chunk_end(buf: np.ndarray, start: int, want: int) -> int:
+    """End of the chunk starting at ``start``: just after the last LF within ``want`` bytes
+    (so that a CRLF is never split), or after the first LF beyond, or the end of the text."""
+    size = buf.size
+    end = min(start + want, size)
+    if end == size:
+        return size
+    hi = end
+    while hi > start:
+        lo = max(start, hi - (1 << 16))
+        nl = np.flatnonzero(buf[lo:hi] == 10)
+        if nl.size:
+            return lo + int(nl[-1]) + 1
+        hi = lo
+    lo = end
+    while lo < size:
+        hi = min(size, lo + (1 << 16))
+        nl = np.flatnonzero(buf[lo:hi] == 10)
+        if nl.size:
+            return lo + int(nl[0]) + 1
+        lo = hi
+    return size
+
+
+@dataclass
+class _Part:
+    """What one chunk of a candump log holds (line numbers are the file's)."""
+
+    lines: int
+    frames: int = 0
+    ignored: int = 0
+    problems: list[tuple[int, str]] = field(default_factory=list)
+    counts: np.ndarray = field(default_factory=lambda: np.zeros(4096, dtype=np.int64))
+    #: Time of the chunk's first and last frame: ("us", absolute integer microseconds) from
+    #: a strict line, or ("s", python-can's float seconds) from any other.
+    first: tuple[str, float] | None = None
+    last: tuple[str, float] | None = None
+    #: The decoded frames: id, line, absolute time (t_us where ``slow`` is False, else t_s).
+    fid: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
+    line: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
+    t_us: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
+    t_s: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.float64))
+    slow: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=bool))
+    signals: dict[str, np.ndarray] = field(default_factory=dict)
+
+
+def _read_part(
+    text: np.ndarray,
+    line0: int,
+    layouts: dict[int, Layout],
+    names: Sequence[str],
+    lut: np.ndarray,
+) -> _Part:
+    """Scan, check and decode one chunk of candump text whose first line is line0 + 1."""
+    sc = candump_scan.scan(text, lut)
+    part = _Part(sc.lines)
     s, e, ok, fid = sc.s, sc.e, sc.ok, sc.fid
     # Lines outside the strict pattern: python-can parses them (or rejects them).
     is_frame = ok.copy()
@@ -537,26 +582,25 @@ def read_candump_fast(
     nbytes = sc.nbytes
     word = sc.word
     slow_t: dict[int, float] = {}
-    problems: list[tuple[int, str]] = []  # (line, why): malformed lines and rejected frames
     malformed: dict[int, str] = {}
     slow_rows = np.flatnonzero(~ok).tolist()
     for row in slow_rows:
-        ln = row + 1 if sc.lineno is None else int(sc.lineno[row])
+        ln = line0 + (row + 1 if sc.lineno is None else int(sc.lineno[row]))
         try:
-            text = bytes(buf[s[row] : e[row]]).decode("utf-8")
+            line_text = bytes(text[s[row] : e[row]]).decode("utf-8")
         except UnicodeDecodeError:
-            problems.append((ln, f"malformed line: {NOT_UTF8}"))
+            part.problems.append((ln, f"malformed line: {NOT_UTF8}"))
             continue
         try:
-            msg = _slow_line(text)
+            msg = _slow_line(line_text)
         except (ValueError, IndexError, KeyError, TypeError) as exc:
-            problems.append((ln, f"malformed line: {exc}"))
+            part.problems.append((ln, f"malformed line: {exc}"))
             continue
         if msg is None:
             continue
         when = _bad_time(msg.timestamp)
         if when is not None:
-            problems.append((ln, when))
+            part.problems.append((ln, when))
             continue
         is_frame[row] = True
         slow_t[row] = float(msg.timestamp)
@@ -566,56 +610,41 @@ def read_candump_fast(
         nbytes[row] = len(data)
         if not msg.is_remote_frame and msg.dlc != len(data):
             malformed[row] = _malformed(int(fid[row]), msg.dlc, len(data))
-            problems.append((ln, malformed[row]))
+            part.problems.append((ln, malformed[row]))
         elif len(data) <= 8:
             word[row] = np.uint64(int.from_bytes(data, "little"))
-    frames = int(np.count_nonzero(is_frame))
-    if frames == 0:
-        if problems and not skip_bad:
-            raise LogError(name, problems[0][0], problems[0][1])
-        return LogData(
-            name, "fast", 0, 0.0, 0, _empty(names), 0, list[tuple[int | None, str]](problems)
-        )
+    part.frames = int(np.count_nonzero(is_frame))
+    if part.frames == 0:
+        return part
     first = int(np.argmax(is_frame))
     last = is_frame.size - 1 - int(np.argmax(is_frame[::-1]))
+    t_abs = sc.t_us
+    part.first = ("us", int(t_abs[first])) if ok[first] else ("s", slow_t[first])
+    part.last = ("us", int(t_abs[last])) if ok[last] else ("s", slow_t[last])
     counts = sc.counts.copy()
     want = sc.want
-    ignored = 0
     if slow_rows:
         slow = np.array(slow_rows, dtype=np.int64)
         slow = slow[is_frame[slow]]
         plain = slow[usable[slow]]
         np.add.at(counts, fid[plain], 1)
         w_slow = slow[lut[np.minimum(fid[slow], 4095)]]
-        ignored = sum(1 for r in w_slow[~usable[w_slow]].tolist() if r not in malformed)
+        part.ignored = sum(1 for r in w_slow[~usable[w_slow]].tolist() if r not in malformed)
         want = want.copy()
         w_slow = w_slow[usable[w_slow]]
         want[[r for r in w_slow.tolist() if r not in malformed]] = True
-    id_counts = {int(i): int(counts[i]) for i in np.flatnonzero(counts).tolist()}
+    part.counts = counts
     rows = np.flatnonzero(want)
-    # Times relative to the first frame, exactly as read_python_can computes them from
-    # python-can's float timestamps: below 4e9 s, t_us / 1e6 is the correctly rounded double
-    # python-can parses, and the difference of two such doubles is within 0.5 us.
-    t_abs = sc.t_us
-    if ok[first]:
-        t0_s = float(t_abs[first]) / 1e6
-        r_t = t_abs[rows] - t_abs[first]
-        span = int(t_abs[last] - t_abs[first]) if ok[last] else round((slow_t[last] - t0_s) * 1e6)
-    else:
-        t0_s = slow_t[first]
-        r_t = np.rint((t_abs[rows] / 1e6 - t0_s) * 1e6).astype(np.int64)
-        span = (
-            round((slow_t[last] - t0_s) * 1e6)
-            if not ok[last]
-            else int(np.rint((t_abs[last] / 1e6 - t0_s) * 1e6))
-        )
-    if slow_rows:
-        for i in np.flatnonzero(~ok[rows]).tolist():
-            r_t[i] = round((slow_t[int(rows[i])] - t0_s) * 1e6)
+    r_slow = ~ok[rows]
+    r_ts = np.zeros(rows.size, dtype=np.float64)
+    if r_slow.any():
+        for i in np.flatnonzero(r_slow).tolist():
+            r_ts[i] = slow_t[int(rows[i])]
+    r_tus = t_abs[rows]
     r_word = word[rows]
     r_nb = nbytes[rows]
-    r_fid = fid[rows]
-    r_line = sc.line_numbers(rows)
+    r_fid = fid[rows].astype(np.int64)
+    r_line = sc.line_numbers(rows) + line0
     # Decode every signal by shift and mask (the DBC layout) and find the frames the DBC
     # rules reject (length, range, value table, valid mask); each rejected frame is then
     # decoded once more through locomata.dbc for the very message read_python_can gives.
@@ -629,21 +658,105 @@ def read_candump_fast(
                 _frame_problem(int(r_fid[i]), data)[1]
                 or "rejected by the fast reader but not by locomata.dbc"
             )
-            problems.append((int(r_line[i]), why))
+            part.problems.append((int(r_line[i]), why))
         good = ~bad
-        r_fid, r_t, r_line = r_fid[good], r_t[good], r_line[good]
+        r_fid, r_line, r_tus, r_ts, r_slow = (
+            r_fid[good],
+            r_line[good],
+            r_tus[good],
+            r_ts[good],
+            r_slow[good],
+        )
         sig = {k: v[good] for k, v in sig.items()}
-    problems.sort(key=lambda x: x[0])
+    part.fid, part.line, part.t_us, part.t_s, part.slow = r_fid, r_line, r_tus, r_ts, r_slow
+    part.signals = sig
+    return part
+
+
+def read_candump_fast(
+    path: str | Path,
+    frame_ids: Sequence[int],
+    *,
+    skip_bad: bool = False,
+    signals: Sequence[str] | None = None,
+    chunk_bytes: int = CHUNK_BYTES,
+) -> LogData:
+    """The fast reader for candump ``-l`` text (see the module docstring and
+    :mod:`locomata.candump_scan`); ``signals`` as for :func:`read_python_can`.  The file is
+    read in chunks of about ``chunk_bytes`` ending at line ends, so that the memory of the
+    scan does not grow with the log."""
+    name = str(path)
+    buf = _map_file(name)
+    layouts = {fid: _layout(fid) for fid in sorted(set(frame_ids))}
+    names = _kept(frame_ids, signals)
+    lut = np.zeros(4096, dtype=bool)
+    lut[[f for f in layouts if 0 <= f < 4096]] = True
+    parts: list[_Part] = []
+    start = line0 = released = 0
+    mm = buf.base.obj if isinstance(buf.base, memoryview) else None
+    while start < buf.size:
+        end = _chunk_end(buf, start, max(1, chunk_bytes))
+        part = _read_part(buf[start:end], line0, layouts, names, lut)
+        parts.append(part)
+        line0 += part.lines
+        start = end
+        # The pages of the chunks read leave this process (they stay in the page cache), so
+        # that its memory does not grow with the log.
+        upto = end // mmap.PAGESIZE * mmap.PAGESIZE
+        if isinstance(mm, mmap.mmap) and upto > released:
+            mm.madvise(mmap.MADV_DONTNEED, released, upto - released)
+            released = upto
+        if part.problems and not skip_bad:
+            break  # the first problem in file order is in this chunk
+    problems = sorted((p for part in parts for p in part.problems), key=lambda x: x[0])
     if problems and not skip_bad:
         raise LogError(name, problems[0][0], problems[0][1])
+    frames = sum(part.frames for part in parts)
+    if frames == 0:
+        return LogData(
+            name, "fast", 0, 0.0, 0, _empty(names), 0, list[tuple[int | None, str]](problems)
+        )
+    with_frames = [part for part in parts if part.frames]
+    first = with_frames[0].first
+    last = with_frames[-1].last
+    assert first is not None and last is not None
+    counts = np.sum([part.counts for part in parts], axis=0)
+    id_counts = {int(i): int(counts[i]) for i in np.flatnonzero(counts).tolist()}
+    # Times relative to the first frame, exactly as read_python_can computes them from
+    # python-can's float timestamps: below 4e9 s, t_us / 1e6 is the correctly rounded double
+    # python-can parses, and the difference of two such doubles is within 0.5 us.
+    t_us = np.concatenate([part.t_us for part in parts])
+    t_s = np.concatenate([part.t_s for part in parts])
+    slow = np.concatenate([part.slow for part in parts])
+    if first[0] == "us":
+        t0_us = int(first[1])
+        t0_s = t0_us / 1e6
+        r_t = t_us - t0_us
+    else:
+        t0_s = float(first[1])
+        r_t = np.rint((t_us / 1e6 - t0_s) * 1e6).astype(np.int64)
+    for i in np.flatnonzero(slow).tolist():
+        r_t[i] = round((float(t_s[i]) - t0_s) * 1e6)
+    if last[0] == "s":
+        span = round((float(last[1]) - t0_s) * 1e6)
+    elif first[0] == "us":
+        span = int(last[1]) - t0_us
+    else:
+        span = int(np.rint((int(last[1]) / 1e6 - t0_s) * 1e6))
+    sig = {nm: np.concatenate([part.signals[nm] for part in with_frames]) for nm in names}
     return LogData(
         name,
         "fast",
         frames,
         t0_s,
         span,
-        Decoded(r_fid.astype(np.uint32), r_t.astype(np.int64), r_line, sig),
-        ignored,
+        Decoded(
+            np.concatenate([part.fid for part in parts]).astype(np.uint32),
+            r_t.astype(np.int64),
+            np.concatenate([part.line for part in parts]),
+            sig,
+        ),
+        sum(part.ignored for part in parts),
         list(problems),
         id_counts,
     )
