@@ -14,7 +14,8 @@
  * universal newlines); empty lines are skipped but counted in the line numbers.
  *
  * The numpy scanner in candump_scan.py computes the same arrays (tests compare the two on
- * mutated and random lines); this one exists because it is about ten times faster.
+ * mutated and random lines); this one exists because it is about three times faster (on a
+ * 1,000,000-line log about 50 ms with its arrays, against about 140 ms).
  *
  * Python API (buffers are numpy arrays allocated by the caller, see candump_scan.scan):
  *     breaks(text) -> int            number of LF and CR bytes (bounds the line count)

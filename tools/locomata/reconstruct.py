@@ -532,9 +532,9 @@ def analyze_tracks(tracks: Sequence[LegTrack], legs: int, options: Options) -> A
         x = np.fromiter(  # (start, end, state) of every run after the first
             itertools.chain.from_iterable(changes), np.float64, 3 * len(changes)
         ).reshape(-1, 3)
-        x = x[(x[:, 0] > lo) & (x[:, 0] <= hi)]
+        x = x[(x[:, 0] > lo) & (x[:, 0] <= hi)]  # a copy: the end column becomes the leg
         x[:, 1] = leg
-        per_leg.append(x[:, [0, 1, 2]])
+        per_leg.append(x)  # (time, leg, new state)
     ev = np.concatenate(per_leg)
     ev = ev[np.lexsort((ev[:, 1], ev[:, 0]))]
     landings = ev[(ev[:, 1] == 1) & (ev[:, 2] == 0), 0]
