@@ -233,6 +233,14 @@ bench-firmware: $(BENCH_DIR)/bench_firmware $(ARM_DIR)/blank.elf $(BENCH_DIR)/be
 	$(Q)$(VENV)/bin/python scripts/bench_m0.py $(BENCH_DIR)/bench_m0.elf \
 	    --markdown $(BENCH_DIR)/firmware-m0.md
 
+# A test on the same two builds: every piece, run for two gait cycles on the emulated
+# Cortex-M0 and on the host, must give the same steps, events, faults and digest of every
+# step's outputs (bit-identical behaviour on both targets).
+.PHONY: firmware-m0
+firmware-m0: $(BENCH_DIR)/bench_firmware $(BENCH_DIR)/bench_m0.elf venv
+	$(VENV)/bin/python scripts/bench_m0.py $(BENCH_DIR)/bench_m0.elf \
+	    --check $(BENCH_DIR)/bench_firmware
+
 # bench-analyze: `locomata analyze` on a generated 1,000,000-frame candump log against merely
 # reading it with python-can's LogReader (docs/tools.md, "Speed").
 .PHONY: bench-analyze
@@ -275,7 +283,7 @@ bench-sim: sim
 # ---------------------------------------------------------------------------
 # The one test command: every suite runs even if an earlier one fails, then a
 # summary; the exit status is non-zero if any suite failed.
-TEST_SUITES := firmware firmware-cross unit pytest scanner-asan lint test-vcan e2e
+TEST_SUITES := firmware firmware-cross firmware-m0 unit pytest scanner-asan lint test-vcan e2e
 
 test: deps
 	@scripts/run-suites.sh $(TEST_SUITES)

@@ -55,6 +55,45 @@ static union {
 static lm_ctrl_kind kind;
 static leg_model model;
 
+/* What a run did, identical on every target that computes the same outputs: steps, events
+ * (a controller's state changes; the application's frames received), faults, and an FNV-1a
+ * digest of every step's outputs (the controller's state, stage, faults and leg commands; for
+ * app/legnode every leg command and every frame sent).
+ * bench_m0.py reads it from the emulated Cortex-M0's RAM and compares it with the host's. */
+typedef struct {
+    uint32_t steps;
+    uint32_t events;
+    uint32_t faults;
+    uint32_t digest;
+} bench_summary_t;
+bench_summary_t bench_summary;
+
+static void digest(uint32_t v)
+{
+    for (unsigned i = 0; i < 4u; i++) {
+        bench_summary.digest ^= (v >> (8u * i)) & 0xFFu;
+        bench_summary.digest *= 16777619u;
+    }
+}
+
+static void digest_cmd(lm_leg_cmd c)
+{
+    digest((uint32_t)c.hip);
+    digest((uint32_t)c.knee);
+}
+
+static void digest_sent(const lm_hal_port *port)
+{
+    for (size_t i = 0; i < hal_fake_sent_count(port); i++) {
+        const lm_can_frame *f = hal_fake_sent_frame(port, i);
+        digest(f->id);
+        digest(f->dlc);
+        for (unsigned b = 0; b < f->dlc && b < LM_CAN_DLC_MAX; b++) {
+            digest(f->data[b]);
+        }
+    }
+}
+
 /* The same call, measured or not: two functions so callgrind can tell them apart. */
 __attribute__((noinline)) static void ctrl_step(const lm_leg_feedback *fb, uint32_t t,
                                                 lm_ctrl_output *out)
@@ -147,7 +186,11 @@ static int run_controller(const lm_gait *g, uint32_t warm_steps, uint32_t window
         faults |= out.faults;
         transfers += (out.state != prev) ? 1u : 0u;
         prev = out.state;
+        digest(out.state);
+        digest(out.stage);
+        digest(out.faults);
         for (uint8_t leg = 1; leg <= g->legs; leg++) {
+            digest_cmd(out.leg[leg - 1u]);
             leg_model_command(&model, leg, out.leg[leg - 1u]);
         }
         leg_model_step(&model, STEP_US);
@@ -155,6 +198,9 @@ static int run_controller(const lm_gait *g, uint32_t warm_steps, uint32_t window
     BENCH_LOG("bench_firmware: %u steps (%u measured), %u state changes, faults 0x%x\n",
             (unsigned)(warm_steps + window), (unsigned)window, (unsigned)transfers,
             (unsigned)faults);
+    bench_summary.steps = warm_steps + window;
+    bench_summary.events = transfers;
+    bench_summary.faults = faults;
     return faults != 0u;
 }
 
@@ -197,10 +243,12 @@ static int run_app(uint32_t warm_steps, uint32_t window, bool measure_legnode)
             } else {
                 lm_legnode_step(&node[leg - 1u], t, &fb, &act);
             }
+            digest_cmd(act);
             leg_model_command(&model, leg, act);
         }
         (void)hal_fake_deliver();
         for (unsigned p = 0; p < HAL_FAKE_PORTS; p++) {
+            digest_sent(hal_fake_port(p));
             hal_fake_clear_sent(hal_fake_port(p));
             if (p > 4u) {
                 lm_can_frame sink;
@@ -211,6 +259,9 @@ static int run_app(uint32_t warm_steps, uint32_t window, bool measure_legnode)
         leg_model_step(&model, STEP_US);
     }
     bool ok = lm_app_get_state(&app) == LM_SAFETY_RUNNING && lm_app_active_faults(&app) == 0u;
+    bench_summary.steps = warm_steps + window;
+    bench_summary.events = app.stats.frames;
+    bench_summary.faults = lm_app_active_faults(&app);
     BENCH_LOG("bench_firmware: %u steps (%u measured), app %s, faults 0x%x, frames in %u, "
               "tx refused %u\n",
             (unsigned)(warm_steps + window), (unsigned)window,
@@ -224,6 +275,7 @@ static int run_app(uint32_t warm_steps, uint32_t window, bool measure_legnode)
 int bench_run(const char *piece, uint32_t warm_cycles, uint32_t window);
 int bench_run(const char *piece, uint32_t warm_cycles, uint32_t window)
 {
+    bench_summary = (bench_summary_t){.digest = 2166136261u};
     const uint32_t crawl_steps = 1200u;  /* 12 ticks x 100 ms at 1 ms per step */
     if (strcmp(piece, "app") == 0 || strcmp(piece, "legnode") == 0) {
         return run_app(warm_cycles * crawl_steps, window != 0u ? window : crawl_steps,
@@ -260,7 +312,11 @@ int main(int argc, char **argv)
                         "WARM_CYCLES WINDOW_STEPS\n", argv[0]);
         return 2;
     }
-    return bench_run(argv[1], (uint32_t)strtoul(argv[2], NULL, 10),
-                     (uint32_t)strtoul(argv[3], NULL, 10));
+    int status = bench_run(argv[1], (uint32_t)strtoul(argv[2], NULL, 10),
+                           (uint32_t)strtoul(argv[3], NULL, 10));
+    printf("summary steps=%u events=%u faults=0x%x digest=0x%08x\n",
+           (unsigned)bench_summary.steps, (unsigned)bench_summary.events,
+           (unsigned)bench_summary.faults, (unsigned)bench_summary.digest);
+    return status;
 }
 #endif

@@ -32,6 +32,8 @@ from __future__ import annotations
 import argparse
 import json
 import statistics
+import struct
+import subprocess
 import sys
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -65,6 +67,8 @@ BRANCH = {"b": 3, "bx": 3, "blx": 3, "bl": 4}
 SYSTEM = {"mrs": 4, "msr": 4, "dmb": 4, "dsb": 4, "isb": 4}
 #: The 48 MHz budget of one 1 ms control step, in cycles.
 BUDGET = 48_000
+#: bench_summary in bench_firmware.c: four uint32.
+SUMMARY = ("steps", "events", "faults", "digest")
 
 
 class BenchError(RuntimeError):
@@ -192,9 +196,10 @@ def emulate(
     entries: set[int],
     ram: list[tuple[int, bytes]] = (),  # type: ignore[assignment]
     regs: dict[int, int] | None = None,
-) -> tuple[Counter, int]:
+) -> tuple[Counter, int, Any]:
     """Run ``code`` (flash at 0) on the Cortex-M0 from ``start`` to ``until``, counting the
-    cycles of every call to an address in ``entries``; returns the counter and r0."""
+    cycles of every call to an address in ``entries``; returns the counter, r0 and the
+    emulator (to read memory)."""
     uc = unicorn.Uc(unicorn.UC_ARCH_ARM, unicorn.UC_MODE_THUMB | unicorn.UC_MODE_MCLASS)
     uc.ctl_set_cpu_model(arm_const.UC_CPU_ARM_CORTEX_M0)
     uc.mem_map(FLASH[0], FLASH[1], unicorn.UC_PROT_READ | unicorn.UC_PROT_EXEC)
@@ -217,7 +222,7 @@ def emulate(
     except unicorn.UcError as exc:
         pc = uc.reg_read(arm_const.UC_ARM_REG_PC)
         raise BenchError(f"emulation stopped at 0x{pc:x}: {exc}") from None
-    return counter, uc.reg_read(arm_const.UC_ARM_REG_R0)
+    return counter, uc.reg_read(arm_const.UC_ARM_REG_R0), uc
 
 
 def run_piece(
@@ -234,7 +239,7 @@ def run_piece(
         arm_const.UC_ARM_REG_R2: 0,  # one whole gait cycle
     }
     try:
-        counter, status = emulate(
+        counter, status, uc = emulate(
             code,
             syms["bench_run"],
             RETURN,
@@ -242,6 +247,8 @@ def run_piece(
             [*ram, (arg, piece.encode() + b"\0")],
             regs,
         )
+        words = struct.unpack("<4I", uc.mem_read(syms["bench_summary"], 16))
+        summary = dict(zip(SUMMARY, words, strict=True))
     except BenchError as exc:
         raise BenchError(f"{piece}: {exc}") from None
     if status != 0:
@@ -260,7 +267,22 @@ def run_piece(
         "first_step_cycles": cycles[0],
         "mean_instructions": statistics.fmean(i for _, i in counter.calls),
         "budget_48mhz_1ms_pct": 100.0 * max(cycles) / BUDGET,
+        "summary": summary,
     }
+
+
+def host_summary(host: Path, piece: str, warm: int) -> dict[str, int]:
+    """The same run on the host build (``bench_firmware PIECE WARM 0``): its summary line."""
+    out = subprocess.run(
+        [str(host), piece, str(warm), "0"], capture_output=True, text=True, check=False
+    )
+    for line in out.stdout.splitlines():
+        if line.startswith("summary "):
+            fields = dict(kv.split("=") for kv in line.split()[1:])
+            return {k: int(fields[k], 0) for k in SUMMARY}
+    raise BenchError(
+        f"{host} {piece}: no summary line (exit {out.returncode}): {out.stderr}"
+    )
 
 
 def markdown(rows: list[dict[str, Any]]) -> str:
@@ -282,6 +304,36 @@ def markdown(rows: list[dict[str, Any]]) -> str:
     return "\n".join(out) + "\n"
 
 
+def check(rows: list[dict[str, Any]], host: Path, warm: int) -> int:
+    """Compare each piece's run on the emulated Cortex-M0 with the host build's."""
+    bad = 0
+    for r in rows:
+        m0, x86 = r["summary"], host_summary(host, r["piece"], warm)
+        same = m0 == x86
+        bad += not same
+        print(
+            f"bench_m0: {r['piece']:13s} {'same' if same else 'DIFFERENT'}: "
+            f"Cortex-M0 {fmt(m0)}; host {fmt(x86)}"
+        )
+    if bad:
+        print(
+            f"bench_m0: {bad} piece(s) behave differently on the Cortex-M0",
+            file=sys.stderr,
+        )
+        return 1
+    print(
+        f"bench_m0: all {len(rows)} pieces give the same outputs, step by step, on both targets"
+    )
+    return 0
+
+
+def fmt(s: dict[str, int]) -> str:
+    return (
+        f"{s['steps']} steps, {s['events']} events, faults 0x{s['faults']:x}, "
+        f"digest 0x{s['digest']:08x}"
+    )
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(
         description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
@@ -293,10 +345,20 @@ def main() -> int:
     )
     ap.add_argument("--markdown", type=Path, help="also write the table here")
     ap.add_argument("--json", action="store_true", help="print the numbers as JSON")
+    ap.add_argument(
+        "--check",
+        type=Path,
+        metavar="HOST_BENCH",
+        help="a test, not a measurement: run every piece on the host build too "
+        "(build/bench/bench_firmware) and fail unless both targets give the same steps, "
+        "events, faults and digest of every output",
+    )
     args = ap.parse_args()
     try:
         image = load(args.elf)
         rows = [run_piece(image, p, args.warm) for p in args.piece or PIECES]
+        if args.check:
+            return check(rows, args.check, args.warm)
     except (BenchError, OSError, KeyError) as exc:
         print(f"bench_m0: {exc}", file=sys.stderr)
         return 1

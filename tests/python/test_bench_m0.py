@@ -34,7 +34,7 @@ def measure(m0: ModuleType, func: bytes) -> tuple[int, int]:
     # 0x100: BL 0x200 (offset 0xFC: S=0, J1=J2=1, imm11=0x7E); 0x104, 0x106: NOP.
     code[0x100:0x108] = thumb(0xF000, 0xF87E, 0xBF00, 0xBF00)
     code[0x200 : 0x200 + len(func)] = func
-    counter, _ = m0.emulate(bytes(code), 0x100, 0x106, {0x200})
+    counter, _, _ = m0.emulate(bytes(code), 0x100, 0x106, {0x200})
     assert len(counter.calls) == 1
     return counter.calls[0]
 
@@ -76,3 +76,16 @@ def test_an_instruction_the_m0_lacks_stops_the_count(m0: ModuleType) -> None:
         m0.BenchError, match="no Cortex-M0 timing for 'sdiv r0, r0, r1' at 0x200"
     ):
         measure(m0, thumb(0xFB90, 0xF0F1, 0x4770))
+
+
+def test_the_cross_target_check_fails_on_any_difference(
+    m0: ModuleType, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    same = {"steps": 2400, "events": 15, "faults": 0, "digest": 0x0DC30767}
+    rows = [{"piece": "sync", "summary": dict(same)}]
+    monkeypatch.setattr(m0, "host_summary", lambda _h, _p, _w: dict(same))
+    assert m0.check(rows, Path("host"), 1) == 0
+    monkeypatch.setattr(m0, "host_summary", lambda _h, _p, _w: {**same, "digest": 1})
+    assert m0.check(rows, Path("host"), 1) == 1
+    out = capsys.readouterr()
+    assert "sync          DIFFERENT" in out.out and "behave differently" in out.err
