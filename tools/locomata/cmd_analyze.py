@@ -514,8 +514,9 @@ def add_common(p: argparse.ArgumentParser) -> None:
         "--reader",
         choices=("auto", "fast", "python-can"),
         default="auto",
-        help="candump .log reader: the numpy fast path (auto) or python-can's "
-        "LogReader + cantools (same result, slower); other formats use python-can",
+        help="candump .log reader: the fast path (auto; a compiled line scanner, or numpy "
+        "when it is not built) or python-can's LogReader + cantools (same result, about "
+        "70x slower); other formats use python-can",
     )
     p.add_argument(
         "--skip-bad",
