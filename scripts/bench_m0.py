@@ -45,8 +45,10 @@ from elftools.elf.constants import SH_FLAGS
 from elftools.elf.elffile import ELFFile
 from unicorn import arm_const
 
-FLASH = (0x00000000, 512 * 1024)
+FLASH = (0x00000000, 1024 * 1024)
 RAM = (0x20000000, 4 * 1024 * 1024)
+#: A page of memory-mapped words the test runtime writes (tests/m0/m0_runtime.c).
+MMIO = (0x40000000, 0x1000)
 #: Where bench_run returns to (a word in flash after the image; never executed).
 RETURN = FLASH[0] + FLASH[1] - 16
 PIECES = ("sync", "combinational", "async", "async_robust", "app", "legnode")
@@ -196,14 +198,26 @@ def emulate(
     entries: set[int],
     ram: list[tuple[int, bytes]] = (),  # type: ignore[assignment]
     regs: dict[int, int] | None = None,
+    on_mmio: Any = None,
+    timeout_s: float = 0.0,
 ) -> tuple[Counter, int, Any]:
     """Run ``code`` (flash at 0) on the Cortex-M0 from ``start`` to ``until``, counting the
-    cycles of every call to an address in ``entries``; returns the counter, r0 and the
-    emulator (to read memory)."""
+    cycles of every call to an address in ``entries`` (no counting, at full speed, when it
+    is empty); ``on_mmio(uc, address, value)`` sees every write to the MMIO page.  Returns
+    the counter, r0 and the emulator (to read memory).  ``timeout_s`` (0: none) bounds the
+    run; the caller tells a run that timed out by what it did not see."""
     uc = unicorn.Uc(unicorn.UC_ARCH_ARM, unicorn.UC_MODE_THUMB | unicorn.UC_MODE_MCLASS)
     uc.ctl_set_cpu_model(arm_const.UC_CPU_ARM_CORTEX_M0)
     uc.mem_map(FLASH[0], FLASH[1], unicorn.UC_PROT_READ | unicorn.UC_PROT_EXEC)
     uc.mem_map(RAM[0], RAM[1], unicorn.UC_PROT_READ | unicorn.UC_PROT_WRITE)
+    uc.mem_map(MMIO[0], MMIO[1], unicorn.UC_PROT_READ | unicorn.UC_PROT_WRITE)
+    if on_mmio is not None:
+        uc.hook_add(
+            unicorn.UC_HOOK_MEM_WRITE,
+            lambda u, _access, address, _size, value, _user: on_mmio(u, address, value),
+            begin=MMIO[0],
+            end=MMIO[0] + MMIO[1] - 1,
+        )
     flash = code.ljust(FLASH[1], b"\0")
     uc.mem_write(FLASH[0], flash)
     for addr, data in ram:
@@ -216,9 +230,10 @@ def emulate(
     )
     md.detail = True
     counter = Counter(md, flash, entries)
-    uc.hook_add(unicorn.UC_HOOK_BLOCK, counter.hook)
+    if entries:
+        uc.hook_add(unicorn.UC_HOOK_BLOCK, counter.hook)
     try:
-        uc.emu_start(start | 1, until)
+        uc.emu_start(start | 1, until, timeout=int(timeout_s * 1e6))
     except unicorn.UcError as exc:
         pc = uc.reg_read(arm_const.UC_ARM_REG_PC)
         raise BenchError(f"emulation stopped at 0x{pc:x}: {exc}") from None

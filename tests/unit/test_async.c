@@ -236,6 +236,9 @@ static void check_dot(const char *path)
 
 static void test_the_graphviz_diagrams_in_docs_are_the_built_diagrams(void)
 {
+#ifdef LM_TEST_NO_FILES
+    TEST_IGNORE_MESSAGE("reads docs/diagrams/*.dot: no file system on this target");
+#endif
     TEST_ASSERT_EQUAL_INT(LM_OK, init_kind(&crawl, LM_CTRL_ASYNC, 0));
     check_dot("docs/diagrams/async_crawl.dot");
     TEST_ASSERT_EQUAL_INT(LM_OK, init_kind(&crawl, LM_CTRL_ASYNC_ROBUST, 0));
