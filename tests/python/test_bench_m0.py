@@ -2,25 +2,17 @@
 
 from __future__ import annotations
 
-import importlib.util
 import struct
-import sys
 from pathlib import Path
 from types import ModuleType
 
 import pytest
-
-SCRIPT = Path(__file__).resolve().parents[2] / "scripts" / "bench_m0.py"
+from scripts_loader import load_script
 
 
 @pytest.fixture(scope="module")
 def m0() -> ModuleType:
-    spec = importlib.util.spec_from_file_location("bench_m0", SCRIPT)
-    assert spec is not None and spec.loader is not None
-    mod = importlib.util.module_from_spec(spec)
-    sys.modules["bench_m0"] = mod
-    spec.loader.exec_module(mod)
-    return mod
+    return load_script("bench_m0.py", "bench_m0")
 
 
 def thumb(*halfwords: int) -> bytes:

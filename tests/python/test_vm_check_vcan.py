@@ -2,27 +2,20 @@
 
 from __future__ import annotations
 
-import importlib.util
 import json
-import sys
 from pathlib import Path
 from types import ModuleType
 from typing import Any
 
 import pytest
+from scripts_loader import load_script
 
-SCRIPT = Path(__file__).resolve().parents[2] / "scripts" / "vm" / "check_vcan.py"
 FIG1 = ["0000", "0001", "0000", "0100", "0000", "0010", "0000", "1000"]
 
 
 @pytest.fixture(scope="module")
 def check() -> ModuleType:
-    spec = importlib.util.spec_from_file_location("vm_check_vcan", SCRIPT)
-    assert spec is not None and spec.loader is not None
-    module = importlib.util.module_from_spec(spec)
-    sys.modules["vm_check_vcan"] = module
-    spec.loader.exec_module(module)
-    return module
+    return load_script("vm/check_vcan.py", "vm_check_vcan")
 
 
 def candump_lines(frames: list[str], t0: float = 1700000000.0) -> str:

@@ -2,15 +2,13 @@
 
 from __future__ import annotations
 
-import importlib.util
 import lzma
 import sys
 from pathlib import Path
 from types import ModuleType
 
 import pytest
-
-SCRIPT = Path(__file__).resolve().parents[2] / "scripts" / "vm" / "initramfs.py"
+from scripts_loader import load_script
 
 # Lines as depmod writes them for Debian's 6.1 kernel (dependencies of 9p and
 # vcan, abridged): each line lists every module the first one needs.
@@ -28,12 +26,7 @@ kernel/drivers/net/can/vcan.ko: kernel/drivers/net/can/dev/can-dev.ko
 
 @pytest.fixture(scope="module")
 def initramfs() -> ModuleType:
-    spec = importlib.util.spec_from_file_location("vm_initramfs", SCRIPT)
-    assert spec is not None and spec.loader is not None
-    module = importlib.util.module_from_spec(spec)
-    sys.modules["vm_initramfs"] = module
-    spec.loader.exec_module(module)
-    return module
+    return load_script("vm/initramfs.py", "vm_initramfs")
 
 
 @pytest.fixture
