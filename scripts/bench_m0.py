@@ -22,8 +22,9 @@ address, never a guess:
 
 So the numbers are the core's own cycles, without flash wait states, bus contention or
 interrupts.  Per piece it reports the mean, the largest and the first step of a gait cycle
-over one whole cycle after a warm-up cycle, and the share of a 1 ms control period on a
-48 MHz part.  A measurement, not a test; it fails only if the emulation or the driver does
+over one whole cycle after a warm-up cycle, the share of a 1 ms control period on a
+48 MHz part, and the deepest the stack goes in any step (from the stack pointer at each block
+and the PUSH / SUB SP inside it; the caller's frame not counted).  A measurement, not a test; it fails only if the emulation or the driver does
 (a faulted controller does less work, so the number would lie).
 """
 
@@ -85,6 +86,26 @@ class Block:
     cycles: int
     instructions: int
     conditional_end: int | None  # the fall-through address, when it ends in a B<cond>
+    #: The lowest the stack pointer goes within the block, relative to its value at the
+    #: block's start (PUSH, SUB SP; <= 0).
+    sp_low: int = 0
+
+
+def sp_change(insn: Any) -> int:
+    """What one instruction adds to SP (PUSH/POP of N registers, ADD/SUB SP, #imm)."""
+    m = insn.mnemonic
+    ops = insn.operands
+    if m in ("push", "pop"):
+        return (-4 if m == "push" else 4) * len(ops)
+    if (
+        m in ("add", "sub")
+        and ops
+        and ops[0].type == capstone.arm.ARM_OP_REG
+        and insn.reg_name(ops[0].reg) == "sp"
+        and ops[-1].type == capstone.arm.ARM_OP_IMM
+    ):
+        return ops[-1].imm if m == "add" else -ops[-1].imm
+    return 0
 
 
 def cost(insn: Any) -> tuple[int, bool]:
@@ -124,19 +145,24 @@ class Counter:
     cycles: int = 0
     instructions: int = 0
     pending: int | None = None
-    calls: list[tuple[int, int]] = field(default_factory=list)
+    sp_entry: int = 0
+    sp_min: int = 0
+    #: (cycles, instructions, stack bytes) of every measured call.
+    calls: list[tuple[int, int, int]] = field(default_factory=list)
 
     def block(self, address: int, size: int) -> Block:
         b = self.blocks.get(address)
         if b is None:
-            cyc = n = 0
+            cyc = n = sp = low = 0
             cond = None
             for insn in self.md.disasm(self.code[address : address + size], address):
                 c, is_cond = cost(insn)
                 cyc += c
                 n += 1
                 cond = insn.address + insn.size if is_cond else None
-            b = self.blocks[address] = Block(cyc, n, cond)
+                sp += sp_change(insn)
+                low = min(low, sp)
+            b = self.blocks[address] = Block(cyc, n, cond, low)
         return b
 
     def hook(self, uc: Any, address: int, size: int, _user: Any) -> None:
@@ -146,12 +172,15 @@ class Counter:
             self.ret = uc.reg_read(arm_const.UC_ARM_REG_LR) & ~1
             self.cycles = self.instructions = 0
             self.pending = None
+            self.sp_entry = self.sp_min = uc.reg_read(arm_const.UC_ARM_REG_SP)
         elif address == self.ret:
             if self.pending is not None:  # cannot happen: a return is unconditional
                 raise BenchError(
                     f"conditional branch pending at the return 0x{address:x}"
                 )
-            self.calls.append((self.cycles, self.instructions))
+            self.calls.append(
+                (self.cycles, self.instructions, self.sp_entry - self.sp_min)
+            )
             self.ret = None
             return
         if self.pending is not None:
@@ -161,6 +190,9 @@ class Counter:
         self.cycles += b.cycles
         self.instructions += b.instructions
         self.pending = b.conditional_end
+        if b.sp_low:
+            sp = uc.reg_read(arm_const.UC_ARM_REG_SP) + b.sp_low
+            self.sp_min = min(self.sp_min, sp)
 
 
 def load(path: Path) -> tuple[bytes, list[tuple[int, bytes]], dict[str, int]]:
@@ -272,7 +304,7 @@ def run_piece(
         )
     if not counter.calls:
         raise BenchError(f"{piece}: no measured call")
-    cycles = [c for c, _ in counter.calls]
+    cycles = [c for c, _, _ in counter.calls]
     return {
         "piece": piece,
         "steps": len(cycles),
@@ -280,7 +312,8 @@ def run_piece(
         "max_cycles": max(cycles),
         "min_cycles": min(cycles),
         "first_step_cycles": cycles[0],
-        "mean_instructions": statistics.fmean(i for _, i in counter.calls),
+        "mean_instructions": statistics.fmean(i for _, i, _ in counter.calls),
+        "max_stack_bytes": max(st for _, _, st in counter.calls),
         "budget_48mhz_1ms_pct": 100.0 * max(cycles) / BUDGET,
         "summary": summary,
     }
@@ -306,15 +339,15 @@ def markdown(rows: list[dict[str, Any]]) -> str:
         "",
         (
             "| piece | steps | mean cycles/step | max | min | first step of a cycle "
-            "| mean instructions/step | max, % of 1 ms at 48 MHz |"
+            "| mean instructions/step | max, % of 1 ms at 48 MHz | stack, bytes |"
         ),
-        "|---|---|---|---|---|---|---|---|",
+        "|---|---|---|---|---|---|---|---|---|",
     ]
     for r in rows:
         out.append(
             f"| {r['piece']} | {r['steps']} | {r['mean_cycles']:.1f} | {r['max_cycles']} "
             f"| {r['min_cycles']} | {r['first_step_cycles']} | {r['mean_instructions']:.1f} "
-            f"| {r['budget_48mhz_1ms_pct']:.2f} % |"
+            f"| {r['budget_48mhz_1ms_pct']:.2f} % | {r['max_stack_bytes']} |"
         )
     return "\n".join(out) + "\n"
 
