@@ -16,18 +16,10 @@ static lm_err valid_cycle_ticks(const lm_gait *g, lm_gait_where *where, uint32_t
     return lm_gait_cycle_ticks(g, tau);
 }
 
-lm_err lm_shiftreg_init(lm_shiftreg *s, const lm_gait *g, uint32_t cycle_us,
-                        lm_gait_where *where)
+/* Both initialisers end here, the gait validated and its cycle tau ticks long. */
+static lm_err start(lm_shiftreg *s, const lm_gait *g, uint32_t tau, uint32_t cycle_us)
 {
-    if (s == NULL || g == NULL) {
-        return LM_E_NULL;
-    }
-    uint32_t tau = 0u;
-    lm_err e = valid_cycle_ticks(g, where, &tau);
-    if (e != LM_OK) {
-        return e;
-    }
-    e = lm_tickgen_init(&s->timer, tau, cycle_us);
+    lm_err e = lm_tickgen_init(&s->timer, tau, cycle_us);
     if (e != LM_OK) {
         return e;
     }
@@ -39,6 +31,17 @@ lm_err lm_shiftreg_init(lm_shiftreg *s, const lm_gait *g, uint32_t cycle_us,
         lm_legseq_init(&s->leg[i]);
     }
     return LM_OK;
+}
+
+lm_err lm_shiftreg_init(lm_shiftreg *s, const lm_gait *g, uint32_t cycle_us,
+                        lm_gait_where *where)
+{
+    if (s == NULL || g == NULL) {
+        return LM_E_NULL;
+    }
+    uint32_t tau = 0u;
+    lm_err e = valid_cycle_ticks(g, where, &tau);
+    return e != LM_OK ? e : start(s, g, tau, cycle_us);
 }
 
 lm_err lm_shiftreg_init_tick(lm_shiftreg *s, const lm_gait *g, uint32_t tick_us,
@@ -56,7 +59,7 @@ lm_err lm_shiftreg_init_tick(lm_shiftreg *s, const lm_gait *g, uint32_t tick_us,
     if (cycle == 0u || cycle > LM_TICKGEN_CYCLE_MAX_US) {
         return LM_E_CYCLE_RANGE;
     }
-    return lm_shiftreg_init(s, g, (uint32_t)cycle, where);
+    return start(s, g, tau, (uint32_t)cycle);
 }
 
 lm_err lm_shiftreg_set_cycle(lm_shiftreg *s, uint32_t cycle_us, uint32_t now_us)
