@@ -189,6 +189,18 @@ def _leg_changes(rows: Sequence[int], leg: int) -> tuple[int, int]:
     return ups, downs
 
 
+def _parse_rows(rows: Sequence[str], legs: int | None) -> tuple[int, tuple[int, ...]]:
+    """(legs, row masks) of rows given as '0'/'1' strings, leg 1 leftmost; ``legs``
+    defaults to the first row's length.  Not yet validated as a gait."""
+    if legs is None:
+        if not rows:
+            raise GaitError("rows_range", "no rows: a gait matrix has at least one row")
+        legs = len(rows[0])
+    if not 1 <= legs <= MAX_LEGS:
+        raise GaitError("legs_range", f"{legs} legs: a gait needs 1..{MAX_LEGS} legs")
+    return legs, tuple(parse_row(s, legs, r) for r, s in enumerate(rows))
+
+
 @dataclass(frozen=True)
 class GaitMatrix:
     """A gait matrix G (Definition 4): ``legs`` columns, rows as bitmasks (leg i = bit i-1).
@@ -208,13 +220,7 @@ class GaitMatrix:
     @classmethod
     def from_strings(cls, rows: Sequence[str], legs: int | None = None) -> GaitMatrix:
         """Rows as '0'/'1' strings, leg 1 leftmost.  ``legs`` defaults to the first row's length."""
-        if legs is None:
-            if not rows:
-                raise GaitError("rows_range", "no rows: a gait matrix has at least one row")
-            legs = len(rows[0])
-        if not 1 <= legs <= MAX_LEGS:
-            raise GaitError("legs_range", f"{legs} legs: a gait needs 1..{MAX_LEGS} legs")
-        masks = tuple(parse_row(s, legs, r) for r, s in enumerate(rows))
+        legs, masks = _parse_rows(rows, legs)
         validate(legs, masks)
         return cls(legs, masks)
 
@@ -395,13 +401,7 @@ class Realization:
         if isinstance(rows, GaitMatrix):
             validate(rows.legs, rows.rows, ts)
             return cls(rows, ts)
-        if legs is None:
-            if not rows:
-                raise GaitError("rows_range", "no rows: a gait matrix has at least one row")
-            legs = len(rows[0])
-        if not 1 <= legs <= MAX_LEGS:
-            raise GaitError("legs_range", f"{legs} legs: a gait needs 1..{MAX_LEGS} legs")
-        masks = tuple(parse_row(s, legs, r) for r, s in enumerate(rows))
+        legs, masks = _parse_rows(rows, legs)
         validate(legs, masks, ts)
         return cls(GaitMatrix(legs, masks), ts)
 
