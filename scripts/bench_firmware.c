@@ -40,13 +40,6 @@
 #define STEP_US 1000u
 #define T0 1000000u
 
-static const lm_gait crawl = {
-    .legs = 4,
-    .rows = 8,
-    .row = {0x00, 0x08, 0x00, 0x02, 0x00, 0x04, 0x00, 0x01},
-    .duration = {2, 1, 2, 1, 2, 1, 2, 1},
-};
-
 static union {
     lm_shiftreg sync;
     lm_comb comb;
@@ -134,11 +127,12 @@ __attribute__((noinline)) void bench_measured_legnode_step(lm_legnode *n, uint32
     lm_legnode_step(n, t, fb, act);
 }
 
-static const lm_gait *walk_gait(void)
+/* A gait of the firmware's catalog (crawl: Fig. 1; walk: Muybridge's), NULL if missing. */
+static const lm_gait *catalog_gait(const char *name)
 {
-    int id = lm_gait_catalog_find("walk");
+    int id = lm_gait_catalog_find(name);
     if (id < 0) {
-        BENCH_LOG("bench_firmware: the gait catalog has no \"walk\"\n");
+        BENCH_LOG("bench_firmware: the gait catalog has no \"%s\"\n", name);
         return NULL;
     }
     return &lm_gait_catalog_get((uint8_t)id)->gait;
@@ -204,14 +198,15 @@ static int run_controller(const lm_gait *g, uint32_t warm_steps, uint32_t window
     return faults != 0u;
 }
 
-static int run_app(uint32_t warm_steps, uint32_t window, bool measure_legnode)
+static int run_app(const lm_gait *crawl, uint32_t warm_steps, uint32_t window,
+                   bool measure_legnode)
 {
     static lm_app app;
     static lm_legnode node[4];
     hal_fake_reset();
     lm_app_config cfg = {.port = hal_fake_port(0), .controller = LM_CTRL_SYNC, .gait_id = 0,
                          .cycle_time_ms = 0};
-    lm_err e = lm_app_init_gait(&app, &cfg, &crawl, T0);
+    lm_err e = lm_app_init_gait(&app, &cfg, crawl, T0);
     for (uint8_t leg = 1; e == LM_OK && leg <= 4u; leg++) {
         e = lm_legnode_init(&node[leg - 1u], hal_fake_port(leg), leg, T0);
     }
@@ -220,7 +215,7 @@ static int run_app(uint32_t warm_steps, uint32_t window, bool measure_legnode)
         return 1;
     }
     leg_model_init(&model, 4);
-    (void)leg_model_place_from_gait(&model, &crawl);
+    (void)leg_model_place_from_gait(&model, crawl);
     lm_can_frame start = {.id = LM_CAN_ID_CTRL_CMD, .dlc = 8, .data = {LM_CAN_CMD_START}};
     uint32_t t = T0;
     for (uint32_t i = 0; i < warm_steps + window; i++, t += STEP_US) {
@@ -277,16 +272,19 @@ int bench_run(const char *piece, uint32_t warm_cycles, uint32_t window)
 {
     bench_summary = (bench_summary_t){.digest = 2166136261u};
     const uint32_t crawl_steps = 1200u;  /* 12 ticks x 100 ms at 1 ms per step */
+    const lm_gait *g = catalog_gait("crawl");
+    if (g == NULL) {
+        return 1;
+    }
     if (strcmp(piece, "app") == 0 || strcmp(piece, "legnode") == 0) {
-        return run_app(warm_cycles * crawl_steps, window != 0u ? window : crawl_steps,
+        return run_app(g, warm_cycles * crawl_steps, window != 0u ? window : crawl_steps,
                        strcmp(piece, "legnode") == 0);
     }
-    const lm_gait *g = &crawl;
     if (strcmp(piece, "sync") == 0) {
         kind = LM_CTRL_SYNC;
     } else if (strcmp(piece, "combinational") == 0) {
         kind = LM_CTRL_COMBINATIONAL;
-        g = walk_gait();
+        g = catalog_gait("walk");
         if (g == NULL) {
             return 1;
         }
