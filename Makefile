@@ -182,40 +182,40 @@ unit: $(TEST_BINS)
 # on the emulated core by scripts/run_unity_m0.py (unicorn): 32-bit Thumb code, soft float,
 # newlib-nano; Unity prints through tests/m0/m0_runtime.c.
 M0_DIR       := $(BUILD)/m0
-M0_CFLAGS    := $(CSTD) -mcpu=cortex-m0 -mthumb -O1 -g -ffunction-sections -fdata-sections \
+M0_BASE      := $(CSTD) -mcpu=cortex-m0 -mthumb -O1 -g -ffunction-sections -fdata-sections \
                 $(FW_INC) -Itests/support -Itests/m0 -I$(UNITY_DIR) -I$(BUILD)/gen \
                 -DUNITY_INCLUDE_DOUBLE '-DUNITY_OUTPUT_CHAR(a)=m0_putchar(a)' \
                 '-DUNITY_OUTPUT_CHAR_HEADER_DECLARATION=m0_putchar(int)' -DLM_TEST_NO_FILES
+M0_CFLAGS    := $(M0_BASE) $(WARN)
 M0_OBJS      := $(patsubst firmware/src/%.c,$(M0_DIR)/fw/%.o,$(FW_SRCS)) \
                 $(patsubst tests/support/%.c,$(M0_DIR)/support/%.o,$(SUPPORT_SRCS)) \
                 $(M0_DIR)/m0_runtime.o $(M0_DIR)/unity.o
 M0_TEST_BINS := $(patsubst tests/unit/%.c,$(M0_DIR)/%.elf,$(TEST_SRCS))
 
 $(M0_DIR)/unity.o: $(UNITY_DIR)/.verified
-	@scripts/ensure-apt.sh $(APT_CROSS)
 	@mkdir -p $(@D)
-	@echo "  ARMCC   unity.c (Cortex-M0 test build)"
-	$(Q)$(ARM_CC) $(M0_CFLAGS) -c $(UNITY_DIR)/unity.c -o $@
+	@echo "  ARM-CC  unity.c (Cortex-M0 test build)"
+	$(Q)$(ARM_CC) $(M0_BASE) -c $(UNITY_DIR)/unity.c -o $@
 
 $(M0_DIR)/m0_runtime.o: tests/m0/m0_runtime.c tests/m0/m0_runtime.h
 	@mkdir -p $(@D)
-	$(Q)$(ARM_CC) $(M0_CFLAGS) $(WARN) -c $< -o $@
+	$(Q)$(ARM_CC) $(M0_CFLAGS) -c $< -o $@
 
 $(M0_DIR)/fw/%.o: firmware/src/%.c $(FW_HDRS)
 	@mkdir -p $(@D)
-	@echo "  ARMCC   $< (Cortex-M0 test build)"
-	$(Q)$(ARM_CC) $(M0_CFLAGS) $(WARN) -c $< -o $@
+	@echo "  ARM-CC  $< (Cortex-M0 test build)"
+	$(Q)$(ARM_CC) $(M0_CFLAGS) -c $< -o $@
 
 $(M0_DIR)/support/%.o: tests/support/%.c $(FW_HDRS) $(wildcard tests/support/*.h) \
                        $(UNITY_DIR)/.verified
 	@mkdir -p $(@D)
-	$(Q)$(ARM_CC) $(M0_CFLAGS) $(WARN) -c $< -o $@
+	$(Q)$(ARM_CC) $(M0_CFLAGS) -c $< -o $@
 
 $(M0_DIR)/test_%.elf: tests/unit/test_%.c $(M0_OBJS) $(GEN_HDRS) scripts/m0_emu.ld \
                       $(wildcard tests/support/*.h)
 	@mkdir -p $(@D)
-	@echo "  ARMLD   $@"
-	$(Q)$(ARM_CC) $(M0_CFLAGS) $(WARN) $< $(M0_OBJS) -nostartfiles --specs=nano.specs \
+	@echo "  ARM-LD  $@"
+	$(Q)$(ARM_CC) $(M0_CFLAGS) $< $(M0_OBJS) -nostartfiles --specs=nano.specs \
 	    --specs=nosys.specs -Wl,--gc-sections -Tscripts/m0_emu.ld -Wl,--entry=m0_start \
 	    -Wl,--start-group -lc_nano -lgcc -lnosys -Wl,--end-group -o $@
 
@@ -265,9 +265,8 @@ $(BENCH_DIR)/bench_firmware: scripts/bench_firmware.c $(FW_SRCS) $(BENCH_SUPPORT
 # scripts/bench_m0.py, which counts cycles with the Cortex-M0's instruction timings.
 $(BENCH_DIR)/bench_m0.elf: scripts/bench_firmware.c scripts/m0_emu.ld $(FW_SRCS) \
                            $(BENCH_SUPPORT) $(FW_HDRS) $(wildcard tests/support/*.h)
-	@scripts/ensure-apt.sh $(APT_CROSS)
 	@mkdir -p $(@D)
-	@echo "  ARMCC   $@"
+	@echo "  ARM-CC  $@"
 	$(Q)$(ARM_CC) $(ARM_CFLAGS) -DBENCH_M0 -Itests/support -g scripts/bench_firmware.c \
 	    $(FW_SRCS) $(BENCH_SUPPORT) -nostartfiles -Wl,--gc-sections -Tscripts/m0_emu.ld -Wl,--entry=bench_run \
 	    -Wl,--start-group -lgcc -lc_nano -Wl,--end-group -o $@
