@@ -36,6 +36,7 @@ import statistics
 import struct
 import subprocess
 import sys
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -228,7 +229,7 @@ def emulate(
     start: int,
     until: int,
     entries: set[int],
-    ram: list[tuple[int, bytes]] = (),  # type: ignore[assignment]
+    ram: Sequence[tuple[int, bytes]] = (),
     regs: dict[int, int] | None = None,
     on_mmio: Any = None,
     timeout_s: float = 0.0,

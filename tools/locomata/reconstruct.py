@@ -446,14 +446,12 @@ def _merge_events(
     legs: int,
 ) -> tuple[list[tuple[float, int, int]], list[MergedRow], list[tuple[int, float]]]:
     """Cluster events closer than ``threshold``; returns the merged events, the merged rows
-    and the (leg, time) of events that cancelled (a leg changing twice inside one cluster)."""
+    and the (leg, time) of events that cancelled (a leg changing twice inside one cluster).
+    analyze_tracks calls it only when some row is shorter than the threshold."""
     merged: list[tuple[float, int, int]] = []
     rows: list[MergedRow] = []
     cancelled: list[tuple[int, float]] = []
     n = len(events)
-    if n < 2 or min(b[0] - a[0] for a, b in itertools.pairwise(events)) >= threshold:
-        return list(events), rows, cancelled  # no row is shorter than the threshold
-    # (analyze_tracks calls this only when some row is shorter.)
     state = dict(state_at)
     i = 0
     while i < n:
