@@ -556,12 +556,12 @@ class _Part:
     #: a strict line, or ("s", python-can's float seconds) from any other.
     first: tuple[str, float] | None = None
     last: tuple[str, float] | None = None
-    #: The decoded frames: id, line, absolute time (t_us where ``slow`` is False, else t_s).
+    #: The decoded frames: id, line, absolute time in integer microseconds — except the
+    #: frames python-can parsed, whose float seconds are in ``slow_s`` by index.
     fid: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
     line: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
     t_us: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
-    t_s: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.float64))
-    slow: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=bool))
+    slow_s: dict[int, float] = field(default_factory=dict)
     signals: dict[str, np.ndarray] = field(default_factory=dict)
 
 
@@ -635,11 +635,6 @@ def _read_part(
         want[[r for r in w_slow.tolist() if r not in malformed]] = True
     part.counts = counts
     rows = np.flatnonzero(want)
-    r_slow = ~ok[rows]
-    r_ts = np.zeros(rows.size, dtype=np.float64)
-    if r_slow.any():
-        for i in np.flatnonzero(r_slow).tolist():
-            r_ts[i] = slow_t[int(rows[i])]
     r_tus = t_abs[rows]
     r_word = word[rows]
     r_nb = nbytes[rows]
@@ -660,16 +655,10 @@ def _read_part(
             )
             part.problems.append((int(r_line[i]), why))
         good = ~bad
-        r_fid, r_line, r_tus, r_ts, r_slow = (
-            r_fid[good],
-            r_line[good],
-            r_tus[good],
-            r_ts[good],
-            r_slow[good],
-        )
+        rows, r_fid, r_line, r_tus = rows[good], r_fid[good], r_line[good], r_tus[good]
         sig = {k: v[good] for k, v in sig.items()}
-    part.fid, part.line, part.t_us, part.t_s, part.slow = r_fid, r_line, r_tus, r_ts, r_slow
-    part.signals = sig
+    part.fid, part.line, part.t_us, part.signals = r_fid, r_line, r_tus, sig
+    part.slow_s = {i: slow_t[int(rows[i])] for i in np.flatnonzero(~ok[rows]).tolist()}
     return part
 
 
@@ -726,8 +715,6 @@ def read_candump_fast(
     # python-can's float timestamps: below 4e9 s, t_us / 1e6 is the correctly rounded double
     # python-can parses, and the difference of two such doubles is within 0.5 us.
     t_us = np.concatenate([part.t_us for part in parts])
-    t_s = np.concatenate([part.t_s for part in parts])
-    slow = np.concatenate([part.slow for part in parts])
     if first[0] == "us":
         t0_us = int(first[1])
         t0_s = t0_us / 1e6
@@ -735,8 +722,11 @@ def read_candump_fast(
     else:
         t0_s = float(first[1])
         r_t = np.rint((t_us / 1e6 - t0_s) * 1e6).astype(np.int64)
-    for i in np.flatnonzero(slow).tolist():
-        r_t[i] = round((float(t_s[i]) - t0_s) * 1e6)
+    offset = 0
+    for part in parts:
+        for i, when in part.slow_s.items():
+            r_t[offset + i] = round((when - t0_s) * 1e6)
+        offset += part.t_us.size
     if last[0] == "s":
         span = round((float(last[1]) - t0_s) * 1e6)
     elif first[0] == "us":
