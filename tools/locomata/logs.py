@@ -558,7 +558,7 @@ class _Part:
     last: tuple[str, float] | None = None
     #: The decoded frames: id, line, absolute time in integer microseconds — except the
     #: frames python-can parsed, whose float seconds are in ``slow_s`` by index.
-    fid: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
+    fid: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.int32))
     line: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
     t_us: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
     slow_s: dict[int, float] = field(default_factory=dict)
@@ -638,7 +638,7 @@ def _read_part(
     r_tus = t_abs[rows]
     r_word = word[rows]
     r_nb = nbytes[rows]
-    r_fid = fid[rows].astype(np.int64)
+    r_fid = fid[rows]
     r_line = sc.line_numbers(rows) + line0
     # Decode every signal by shift and mask (the DBC layout) and find the frames the DBC
     # rules reject (length, range, value table, valid mask); each rejected frame is then
