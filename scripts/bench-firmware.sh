@@ -32,12 +32,12 @@ echo "### Step cost (x86-64 instructions, gcc -O2, valgrind callgrind)"
 echo
 echo "| piece | gait | steps/cycle | mean/step, after 1 cycle | mean/step, after N cycles | first step of a cycle, after 1 | after N | N |"
 echo "|---|---|---|---|---|---|---|---|"
-for piece in sync combinational async async_robust app legnode; do
+for piece in sync combinational async async_robust ctrlnode legnode; do
     case $piece in
         combinational) gait="walk (catalog)"; steps=800 ;;
         *) gait="crawl (Fig. 1)"; steps=1200 ;;
     esac
-    case $piece in app|legnode) long=20 ;; *) long=100 ;; esac
+    case $piece in ctrlnode|legnode) long=20 ;; *) long=100 ;; esac
     short_total=$(measure "$piece" 1 0)
     long_total=$(measure "$piece" "$long" 0)
     short_one=$(measure "$piece" 1 1)
@@ -58,16 +58,16 @@ $size "$arm"/fw/*.o "$arm"/blank/*.o | awk 'NR > 1 {
     t += $1; d += $2; b += $3 }
     END { printf "| **all objects** | %d | %d | %d | %d |\n", t, d, b, d + b }'
 $size "$arm/blank.elf" | awk 'NR == 2 {
-    printf "| **linked image** (app + one leg node, --gc-sections, libgcc + mem*) | %d | %d | %d | %d |\n", $1, $2, $3, $2 + $3 }'
+    printf "| **linked image** (ctrlnode + one leg node, --gc-sections, libgcc + mem*) | %d | %d | %d | %d |\n", $1, $2, $3, $2 + $3 }'
 echo
 echo "### RAM per instance (Cortex-M0 sizeof; every module is a caller-owned struct)"
 echo
 echo "| struct | bytes |"
 echo "|---|---|"
 cat > "$tmp/sizes.c" <<'CEOF'
-#include "locomata/app.h"
+#include "locomata/ctrlnode.h"
 #include "locomata/legnode.h"
-char size_lm_app[sizeof(lm_app)];
+char size_lm_app[sizeof(lm_ctrlnode)];
 char size_lm_legnode[sizeof(lm_legnode)];
 char size_lm_safety[sizeof(lm_safety)];
 char size_lm_shiftreg[sizeof(lm_shiftreg)];

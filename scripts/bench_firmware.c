@@ -6,8 +6,8 @@
  *   bench_firmware PIECE WARM_CYCLES WINDOW_STEPS
  *
  * PIECE: sync | combinational | async | async_robust  (the controller alone, fed the leg
- *        model's feedback directly), app | legnode  (the controller application with four
- *        leg nodes over the fake HAL's bus; measures lm_app_step or leg 1's lm_legnode_step).
+ *        model's feedback directly), ctrlnode | legnode  (the controller node with four
+ *        leg nodes over the fake HAL's bus; measures lm_ctrlnode_step or leg 1's lm_legnode_step).
  * The crawl (Fig. 1) at 1.2 s per cycle for all but the combinational controller, which gets
  * the catalog's Markov walk at 0.8 s per cycle.  1 ms per step.  The first WARM_CYCLES
  * cycles run unmeasured, then WINDOW_STEPS steps are measured (0 = one whole gait cycle).  On stderr: what ran and
@@ -30,7 +30,7 @@
 
 #include "hal_fake.h"
 #include "leg_model.h"
-#include "locomata/app.h"
+#include "locomata/ctrlnode.h"
 #include "locomata/async.h"
 #include "locomata/combinational.h"
 #include "locomata/gait_catalog.h"
@@ -51,7 +51,7 @@ static leg_model model;
 /* What a run did, identical on every target that computes the same outputs: steps, events
  * (a controller's state changes; the application's frames received), faults, and an FNV-1a
  * digest of every step's outputs (the controller's state, stage, faults and leg commands; for
- * app/legnode every leg command and every frame sent).
+ * ctrlnode/legnode every leg command and every frame sent).
  * bench_m0.py reads it from the emulated Cortex-M0's RAM and compares it with the host's. */
 typedef struct {
     uint32_t steps;
@@ -112,10 +112,10 @@ __attribute__((noinline)) void bench_measured_ctrl_step(const lm_leg_feedback *f
     ctrl_step(fb, t, out);
 }
 
-void bench_measured_app_step(lm_app *a, uint32_t t);
-__attribute__((noinline)) void bench_measured_app_step(lm_app *a, uint32_t t)
+void bench_measured_ctrlnode_step(lm_ctrlnode *a, uint32_t t);
+__attribute__((noinline)) void bench_measured_ctrlnode_step(lm_ctrlnode *a, uint32_t t)
 {
-    lm_app_step(a, t);
+    lm_ctrlnode_step(a, t);
 }
 
 void bench_measured_legnode_step(lm_legnode *n, uint32_t t, const lm_leg_feedback *fb,
@@ -201,12 +201,12 @@ static int run_controller(const lm_gait *g, uint32_t warm_steps, uint32_t window
 static int run_app(const lm_gait *crawl, uint32_t warm_steps, uint32_t window,
                    bool measure_legnode)
 {
-    static lm_app app;
+    static lm_ctrlnode cn;
     static lm_legnode node[4];
     hal_fake_reset();
-    lm_app_config cfg = {.port = hal_fake_port(0), .controller = LM_CTRL_SYNC, .gait_id = 0,
+    lm_ctrlnode_config cfg = {.port = hal_fake_port(0), .controller = LM_CTRL_SYNC, .gait_id = 0,
                          .cycle_time_ms = 0};
-    lm_err e = lm_app_init_gait(&app, &cfg, crawl, T0);
+    lm_err e = lm_ctrlnode_init_gait(&cn, &cfg, crawl, T0);
     for (uint8_t leg = 1; e == LM_OK && leg <= 4u; leg++) {
         e = lm_legnode_init(&node[leg - 1u], hal_fake_port(leg), leg, T0);
     }
@@ -224,9 +224,9 @@ static int run_app(const lm_gait *crawl, uint32_t warm_steps, uint32_t window,
             (void)hal_fake_inject(hal_fake_port(0), &start);
         }
         if (measured && !measure_legnode) {
-            bench_measured_app_step(&app, t);
+            bench_measured_ctrlnode_step(&cn, t);
         } else {
-            lm_app_step(&app, t);
+            lm_ctrlnode_step(&cn, t);
         }
         (void)hal_fake_deliver();
         for (uint8_t leg = 1; leg <= 4u; leg++) {
@@ -253,15 +253,15 @@ static int run_app(const lm_gait *crawl, uint32_t warm_steps, uint32_t window,
         }
         leg_model_step(&model, STEP_US);
     }
-    bool ok = lm_app_get_state(&app) == LM_SAFETY_RUNNING && lm_app_active_faults(&app) == 0u;
+    bool ok = lm_ctrlnode_get_state(&cn) == LM_SAFETY_RUNNING && lm_ctrlnode_active_faults(&cn) == 0u;
     bench_summary.steps = warm_steps + window;
-    bench_summary.events = app.stats.frames;
-    bench_summary.faults = lm_app_active_faults(&app);
-    BENCH_LOG("bench_firmware: %u steps (%u measured), app %s, faults 0x%x, frames in %u, "
+    bench_summary.events = cn.stats.frames;
+    bench_summary.faults = lm_ctrlnode_active_faults(&cn);
+    BENCH_LOG("bench_firmware: %u steps (%u measured), ctrlnode %s, faults 0x%x, frames in %u, "
               "tx refused %u\n",
             (unsigned)(warm_steps + window), (unsigned)window,
-            lm_safety_state_name(lm_app_get_state(&app)), (unsigned)lm_app_active_faults(&app),
-            (unsigned)app.stats.frames, (unsigned)app.stats.tx_refused);
+            lm_safety_state_name(lm_ctrlnode_get_state(&cn)), (unsigned)lm_ctrlnode_active_faults(&cn),
+            (unsigned)cn.stats.frames, (unsigned)cn.stats.tx_refused);
     return ok ? 0 : 1;
 }
 
@@ -276,7 +276,7 @@ int bench_run(const char *piece, uint32_t warm_cycles, uint32_t window)
     if (g == NULL) {
         return 1;
     }
-    if (strcmp(piece, "app") == 0 || strcmp(piece, "legnode") == 0) {
+    if (strcmp(piece, "ctrlnode") == 0 || strcmp(piece, "legnode") == 0) {
         return run_app(g, warm_cycles * crawl_steps, window != 0u ? window : crawl_steps,
                        strcmp(piece, "legnode") == 0);
     }
@@ -306,7 +306,7 @@ int bench_run(const char *piece, uint32_t warm_cycles, uint32_t window)
 int main(int argc, char **argv)
 {
     if (argc != 4) {
-        fprintf(stderr, "usage: %s sync|combinational|async|async_robust|app|legnode "
+        fprintf(stderr, "usage: %s sync|combinational|async|async_robust|ctrlnode|legnode "
                         "WARM_CYCLES WINDOW_STEPS\n", argv[0]);
         return 2;
     }

@@ -53,7 +53,7 @@ RAM = (0x20000000, 4 * 1024 * 1024)
 MMIO = (0x40000000, 0x1000)
 #: Where bench_run returns to (a word in flash after the image; never executed).
 RETURN = FLASH[0] + FLASH[1] - 16
-PIECES = ("sync", "combinational", "async", "async_robust", "app", "legnode")
+PIECES = ("sync", "combinational", "async", "async_robust", "ctrlnode", "legnode")
 CONDITIONAL = {
     "beq", "bne", "bcs", "bhs", "bcc", "blo", "bmi", "bpl",
     "bvs", "bvc", "bhi", "bls", "bge", "blt", "bgt", "ble",

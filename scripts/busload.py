@@ -55,8 +55,8 @@ ACT_CMD_EVENTS_PER_CYCLE = 8
 #: controller, 3k = 12 with the robust one (async.h); the worst case is counted.
 CRAWL_STAGES = 12
 
-#: The controller application's default crawl cycle: 12 ticks x LM_APP_DEFAULT_TICK_US
-#: (100 ms, app.h) = 1.2 s.
+#: The controller application's default crawl cycle: 12 ticks x LM_CTRLNODE_DEFAULT_TICK_US
+#: (100 ms, ctrlnode.h) = 1.2 s.
 DEFAULT_CYCLE_MS = 1200.0
 
 

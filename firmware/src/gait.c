@@ -221,9 +221,9 @@ const char *lm_err_name(lm_err e)
         return "gait is not connected: two legs change at once";
     case LM_E_ASYNC_NO_SENSOR:
         return "no leg in support marks a landing (leg landed before it is raised)";
-    case LM_E_APP_UNKNOWN_GAIT:
+    case LM_E_CTRLNODE_UNKNOWN_GAIT:
         return "no gait with this id in the firmware catalog";
-    case LM_E_APP_UNKNOWN_CONTROLLER:
+    case LM_E_CTRLNODE_UNKNOWN_CONTROLLER:
         return "not a controller kind";
     }
     return "unknown error";

@@ -5,7 +5,7 @@
  * One simulation step (in-process, role both), at simulation time t:
  *   1. each leg node: read its sensors from the model, lm_legnode_step(), drive the joints
  *      with what it returns;
- *   2. the controller node steps (sim_ctrl.c: the firmware's app);
+ *   2. the controller node steps (sim_ctrl.c: the firmware's ctrlnode);
  *   3. the operator script sends its CTRL_CMD frames when their time comes;
  *   4. ODE advances by one step;
  *   5. the bus monitor is drained: candump log, frame/bit counts, CTRL_STATUS and FAULT;
@@ -60,7 +60,7 @@ typedef struct {
 typedef struct {
     sim_options opt;
     lm_gait gait;              /* canonical commanded table */
-    int gait_id;               /* catalog id, or LM_APP_GAIT_CUSTOM */
+    int gait_id;               /* catalog id, or LM_CTRLNODE_GAIT_CUSTOM */
     bool gait_custom;          /* --gait-file table not in the catalog */
     const char *gait_label;
     double cycle_s;
@@ -222,7 +222,7 @@ static void select_gait(sim_run *R)
         }
         if (R->gait_id < 0) {
             /* not a catalog gait: the controller node boots with it as its custom gait */
-            R->gait_id = LM_APP_GAIT_CUSTOM;
+            R->gait_id = LM_CTRLNODE_GAIT_CUSTOM;
             R->gait_custom = true;
             R->gait_label = o->gait_file;
         }

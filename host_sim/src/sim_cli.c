@@ -22,7 +22,7 @@ static const char help_text[] =
     "                         [2, 1, ...]} or {\"beta\": [\"11/12\", ...], \"phi\": [\"1/2\", ...],\n"
     "                         \"tau\": \"12\"} -- what `locomata theory convert --json` prints;\n"
     "                         a table not in the catalog is loaded into the controller node\n"
-    "                         as its custom gait (lm_app_init_gait) and selected over CAN\n"
+    "                         as its custom gait (lm_ctrlnode_init_gait) and selected over CAN\n"
     "  --controller KIND      sync | combinational | async | async_robust (default sync)\n"
     "  --cycle-time SECONDS   gait cycle time tau (default 3.0 s); sets the support-phase hip\n"
     "                         speed and the synchronous controllers' clock\n"

@@ -1,7 +1,7 @@
 """End-to-end tests of the host simulator (issue 4, items 8-10): run the `host_sim` binary that
 `make sim` builds and check what it reports and logs.
 
-Each test starts the real program: the firmware's controller app and four leg-node instances
+Each test starts the real program: the firmware's controller node (ctrlnode) and four leg-node instances
 on the in-process CAN bus, driving the ODE quadruped.  The expectations come from the paper:
 Fig. 1's crawl matrix, static stability whenever one leg is transferred, and the claim that
 the asynchronous controller keeps the gait "regardless of the rate of leg rotation".

@@ -3,7 +3,7 @@
  * @brief What every limb-coordination controller (shift register, combinational,
  *        asynchronous) produces each step.  Controllers are pure: they take the legs'
  *        feedback and the current time from the caller and return commands; only the
- *        application layer (app.h) talks to the HAL.
+ *        application layer (ctrlnode.h) talks to the HAL.
  */
 #ifndef LOCOMATA_CONTROLLER_H
 #define LOCOMATA_CONTROLLER_H

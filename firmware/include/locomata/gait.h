@@ -60,9 +60,9 @@ typedef enum {
     LM_E_ASYNC_LEGS = -49,         /**< fewer than 2 legs: no leg can mark another's landing */
     LM_E_ASYNC_NOT_CONNECTED = -50, /**< two legs change at once (Definition 14) */
     LM_E_ASYNC_NO_SENSOR = -51,    /**< the leg that landed before leg j is raised when j lands */
-    /* Controller application (app.h), block -64..-71 */
-    LM_E_APP_UNKNOWN_GAIT = -64,   /**< no catalog entry with this gait id */
-    LM_E_APP_UNKNOWN_CONTROLLER = -65 /**< not an lm_ctrl_kind value */
+    /* Controller application (ctrlnode.h), block -64..-71 */
+    LM_E_CTRLNODE_UNKNOWN_GAIT = -64,   /**< no catalog entry with this gait id */
+    LM_E_CTRLNODE_UNKNOWN_CONTROLLER = -65 /**< not an lm_ctrl_kind value */
 } lm_err;
 
 /** A gait realization {G, t} (Definition 6). */

@@ -3,7 +3,7 @@
  * @brief The controller node's safety supervisor: leg watchdogs, plausibility checks on leg
  *        feedback, the safe state and the only way out of it.
  *
- * The supervisor is pure (no HAL): the controller application (app.h) feeds it every
+ * The supervisor is pure (no HAL): the controller application (ctrlnode.h) feeds it every
  * LEG_FB and HEARTBEAT it receives, every fault a controller reports and every operator
  * command, and asks it each step which state the node is in, which faults are active and
  * which FAULT frames still have to go out.

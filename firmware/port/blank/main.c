@@ -7,11 +7,11 @@
 #include <stdint.h>
 
 #include "hal_blank.h"
-#include "locomata/app.h"
+#include "locomata/ctrlnode.h"
 #include "locomata/legnode.h"
 
 /* Everything static: no heap, sizes known at link time. */
-static lm_app controller;
+static lm_ctrlnode controller;
 static lm_legnode leg_node;
 
 /* A real port reads a free-running 1 MHz timer here (e.g. a 32-bit TIM counter); the
@@ -45,14 +45,14 @@ static void blank_drive_actuators(const lm_leg_cmd *cmd)
 
 int main(void)
 {
-    const lm_app_config cfg = {
+    const lm_ctrlnode_config cfg = {
         .port = lm_blank_port(0),
         .controller = LM_CTRL_SYNC,
         .gait_id = 0,
         .cycle_time_ms = 0,
     };
     uint32_t now = blank_now_us();
-    if (lm_app_init(&controller, &cfg, now) != LM_OK ||
+    if (lm_ctrlnode_init(&controller, &cfg, now) != LM_OK ||
         lm_legnode_init(&leg_node, lm_blank_port(1), 1, now) != LM_OK) {
         lm_hal_assert_failed(__FILE__, __LINE__);
     }
@@ -60,7 +60,7 @@ int main(void)
         lm_leg_feedback sensors;
         lm_leg_cmd actuators;
         now = blank_now_us();
-        lm_app_step(&controller, now);
+        lm_ctrlnode_step(&controller, now);
         blank_read_sensors(&sensors);
         lm_legnode_step(&leg_node, now, &sensors, &actuators);
         blank_drive_actuators(&actuators);

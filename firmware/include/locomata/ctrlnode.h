@@ -1,10 +1,10 @@
 /**
- * @file app.h
+ * @file ctrlnode.h
  * @brief The controller node application: binds the CAN codec, the safety supervisor and
  *        the selected limb-coordination controller to one HAL port.
  *
- * Each lm_app_step(app, now_us):
- *  1. drains received frames (at most LM_APP_RX_PER_STEP), decoding each with the codec
+ * Each lm_ctrlnode_step(cn, now_us):
+ *  1. drains received frames (at most LM_CTRLNODE_RX_PER_STEP), decoding each with the codec
  *     (rejected frames are counted there, per cause):
  *       - CTRL_CMD: START, STOP, CLEAR_FAULT, SELECT, SET_CYCLE (below);
  *       - LEG_FB from leg 1..k: kept as the leg's feedback, fed to the supervisor; a leg
@@ -31,8 +31,8 @@
  *  - STOP: enter SAFE (LM_FAULT_STOP_COMMANDED).  CLEAR_FAULT: SAFE -> IDLE if the causes are
  *    gone (safety.h).
  *  - SELECT gait_id, controller, cycle_time_ms (0 = keep): only outside RUNNING; the gait
- *    comes from the firmware catalog (gait_catalog.h), or, for gait_id LM_APP_GAIT_CUSTOM,
- *    the table given to lm_app_init_gait().  The controller must accept the gait (the
+ *    comes from the firmware catalog (gait_catalog.h), or, for gait_id LM_CTRLNODE_GAIT_CUSTOM,
+ *    the table given to lm_ctrlnode_init_gait().  The controller must accept the gait (the
  *    combinational one refuses a non-Markov gait such as the crawl; the asynchronous ones
  *    refuse disconnected gaits) and the gait must have the machine's number of legs.
  *  - SET_CYCLE cycle_time_ms: the cycle time of the synchronous controllers, applied at once
@@ -40,15 +40,15 @@
  *    controllers have no clock, so for them it is only stored.
  * A refused SELECT or SET_CYCLE raises LM_FAULT_BAD_CONFIG (like every fault it leads to
  * SAFE, so the operator notices) with detail = reason << 12 | controller << 8 | gait_id,
- * reason one of lm_app_config_reason; the previous selection stays.
+ * reason one of lm_ctrlnode_config_reason; the previous selection stays.
  *
  * CTRL_STATUS: state = the supervisor's, stage = controller stage (0 outside RUNNING), legs =
  * the controller's leg output states (0 outside RUNNING: every leg commanded to support),
  * cycle_count = times leg 1 began support while running (Definition 8's reference event:
  * one per gait cycle).
  */
-#ifndef LOCOMATA_APP_H
-#define LOCOMATA_APP_H
+#ifndef LOCOMATA_CTRLNODE_H
+#define LOCOMATA_CTRLNODE_H
 
 #include <stdbool.h>
 #include <stdint.h>
@@ -67,29 +67,29 @@
 extern "C" {
 #endif
 
-/** gait_id of a gait table given to lm_app_init_gait() (not a catalog entry). */
-#define LM_APP_GAIT_CUSTOM 0xFFu
+/** gait_id of a gait table given to lm_ctrlnode_init_gait() (not a catalog entry). */
+#define LM_CTRLNODE_GAIT_CUSTOM 0xFFu
 /** Most received frames handled in one step (the rest wait for the next). */
-#define LM_APP_RX_PER_STEP 32u
+#define LM_CTRLNODE_RX_PER_STEP 32u
 /** Default time per gait tick when no cycle time is given: 100 ms (crawl: 1.2 s cycle). */
-#define LM_APP_DEFAULT_TICK_US 100000u
+#define LM_CTRLNODE_DEFAULT_TICK_US 100000u
 
 /** Why a SELECT or SET_CYCLE was refused: bits 12-15 of the BAD_CONFIG detail. */
 typedef enum {
-    LM_APP_REASON_UNKNOWN_GAIT = 1,   /**< gait_id not in the catalog (nor a loaded custom gait) */
-    LM_APP_REASON_LEG_COUNT = 2,      /**< the gait has a different number of legs */
-    LM_APP_REASON_CONTROLLER = 3,     /**< the controller refused the gait (e.g. not Markov) */
-    LM_APP_REASON_RUNNING = 4,        /**< SELECT while RUNNING */
-    LM_APP_REASON_CYCLE = 5           /**< cycle time out of the controller's range */
-} lm_app_config_reason;
+    LM_CTRLNODE_REASON_UNKNOWN_GAIT = 1,   /**< gait_id not in the catalog (nor a loaded custom gait) */
+    LM_CTRLNODE_REASON_LEG_COUNT = 2,      /**< the gait has a different number of legs */
+    LM_CTRLNODE_REASON_CONTROLLER = 3,     /**< the controller refused the gait (e.g. not Markov) */
+    LM_CTRLNODE_REASON_RUNNING = 4,        /**< SELECT while RUNNING */
+    LM_CTRLNODE_REASON_CYCLE = 5           /**< cycle time out of the controller's range */
+} lm_ctrlnode_config_reason;
 
 /** How to start the node. */
 typedef struct {
     lm_hal_port *port;        /**< the node's CAN port */
     lm_ctrl_kind controller;  /**< controller selected at boot */
-    uint8_t gait_id;          /**< catalog id (lm_app_init) */
-    uint16_t cycle_time_ms;   /**< 0 = the gait's tick count x LM_APP_DEFAULT_TICK_US */
-} lm_app_config;
+    uint8_t gait_id;          /**< catalog id (lm_ctrlnode_init) */
+    uint16_t cycle_time_ms;   /**< 0 = the gait's tick count x LM_CTRLNODE_DEFAULT_TICK_US */
+} lm_ctrlnode_config;
 
 /** Counters, for tests, logs and the benchmark. */
 typedef struct {
@@ -99,28 +99,28 @@ typedef struct {
     uint32_t commands_refused;  /**< CTRL_CMD frames refused or meaningless in the state */
     uint32_t tx_refused;        /**< sends the HAL refused */
     uint32_t controller_steps;  /**< controller steps taken */
-} lm_app_stats;
+} lm_ctrlnode_stats;
 
 /** The controllers, one at a time. */
 typedef union {
     lm_shiftreg sync;  /**< LM_CTRL_SYNC */
     lm_comb comb;      /**< LM_CTRL_COMBINATIONAL */
     lm_async async;    /**< LM_CTRL_ASYNC, LM_CTRL_ASYNC_ROBUST */
-} lm_app_ctrl;
+} lm_ctrlnode_ctrl;
 
-/** The controller node.  Caller-owned; initialise with lm_app_init() or lm_app_init_gait(). */
+/** The controller node.  Caller-owned; initialise with lm_ctrlnode_init() or lm_ctrlnode_init_gait(). */
 typedef struct {
     lm_hal_port *port;
     uint8_t legs;                          /**< k: the machine's legs, fixed at init */
     lm_can_codec codec;
     lm_safety safety;
     lm_ctrl_kind kind;                     /**< selected controller */
-    uint8_t gait_id;                       /**< selected gait (catalog id or LM_APP_GAIT_CUSTOM) */
+    uint8_t gait_id;                       /**< selected gait (catalog id or LM_CTRLNODE_GAIT_CUSTOM) */
     lm_gait gait;                          /**< the selected gait table */
-    lm_gait custom;                        /**< the table given to lm_app_init_gait() */
+    lm_gait custom;                        /**< the table given to lm_ctrlnode_init_gait() */
     bool has_custom;
     uint32_t cycle_us;                     /**< cycle time for the synchronous controllers */
-    lm_app_ctrl ctrl;
+    lm_ctrlnode_ctrl ctrl;
     lm_ctrl_output out;                    /**< the controller's latest output */
     lm_leg_feedback fb[LM_GAIT_MAX_LEGS];  /**< latest feedback of legs 1..k */
     lm_leg_cmd cmd[LM_GAIT_MAX_LEGS];      /**< commands chosen by the latest step */
@@ -138,42 +138,42 @@ typedef struct {
     uint8_t fault_seq;
     uint16_t cycle_count;                  /**< leg 1 support starts while running, wraps */
     bool leg1_was_transfer;
-    lm_app_stats stats;
-} lm_app;
+    lm_ctrlnode_stats stats;
+} lm_ctrlnode;
 
 /**
  * Start the node in IDLE with catalog gait cfg->gait_id and controller cfg->controller.
  * The machine has as many legs as that gait.
  * @retval LM_OK
- * @retval LM_E_NULL       app, cfg or cfg->port is NULL
- * @retval LM_E_APP_UNKNOWN_GAIT       no catalog entry cfg->gait_id
- * @retval LM_E_APP_UNKNOWN_CONTROLLER cfg->controller is not an lm_ctrl_kind
+ * @retval LM_E_NULL       cn, cfg or cfg->port is NULL
+ * @retval LM_E_CTRLNODE_UNKNOWN_GAIT       no catalog entry cfg->gait_id
+ * @retval LM_E_CTRLNODE_UNKNOWN_CONTROLLER cfg->controller is not an lm_ctrl_kind
  * @retval other  the gait's validation error, or the controller's init error for that gait
  *                (e.g. LM_E_NOT_MARKOV for the combinational controller and the crawl)
  */
-lm_err lm_app_init(lm_app *app, const lm_app_config *cfg, uint32_t now_us);
+lm_err lm_ctrlnode_init(lm_ctrlnode *cn, const lm_ctrlnode_config *cfg, uint32_t now_us);
 
 /**
- * As lm_app_init() with a gait table given directly (cfg->gait_id is ignored; the gait is
- * reported as LM_APP_GAIT_CUSTOM and can be selected again by that id).  The table is copied.
+ * As lm_ctrlnode_init() with a gait table given directly (cfg->gait_id is ignored; the gait is
+ * reported as LM_CTRLNODE_GAIT_CUSTOM and can be selected again by that id).  The table is copied.
  */
-lm_err lm_app_init_gait(lm_app *app, const lm_app_config *cfg, const lm_gait *gait,
+lm_err lm_ctrlnode_init_gait(lm_ctrlnode *cn, const lm_ctrlnode_config *cfg, const lm_gait *gait,
                         uint32_t now_us);
 
 /** One step (see the file comment).  Never blocks, never fails: faults go to the supervisor. */
-void lm_app_step(lm_app *app, uint32_t now_us);
+void lm_ctrlnode_step(lm_ctrlnode *cn, uint32_t now_us);
 
 /** Supervisor state: IDLE, RUNNING or SAFE. */
-lm_safety_state lm_app_get_state(const lm_app *app);
+lm_safety_state lm_ctrlnode_get_state(const lm_ctrlnode *cn);
 
 /** Active faults (bit = lm_fault_code). */
-uint16_t lm_app_active_faults(const lm_app *app);
+uint16_t lm_ctrlnode_active_faults(const lm_ctrlnode *cn);
 
 /** Commands for leg `leg` (1..k) chosen by the latest step. */
-lm_leg_cmd lm_app_leg_cmd(const lm_app *app, uint8_t leg);
+lm_leg_cmd lm_ctrlnode_leg_cmd(const lm_ctrlnode *cn, uint8_t leg);
 
 #ifdef __cplusplus
 }
 #endif
 
-#endif /* LOCOMATA_APP_H */
+#endif /* LOCOMATA_CTRLNODE_H */

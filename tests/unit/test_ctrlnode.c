@@ -1,4 +1,4 @@
-/* Tests of the controller node application (app.h) through the fake HAL.
+/* Tests of the controller node application (ctrlnode.h) through the fake HAL.
  *
  * Two kinds of test:
  *  - frame level: the test plays the operator and the legs itself, injecting CTRL_CMD,
@@ -10,7 +10,7 @@
 
 #include "hal_fake.h"
 #include "leg_model.h"
-#include "locomata/app.h"
+#include "locomata/ctrlnode.h"
 #include "locomata/can_proto.h"
 #include "locomata/gait_catalog.h"
 #include "locomata/legnode.h"
@@ -36,7 +36,7 @@ static const lm_gait trot = {
     .duration = {1, 1},
 };
 
-static lm_app app;
+static lm_ctrlnode app;
 static lm_hal_port *cp;  /* the controller's port */
 static lm_can_codec chk; /* decodes what the controller sent */
 
@@ -95,7 +95,7 @@ static void run_static(uint32_t from, uint32_t to, uint8_t silent_fb, uint8_t si
                 leg_hb(leg);
             }
         }
-        lm_app_step(&app, t);
+        lm_ctrlnode_step(&app, t);
     }
 }
 
@@ -121,8 +121,8 @@ static size_t sent_count(lm_msg_kind kind, uint8_t node)
 
 static void init_with(const lm_gait *g, lm_ctrl_kind kind, uint16_t cycle_ms)
 {
-    lm_app_config cfg = {.port = cp, .controller = kind, .gait_id = 0, .cycle_time_ms = cycle_ms};
-    TEST_ASSERT_EQUAL(LM_OK, lm_app_init_gait(&app, &cfg, g, T0));
+    lm_ctrlnode_config cfg = {.port = cp, .controller = kind, .gait_id = 0, .cycle_time_ms = cycle_ms};
+    TEST_ASSERT_EQUAL(LM_OK, lm_ctrlnode_init_gait(&app, &cfg, g, T0));
 }
 
 void setUp(void)
@@ -141,32 +141,32 @@ void tearDown(void)
 
 static void test_init_rejects_null_unknown_catalog_ids_and_gaits_the_controller_refuses(void)
 {
-    lm_app_config cfg = {.port = cp, .controller = LM_CTRL_SYNC, .gait_id = 0, .cycle_time_ms = 0};
-    TEST_ASSERT_EQUAL(LM_E_NULL, lm_app_init(NULL, &cfg, 0));
-    TEST_ASSERT_EQUAL(LM_E_NULL, lm_app_init_gait(&app, &cfg, NULL, 0));
+    lm_ctrlnode_config cfg = {.port = cp, .controller = LM_CTRL_SYNC, .gait_id = 0, .cycle_time_ms = 0};
+    TEST_ASSERT_EQUAL(LM_E_NULL, lm_ctrlnode_init(NULL, &cfg, 0));
+    TEST_ASSERT_EQUAL(LM_E_NULL, lm_ctrlnode_init_gait(&app, &cfg, NULL, 0));
     cfg.port = NULL;
-    TEST_ASSERT_EQUAL(LM_E_NULL, lm_app_init(&app, &cfg, 0));
+    TEST_ASSERT_EQUAL(LM_E_NULL, lm_ctrlnode_init(&app, &cfg, 0));
     cfg.port = cp;
     cfg.gait_id = lm_gait_catalog_count();
-    TEST_ASSERT_EQUAL(LM_E_APP_UNKNOWN_GAIT, lm_app_init(&app, &cfg, 0));
+    TEST_ASSERT_EQUAL(LM_E_CTRLNODE_UNKNOWN_GAIT, lm_ctrlnode_init(&app, &cfg, 0));
     cfg.controller = LM_CTRL_COMBINATIONAL;
-    TEST_ASSERT_EQUAL(LM_E_NOT_MARKOV, lm_app_init_gait(&app, &cfg, &crawl, 0));
+    TEST_ASSERT_EQUAL(LM_E_NOT_MARKOV, lm_ctrlnode_init_gait(&app, &cfg, &crawl, 0));
     cfg.controller = (lm_ctrl_kind)7;
-    TEST_ASSERT_EQUAL(LM_E_APP_UNKNOWN_CONTROLLER, lm_app_init_gait(&app, &cfg, &crawl, 0));
+    TEST_ASSERT_EQUAL(LM_E_CTRLNODE_UNKNOWN_CONTROLLER, lm_ctrlnode_init_gait(&app, &cfg, &crawl, 0));
     lm_gait bad = crawl;
     bad.duration[3] = 0;
     cfg.controller = LM_CTRL_SYNC;
-    TEST_ASSERT_EQUAL(LM_E_ZERO_DURATION, lm_app_init_gait(&app, &cfg, &bad, 0));
+    TEST_ASSERT_EQUAL(LM_E_ZERO_DURATION, lm_ctrlnode_init_gait(&app, &cfg, &bad, 0));
 }
 
 static void test_init_from_the_catalog_selects_the_crawl_by_id(void)
 {
     int id = lm_gait_catalog_find("crawl");
     TEST_ASSERT_TRUE_MESSAGE(id >= 0, "the catalog has the crawl");
-    lm_app_config cfg = {.port = cp, .controller = LM_CTRL_ASYNC, .gait_id = (uint8_t)id,
+    lm_ctrlnode_config cfg = {.port = cp, .controller = LM_CTRL_ASYNC, .gait_id = (uint8_t)id,
                          .cycle_time_ms = 0};
-    TEST_ASSERT_EQUAL(LM_OK, lm_app_init(&app, &cfg, T0));
-    lm_app_step(&app, T0);
+    TEST_ASSERT_EQUAL(LM_OK, lm_ctrlnode_init(&app, &cfg, T0));
+    lm_ctrlnode_step(&app, T0);
     lm_msg st = last_sent(LM_MSG_CTRL_STATUS, 0);
     TEST_ASSERT_EQUAL_UINT8((uint8_t)id, st.ctrl_status.gait_id);
     TEST_ASSERT_EQUAL(LM_CTRL_ASYNC, st.ctrl_status.controller);
@@ -175,14 +175,14 @@ static void test_init_from_the_catalog_selects_the_crawl_by_id(void)
 
 static void test_first_step_announces_idle_and_commands_every_leg_safe(void)
 {
-    lm_app_step(&app, T0);
-    TEST_ASSERT_EQUAL(LM_SAFETY_IDLE, lm_app_get_state(&app));
+    lm_ctrlnode_step(&app, T0);
+    TEST_ASSERT_EQUAL(LM_SAFETY_IDLE, lm_ctrlnode_get_state(&app));
     lm_msg hb = last_sent(LM_MSG_HEARTBEAT, 0);
     TEST_ASSERT_EQUAL(LM_CAN_NODE_STOPPED, hb.heartbeat.state);
     TEST_ASSERT_EQUAL_HEX16(0, hb.heartbeat.active);
     lm_msg st = last_sent(LM_MSG_CTRL_STATUS, 0);
     TEST_ASSERT_EQUAL(LM_CAN_CTRL_IDLE, st.ctrl_status.state);
-    TEST_ASSERT_EQUAL_UINT8(LM_APP_GAIT_CUSTOM, st.ctrl_status.gait_id);
+    TEST_ASSERT_EQUAL_UINT8(LM_CTRLNODE_GAIT_CUSTOM, st.ctrl_status.gait_id);
     TEST_ASSERT_EQUAL(LM_CTRL_SYNC, st.ctrl_status.controller);
     TEST_ASSERT_EQUAL_HEX8(0, st.ctrl_status.legs);
     for (uint8_t leg = 1; leg <= LEGS; leg++) {
@@ -200,8 +200,8 @@ static void test_start_runs_the_controller_and_reports_running_at_once(void)
     run_static(T0, T0 + 10u * MS, 0, 0);
     command(LM_CAN_CMD_START, 0, LM_CTRL_SYNC, 0);
     size_t before = sent_count(LM_MSG_CTRL_STATUS, 0);
-    lm_app_step(&app, T0 + 10u * MS);
-    TEST_ASSERT_EQUAL(LM_SAFETY_RUNNING, lm_app_get_state(&app));
+    lm_ctrlnode_step(&app, T0 + 10u * MS);
+    TEST_ASSERT_EQUAL(LM_SAFETY_RUNNING, lm_ctrlnode_get_state(&app));
     TEST_ASSERT_EQUAL_size_t(before + 1u, sent_count(LM_MSG_CTRL_STATUS, 0));
     lm_msg st = last_sent(LM_MSG_CTRL_STATUS, 0);
     TEST_ASSERT_EQUAL(LM_CAN_CTRL_RUNNING, st.ctrl_status.state);
@@ -219,8 +219,8 @@ static void test_stop_enters_safe_reports_it_and_locks_the_hips(void)
     /* row 0 of the crawl: every leg in support, hips rearward */
     TEST_ASSERT_EQUAL(LM_JOINT_REARWARD, last_sent(LM_MSG_ACT_CMD, 1).act_cmd.cmd.hip);
     command(LM_CAN_CMD_STOP, 0, LM_CTRL_SYNC, 0);
-    lm_app_step(&app, T0 + 50u * MS);
-    TEST_ASSERT_EQUAL(LM_SAFETY_SAFE, lm_app_get_state(&app));
+    lm_ctrlnode_step(&app, T0 + 50u * MS);
+    TEST_ASSERT_EQUAL(LM_SAFETY_SAFE, lm_ctrlnode_get_state(&app));
     lm_msg f = last_sent(LM_MSG_FAULT, 0);
     TEST_ASSERT_EQUAL(LM_FAULT_STOP_COMMANDED, f.fault.code);
     TEST_ASSERT_EQUAL_UINT8(0, f.fault.leg);
@@ -240,26 +240,26 @@ static void test_start_in_safe_is_refused_and_clear_then_start_runs_again(void)
     run_static(T0, T0 + 10u * MS, 0, 0);
     command(LM_CAN_CMD_STOP, 0, LM_CTRL_SYNC, 0);
     command(LM_CAN_CMD_START, 0, LM_CTRL_SYNC, 0);
-    lm_app_step(&app, T0 + 10u * MS);
-    TEST_ASSERT_EQUAL(LM_SAFETY_SAFE, lm_app_get_state(&app));
+    lm_ctrlnode_step(&app, T0 + 10u * MS);
+    TEST_ASSERT_EQUAL(LM_SAFETY_SAFE, lm_ctrlnode_get_state(&app));
     TEST_ASSERT_EQUAL_UINT32(1, app.stats.commands_refused);
     command(LM_CAN_CMD_CLEAR_FAULT, 0, LM_CTRL_SYNC, 0);
-    lm_app_step(&app, T0 + 11u * MS);
-    TEST_ASSERT_EQUAL(LM_SAFETY_IDLE, lm_app_get_state(&app));
-    TEST_ASSERT_EQUAL_HEX16(0, lm_app_active_faults(&app));
+    lm_ctrlnode_step(&app, T0 + 11u * MS);
+    TEST_ASSERT_EQUAL(LM_SAFETY_IDLE, lm_ctrlnode_get_state(&app));
+    TEST_ASSERT_EQUAL_HEX16(0, lm_ctrlnode_active_faults(&app));
     command(LM_CAN_CMD_START, 0, LM_CTRL_SYNC, 0);
-    lm_app_step(&app, T0 + 12u * MS);
-    TEST_ASSERT_EQUAL(LM_SAFETY_RUNNING, lm_app_get_state(&app));
+    lm_ctrlnode_step(&app, T0 + 12u * MS);
+    TEST_ASSERT_EQUAL(LM_SAFETY_RUNNING, lm_ctrlnode_get_state(&app));
 }
 
 static void test_clear_is_refused_while_a_leg_is_still_silent(void)
 {
     run_static(T0, T0 + 200u * MS, 2, 0);  /* leg 2 sends no feedback */
-    TEST_ASSERT_EQUAL(LM_SAFETY_SAFE, lm_app_get_state(&app));
+    TEST_ASSERT_EQUAL(LM_SAFETY_SAFE, lm_ctrlnode_get_state(&app));
     size_t faults = sent_count(LM_MSG_FAULT, 0);
     command(LM_CAN_CMD_CLEAR_FAULT, 0, LM_CTRL_SYNC, 0);
     run_static(T0 + 200u * MS, T0 + 201u * MS, 2, 0);
-    TEST_ASSERT_EQUAL(LM_SAFETY_SAFE, lm_app_get_state(&app));
+    TEST_ASSERT_EQUAL(LM_SAFETY_SAFE, lm_ctrlnode_get_state(&app));
     TEST_ASSERT_EQUAL_size_t(faults + 1u, sent_count(LM_MSG_FAULT, 0));
     lm_msg f = last_sent(LM_MSG_FAULT, 0);
     TEST_ASSERT_EQUAL(LM_FAULT_FEEDBACK_TIMEOUT, f.fault.code);
@@ -269,7 +269,7 @@ static void test_clear_is_refused_while_a_leg_is_still_silent(void)
     run_static(T0 + 201u * MS, T0 + 241u * MS, 0, 0);
     command(LM_CAN_CMD_CLEAR_FAULT, 0, LM_CTRL_SYNC, 0);
     run_static(T0 + 241u * MS, T0 + 242u * MS, 0, 0);
-    TEST_ASSERT_EQUAL(LM_SAFETY_IDLE, lm_app_get_state(&app));
+    TEST_ASSERT_EQUAL(LM_SAFETY_IDLE, lm_ctrlnode_get_state(&app));
 }
 
 /* ---- SELECT / SET_CYCLE ------------------------------------------------------------------ */
@@ -280,36 +280,36 @@ static void test_select_combinational_for_the_crawl_is_refused_with_bad_config(v
     TEST_ASSERT_TRUE(id >= 0);
     run_static(T0, T0 + 10u * MS, 0, 0);
     command(LM_CAN_CMD_SELECT, (uint8_t)id, LM_CTRL_COMBINATIONAL, 0);
-    lm_app_step(&app, T0 + 10u * MS);
-    TEST_ASSERT_EQUAL(LM_SAFETY_SAFE, lm_app_get_state(&app));
+    lm_ctrlnode_step(&app, T0 + 10u * MS);
+    TEST_ASSERT_EQUAL(LM_SAFETY_SAFE, lm_ctrlnode_get_state(&app));
     lm_msg f = last_sent(LM_MSG_FAULT, 0);
     TEST_ASSERT_EQUAL(LM_FAULT_BAD_CONFIG, f.fault.code);
-    TEST_ASSERT_EQUAL_HEX16((LM_APP_REASON_CONTROLLER << 12) | (LM_CTRL_COMBINATIONAL << 8) |
+    TEST_ASSERT_EQUAL_HEX16((LM_CTRLNODE_REASON_CONTROLLER << 12) | (LM_CTRL_COMBINATIONAL << 8) |
                                 (unsigned)id,
                             f.fault.detail);
     /* the previous selection stays */
     lm_msg st = last_sent(LM_MSG_CTRL_STATUS, 0);
     TEST_ASSERT_EQUAL(LM_CTRL_SYNC, st.ctrl_status.controller);
-    TEST_ASSERT_EQUAL_UINT8(LM_APP_GAIT_CUSTOM, st.ctrl_status.gait_id);
+    TEST_ASSERT_EQUAL_UINT8(LM_CTRLNODE_GAIT_CUSTOM, st.ctrl_status.gait_id);
 }
 
 static void test_select_is_refused_while_running_and_for_unknown_gaits(void)
 {
     run_static(T0, T0 + 10u * MS, 0, 0);
     command(LM_CAN_CMD_SELECT, 250, LM_CTRL_SYNC, 0);
-    lm_app_step(&app, T0 + 10u * MS);
-    TEST_ASSERT_EQUAL_HEX16((LM_APP_REASON_UNKNOWN_GAIT << 12) | 250u,
+    lm_ctrlnode_step(&app, T0 + 10u * MS);
+    TEST_ASSERT_EQUAL_HEX16((LM_CTRLNODE_REASON_UNKNOWN_GAIT << 12) | 250u,
                             last_sent(LM_MSG_FAULT, 0).fault.detail);
 
     init_with(&crawl, LM_CTRL_SYNC, 0);
     hal_fake_reset();
     run_static(T0, T0 + 10u * MS, 0, 0);
     command(LM_CAN_CMD_START, 0, LM_CTRL_SYNC, 0);
-    command(LM_CAN_CMD_SELECT, LM_APP_GAIT_CUSTOM, LM_CTRL_ASYNC, 0);
-    lm_app_step(&app, T0 + 10u * MS);
-    TEST_ASSERT_EQUAL(LM_SAFETY_SAFE, lm_app_get_state(&app));
-    TEST_ASSERT_EQUAL_HEX16((LM_APP_REASON_RUNNING << 12) | (LM_CTRL_ASYNC << 8) |
-                                LM_APP_GAIT_CUSTOM,
+    command(LM_CAN_CMD_SELECT, LM_CTRLNODE_GAIT_CUSTOM, LM_CTRL_ASYNC, 0);
+    lm_ctrlnode_step(&app, T0 + 10u * MS);
+    TEST_ASSERT_EQUAL(LM_SAFETY_SAFE, lm_ctrlnode_get_state(&app));
+    TEST_ASSERT_EQUAL_HEX16((LM_CTRLNODE_REASON_RUNNING << 12) | (LM_CTRL_ASYNC << 8) |
+                                LM_CTRLNODE_GAIT_CUSTOM,
                             last_sent(LM_MSG_FAULT, 0).fault.detail);
 }
 
@@ -321,8 +321,8 @@ static void test_select_of_a_gait_with_another_leg_count_is_refused(void)
     int id = lm_gait_catalog_find("crawl");
     TEST_ASSERT_TRUE(id >= 0);
     command(LM_CAN_CMD_SELECT, (uint8_t)id, LM_CTRL_SYNC, 0);
-    lm_app_step(&app, T0);
-    TEST_ASSERT_EQUAL_HEX16((LM_APP_REASON_LEG_COUNT << 12) | (unsigned)id,
+    lm_ctrlnode_step(&app, T0);
+    TEST_ASSERT_EQUAL_HEX16((LM_CTRLNODE_REASON_LEG_COUNT << 12) | (unsigned)id,
                             last_sent(LM_MSG_FAULT, 0).fault.detail);
 }
 
@@ -331,9 +331,9 @@ static void test_select_of_a_markov_gait_for_the_combinational_controller_is_tak
     init_with(&trot, LM_CTRL_SYNC, 0);
     hal_fake_reset();
     run_static(T0, T0 + 10u * MS, 0, 0);
-    command(LM_CAN_CMD_SELECT, LM_APP_GAIT_CUSTOM, LM_CTRL_COMBINATIONAL, 500);
+    command(LM_CAN_CMD_SELECT, LM_CTRLNODE_GAIT_CUSTOM, LM_CTRL_COMBINATIONAL, 500);
     run_static(T0 + 10u * MS, T0 + 11u * MS, 0, 0);
-    TEST_ASSERT_EQUAL(LM_SAFETY_IDLE, lm_app_get_state(&app));
+    TEST_ASSERT_EQUAL(LM_SAFETY_IDLE, lm_ctrlnode_get_state(&app));
     lm_msg st = last_sent(LM_MSG_CTRL_STATUS, 0);  /* changed: sent at once */
     TEST_ASSERT_EQUAL(LM_CTRL_COMBINATIONAL, st.ctrl_status.controller);
     TEST_ASSERT_EQUAL_UINT32(500000u, app.cycle_us);
@@ -350,7 +350,7 @@ static void test_set_cycle_stretches_the_rows_of_the_synchronous_controller(void
     command(LM_CAN_CMD_START, 0, LM_CTRL_SYNC, 0);
     uint32_t start = T0 + 10u * MS;
     run_static(start, start + 400u * MS, 0, 0);
-    TEST_ASSERT_EQUAL(LM_SAFETY_RUNNING, lm_app_get_state(&app));
+    TEST_ASSERT_EQUAL(LM_SAFETY_RUNNING, lm_ctrlnode_get_state(&app));
     TEST_ASSERT_EQUAL_UINT8(0, last_sent(LM_MSG_CTRL_STATUS, 0).ctrl_status.stage);
     run_static(start + 400u * MS, start + 401u * MS, 0, 0);  /* row 0 = 2 ticks = 400 ms */
     lm_msg st = last_sent(LM_MSG_CTRL_STATUS, 0);
@@ -367,7 +367,7 @@ static void test_set_cycle_while_running_applies_at_once(void)
     command(LM_CAN_CMD_SET_CYCLE, 0, LM_CTRL_SYNC, 2400);
     run_static(start + 150u * MS, start + 300u * MS, 0, 0);
     /* at the old rate row 1 would have begun at 200 ms */
-    TEST_ASSERT_EQUAL(LM_SAFETY_RUNNING, lm_app_get_state(&app));
+    TEST_ASSERT_EQUAL(LM_SAFETY_RUNNING, lm_ctrlnode_get_state(&app));
     TEST_ASSERT_EQUAL_UINT8(0, last_sent(LM_MSG_CTRL_STATUS, 0).ctrl_status.stage);
     run_static(start + 300u * MS, start + 360u * MS, 0, 0);
     TEST_ASSERT_EQUAL_UINT8(1, last_sent(LM_MSG_CTRL_STATUS, 0).ctrl_status.stage);
@@ -383,7 +383,7 @@ static void test_set_cycle_for_an_asynchronous_controller_is_only_stored(void)
     run_static(T0 + 10u * MS, T0 + 20u * MS, 0, 0);
     command(LM_CAN_CMD_SET_CYCLE, 0, LM_CTRL_SYNC, 3000);
     run_static(T0 + 20u * MS, T0 + 30u * MS, 0, 0);
-    TEST_ASSERT_EQUAL(LM_SAFETY_RUNNING, lm_app_get_state(&app));
+    TEST_ASSERT_EQUAL(LM_SAFETY_RUNNING, lm_ctrlnode_get_state(&app));
     TEST_ASSERT_EQUAL_UINT32(3000000u, app.cycle_us);
     TEST_ASSERT_EQUAL_size_t(0, sent_count(LM_MSG_FAULT, 0));
 }
@@ -392,7 +392,7 @@ static void test_select_of_the_same_gait_keeps_its_cycle_time(void)
 {
     run_static(T0, T0 + 10u * MS, 0, 0);
     command(LM_CAN_CMD_SET_CYCLE, 0, LM_CTRL_SYNC, 2400);
-    command(LM_CAN_CMD_SELECT, LM_APP_GAIT_CUSTOM, LM_CTRL_ASYNC_ROBUST, 0);
+    command(LM_CAN_CMD_SELECT, LM_CTRLNODE_GAIT_CUSTOM, LM_CTRL_ASYNC_ROBUST, 0);
     run_static(T0 + 10u * MS, T0 + 11u * MS, 0, 0);
     TEST_ASSERT_EQUAL(LM_CTRL_ASYNC_ROBUST, app.kind);
     TEST_ASSERT_EQUAL_UINT32(2400000u, app.cycle_us);
@@ -402,7 +402,7 @@ static void test_select_of_the_same_gait_keeps_its_cycle_time(void)
     run_static(T0 + 11u * MS, T0 + 12u * MS, 0, 0);
     TEST_ASSERT_EQUAL_UINT8((uint8_t)id, last_sent(LM_MSG_CTRL_STATUS, 0).ctrl_status.gait_id);
     TEST_ASSERT_EQUAL_UINT32(1200000u, app.cycle_us);
-    TEST_ASSERT_EQUAL(LM_SAFETY_IDLE, lm_app_get_state(&app));
+    TEST_ASSERT_EQUAL(LM_SAFETY_IDLE, lm_ctrlnode_get_state(&app));
 }
 
 static void test_set_cycle_outside_the_controller_range_is_refused(void)
@@ -414,10 +414,10 @@ static void test_set_cycle_outside_the_controller_range_is_refused(void)
     init_with(&slow, LM_CTRL_SYNC, 16000);
     hal_fake_reset();
     command(LM_CAN_CMD_SET_CYCLE, 0, LM_CTRL_SYNC, 1);
-    lm_app_step(&app, T0);
+    lm_ctrlnode_step(&app, T0);
     lm_msg f = last_sent(LM_MSG_FAULT, 0);
     TEST_ASSERT_EQUAL(LM_FAULT_BAD_CONFIG, f.fault.code);
-    TEST_ASSERT_EQUAL_HEX16((LM_APP_REASON_CYCLE << 12) | LM_APP_GAIT_CUSTOM, f.fault.detail);
+    TEST_ASSERT_EQUAL_HEX16((LM_CTRLNODE_REASON_CYCLE << 12) | LM_CTRLNODE_GAIT_CUSTOM, f.fault.detail);
     TEST_ASSERT_EQUAL_UINT32(16000000u, app.cycle_us);
 }
 
@@ -426,7 +426,7 @@ static void test_set_cycle_outside_the_controller_range_is_refused(void)
 static void test_missing_feedback_faults_the_leg_after_100_ms(void)
 {
     run_static(T0, T0 + 120u * MS, 3, 0);  /* leg 3's last LEG_FB: never */
-    TEST_ASSERT_EQUAL(LM_SAFETY_SAFE, lm_app_get_state(&app));
+    TEST_ASSERT_EQUAL(LM_SAFETY_SAFE, lm_ctrlnode_get_state(&app));
     lm_msg f = last_sent(LM_MSG_FAULT, 0);
     TEST_ASSERT_EQUAL(LM_FAULT_FEEDBACK_TIMEOUT, f.fault.code);
     TEST_ASSERT_EQUAL_UINT8(3, f.fault.leg);
@@ -437,9 +437,9 @@ static void test_missing_feedback_faults_the_leg_after_100_ms(void)
 static void test_missing_heartbeat_faults_the_leg_after_250_ms(void)
 {
     run_static(T0, T0 + 250u * MS, 0, 4);
-    TEST_ASSERT_EQUAL(LM_SAFETY_IDLE, lm_app_get_state(&app));
+    TEST_ASSERT_EQUAL(LM_SAFETY_IDLE, lm_ctrlnode_get_state(&app));
     run_static(T0 + 250u * MS, T0 + 252u * MS, 0, 4);
-    TEST_ASSERT_EQUAL(LM_SAFETY_SAFE, lm_app_get_state(&app));
+    TEST_ASSERT_EQUAL(LM_SAFETY_SAFE, lm_ctrlnode_get_state(&app));
     lm_msg f = last_sent(LM_MSG_FAULT, 0);
     TEST_ASSERT_EQUAL(LM_FAULT_HEARTBEAT_TIMEOUT, f.fault.code);
     TEST_ASSERT_EQUAL_UINT8(4, f.fault.leg);
@@ -455,12 +455,12 @@ static void test_h3_without_h2_in_leg_feedback_is_a_fault(void)
     lm_leg_feedback bad = test_fb_level(1);
     bad.h3 = true;
     leg_fb(2, bad, LM_JOINT_LOCKED);
-    lm_app_step(&app, T0 + 10u * MS);
+    lm_ctrlnode_step(&app, T0 + 10u * MS);
     lm_msg f = last_sent(LM_MSG_FAULT, 0);
     TEST_ASSERT_EQUAL(LM_FAULT_H3_WITHOUT_H2, f.fault.code);
     TEST_ASSERT_EQUAL_UINT8(2, f.fault.leg);
     TEST_ASSERT_EQUAL_UINT16(0x05, f.fault.detail);
-    TEST_ASSERT_EQUAL(LM_SAFETY_SAFE, lm_app_get_state(&app));
+    TEST_ASSERT_EQUAL(LM_SAFETY_SAFE, lm_ctrlnode_get_state(&app));
 }
 
 static void test_h2_without_h1_in_leg_feedback_is_a_fault(void)
@@ -469,12 +469,12 @@ static void test_h2_without_h1_in_leg_feedback_is_a_fault(void)
     lm_leg_feedback bad = test_fb_level(0);
     bad.h2 = true;
     leg_fb(4, bad, LM_JOINT_LOCKED);
-    lm_app_step(&app, T0 + 10u * MS);
+    lm_ctrlnode_step(&app, T0 + 10u * MS);
     lm_msg f = last_sent(LM_MSG_FAULT, 0);
     TEST_ASSERT_EQUAL(LM_FAULT_H3_WITHOUT_H2, f.fault.code);
     TEST_ASSERT_EQUAL_UINT8(4, f.fault.leg);
     TEST_ASSERT_EQUAL_UINT16(0x02, f.fault.detail);
-    TEST_ASSERT_EQUAL(LM_SAFETY_SAFE, lm_app_get_state(&app));
+    TEST_ASSERT_EQUAL(LM_SAFETY_SAFE, lm_ctrlnode_get_state(&app));
 }
 
 static void test_a_leg_reporting_holding_while_running_is_a_command_timeout(void)
@@ -487,13 +487,13 @@ static void test_a_leg_reporting_holding_while_running_is_a_command_timeout(void
     m.leg_fb.fb = test_fb_level(0);
     m.leg_fb.holding = true;
     inject(&m);  /* in IDLE: not a fault, the leg follows again at the next command */
-    lm_app_step(&app, T0 + 10u * MS);
-    TEST_ASSERT_EQUAL(LM_SAFETY_IDLE, lm_app_get_state(&app));
+    lm_ctrlnode_step(&app, T0 + 10u * MS);
+    TEST_ASSERT_EQUAL(LM_SAFETY_IDLE, lm_ctrlnode_get_state(&app));
     command(LM_CAN_CMD_START, 0, LM_CTRL_SYNC, 0);
-    lm_app_step(&app, T0 + 11u * MS);
+    lm_ctrlnode_step(&app, T0 + 11u * MS);
     inject(&m);
-    lm_app_step(&app, T0 + 12u * MS);
-    TEST_ASSERT_EQUAL(LM_SAFETY_SAFE, lm_app_get_state(&app));
+    lm_ctrlnode_step(&app, T0 + 12u * MS);
+    TEST_ASSERT_EQUAL(LM_SAFETY_SAFE, lm_ctrlnode_get_state(&app));
     lm_msg f = last_sent(LM_MSG_FAULT, 0);
     TEST_ASSERT_EQUAL(LM_FAULT_COMMAND_TIMEOUT, f.fault.code);
     TEST_ASSERT_EQUAL_UINT8(1, f.fault.leg);
@@ -504,13 +504,13 @@ static void test_hbits_falling_during_support_are_a_fault(void)
     run_static(T0, T0 + 10u * MS, 0, 0);
     command(LM_CAN_CMD_START, 0, LM_CTRL_SYNC, 0);
     run_static(T0 + 10u * MS, T0 + 20u * MS, 0, 0);
-    TEST_ASSERT_EQUAL(LM_JOINT_REARWARD, lm_app_leg_cmd(&app, 1).hip);
+    TEST_ASSERT_EQUAL(LM_JOINT_REARWARD, lm_ctrlnode_leg_cmd(&app, 1).hip);
     leg_fb(1, test_fb_level(2), LM_JOINT_REARWARD);
-    lm_app_step(&app, T0 + 20u * MS);
-    TEST_ASSERT_EQUAL(LM_SAFETY_RUNNING, lm_app_get_state(&app));
+    lm_ctrlnode_step(&app, T0 + 20u * MS);
+    TEST_ASSERT_EQUAL(LM_SAFETY_RUNNING, lm_ctrlnode_get_state(&app));
     leg_fb(1, test_fb_level(1), LM_JOINT_REARWARD);
-    lm_app_step(&app, T0 + 21u * MS);
-    TEST_ASSERT_EQUAL(LM_SAFETY_SAFE, lm_app_get_state(&app));
+    lm_ctrlnode_step(&app, T0 + 21u * MS);
+    TEST_ASSERT_EQUAL(LM_SAFETY_SAFE, lm_ctrlnode_get_state(&app));
     lm_msg f = last_sent(LM_MSG_FAULT, 0);
     TEST_ASSERT_EQUAL(LM_FAULT_HBITS_BACKWARDS, f.fault.code);
     TEST_ASSERT_EQUAL_UINT8(1, f.fault.leg);
@@ -525,7 +525,7 @@ static void test_a_controller_fault_is_reported_with_its_stage(void)
     run_static(T0, T0 + 10u * MS, 0, 0);
     command(LM_CAN_CMD_START, 0, LM_CTRL_SYNC, 0);
     run_static(T0 + 10u * MS, T0 + 400u * MS, 0, 0);
-    TEST_ASSERT_EQUAL(LM_SAFETY_SAFE, lm_app_get_state(&app));
+    TEST_ASSERT_EQUAL(LM_SAFETY_SAFE, lm_ctrlnode_get_state(&app));
     lm_msg f = last_sent(LM_MSG_FAULT, 0);
     TEST_ASSERT_EQUAL(LM_FAULT_KNEE_TIMEOUT, f.fault.code);
     TEST_ASSERT_TRUE(f.fault.leg == 2u || f.fault.leg == 3u);
@@ -537,10 +537,10 @@ static void test_a_refused_send_is_counted_and_reported_when_the_bus_is_back(voi
     run_static(T0, T0 + 10u * MS, 0, 0);
     hal_fake_set_tx_refused(cp, true);
     run_static(T0 + 10u * MS, T0 + 50u * MS, 0, 0);  /* ACT_CMD refresh due at 40 ms */
-    TEST_ASSERT_EQUAL(LM_SAFETY_SAFE, lm_app_get_state(&app));
+    TEST_ASSERT_EQUAL(LM_SAFETY_SAFE, lm_ctrlnode_get_state(&app));
     TEST_ASSERT_TRUE(app.stats.tx_refused > 0u);
     TEST_ASSERT_EQUAL_UINT32(hal_fake_tx_refused_count(cp), app.stats.tx_refused);
-    TEST_ASSERT_EQUAL_HEX16(LM_FAULT_BIT(LM_FAULT_BUS_TX), lm_app_active_faults(&app));
+    TEST_ASSERT_EQUAL_HEX16(LM_FAULT_BIT(LM_FAULT_BUS_TX), lm_ctrlnode_active_faults(&app));
     size_t before = sent_count(LM_MSG_FAULT, 0);
     hal_fake_set_tx_refused(cp, false);
     run_static(T0 + 50u * MS, T0 + 51u * MS, 0, 0);
@@ -563,8 +563,8 @@ static void test_a_fault_frame_from_a_leg_node_makes_the_controller_safe(void)
     m.fault.active = LM_FAULT_BIT(LM_FAULT_COMMAND_TIMEOUT);
     m.fault.node_state = LM_CAN_NODE_SAFE;
     inject(&m);
-    lm_app_step(&app, T0 + 10u * MS);
-    TEST_ASSERT_EQUAL(LM_SAFETY_SAFE, lm_app_get_state(&app));
+    lm_ctrlnode_step(&app, T0 + 10u * MS);
+    TEST_ASSERT_EQUAL(LM_SAFETY_SAFE, lm_ctrlnode_get_state(&app));
     lm_msg f = last_sent(LM_MSG_FAULT, 0);
     TEST_ASSERT_EQUAL(LM_FAULT_COMMAND_TIMEOUT, f.fault.code);
     TEST_ASSERT_EQUAL_UINT8(2, f.fault.leg);
@@ -592,10 +592,10 @@ static void test_frames_of_nodes_the_machine_does_not_have_are_ignored(void)
     m.kind = LM_MSG_ACT_CMD;
     m.node = 1;
     inject(&m);
-    lm_app_step(&app, T0);
+    lm_ctrlnode_step(&app, T0);
     TEST_ASSERT_EQUAL_UINT32(5, app.stats.frames);
     TEST_ASSERT_EQUAL_UINT32(5, app.stats.ignored);
-    TEST_ASSERT_EQUAL(LM_SAFETY_IDLE, lm_app_get_state(&app));
+    TEST_ASSERT_EQUAL(LM_SAFETY_IDLE, lm_ctrlnode_get_state(&app));
     TEST_ASSERT_EQUAL_size_t(0, sent_count(LM_MSG_FAULT, 0));
 }
 
@@ -606,8 +606,8 @@ static void test_rejected_and_foreign_frames_are_counted_not_acted_on(void)
     lm_can_frame unknown = {.id = 0x123, .dlc = 8, .data = {0}};
     TEST_ASSERT_TRUE(hal_fake_inject(cp, &unknown));
     leg_fb(6, test_fb_level(0), LM_JOINT_LOCKED);  /* a leg this machine does not have */
-    lm_app_step(&app, T0);
-    TEST_ASSERT_EQUAL(LM_SAFETY_IDLE, lm_app_get_state(&app));
+    lm_ctrlnode_step(&app, T0);
+    TEST_ASSERT_EQUAL(LM_SAFETY_IDLE, lm_ctrlnode_get_state(&app));
     TEST_ASSERT_EQUAL_UINT32(1, app.codec.rejected[LM_CAN_REJECT_LENGTH]);
     TEST_ASSERT_EQUAL_UINT32(1, app.codec.rejected[LM_CAN_REJECT_UNKNOWN_ID]);
     TEST_ASSERT_EQUAL_UINT32(1, app.stats.ignored);
@@ -619,7 +619,7 @@ static void test_rejected_and_foreign_frames_are_counted_not_acted_on(void)
 static void test_act_cmd_is_refreshed_every_40_ms_and_status_and_heartbeat_every_100_ms(void)
 {
     run_static(T0, T0 + 400u * MS + 1u, 0, 0);  /* steps at 0, 1, ..., 400 ms */
-    TEST_ASSERT_EQUAL(LM_SAFETY_IDLE, lm_app_get_state(&app));
+    TEST_ASSERT_EQUAL(LM_SAFETY_IDLE, lm_ctrlnode_get_state(&app));
     TEST_ASSERT_EQUAL_size_t(11, sent_count(LM_MSG_ACT_CMD, 1));    /* 0, 40, ..., 400 */
     TEST_ASSERT_EQUAL_size_t(5, sent_count(LM_MSG_CTRL_STATUS, 0)); /* 0, 100, ..., 400 */
     TEST_ASSERT_EQUAL_size_t(5, sent_count(LM_MSG_HEARTBEAT, 0));
@@ -633,16 +633,16 @@ static void test_a_changed_command_is_sent_at_once_and_restarts_the_refresh(void
     lm_leg_feedback raised = test_fb_level(0);
     raised.knee_lowered = false;
     raised.contact = false;
-    lm_app_step(&app, T0);
+    lm_ctrlnode_step(&app, T0);
     hal_fake_clear_sent(cp);
     leg_fb(1, raised, LM_JOINT_LOCKED);
-    lm_app_step(&app, T0 + 5u * MS);  /* safe command changes: lower the foot */
+    lm_ctrlnode_step(&app, T0 + 5u * MS);  /* safe command changes: lower the foot */
     TEST_ASSERT_EQUAL_size_t(1, sent_count(LM_MSG_ACT_CMD, 1));
     TEST_ASSERT_EQUAL_size_t(0, sent_count(LM_MSG_ACT_CMD, 2));
     TEST_ASSERT_EQUAL(LM_JOINT_REARWARD, last_sent(LM_MSG_ACT_CMD, 1).act_cmd.cmd.knee);
-    lm_app_step(&app, T0 + 44u * MS);
+    lm_ctrlnode_step(&app, T0 + 44u * MS);
     TEST_ASSERT_EQUAL_size_t(1, sent_count(LM_MSG_ACT_CMD, 1));
-    lm_app_step(&app, T0 + 45u * MS);
+    lm_ctrlnode_step(&app, T0 + 45u * MS);
     TEST_ASSERT_EQUAL_size_t(2, sent_count(LM_MSG_ACT_CMD, 1));
 }
 
@@ -651,7 +651,7 @@ static void test_a_step_takes_at_most_32_frames(void)
     for (unsigned i = 0; i < 40u; i++) {
         leg_hb(1);
     }
-    lm_app_step(&app, T0);
+    lm_ctrlnode_step(&app, T0);
     TEST_ASSERT_EQUAL_size_t(8, hal_fake_pending(cp));
     TEST_ASSERT_EQUAL_UINT32(32, app.stats.frames);
 }
@@ -721,7 +721,7 @@ static void world_run(uint32_t from, uint32_t to)
 {
     for (uint32_t t = from; t < to; t += MS) {
         if (w.controller_alive) {
-            lm_app_step(&app, t);
+            lm_ctrlnode_step(&app, t);
         }
         (void)hal_fake_deliver();
         for (uint8_t leg = 1; leg <= LEGS; leg++) {
@@ -737,7 +737,7 @@ static void world_run(uint32_t from, uint32_t to)
         (void)hal_fake_deliver();
         world_watch();
         leg_model_step(&w.model, MS);
-        if (lm_app_get_state(&app) == LM_SAFETY_RUNNING) {
+        if (lm_ctrlnode_get_state(&app) == LM_SAFETY_RUNNING) {
             leg_model_seq_observe(&w.seq, leg_model_contact_row(&w.model), t);
         }
         /* empty the receive queues of the ports no node reads */
@@ -758,12 +758,12 @@ static void walk_and_check(const lm_gait *g, lm_ctrl_kind kind, uint32_t cycles)
 {
     world_init(g, kind);
     world_run(T0, T0 + 50u * MS);
-    TEST_ASSERT_EQUAL(LM_SAFETY_IDLE, lm_app_get_state(&app));
+    TEST_ASSERT_EQUAL(LM_SAFETY_IDLE, lm_ctrlnode_get_state(&app));
     operator_command(LM_CAN_CMD_START);
     uint32_t cycle_ms = 1200u;
     world_run(T0 + 50u * MS, T0 + 50u * MS + (cycles + 1u) * cycle_ms * MS);
     TEST_ASSERT_EQUAL_HEX16_MESSAGE(0, w.faults_seen, "no FAULT frame while walking");
-    TEST_ASSERT_EQUAL(LM_SAFETY_RUNNING, lm_app_get_state(&app));
+    TEST_ASSERT_EQUAL(LM_SAFETY_RUNNING, lm_ctrlnode_get_state(&app));
     uint32_t bad = 0;
     TEST_ASSERT_TRUE_MESSAGE(leg_model_seq_matches(&w.seq, 1, g, cycles, &bad),
                              "the legs' contact sequence is the gait's rows, cycle after cycle");
@@ -829,7 +829,7 @@ static void test_closed_loop_stop_lowers_every_foot_and_clear_start_walks_again(
     operator_command(LM_CAN_CMD_STOP);
     world_run(t, t + 200u * MS);
     t += 200u * MS;
-    TEST_ASSERT_EQUAL(LM_SAFETY_SAFE, lm_app_get_state(&app));
+    TEST_ASSERT_EQUAL(LM_SAFETY_SAFE, lm_ctrlnode_get_state(&app));
     TEST_ASSERT_EQUAL(LM_FAULT_STOP_COMMANDED, w.first_fault_code);
     TEST_ASSERT_EQUAL_HEX8(0x00, leg_model_contact_row(&w.model));  /* every foot down */
     lm_leg_feedback fb;
@@ -838,10 +838,10 @@ static void test_closed_loop_stop_lowers_every_foot_and_clear_start_walks_again(
     operator_command(LM_CAN_CMD_CLEAR_FAULT);
     world_run(t, t + 10u * MS);
     t += 10u * MS;
-    TEST_ASSERT_EQUAL(LM_SAFETY_IDLE, lm_app_get_state(&app));
+    TEST_ASSERT_EQUAL(LM_SAFETY_IDLE, lm_ctrlnode_get_state(&app));
     operator_command(LM_CAN_CMD_START);
     world_run(t, t + 100u * MS);
-    TEST_ASSERT_EQUAL(LM_SAFETY_RUNNING, lm_app_get_state(&app));
+    TEST_ASSERT_EQUAL(LM_SAFETY_RUNNING, lm_ctrlnode_get_state(&app));
 }
 
 static void test_closed_loop_a_silent_leg_node_makes_the_controller_safe(void)
@@ -854,7 +854,7 @@ static void test_closed_loop_a_silent_leg_node_makes_the_controller_safe(void)
     t += 600u * MS;
     w.leg_alive[2] = false;  /* leg 3's node dies */
     world_run(t, t + 150u * MS);
-    TEST_ASSERT_EQUAL(LM_SAFETY_SAFE, lm_app_get_state(&app));
+    TEST_ASSERT_EQUAL(LM_SAFETY_SAFE, lm_ctrlnode_get_state(&app));
     TEST_ASSERT_EQUAL(LM_FAULT_FEEDBACK_TIMEOUT, w.first_fault_code);
     TEST_ASSERT_EQUAL_UINT8(3, w.first_fault_leg);
 }
@@ -866,7 +866,7 @@ static void test_closed_loop_stalled_transfer_times_out(void)
     world_run(T0, T0 + 50u * MS);
     operator_command(LM_CAN_CMD_START);
     world_run(T0 + 50u * MS, T0 + 3000u * MS);
-    TEST_ASSERT_EQUAL(LM_SAFETY_SAFE, lm_app_get_state(&app));
+    TEST_ASSERT_EQUAL(LM_SAFETY_SAFE, lm_ctrlnode_get_state(&app));
     TEST_ASSERT_EQUAL(LM_FAULT_TRANSFER_TIMEOUT, w.first_fault_code);
     TEST_ASSERT_EQUAL_UINT8(4, w.first_fault_leg);
     TEST_ASSERT_EQUAL_HEX8(0x00, leg_model_contact_row(&w.model));  /* the foot was lowered */
@@ -879,7 +879,7 @@ static void test_closed_loop_a_leg_stalled_in_support_times_out_the_async_diagra
     world_run(T0, T0 + 50u * MS);
     operator_command(LM_CAN_CMD_START);
     world_run(T0 + 50u * MS, T0 + 12000u * MS);
-    TEST_ASSERT_EQUAL(LM_SAFETY_SAFE, lm_app_get_state(&app));
+    TEST_ASSERT_EQUAL(LM_SAFETY_SAFE, lm_ctrlnode_get_state(&app));
     TEST_ASSERT_EQUAL(LM_FAULT_SEQUENCE, w.first_fault_code);
     TEST_ASSERT_EQUAL_UINT8(1, w.first_fault_leg);  /* the leg the diagram waited for */
 }
@@ -891,7 +891,7 @@ static void test_closed_loop_slow_transfer_under_the_shift_register_is_too_short
     world_run(T0, T0 + 50u * MS);
     operator_command(LM_CAN_CMD_START);
     world_run(T0 + 50u * MS, T0 + 1500u * MS);
-    TEST_ASSERT_EQUAL(LM_SAFETY_SAFE, lm_app_get_state(&app));
+    TEST_ASSERT_EQUAL(LM_SAFETY_SAFE, lm_ctrlnode_get_state(&app));
     TEST_ASSERT_EQUAL(LM_FAULT_TRANSFER_TOO_SHORT, w.first_fault_code);
     TEST_ASSERT_EQUAL_UINT8(4, w.first_fault_leg);
 }
@@ -917,7 +917,7 @@ static void test_closed_loop_legs_hold_when_the_controller_stops_talking(void)
      * the legs follow its safe commands */
     w.controller_alive = true;
     world_run(t, t + 50u * MS);
-    TEST_ASSERT_EQUAL(LM_SAFETY_SAFE, lm_app_get_state(&app));
+    TEST_ASSERT_EQUAL(LM_SAFETY_SAFE, lm_ctrlnode_get_state(&app));
     TEST_ASSERT_TRUE((w.faults_seen & LM_FAULT_BIT(LM_FAULT_COMMAND_TIMEOUT)) != 0u);
     for (uint8_t leg = 1; leg <= LEGS; leg++) {
         TEST_ASSERT_EQUAL(LM_LEGNODE_FOLLOWING, lm_legnode_get_state(&w.node[leg - 1u]));

@@ -1,0 +1,513 @@
+/* The controller node application (ctrlnode.h).  The node's state machine is the safety
+ * supervisor's (safety.c has the transition table); this file only routes frames, steps
+ * the selected controller and decides what to send when. */
+#include "locomata/ctrlnode.h"
+
+#include <stddef.h>
+#include <string.h>
+
+#include "locomata/gait_catalog.h"
+
+/* ---- the selected controller, behind one small interface ------------------------------- */
+
+static lm_err ctrl_init(lm_ctrlnode_ctrl *c, lm_ctrl_kind kind, const lm_gait *g, uint32_t cycle_us,
+                        uint32_t now_us)
+{
+    switch (kind) {
+    case LM_CTRL_SYNC:
+        return lm_shiftreg_init(&c->sync, g, cycle_us, NULL);
+    case LM_CTRL_COMBINATIONAL:
+        return lm_comb_init(&c->comb, g, cycle_us, NULL);
+    case LM_CTRL_ASYNC:
+    case LM_CTRL_ASYNC_ROBUST: {
+        lm_async_config ac;
+        lm_async_default_config(&ac, kind);
+        return lm_async_init(&c->async, g, &ac, now_us, NULL);
+    }
+    }
+    return LM_E_CTRLNODE_UNKNOWN_CONTROLLER;
+}
+
+static void ctrl_step(lm_ctrlnode_ctrl *c, lm_ctrl_kind kind, const lm_leg_feedback *fb,
+                      uint32_t now_us, lm_ctrl_output *out)
+{
+    switch (kind) {
+    case LM_CTRL_SYNC:
+        lm_shiftreg_step(&c->sync, fb, now_us, out);
+        return;
+    case LM_CTRL_COMBINATIONAL:
+        lm_comb_step(&c->comb, fb, now_us, out);
+        return;
+    case LM_CTRL_ASYNC:
+    case LM_CTRL_ASYNC_ROBUST:
+        lm_async_step(&c->async, fb, now_us, out);
+        return;
+    }
+}
+
+static lm_err ctrl_set_cycle(lm_ctrlnode_ctrl *c, lm_ctrl_kind kind, uint32_t cycle_us,
+                             uint32_t now_us)
+{
+    switch (kind) {
+    case LM_CTRL_SYNC:
+        return lm_shiftreg_set_cycle(&c->sync, cycle_us, now_us);
+    case LM_CTRL_COMBINATIONAL:
+        return lm_comb_set_cycle(&c->comb, cycle_us, now_us);
+    case LM_CTRL_ASYNC:
+    case LM_CTRL_ASYNC_ROBUST:
+        return LM_OK;  /* no clock: the rate is the legs' own */
+    }
+    return LM_E_CTRLNODE_UNKNOWN_CONTROLLER;
+}
+
+/* Would `kind` accept gait g at cycle_us?  Checked in the (unused) controller storage: the
+ * controller is initialised afresh at START anyway. */
+static lm_err ctrl_check(lm_ctrlnode *cn, lm_ctrl_kind kind, const lm_gait *g, uint32_t cycle_us,
+                         uint32_t now_us)
+{
+    return ctrl_init(&cn->ctrl, kind, g, cycle_us, now_us);
+}
+
+/* ---- helpers ---------------------------------------------------------------------------- */
+
+static uint32_t default_cycle_us(const lm_gait *g, uint16_t cycle_time_ms)
+{
+    if (cycle_time_ms != 0u) {
+        return (uint32_t)cycle_time_ms * 1000u;
+    }
+    uint32_t tau = 0;
+    if (lm_gait_cycle_ticks(g, &tau) != LM_OK || tau > UINT32_MAX / LM_CTRLNODE_DEFAULT_TICK_US) {
+        return UINT32_MAX;  /* out of every controller's range: refused by its init */
+    }
+    return tau * LM_CTRLNODE_DEFAULT_TICK_US;
+}
+
+static const lm_gait *gait_by_id(const lm_ctrlnode *cn, uint8_t gait_id)
+{
+    if (gait_id == LM_CTRLNODE_GAIT_CUSTOM) {
+        return cn->has_custom ? &cn->custom : NULL;
+    }
+    const lm_gait_catalog_entry *e = lm_gait_catalog_get(gait_id);
+    return (e != NULL) ? &e->gait : NULL;
+}
+
+static lm_can_node_state node_state(const lm_ctrlnode *cn)
+{
+    switch (lm_safety_get_state(&cn->safety)) {
+    case LM_SAFETY_IDLE:
+        return LM_CAN_NODE_STOPPED;
+    case LM_SAFETY_RUNNING:
+        return LM_CAN_NODE_OPERATIONAL;
+    case LM_SAFETY_SAFE:
+        return LM_CAN_NODE_SAFE;
+    }
+    return LM_CAN_NODE_SAFE;
+}
+
+/* Encode and send; a refusal is counted and raised as BUS_TX (detail = id). */
+static bool send_msg(lm_ctrlnode *cn, const lm_msg *m)
+{
+    lm_can_frame f;
+    lm_err e = lm_can_encode(m, &f);
+    LM_ASSERT(e == LM_OK);
+    if (e != LM_OK) {
+        return false;
+    }
+    if (lm_hal_can_send(cn->port, &f)) {
+        return true;
+    }
+    cn->stats.tx_refused++;
+    lm_safety_raise(&cn->safety, LM_FAULT_BUS_TX, 0, f.id);
+    return false;
+}
+
+/* ---- init ------------------------------------------------------------------------------- */
+
+static lm_err init_common(lm_ctrlnode *cn, const lm_ctrlnode_config *cfg, const lm_gait *g,
+                          uint8_t gait_id, uint32_t now_us)
+{
+    lm_err e = lm_gait_validate(g, NULL);
+    if (e != LM_OK) {
+        return e;
+    }
+    uint32_t cycle_us = default_cycle_us(g, cfg->cycle_time_ms);
+    e = ctrl_init(&cn->ctrl, cfg->controller, g, cycle_us, now_us);
+    if (e != LM_OK) {
+        return e;
+    }
+    cn->port = cfg->port;
+    cn->legs = g->legs;
+    cn->kind = cfg->controller;
+    cn->gait_id = gait_id;
+    cn->gait = *g;
+    cn->cycle_us = cycle_us;
+    lm_can_codec_init(&cn->codec);
+    lm_safety_config sc;
+    lm_safety_default_config(&sc, g->legs);
+    e = lm_safety_init(&cn->safety, &sc, now_us);
+    if (e != LM_OK) {
+        return e;
+    }
+    for (uint8_t i = 0; i < LM_GAIT_MAX_LEGS; i++) {
+        cn->fb[i] = *lm_safety_leg_feedback(&cn->safety, 1);  /* feet down, h-bits 0 */
+        cn->cmd[i].hip = LM_JOINT_LOCKED;
+        cn->cmd[i].knee = LM_JOINT_LOCKED;
+    }
+    return LM_OK;
+}
+
+lm_err lm_ctrlnode_init(lm_ctrlnode *cn, const lm_ctrlnode_config *cfg, uint32_t now_us)
+{
+    if (cn == NULL || cfg == NULL || cfg->port == NULL) {
+        return LM_E_NULL;
+    }
+    memset(cn, 0, sizeof *cn);
+    const lm_gait_catalog_entry *entry = lm_gait_catalog_get(cfg->gait_id);
+    if (entry == NULL) {
+        return LM_E_CTRLNODE_UNKNOWN_GAIT;
+    }
+    return init_common(cn, cfg, &entry->gait, cfg->gait_id, now_us);
+}
+
+lm_err lm_ctrlnode_init_gait(lm_ctrlnode *cn, const lm_ctrlnode_config *cfg, const lm_gait *gait,
+                        uint32_t now_us)
+{
+    if (cn == NULL || cfg == NULL || cfg->port == NULL || gait == NULL) {
+        return LM_E_NULL;
+    }
+    memset(cn, 0, sizeof *cn);
+    cn->custom = *gait;
+    cn->has_custom = true;
+    return init_common(cn, cfg, gait, LM_CTRLNODE_GAIT_CUSTOM, now_us);
+}
+
+/* ---- received frames -------------------------------------------------------------------- */
+
+static void refuse_config(lm_ctrlnode *cn, lm_ctrlnode_config_reason why, lm_ctrl_kind kind,
+                          uint8_t gait_id)
+{
+    cn->stats.commands_refused++;
+    uint16_t detail = (uint16_t)(((unsigned)why << 12) | (((unsigned)kind & 0xFu) << 8) | gait_id);
+    lm_safety_raise(&cn->safety, LM_FAULT_BAD_CONFIG, 0, detail);
+}
+
+static void do_select(lm_ctrlnode *cn, const lm_msg_ctrl_cmd *c, uint32_t now_us)
+{
+    if (lm_safety_get_state(&cn->safety) == LM_SAFETY_RUNNING) {
+        refuse_config(cn, LM_CTRLNODE_REASON_RUNNING, c->controller, c->gait_id);
+        return;
+    }
+    const lm_gait *g = gait_by_id(cn, c->gait_id);
+    if (g == NULL) {
+        refuse_config(cn, LM_CTRLNODE_REASON_UNKNOWN_GAIT, c->controller, c->gait_id);
+        return;
+    }
+    if (g->legs != cn->legs) {
+        refuse_config(cn, LM_CTRLNODE_REASON_LEG_COUNT, c->controller, c->gait_id);
+        return;
+    }
+    uint32_t cycle_us;
+    if (c->cycle_time_ms != 0u) {
+        cycle_us = (uint32_t)c->cycle_time_ms * 1000u;
+    } else if (c->gait_id == cn->gait_id) {
+        cycle_us = cn->cycle_us;  /* same gait: keep its cycle time */
+    } else {
+        cycle_us = default_cycle_us(g, 0);
+    }
+    if (ctrl_check(cn, c->controller, g, cycle_us, now_us) != LM_OK) {
+        refuse_config(cn, LM_CTRLNODE_REASON_CONTROLLER, c->controller, c->gait_id);
+        return;
+    }
+    cn->kind = c->controller;
+    cn->gait_id = c->gait_id;
+    cn->gait = *g;
+    cn->cycle_us = cycle_us;
+}
+
+static void do_set_cycle(lm_ctrlnode *cn, const lm_msg_ctrl_cmd *c, uint32_t now_us)
+{
+    uint32_t cycle_us = (uint32_t)c->cycle_time_ms * 1000u;
+    lm_err e;
+    if (lm_safety_get_state(&cn->safety) == LM_SAFETY_RUNNING) {
+        e = ctrl_set_cycle(&cn->ctrl, cn->kind, cycle_us, now_us);
+    } else {
+        e = ctrl_check(cn, cn->kind, &cn->gait, cycle_us, now_us);
+    }
+    if (e != LM_OK) {
+        refuse_config(cn, LM_CTRLNODE_REASON_CYCLE, cn->kind, cn->gait_id);
+        return;
+    }
+    cn->cycle_us = cycle_us;
+}
+
+static void do_start(lm_ctrlnode *cn, uint32_t now_us)
+{
+    if (lm_safety_get_state(&cn->safety) != LM_SAFETY_IDLE) {
+        cn->stats.commands_refused++;
+        return;
+    }
+    if (ctrl_init(&cn->ctrl, cn->kind, &cn->gait, cn->cycle_us, now_us) != LM_OK) {
+        refuse_config(cn, LM_CTRLNODE_REASON_CONTROLLER, cn->kind, cn->gait_id);
+        return;
+    }
+    (void)lm_safety_command(&cn->safety, LM_SAFETY_CMD_START, now_us);
+    memset(&cn->out, 0, sizeof cn->out);
+    cn->cycle_count = 0;
+    cn->leg1_was_transfer = false;
+}
+
+static void handle_command(lm_ctrlnode *cn, const lm_msg_ctrl_cmd *c, uint32_t now_us)
+{
+    cn->stats.commands++;
+    switch (c->command) {
+    case LM_CAN_CMD_START:
+        do_start(cn, now_us);
+        return;
+    case LM_CAN_CMD_STOP:
+        (void)lm_safety_command(&cn->safety, LM_SAFETY_CMD_STOP, now_us);
+        return;
+    case LM_CAN_CMD_CLEAR_FAULT:
+        if (!lm_safety_command(&cn->safety, LM_SAFETY_CMD_CLEAR_FAULT, now_us)) {
+            cn->stats.commands_refused++;
+        }
+        return;
+    case LM_CAN_CMD_SELECT:
+        do_select(cn, c, now_us);
+        return;
+    case LM_CAN_CMD_SET_CYCLE:
+        do_set_cycle(cn, c, now_us);
+        return;
+    }
+    cn->stats.commands_refused++;  /* the codec lets only the five through */
+}
+
+static void take_frames(lm_ctrlnode *cn, uint32_t now_us)
+{
+    for (unsigned i = 0; i < LM_CTRLNODE_RX_PER_STEP; i++) {
+        lm_can_frame f;
+        lm_msg m;
+        if (!lm_hal_can_receive(cn->port, &f)) {
+            return;
+        }
+        if (lm_can_decode(&cn->codec, &f, &m) != LM_OK) {
+            continue;  /* counted by the codec */
+        }
+        cn->stats.frames++;
+        bool is_leg = m.node >= 1u && m.node <= cn->legs;
+        switch (m.kind) {
+        case LM_MSG_CTRL_CMD:
+            handle_command(cn, &m.ctrl_cmd, now_us);
+            break;
+        case LM_MSG_LEG_FB:
+            if (!is_leg) {
+                cn->stats.ignored++;
+                break;
+            }
+            cn->fb[m.node - 1u] = m.leg_fb.fb;
+            lm_safety_feedback(&cn->safety, m.node, &m.leg_fb.fb, m.leg_fb.hip_state, now_us);
+            if (m.leg_fb.holding && lm_safety_get_state(&cn->safety) == LM_SAFETY_RUNNING) {
+                /* the leg is not obeying; its FAULT frame may have been lost */
+                lm_safety_raise(&cn->safety, LM_FAULT_COMMAND_TIMEOUT, m.node, 0);
+            }
+            break;
+        case LM_MSG_HEARTBEAT:
+            if (!is_leg) {
+                cn->stats.ignored++;
+                break;
+            }
+            lm_safety_heartbeat(&cn->safety, m.node, now_us);
+            break;
+        case LM_MSG_FAULT:
+            if (!is_leg) {
+                cn->stats.ignored++;
+                break;
+            }
+            lm_safety_raise(&cn->safety, m.fault.code, m.node, m.fault.detail);
+            break;
+        case LM_MSG_CTRL_STATUS:
+        case LM_MSG_ACT_CMD:
+        case LM_MSG_KIND_COUNT:
+            cn->stats.ignored++;
+            break;
+        }
+    }
+}
+
+/* ---- the step --------------------------------------------------------------------------- */
+
+static void raise_controller_faults(lm_ctrlnode *cn)
+{
+    uint32_t bits = cn->out.faults;
+    for (unsigned code = 1; code < (unsigned)LM_FAULT_COUNT; code++) {
+        if ((bits & LM_FAULT_BIT(code)) != 0u) {
+            uint8_t leg = (cn->out.fault_leg <= cn->legs) ? cn->out.fault_leg : 0u;
+            lm_safety_raise(&cn->safety, (lm_fault_code)code, leg, cn->out.stage);
+        }
+    }
+}
+
+static void choose_commands(lm_ctrlnode *cn)
+{
+    bool running = lm_safety_get_state(&cn->safety) == LM_SAFETY_RUNNING;
+    for (uint8_t i = 0; i < cn->legs; i++) {
+        cn->cmd[i] = running ? cn->out.leg[i] : lm_safety_safe_cmd(&cn->fb[i]);
+    }
+}
+
+static void count_cycles(lm_ctrlnode *cn)
+{
+    bool leg1_transfer = (cn->out.state & 1u) != 0u;
+    if (cn->leg1_was_transfer && !leg1_transfer) {
+        cn->cycle_count++;
+    }
+    cn->leg1_was_transfer = leg1_transfer;
+}
+
+static void send_faults(lm_ctrlnode *cn)
+{
+    lm_safety_report r;
+    while (lm_safety_peek_report(&cn->safety, &r)) {
+        lm_msg m;
+        memset(&m, 0, sizeof m);
+        m.kind = LM_MSG_FAULT;
+        m.node = LM_CAN_NODE_CONTROLLER;
+        m.fault.code = (lm_fault_code)r.code;
+        m.fault.leg = r.leg;
+        m.fault.detail = r.detail;
+        m.fault.active = lm_safety_active_faults(&cn->safety);
+        m.fault.node_state = node_state(cn);
+        m.fault.seq = cn->fault_seq;
+        lm_can_frame f;
+        if (lm_can_encode(&m, &f) != LM_OK) {
+            LM_ASSERT(false);
+            lm_safety_pop_report(&cn->safety);
+            continue;
+        }
+        if (!lm_hal_can_send(cn->port, &f)) {
+            /* Counted and raised; this report and the BUS_TX one wait for the next step. */
+            cn->stats.tx_refused++;
+            lm_safety_raise(&cn->safety, LM_FAULT_BUS_TX, 0, f.id);
+            return;
+        }
+        cn->fault_seq++;
+        lm_safety_pop_report(&cn->safety);
+    }
+}
+
+static void send_commands(lm_ctrlnode *cn, uint32_t now_us)
+{
+    for (uint8_t i = 0; i < cn->legs; i++) {
+        uint8_t bit = (uint8_t)(1u << i);
+        bool changed = (cn->act_sent_mask & bit) == 0u || cn->cmd[i].hip != cn->act_sent[i].hip ||
+                       cn->cmd[i].knee != cn->act_sent[i].knee;
+        if (!changed && (uint32_t)(now_us - cn->act_tx_us[i]) < LM_CAN_ACT_CMD_PERIOD_US) {
+            continue;
+        }
+        lm_msg m;
+        memset(&m, 0, sizeof m);
+        m.kind = LM_MSG_ACT_CMD;
+        m.node = (uint8_t)(i + 1u);
+        m.act_cmd.cmd = cn->cmd[i];
+        m.act_cmd.seq = cn->act_seq[i];
+        if (send_msg(cn, &m)) {
+            cn->act_seq[i]++;
+            cn->act_sent[i] = cn->cmd[i];
+            cn->act_tx_us[i] = now_us;
+            cn->act_sent_mask = (uint8_t)(cn->act_sent_mask | bit);
+        }
+    }
+}
+
+static void send_status(lm_ctrlnode *cn, uint32_t now_us)
+{
+    bool running = lm_safety_get_state(&cn->safety) == LM_SAFETY_RUNNING;
+    lm_msg m;
+    memset(&m, 0, sizeof m);
+    m.kind = LM_MSG_CTRL_STATUS;
+    m.node = 0;
+    m.ctrl_status.state = (lm_can_ctrl_state)lm_safety_get_state(&cn->safety);
+    m.ctrl_status.controller = cn->kind;
+    m.ctrl_status.gait_id = cn->gait_id;
+    m.ctrl_status.stage = running ? cn->out.stage : 0u;
+    m.ctrl_status.legs = running ? cn->out.state : 0u;
+    m.ctrl_status.cycle_count = cn->cycle_count;
+    const lm_msg_ctrl_status *p = &cn->status_sent;
+    bool changed = !cn->status_sent_once || p->state != m.ctrl_status.state ||
+                   p->controller != m.ctrl_status.controller ||
+                   p->gait_id != m.ctrl_status.gait_id || p->stage != m.ctrl_status.stage ||
+                   p->legs != m.ctrl_status.legs;
+    if (!changed && (uint32_t)(now_us - cn->status_tx_us) < LM_CAN_CTRL_STATUS_PERIOD_US) {
+        return;
+    }
+    m.ctrl_status.seq = cn->status_seq;
+    if (send_msg(cn, &m)) {
+        cn->status_seq++;
+        cn->status_sent = m.ctrl_status;
+        cn->status_sent_once = true;
+        cn->status_tx_us = now_us;
+    }
+}
+
+static void send_heartbeat(lm_ctrlnode *cn, uint32_t now_us)
+{
+    if (cn->hb_sent_once && (uint32_t)(now_us - cn->hb_tx_us) < LM_CAN_HEARTBEAT_PERIOD_US) {
+        return;
+    }
+    lm_msg m;
+    memset(&m, 0, sizeof m);
+    m.kind = LM_MSG_HEARTBEAT;
+    m.node = LM_CAN_NODE_CONTROLLER;
+    m.heartbeat.state = node_state(cn);
+    m.heartbeat.seq = cn->hb_seq;
+    m.heartbeat.active = lm_safety_active_faults(&cn->safety);
+    if (send_msg(cn, &m)) {
+        cn->hb_seq++;
+        cn->hb_sent_once = true;
+        cn->hb_tx_us = now_us;
+    }
+}
+
+void lm_ctrlnode_step(lm_ctrlnode *cn, uint32_t now_us)
+{
+    LM_ASSERT(cn != NULL && cn->port != NULL);
+    if (cn == NULL || cn->port == NULL) {
+        return;
+    }
+    take_frames(cn, now_us);
+
+    if (lm_safety_get_state(&cn->safety) == LM_SAFETY_RUNNING) {
+        ctrl_step(&cn->ctrl, cn->kind, cn->fb, now_us, &cn->out);
+        cn->stats.controller_steps++;
+        raise_controller_faults(cn);
+        count_cycles(cn);
+    }
+    choose_commands(cn);
+    lm_safety_step(&cn->safety, now_us, cn->cmd);
+    choose_commands(cn);  /* a watchdog may have just made the node safe */
+
+    send_faults(cn);
+    send_commands(cn, now_us);
+    send_status(cn, now_us);
+    send_heartbeat(cn, now_us);
+    send_faults(cn);  /* faults raised by the sends above (BUS_TX) */
+}
+
+lm_safety_state lm_ctrlnode_get_state(const lm_ctrlnode *cn)
+{
+    return lm_safety_get_state(&cn->safety);
+}
+
+uint16_t lm_ctrlnode_active_faults(const lm_ctrlnode *cn)
+{
+    return lm_safety_active_faults(&cn->safety);
+}
+
+lm_leg_cmd lm_ctrlnode_leg_cmd(const lm_ctrlnode *cn, uint8_t leg)
+{
+    lm_leg_cmd c = {LM_JOINT_LOCKED, LM_JOINT_LOCKED};
+    LM_ASSERT(leg >= 1u && leg <= cn->legs);
+    if (leg >= 1u && leg <= cn->legs) {
+        c = cn->cmd[leg - 1u];
+    }
+    return c;
+}
