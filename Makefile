@@ -297,7 +297,8 @@ bench: bench-firmware bench-analyze
 # objects ($(BUILD)/fw/*.o, the same code the firmware target builds), ODE and cJSON.
 SIM_SRCS   := $(sort $(wildcard host_sim/src/*.c))
 SIM_HDRS   := $(wildcard host_sim/include/*.h)
-SIM_OBJS   := $(patsubst host_sim/src/%.c,$(BUILD)/host_sim/%.o,$(SIM_SRCS))
+SIM_OBJS   := $(patsubst host_sim/src/%.c,$(BUILD)/host_sim/%.o,$(SIM_SRCS)) \
+              $(BUILD)/host_sim/sim_machine_default.o
 FW_OBJS    := $(patsubst firmware/src/%.c,$(BUILD)/fw/%.o,$(FW_SRCS))
 SIM_CFLAGS := $(CSTD) $(WARN) -O2 -g -Ihost_sim/include $(FW_INC)
 SIM_LIBS   := -lode -lcjson -lm
@@ -308,6 +309,23 @@ sim: sim-deps $(BUILD)/host_sim/host_sim
 sim-deps:
 	@scripts/ensure-apt.sh $(APT_HOST) $(APT_SIM)
 $(BUILD)/host_sim/%.o: host_sim/src/%.c $(SIM_HDRS) $(FW_HDRS)
+	@mkdir -p $(@D)
+	@echo "  CC      $<"
+	$(Q)$(CC) $(SIM_CFLAGS) -c $< -o $@
+# The default machine description (machines/quadruped.json) built into the binary as bytes,
+# so that host_sim runs from any directory; --machine FILE reads another at run time.
+$(BUILD)/gen/sim_machine_default.c: machines/quadruped.json
+	@mkdir -p $(@D)
+	$(Q){ echo '/* generated from $< by the Makefile: do not edit */'; \
+	  echo '#include <stddef.h>'; \
+	  echo 'extern const unsigned char sim_machine_default_json[];'; \
+	  echo 'extern const size_t sim_machine_default_json_len;'; \
+	  echo 'const unsigned char sim_machine_default_json[] = {'; \
+	  od -An -v -tx1 $< | sed -e 's/ *\([0-9a-f][0-9a-f]\)/0x\1,/g'; \
+	  echo '};'; \
+	  echo 'const size_t sim_machine_default_json_len = sizeof sim_machine_default_json;'; \
+	} > $@.tmp && mv $@.tmp $@
+$(BUILD)/host_sim/sim_machine_default.o: $(BUILD)/gen/sim_machine_default.c
 	@mkdir -p $(@D)
 	@echo "  CC      $<"
 	$(Q)$(CC) $(SIM_CFLAGS) -c $< -o $@

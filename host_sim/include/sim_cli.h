@@ -7,14 +7,34 @@
 
 #include <stdbool.h>
 
+#include <stdint.h>
+
 #include "locomata/controller.h"
-#include "sim_model.h"
+#include "sim_machine.h"
+
+/* Defaults: --help prints these very values (tests/python/test_host_sim_defaults.py compares
+ * the help with a run's --json summary). */
+#define SIM_DEFAULT_GAIT "crawl"
+#define SIM_DEFAULT_CONTROLLER LM_CTRL_SYNC
+#define SIM_DEFAULT_CYCLE_S 6.0
+#define SIM_DEFAULT_DURATION_S 60.0
+#define SIM_DEFAULT_SETTLE_S 0.5
+#define SIM_DEFAULT_SEED 1ul
+#define SIM_DEFAULT_STEP_S 0.004
+#define SIM_DEFAULT_ITERATIONS 0
+#define SIM_DEFAULT_SPEED_SCALE 1.0
+/** Log timestamps = this + simulation time (2023-11-14 22:13:20 UTC): a real epoch, so that
+ *  can-utils' log2asc and other readers take the first frame as a date (at 0 log2asc treats
+ *  the first second as "no start time yet"), and still the same for every run. */
+#define SIM_DEFAULT_LOG_EPOCH_S 1700000000ull
+/** The largest --log-epoch: candump's ten-digit seconds field. */
+#define SIM_MAX_LOG_EPOCH_S 9999999999ull
 
 /** Which nodes this process runs. */
 typedef enum {
     SIM_ROLE_BOTH = 0,       /**< controller and plant (default) */
     SIM_ROLE_CONTROLLER = 1, /**< the controller node (and the operator) only */
-    SIM_ROLE_PLANT = 2       /**< the ODE machine and its four leg nodes only */
+    SIM_ROLE_PLANT = 2       /**< the ODE machine and its leg nodes only */
 } sim_role;
 
 /** Everything the command line sets. */
@@ -23,10 +43,13 @@ typedef struct {
     const char *gait_file;       /**< --gait-file, or NULL */
     lm_ctrl_kind controller;     /**< --controller */
     double duration_s;           /**< --duration, simulated seconds of walking */
-    double cycle_s;              /**< --cycle-time, seconds; 0 = the default for the gait */
-    double speed_scale[SIM_LEGS];/**< --hip-speed-scale */
+    double cycle_s;              /**< --cycle-time, seconds */
+    const char *speed_scale_arg; /**< --hip-speed-scale as given (NULL: 1 for every leg) */
+    double speed_scale[SIM_MAX_LEGS]; /**< its values per leg: sim_cli_speed_scale() */
     unsigned long seed;          /**< --seed */
     const char *log_path;        /**< --log */
+    uint64_t log_epoch_s;        /**< --log-epoch: log timestamps = this + simulation time */
+    const char *machine_path;    /**< --machine, NULL = the built-in machines/quadruped.json */
     const char *can_iface;       /**< --can, NULL = in-process */
     sim_role role;               /**< --role */
     bool realtime;               /**< --realtime */
@@ -41,9 +64,16 @@ typedef struct {
 } sim_options;
 
 /**
- * Parse argv.  Prints --help and exits 0; prints a usage error naming the option and exits 2.
+ * Parse argv.  Prints --help and exits 0; prints a usage error naming the option and exits 2
+ * (under --json also as {"error": ...} on stdout, sim_err.h).
  */
 void sim_cli_parse(int argc, char **argv, sim_options *o);
+
+/**
+ * Fill o->speed_scale for a machine of `legs` legs from --hip-speed-scale (a usage error,
+ * exit 2, names a leg outside 1..legs).
+ */
+void sim_cli_speed_scale(sim_options *o, int legs);
 
 /** Print a usage error ("host_sim: ...") and exit 2. */
 void sim_usage_error(const char *fmt, ...) __attribute__((format(printf, 1, 2), noreturn));

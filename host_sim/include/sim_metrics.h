@@ -31,6 +31,7 @@ typedef struct {
 typedef struct {
     sim_row_event *ev;
     size_t n, cap;
+    uint8_t legs;                /**< the machine's legs */
     double start_s;              /**< walking began (START sent) */
     double start_x, last_x;      /**< CoM x at start / latest */
     double min_margin;

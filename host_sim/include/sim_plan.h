@@ -17,30 +17,31 @@
 
 /** Per-leg quantities of a gait realization, seconds and radians. */
 typedef struct {
+    int legs;                          /**< the gait's (and the machine's) legs */
     double cycle_s;                    /**< tau */
     double tick_s;                     /**< one duration tick */
-    double beta[SIM_LEGS];             /**< duty factor */
-    double touchdown_s[SIM_LEGS];      /**< 1->0 transition time within the cycle */
-    double liftoff_s[SIM_LEGS];        /**< 0->1 transition time within the cycle */
-    double follower_delay_s[SIM_LEGS]; /**< touchdown of the following leg after this one's */
-    int follower[SIM_LEGS];            /**< index of the following leg (-1 none) */
+    double beta[SIM_MAX_LEGS];             /**< duty factor */
+    double touchdown_s[SIM_MAX_LEGS];      /**< 1->0 transition time within the cycle */
+    double liftoff_s[SIM_MAX_LEGS];        /**< 0->1 transition time within the cycle */
+    double follower_delay_s[SIM_MAX_LEGS]; /**< touchdown of the following leg after this one's */
+    int follower[SIM_MAX_LEGS];            /**< index of the following leg (-1 none) */
 } sim_plan;
 
 /**
- * Derive the plan of a valid 4-leg gait for a cycle time.
- * @return 0, or -1 when the gait is not a 4-leg gait.
+ * Derive the plan of a valid gait for a cycle time.
+ * @return 0, or -1 when the gait has no rows or more than SIM_MAX_LEGS legs.
  */
 int sim_plan_make(const lm_gait *g, double cycle_s, sim_plan *plan);
 
 /**
  * Fill the model configuration's gait-dependent fields (support speeds scaled by
- * speed_scale[i], transfer speed hip_fwd_speed times the same scale, h2 thresholds,
- * initial hip angles).
+ * speed_scale[i], the machine's transfer speed times the same scale, h2 thresholds,
+ * initial hip angles) for the plan's legs.
  */
-void sim_plan_configure(const sim_plan *plan, const sim_model_params *p, double hip_fwd_speed,
-                        const double speed_scale[SIM_LEGS], sim_model_config *cfg);
+void sim_plan_configure(const sim_plan *plan, const sim_machine *p,
+                        const double speed_scale[SIM_MAX_LEGS], sim_model_config *cfg);
 
 /** Nominal stride: horizontal foot travel relative to the hip from the forward limit to h3. */
-double sim_plan_stride_m(const sim_model_params *p);
+double sim_plan_stride_m(const sim_machine *p);
 
 #endif /* HOST_SIM_PLAN_H */

@@ -1,5 +1,6 @@
 /* The bus interface, the in-process backend and the HAL binding (lm_hal_can_*). */
 #include "sim_bus.h"
+#include "sim_err.h"
 
 #include <stdio.h>
 #include <stdlib.h>
@@ -102,7 +103,7 @@ int sim_bus_inproc_open(sim_bus *bus, const char *iface)
 lm_hal_port *sim_bus_add_port(sim_bus *bus, const char *name)
 {
     if (bus->ports >= SIM_BUS_MAX_PORTS) {
-        fprintf(stderr, "host_sim: too many CAN ports\n");
+        sim_err("too many CAN ports (at most %d)", SIM_BUS_MAX_PORTS);
         return NULL;
     }
     lm_hal_port *p = &bus->port[bus->ports];
@@ -158,6 +159,5 @@ void lm_hal_assert_failed(const char *file, int line)
 {
     /* A firmware precondition failed: that is a bug in the simulator's use of the firmware
      * or in the firmware; stop loudly rather than walk on with wrong state. */
-    fprintf(stderr, "host_sim: firmware assertion failed at %s:%d\n", file, line);
-    exit(3);
+    sim_fail(3, "firmware assertion failed at %s:%d", file, line);
 }

@@ -9,6 +9,7 @@
  */
 #define _GNU_SOURCE
 #include "sim_bus.h"
+#include "sim_err.h"
 
 #include <errno.h>
 #include <fcntl.h>
@@ -28,15 +29,13 @@ static int open_socket(const sim_bus *bus, const char *what)
     if (fd < 0) {
         int e = errno;
         if (e == EAFNOSUPPORT || e == EPROTONOSUPPORT) {
-            fprintf(stderr,
-                    "host_sim: --can %s: this kernel has no SocketCAN support (socket(AF_CAN) "
-                    "failed: %s).\n"
-                    "  Run without --can to use the in-process bus, or use a kernel with "
-                    "CONFIG_CAN and the vcan module (docs/simulator.md, \"SocketCAN\").\n",
+            sim_err("--can %s: this kernel has no SocketCAN support (socket(AF_CAN) failed: %s).",
                     bus->iface, strerror(e));
+            sim_err_hint("  Run without --can to use the in-process bus, or use a kernel with "
+                         "CONFIG_CAN and the vcan module (docs/simulator.md, \"SocketCAN\").\n");
         } else {
-            fprintf(stderr, "host_sim: --can %s: cannot open a CAN socket for the %s: %s\n",
-                    bus->iface, what, strerror(e));
+            sim_err("--can %s: cannot open a CAN socket for the %s: %s", bus->iface, what,
+                    strerror(e));
         }
         return -1;
     }
@@ -46,10 +45,9 @@ static int open_socket(const sim_bus *bus, const char *what)
     memcpy(ifr.ifr_name, bus->iface, strnlen(bus->iface, IFNAMSIZ - 1));
     if (ioctl(fd, SIOCGIFINDEX, &ifr) < 0) {
         int e = errno;
-        fprintf(stderr,
-                "host_sim: --can %s: no such CAN interface (%s).\n"
-                "  Create a virtual one: ip link add dev %s type vcan && ip link set up %s\n",
-                bus->iface, strerror(e), bus->iface, bus->iface);
+        sim_err("--can %s: no such CAN interface (%s).", bus->iface, strerror(e));
+        sim_err_hint("  Create a virtual one: ip link add dev %s type vcan && ip link set up %s\n",
+                     bus->iface, bus->iface);
         close(fd);
         return -1;
     }
@@ -59,15 +57,14 @@ static int open_socket(const sim_bus *bus, const char *what)
     addr.can_ifindex = ifr.ifr_ifindex;
     if (bind(fd, (struct sockaddr *)&addr, sizeof addr) < 0) {
         int e = errno;
-        fprintf(stderr, "host_sim: --can %s: bind failed for the %s: %s\n", bus->iface, what,
-                strerror(e));
+        sim_err("--can %s: bind failed for the %s: %s", bus->iface, what, strerror(e));
         close(fd);
         return -1;
     }
     int flags = fcntl(fd, F_GETFL, 0);
     if (flags < 0 || fcntl(fd, F_SETFL, flags | O_NONBLOCK) < 0) {
-        fprintf(stderr, "host_sim: --can %s: cannot make the socket non-blocking: %s\n",
-                bus->iface, strerror(errno));
+        sim_err("--can %s: cannot make the socket non-blocking: %s", bus->iface,
+                strerror(errno));
         close(fd);
         return -1;
     }
@@ -158,8 +155,7 @@ int sim_bus_socketcan_open(sim_bus *bus, const char *iface)
     bus->monitor_fd = -1;
     snprintf(bus->iface, sizeof bus->iface, "%s", iface);
     if (strlen(iface) >= IFNAMSIZ) {
-        fprintf(stderr, "host_sim: --can %s: interface name longer than %d characters\n", iface,
-                IFNAMSIZ - 1);
+        sim_err("--can %s: interface name longer than %d characters", iface, IFNAMSIZ - 1);
         return -1;
     }
     bus->monitor_fd = open_socket(bus, "monitor");

@@ -1,5 +1,6 @@
 #define _POSIX_C_SOURCE 200809L
 #include "sim_cli.h"
+#include "sim_err.h"
 
 #include <errno.h>
 #include <math.h>
@@ -9,69 +10,93 @@
 #include <string.h>
 #include <unistd.h>
 
-static const char help_text[] =
+/* The help text: a printf format whose defaults are the SIM_DEFAULT_* values themselves. */
+static void print_help(void)
+{
+    printf(
     "usage: host_sim [options]\n"
     "\n"
-    "Simulate locomata's quadruped: an ODE model of a four-legged machine whose legs are CAN\n"
-    "nodes running the firmware's leg-node code, driven over a virtual CAN bus by the firmware's\n"
-    "controller node.  Prints a summary at the end (a table, or JSON with --json).\n"
+    "Simulate a locomata walking machine (default the quadruped of %s):\n"
+    "an ODE model whose legs are CAN nodes running the firmware's leg-node code, driven over\n"
+    "a virtual CAN bus by the firmware's controller node.  Prints a summary at the end (a\n"
+    "table, or JSON with --json).\n"
     "\n"
     "gait and controller:\n"
-    "  --gait NAME            gait from the firmware catalog (default crawl; see --list-gaits)\n"
+    "  --gait NAME            gait from the firmware catalog (default %s; see --list-gaits)\n"
     "  --gait-file FILE       gait from a JSON file: {\"matrix\": [\"0000\", ...], \"durations\":\n"
     "                         [2, 1, ...]} or {\"beta\": [\"11/12\", ...], \"phi\": [\"1/2\", ...],\n"
     "                         \"tau\": \"12\"} -- what `locomata theory convert --json` prints;\n"
     "                         a table not in the catalog is loaded into the controller node\n"
     "                         as its custom gait (lm_ctrlnode_init_gait) and selected over CAN\n"
-    "  --controller KIND      sync | combinational | async | async_robust (default sync)\n"
-    "  --cycle-time SECONDS   gait cycle time tau (default 3.0 s); sets the support-phase hip\n"
+    "  --controller KIND      sync | combinational | async | async_robust (default %s)\n"
+    "  --cycle-time SECONDS   gait cycle time tau (default %g s); sets the support-phase hip\n"
     "                         speed and the synchronous controllers' clock\n"
     "  --hip-speed-scale S    scale the hip rotation speeds of all legs by S, or per leg:\n"
-    "                         LEG:S[,LEG:S...] e.g. 1:0.7,3:1.3 (default 1)\n"
+    "                         LEG:S[,LEG:S...] e.g. 1:0.7,3:1.3 (default %g)\n"
     "  --list-gaits           list the catalog gaits and exit (with --json: as JSON)\n"
     "\n"
+    "machine:\n"
+    "  --machine FILE         the machine description (geometry, masses, joint limits, actuator\n"
+    "                         speeds, h-bit angles, legs and where they are mounted) as JSON\n"
+    "                         (default %s, built in)\n"
+    "\n"
     "run:\n"
-    "  --duration SECONDS     simulated walking time after START (default 60)\n"
-    "  --settle SECONDS       standing time before START is sent (default 0.5)\n"
-    "  --seed N               ODE random seed (default 1); same arguments + seed = same log\n"
-    "  --step SECONDS         physics and control step (default 0.004)\n"
-    "  --iterations N         0 (default): ODE's direct solver dWorldStep; N > 0: QuickStep\n"
-    "                         with N iterations (faster, see docs/simulator.md \"Solver\")\n"
-    "  --realtime             pace the simulation to the wall clock (default: as fast as\n"
+    "  --duration SECONDS     simulated walking time after START (default %g s)\n"
+    "  --settle SECONDS       standing time before START is sent (default %g s)\n"
+    "  --seed N               ODE random seed (default %lu); same arguments + seed = same log\n"
+    "  --step SECONDS         physics and control step (default %g s)\n"
+    "  --iterations N         0: ODE's direct solver dWorldStep; N > 0: QuickStep with N\n"
+    "                         iterations (faster, see docs/simulator.md \"Solver\") (default %d)\n"
+    "  --realtime             pace the simulation to the wall clock (default off: as fast as\n"
     "                         possible); implied for --role controller|plant\n"
     "  --bench                after the run, rebuild the same ODE world and replay the\n"
     "                         recorded leg commands with no firmware and no bus (bare ODE),\n"
     "                         and report both wall times (make bench uses it)\n"
     "  --trace FILE           write the model state every step as CSV (hip/knee angles,\n"
-    "                         commands, contacts, foot forces, margin) for debugging\n"
-    "\n"
+    "                         contacts, foot forces, margin) with the ACT_CMD commands seen\n"
+    "                         on the bus, for debugging\n"
+    "\n",
+    sim_machine_default_path, SIM_DEFAULT_GAIT, sim_ctrl_name(SIM_DEFAULT_CONTROLLER),
+    SIM_DEFAULT_CYCLE_S, SIM_DEFAULT_SPEED_SCALE, sim_machine_default_path,
+    SIM_DEFAULT_DURATION_S, SIM_DEFAULT_SETTLE_S, SIM_DEFAULT_SEED, SIM_DEFAULT_STEP_S,
+    SIM_DEFAULT_ITERATIONS);
+    printf(
     "bus:\n"
     "  --log FILE             write every CAN frame to FILE in candump -l format, timestamps\n"
-    "                         from simulation time\n"
+    "                         = --log-epoch + simulation time\n"
+    "  --log-epoch SECONDS    whole seconds added to the log's timestamps, 0..%llu\n"
+    "                         (default %llu = 2023-11-14 22:13:20 UTC: a real date, so\n"
+    "                         log2asc converts the log; every run with the same arguments\n"
+    "                         still writes the same bytes)\n"
     "  --can IFACE            use the SocketCAN interface IFACE (e.g. vcan0) instead of the\n"
-    "                         in-process bus; candump IFACE sees every frame\n"
-    "  --role ROLE            both (default) | controller | plant: run only the controller node\n"
-    "                         or only the machine and its leg nodes (needs --can; start the\n"
-    "                         plant first, with the same --gait/--cycle-time)\n"
+    "                         in-process bus; candump IFACE sees every frame (default\n"
+    "                         in-process)\n"
+    "  --role ROLE            both | controller | plant: run only the controller node or\n"
+    "                         only the machine and its leg nodes (needs --can; start the\n"
+    "                         plant first, with the same --gait/--cycle-time) (default both)\n"
     "\n"
     "output:\n"
-    "  --json                 print the summary as one JSON object\n"
+    "  --json                 print the summary as one JSON object; an error as\n"
+    "                         {\"error\": MESSAGE}\n"
     "  --no-progress          no live progress line (it is shown only when stderr is a TTY)\n"
     "  -h, --help             this help\n"
     "\n"
     "Exit status: 0 run completed (even if the machine fell: see the summary), 1 runtime error\n"
-    "(e.g. no SocketCAN), 2 usage error (bad option, unknown gait, bad gait file), 3 firmware\n"
-    "assertion.  docs/simulator.md describes the model, the bus and the summary.\n";
+    "(e.g. no SocketCAN), 2 usage error (bad option, unknown gait, bad gait or machine file),\n"
+    "3 firmware assertion.  docs/simulator.md describes the model, the bus and the summary.\n",
+    (unsigned long long)SIM_MAX_LOG_EPOCH_S, (unsigned long long)SIM_DEFAULT_LOG_EPOCH_S);
+}
 
 void sim_usage_error(const char *fmt, ...)
 {
+    char msg[512];
     va_list ap;
     va_start(ap, fmt);
-    fputs("host_sim: ", stderr);
-    vfprintf(stderr, fmt, ap);
-    fputs("\n(host_sim --help lists the options)\n", stderr);
+    vsnprintf(msg, sizeof msg, fmt, ap);
     va_end(ap);
-    exit(2);
+    sim_err("%s", msg);
+    sim_err_hint("(host_sim --help lists the options)\n");
+    sim_exit(2);
 }
 
 const char *sim_ctrl_name(lm_ctrl_kind k)
@@ -103,13 +128,20 @@ static double parse_seconds(const char *opt, const char *v, double lo, double hi
     return x;
 }
 
-static void parse_scale(const char *v, double scale[SIM_LEGS])
+void sim_cli_speed_scale(sim_options *o, int legs)
 {
     const double lo = 0.05, hi = 20.0;
+    const char *v = o->speed_scale_arg;
+    for (int i = 0; i < SIM_MAX_LEGS; i++) {
+        o->speed_scale[i] = SIM_DEFAULT_SPEED_SCALE;
+    }
+    if (v == NULL) {
+        return;
+    }
     if (strchr(v, ':') == NULL) {
         double s = parse_seconds("--hip-speed-scale", v, lo, hi);
-        for (int i = 0; i < SIM_LEGS; i++) {
-            scale[i] = s;
+        for (int i = 0; i < SIM_MAX_LEGS; i++) {
+            o->speed_scale[i] = s;
         }
         return;
     }
@@ -127,25 +159,34 @@ static void parse_scale(const char *v, double scale[SIM_LEGS])
         *colon = '\0';
         char *end = NULL;
         long leg = strtol(tok, &end, 10);
-        if (end == tok || *end != '\0' || leg < 1 || leg > SIM_LEGS) {
-            sim_usage_error("--hip-speed-scale: leg '%s' is not 1..%d", tok, SIM_LEGS);
+        if (end == tok || *end != '\0' || leg < 1 || leg > legs) {
+            sim_usage_error("--hip-speed-scale: leg '%s' is not 1..%d", tok, legs);
         }
-        scale[leg - 1] = parse_seconds("--hip-speed-scale", colon + 1, lo, hi);
+        o->speed_scale[leg - 1] = parse_seconds("--hip-speed-scale", colon + 1, lo, hi);
     }
 }
 
 void sim_cli_parse(int argc, char **argv, sim_options *o)
 {
     memset(o, 0, sizeof *o);
-    o->gait_name = "crawl";
-    o->controller = LM_CTRL_SYNC;
-    o->duration_s = 60.0;
-    o->seed = 1;
+    /* errors under --json are JSON too, also those found before --json is reached */
+    for (int i = 1; i < argc; i++) {
+        if (strcmp(argv[i], "--json") == 0) {
+            sim_err_json(true);
+        }
+    }
+    o->gait_name = SIM_DEFAULT_GAIT;
+    o->controller = SIM_DEFAULT_CONTROLLER;
+    o->duration_s = SIM_DEFAULT_DURATION_S;
+    o->cycle_s = SIM_DEFAULT_CYCLE_S;
+    o->seed = SIM_DEFAULT_SEED;
     o->role = SIM_ROLE_BOTH;
-    o->step_s = 0.004;
-    o->settle_s = 0.5;
-    for (int i = 0; i < SIM_LEGS; i++) {
-        o->speed_scale[i] = 1.0;
+    o->step_s = SIM_DEFAULT_STEP_S;
+    o->iterations = SIM_DEFAULT_ITERATIONS;
+    o->settle_s = SIM_DEFAULT_SETTLE_S;
+    o->log_epoch_s = SIM_DEFAULT_LOG_EPOCH_S;
+    for (int i = 0; i < SIM_MAX_LEGS; i++) {
+        o->speed_scale[i] = SIM_DEFAULT_SPEED_SCALE;
     }
     bool gait_given = false, no_progress = false;
     for (int i = 1; i < argc; i++) {
@@ -171,7 +212,7 @@ void sim_cli_parse(int argc, char **argv, sim_options *o)
         }                                                                                 \
     } while (0)
         if (strcmp(name, "-h") == 0 || strcmp(name, "--help") == 0) {
-            fputs(help_text, stdout);
+            print_help();
             exit(0);
         } else if (strcmp(name, "--gait") == 0) {
             NEED_VALUE();
@@ -207,7 +248,7 @@ void sim_cli_parse(int argc, char **argv, sim_options *o)
             o->cycle_s = parse_seconds(name, val, 0.1, 65.535);
         } else if (strcmp(name, "--hip-speed-scale") == 0) {
             NEED_VALUE();
-            parse_scale(val, o->speed_scale);
+            o->speed_scale_arg = val; /* read by sim_cli_speed_scale once the machine is known */
         } else if (strcmp(name, "--seed") == 0) {
             NEED_VALUE();
             char *end = NULL;
@@ -229,6 +270,20 @@ void sim_cli_parse(int argc, char **argv, sim_options *o)
         } else if (strcmp(name, "--log") == 0) {
             NEED_VALUE();
             o->log_path = val;
+        } else if (strcmp(name, "--log-epoch") == 0) {
+            NEED_VALUE();
+            char *end = NULL;
+            errno = 0;
+            unsigned long long e = strtoull(val, &end, 10);
+            if (end == val || *end != '\0' || errno != 0 || val[0] == '-' || val[0] == '+' ||
+                e > SIM_MAX_LOG_EPOCH_S) {
+                sim_usage_error("--log-epoch: '%s' is not a whole number of seconds 0..%llu", val,
+                                (unsigned long long)SIM_MAX_LOG_EPOCH_S);
+            }
+            o->log_epoch_s = (uint64_t)e;
+        } else if (strcmp(name, "--machine") == 0) {
+            NEED_VALUE();
+            o->machine_path = val;
         } else if (strcmp(name, "--can") == 0) {
             NEED_VALUE();
             if (val[0] == '\0') {

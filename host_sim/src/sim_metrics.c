@@ -22,9 +22,9 @@ static double seg_dist(const double p[2], const double a[2], const double b[2])
 double sim_stability_margin(const sim_model_obs *obs)
 {
     const double *com = obs->com;
-    double pt[SIM_LEGS][2];
+    double pt[SIM_MAX_LEGS][2];
     int n = 0;
-    for (int i = 0; i < SIM_LEGS; i++) {
+    for (int i = 0; i < obs->legs; i++) {
         if (obs->contact[i]) {
             pt[n][0] = obs->foot[i][0];
             pt[n][1] = obs->foot[i][1];
@@ -53,7 +53,7 @@ double sim_stability_margin(const sim_model_obs *obs)
             pt[j - 1][1] = t1;
         }
     }
-    double hull[2 * SIM_LEGS][2];
+    double hull[2 * SIM_MAX_LEGS][2];
     int h = 0;
     for (int i = 0; i < n; i++) {
         while (h >= 2 && cross(hull[h - 2], hull[h - 1], pt[i]) <= 0) {
@@ -105,7 +105,7 @@ void sim_row_string(lm_row row, unsigned legs, char *buf)
 static lm_row obs_row(const sim_model_obs *obs)
 {
     lm_row r = 0;
-    for (int i = 0; i < SIM_LEGS; i++) {
+    for (int i = 0; i < obs->legs; i++) {
         if (!obs->contact[i]) {
             r = (lm_row)(r | (1u << i));
         }
@@ -133,6 +133,7 @@ static void push_event(sim_metrics *m, double t, lm_row row, double x)
 void sim_metrics_init(sim_metrics *m, double start_s, const sim_model_obs *obs)
 {
     memset(m, 0, sizeof *m);
+    m->legs = (uint8_t)obs->legs;
     m->start_s = start_s;
     m->start_x = obs->com[0];
     m->last_x = obs->com[0];
@@ -192,7 +193,7 @@ void sim_metrics_finish(sim_metrics *m, const lm_gait *commanded)
         size_t a = td[c], b = td[c + 1];
         lm_gait g;
         memset(&g, 0, sizeof g);
-        g.legs = SIM_LEGS;
+        g.legs = m->legs;
         size_t rows = b - a;
         if (rows > LM_GAIT_MAX_ROWS) {
             continue;

@@ -1,61 +1,18 @@
 /*
- * The ODE quadruped.  Geometry and limits are in sim_model_default_params; docs/simulator.md
- * explains each choice.  Only the foot spheres (and the foot switches' slightly larger
+ * The machine in ODE.  Geometry and limits come from the machine description (sim_machine.h,
+ * machines/quadruped.json); docs/simulator.md explains each choice.  Only the foot spheres (and the foot switches' slightly larger
  * sensing spheres, which make no contact joints) and the torso collide, and only with the
  * ground: the legs never reach each other in the gaits walked, and skipping those pairs keeps
  * collision cheap.
  */
 #include "sim_model.h"
+#include "sim_err.h"
 
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
 
 #include <ode/ode.h>
-
-const sim_model_params sim_model_default_params = {
-    .torso_len_m = 0.60,
-    .torso_width_m = 0.54,
-    .torso_height_m = 0.06,
-    .torso_mass_kg = 3.0,
-    .hip_x_m = 0.25,
-    .hip_y_m = 0.30,
-    .com_ahead_m = -0.003,
-    .thigh_len_m = 0.25,
-    .shank_len_m = 0.25,
-    .link_radius_m = 0.015,
-    .thigh_mass_kg = 0.08,
-    .shank_mass_kg = 0.05,
-    .foot_radius_m = 0.025,
-    .foot_mass_kg = 0.02,
-    .switch_travel_m = 0.005,
-    .cam_knee_rad = 0.2,
-    .cam_dead_rad = 0.01,
-    .hip_fwd_limit_rad = -0.42,
-    .hip_rear_limit_rad = 0.48,
-    .hip_h1_rad = -0.40,
-    .hip_h3_rad = 0.40,
-    .h2_margin_rad = 0.02,
-    .knee_raised_rad = 0.8,
-    .knee_switch_rad = 0.03,
-    .knee_lowered_switch_rad = 0.005,
-    .knee_overtravel_rad = 0.03,
-    .knee_decel_rad_s2 = 400.0,
-    .hip_torque_nm = 6.0,
-    .knee_torque_nm = 2.5,
-    .hip_accel_rad_s2 = 100.0,
-    .hip_decel_rad_s2 = 100.0,
-    .hip_rest_rad = -0.401,
-    .knee_speed_rad_s = 12.0,
-    .hold_gain_per_s = 200.0,
-    .mu = 1.0,
-    .foot_k_n_per_m = 6000.0,
-    .foot_c_ns_per_m = 100.0,
-    .contact_debounce_s = 0.006,
-    .cam_lift_m = 0.018,
-    .cam_lift_rad = 0.01,
-    .cam_latch_rad = 0.1,
-};
 
 #define MAX_CONTACTS 4
 
@@ -81,7 +38,7 @@ typedef struct {
 
 static struct {
     sim_model_config cfg;
-    const sim_model_params *p;
+    const sim_machine *p;
     dWorldID world;
     dSpaceID space;
     dGeomID ground;
@@ -89,17 +46,15 @@ static struct {
     dBodyID torso;
     dGeomID torso_geom;
     bool torso_contact;
-    sim_leg leg[SIM_LEGS];
+    sim_leg leg[SIM_MAX_LEGS];
     double soft_erp, soft_cfm;
     double shank_com_m;     /* knee to the shank body's centre of mass (shank + foot) */
     bool created;
 } M;
 
-static double cam_extension(const sim_model_params *p, double th, double lift);
+static double cam_extension(const sim_machine *p, double th, double lift);
 static double foot_lift(const sim_leg *L, double th);
 
-static double leg_sign_x(int leg) { return (leg < 2) ? 1.0 : -1.0; }
-static double leg_sign_y(int leg) { return (leg % 2 == 0) ? 1.0 : -1.0; }
 
 /* Place a leg's bodies for hip angle th and knee angle kn (rotation about +y). */
 /* The cam foot: the foot (and the switch's plunger) sits on the shank axis, ext below the
@@ -114,7 +69,7 @@ static void set_foot(sim_leg *L, double ext)
 
 static void place_leg(int i, const double hip[3], double th, double kn, double ext)
 {
-    const sim_model_params *p = M.p;
+    const sim_machine *p = M.p;
     sim_leg *L = &M.leg[i];
     dMatrix3 R;
     /* rotation about +y by th: a downward vector (0,0,-1) goes to (-sin th, 0, -cos th),
@@ -135,12 +90,12 @@ static void place_leg(int i, const double hip[3], double th, double kn, double e
 
 int sim_model_create(const sim_model_config *cfg)
 {
-    const sim_model_params *p = &sim_model_default_params;
+    const sim_machine *p = cfg->machine;
     memset(&M, 0, sizeof M);
     M.cfg = *cfg;
     M.p = p;
     if (!dInitODE2(0)) {
-        fprintf(stderr, "host_sim: dInitODE2 failed\n");
+        sim_err("dInitODE2 failed");
         return -1;
     }
     dRandSetSeed(cfg->seed);
@@ -163,7 +118,7 @@ int sim_model_create(const sim_model_config *cfg)
     /* Standing height: the longest vertical reach plus a few mm to drop onto the pads. */
     double leg_len = p->thigh_len_m + p->shank_len_m;
     double z_hip = 0.0;
-    for (int i = 0; i < SIM_LEGS; i++) {
+    for (int i = 0; i < M.p->legs; i++) {
         double zr = leg_len + p->foot_radius_m; /* the foot cam keeps this depth */
         if (zr > z_hip) {
             z_hip = zr;
@@ -179,17 +134,17 @@ int sim_model_create(const sim_model_config *cfg)
     M.torso_geom = dCreateBox(M.space, p->torso_len_m, p->torso_width_m, p->torso_height_m);
     dGeomSetBody(M.torso_geom, M.torso);
 
-    for (int i = 0; i < SIM_LEGS; i++) {
+    for (int i = 0; i < M.p->legs; i++) {
         sim_leg *L = &M.leg[i];
-        double hip[3] = {leg_sign_x(i) * p->hip_x_m - p->com_ahead_m, leg_sign_y(i) * p->hip_y_m, z_hip};
+        double hip[3] = {p->leg[i].hip_x_m - p->com_ahead_m, p->leg[i].hip_y_m, z_hip};
         L->thigh = dBodyCreate(M.world);
-        dMassSetCapsuleTotal(&m, p->thigh_mass_kg, 3, p->link_radius_m, p->thigh_len_m);
+        dMassSetCapsuleTotal(&m, p->thigh_mass_kg, 3, p->thigh_radius_m, p->thigh_len_m);
         dBodySetMass(L->thigh, &m);
         /* shank + foot as one body (the foot is a massless cam follower, its mass is
          * lumped at the shank's end), with the body origin at their centre of mass */
         L->shank = dBodyCreate(M.world);
         dMass mf;
-        dMassSetCapsuleTotal(&m, p->shank_mass_kg, 3, p->link_radius_m, p->shank_len_m);
+        dMassSetCapsuleTotal(&m, p->shank_mass_kg, 3, p->shank_radius_m, p->shank_len_m);
         dMassTranslate(&m, 0, 0, -0.5 * p->shank_len_m);
         dMassSetSphereTotal(&mf, p->foot_mass_kg, p->foot_radius_m);
         dMassTranslate(&mf, 0, 0, -p->shank_len_m);
@@ -254,7 +209,7 @@ void sim_model_set_cmd(int leg, lm_leg_cmd cmd)
 
 void sim_model_sense(int leg, lm_leg_feedback *fb)
 {
-    const sim_model_params *p = M.p;
+    const sim_machine *p = M.p;
     const sim_leg *L = &M.leg[leg];
     double th = dJointGetHingeAngle(L->hip);
     double kn = dJointGetHingeAngle(L->knee);
@@ -324,7 +279,7 @@ static void near_callback(void *data, dGeomID o1, dGeomID o2)
         return;
     }
     dGeomID other = (o1 == M.ground) ? o2 : o1;
-    for (int i = 0; i < SIM_LEGS; i++) {
+    for (int i = 0; i < M.p->legs; i++) {
         if (other == M.leg[i].sensor) {
             dContactGeom g;
             if (dCollide(o1, o2, 1, &g, (int)sizeof g) > 0) {
@@ -379,7 +334,7 @@ static void drive(dJointID j, lm_joint_cmd cmd, double hold, double fwd, double 
  * asynchronous one already pushes), and it touches down gently (the fade). */
 static double foot_lift(const sim_leg *L, double th)
 {
-    const sim_model_params *p = M.p;
+    const sim_machine *p = M.p;
     if (L->latched) {
         return p->cam_lift_m;
     }
@@ -390,7 +345,7 @@ static double foot_lift(const sim_leg *L, double th)
 
 static void foot_latch(sim_leg *L, double th, double kn)
 {
-    const sim_model_params *p = M.p;
+    const sim_machine *p = M.p;
     if (kn > p->cam_latch_rad) {
         L->latched = true;
     } else if (L->latched && kn < p->knee_lowered_switch_rad) {
@@ -404,7 +359,7 @@ static void foot_latch(sim_leg *L, double th, double kn)
  * rocking between the diagonals, docs/simulator.md "Foot cam"), less the lift above.  The
  * foot is a geom on the shank that sim_model_step moves along it by this law (an ideal cam:
  * no servo, no extra body). */
-static double cam_extension(const sim_model_params *p, double th, double lift)
+static double cam_extension(const sim_machine *p, double th, double lift)
 {
     double len = p->thigh_len_m + p->shank_len_m;
     return (len - lift) / cos(th) - len;
@@ -437,7 +392,7 @@ static double approach(double angle, double target, double speed, double decel)
  * holds the angle the lock began at, as the hip does. */
 static void knee_drive(const sim_leg *L)
 {
-    const sim_model_params *p = M.p;
+    const sim_machine *p = M.p;
     double kn = dJointGetHingeAngle(L->knee), v = 0.0;
     switch (L->cmd.knee) {
     case LM_JOINT_LOCKED:
@@ -455,8 +410,8 @@ static void knee_drive(const sim_leg *L)
 
 void sim_model_step(void)
 {
-    const sim_model_params *p = M.p;
-    for (int i = 0; i < SIM_LEGS; i++) {
+    const sim_machine *p = M.p;
+    for (int i = 0; i < M.p->legs; i++) {
         sim_leg *L = &M.leg[i];
         /* the foot cam: place the foot on the shank by the cam law, less the lift; the cam
          * is disengaged as the knee flexes, so a raised foot is fully retracted */
@@ -495,7 +450,7 @@ void sim_model_step(void)
     } else {
         dWorldStep(M.world, M.cfg.step_s);
     }
-    for (int i = 0; i < SIM_LEGS; i++) {
+    for (int i = 0; i < M.p->legs; i++) {
         sim_leg *L = &M.leg[i];
         double fz = 0;
         for (int k = 0; k < L->nfb; k++) {
@@ -506,7 +461,7 @@ void sim_model_step(void)
         L->raw_contact = L->sensed;
     }
     dJointGroupEmpty(M.contacts);
-    for (int i = 0; i < SIM_LEGS; i++) {
+    for (int i = 0; i < M.p->legs; i++) {
         sim_leg *L = &M.leg[i];
         if (L->raw_contact == L->contact) {
             L->contact_change_s = 0.0;
@@ -541,7 +496,8 @@ void sim_model_observe(sim_model_obs *obs)
         obs->torso_pos[k] = tp[k];
     }
     obs->torso_up_z = R[10];
-    for (int i = 0; i < SIM_LEGS; i++) {
+    obs->legs = M.p->legs;
+    for (int i = 0; i < M.p->legs; i++) {
         sim_leg *L = &M.leg[i];
         add_com(acc, &mass, L->thigh);
         add_com(acc, &mass, L->shank);
@@ -558,12 +514,6 @@ void sim_model_observe(sim_model_obs *obs)
         obs->com[k] = acc[k] / mass;
     }
     obs->torso_touches_ground = M.torso_contact;
-}
-
-double sim_model_total_mass(void)
-{
-    const sim_model_params *p = &sim_model_default_params;
-    return p->torso_mass_kg + SIM_LEGS * (p->thigh_mass_kg + p->shank_mass_kg + p->foot_mass_kg);
 }
 
 void sim_model_destroy(void)

@@ -9,16 +9,17 @@ static bool leg_raised(const lm_gait *g, unsigned r, int leg)
 
 int sim_plan_make(const lm_gait *g, double cycle_s, sim_plan *plan)
 {
-    if (g->legs != SIM_LEGS || g->rows == 0) {
+    if (g->legs < 1 || g->legs > SIM_MAX_LEGS || g->rows == 0) {
         return -1;
     }
+    plan->legs = g->legs;
     double ticks = 0;
     for (unsigned r = 0; r < g->rows; r++) {
         ticks += (double)g->duration[r];
     }
     plan->cycle_s = cycle_s;
     plan->tick_s = cycle_s / ticks;
-    for (int i = 0; i < SIM_LEGS; i++) {
+    for (int i = 0; i < plan->legs; i++) {
         double t = 0, down = 0;
         plan->touchdown_s[i] = 0;
         plan->liftoff_s[i] = 0;
@@ -39,10 +40,10 @@ int sim_plan_make(const lm_gait *g, double cycle_s, sim_plan *plan)
         plan->beta[i] = down / cycle_s;
     }
     /* The leg "following" leg i: the next leg to land after leg i lands. */
-    for (int i = 0; i < SIM_LEGS; i++) {
+    for (int i = 0; i < plan->legs; i++) {
         double best = 1e300;
         plan->follower[i] = -1;
-        for (int j = 0; j < SIM_LEGS; j++) {
+        for (int j = 0; j < plan->legs; j++) {
             if (j == i) {
                 continue;
             }
@@ -63,7 +64,7 @@ int sim_plan_make(const lm_gait *g, double cycle_s, sim_plan *plan)
     return 0;
 }
 
-double sim_plan_stride_m(const sim_model_params *p)
+double sim_plan_stride_m(const sim_machine *p)
 {
     /* the foot cam keeps the foot at depth len below the hip, so the foot's horizontal
      * offset is len * tan(theta); support runs from h1 (where the cam has lowered the foot
@@ -72,15 +73,15 @@ double sim_plan_stride_m(const sim_model_params *p)
     return len * (tan(p->hip_h3_rad) - tan(p->hip_h1_rad));
 }
 
-void sim_plan_configure(const sim_plan *plan, const sim_model_params *p, double hip_fwd_speed,
-                        const double speed_scale[SIM_LEGS], sim_model_config *cfg)
+void sim_plan_configure(const sim_plan *plan, const sim_machine *p,
+                        const double speed_scale[SIM_MAX_LEGS], sim_model_config *cfg)
 {
     double stroke = p->hip_h3_rad - p->hip_rest_rad;
-    for (int i = 0; i < SIM_LEGS; i++) {
+    for (int i = 0; i < plan->legs; i++) {
         double support_s = plan->beta[i] * plan->cycle_s;
         double nominal = stroke / support_s;
         cfg->hip_rear_speed_rad_s[i] = nominal * speed_scale[i];
-        cfg->hip_fwd_speed_rad_s[i] = hip_fwd_speed * speed_scale[i];
+        cfg->hip_fwd_speed_rad_s[i] = p->hip_fwd_speed_rad_s * speed_scale[i];
         /* h2: where this leg is (at nominal speed) when its follower touches down; kept
          * strictly between h1 and h3 so the three switches close in the paper's order. */
         double h2 = p->hip_rest_rad + nominal * plan->follower_delay_s[i] + p->h2_margin_rad;

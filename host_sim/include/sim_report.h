@@ -1,0 +1,93 @@
+/**
+ * @file sim_report.h
+ * @brief The summary of a run: one results struct, filled once after the run (host_sim.c),
+ *        and two renderings of the same data, --json (cJSON) and the text table.  Neither
+ *        rendering computes anything: a value printed in both is the same number.
+ *
+ * Key convention (docs/simulator.md "Summary keys"): measured or physical quantities carry
+ * their SI unit in the key (_s, _m, _mps), fractions are 0..1 without a suffix (bus_load,
+ * time_share), ratios without a unit have none (realtime_factor, distance_ratio).
+ */
+#ifndef HOST_SIM_REPORT_H
+#define HOST_SIM_REPORT_H
+
+#include <stdbool.h>
+#include <stdint.h>
+#include <stdio.h>
+
+#include <cjson/cJSON.h>
+
+#include "locomata/gait.h"
+#include "sim_machine.h"
+#include "sim_monitor.h"
+
+/** --bench: the bare-ODE replay. */
+typedef struct {
+    bool present;
+    double bare_wall_s, bare_realtime_factor, loop_over_bare;
+    double bare_cpu_s, bare_cpu_realtime_factor, cpu_loop_over_bare;
+    double steps;
+    double replay_final_x_m, run_final_x_m;
+    bool replay_reproduces_run;
+} sim_bench_results;
+
+typedef struct {
+    /* what was run */
+    const char *gait;            /**< catalog name or the --gait-file path */
+    int gait_id;
+    const char *controller;
+    const char *role;            /**< "both", "controller", "plant" */
+    const char *bus;             /**< backend name: "in-process", "SocketCAN" */
+    const char *machine;         /**< the description's name */
+    const char *machine_file;    /**< its file (the built-in one: machines/quadruped.json) */
+    int legs;
+    double tau_s;                /**< commanded cycle time */
+    double hip_speed_scale[SIM_MAX_LEGS];
+    unsigned long seed;
+    double step_s;
+    int iterations;
+    double duration_s, settle_s; /**< --duration, --settle */
+    bool realtime;
+    uint64_t log_epoch_s;
+    /* time */
+    double sim_time_s;           /**< walking (from START) */
+    double sim_total_s;
+    double wall_time_s, realtime_factor, cpu_time_s, cpu_realtime_factor;
+    /* the machine's walk (plant only) */
+    bool have_plant;
+    double distance_m, mean_speed_mps;
+    double min_margin_m, min_margin_t_s;
+    lm_row min_margin_row;
+    bool fell;
+    double fell_t_s;
+    double stride_m;
+    int cycles;
+    double cycles_distance_m, predicted_distance_m, distance_ratio, observed_cycle_s;
+    /* the bus */
+    uint64_t frames;
+    double bus_load;             /**< 0..1 of LM_CAN_BITRATE while walking */
+    /* gait */
+    const lm_gait *commanded;
+    double commanded_s[LM_GAIT_MAX_ROWS];
+    const lm_gait *observed;     /**< NULL: no complete cycle */
+    double observed_s[LM_GAIT_MAX_ROWS];
+    bool matches;
+    int steady_cycles, matching_cycles;
+    /* faults (the monitor's records) */
+    const sim_fault_rec *faults;
+    unsigned nfaults, faults_total, faults_walking;
+    bool started;
+    double start_s;
+    unsigned operator_clear_faults;
+    /* wall time shares, 0..1 */
+    double share_ode, share_firmware, share_bus, share_other;
+    sim_bench_results bench;
+} sim_results;
+
+/** The summary as one JSON object (caller cJSON_Delete()s it). */
+cJSON *sim_report_json(const sim_results *r);
+
+/** The summary as the text table. */
+void sim_report_text(const sim_results *r, FILE *fp);
+
+#endif /* HOST_SIM_REPORT_H */

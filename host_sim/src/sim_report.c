@@ -1,0 +1,202 @@
+/* The summary, rendered from one sim_results: JSON (cJSON) and text. */
+#include "sim_report.h"
+
+#include "locomata/can_proto.h"
+#include "locomata/faults.h"
+#include "sim_metrics.h"
+
+static cJSON *matrix_json(const lm_gait *g)
+{
+    cJSON *a = cJSON_CreateArray();
+    for (unsigned r = 0; r < g->rows; r++) {
+        char s[LM_GAIT_MAX_LEGS + 1];
+        sim_row_string(g->row[r], g->legs, s);
+        cJSON_AddItemToArray(a, cJSON_CreateString(s));
+    }
+    return a;
+}
+
+static cJSON *numbers_json(const double *x, unsigned n)
+{
+    cJSON *a = cJSON_CreateArray();
+    for (unsigned i = 0; i < n; i++) {
+        cJSON_AddItemToArray(a, cJSON_CreateNumber(x[i]));
+    }
+    return a;
+}
+
+static cJSON *bench_json(const sim_bench_results *b)
+{
+    cJSON *o = cJSON_CreateObject();
+    cJSON_AddNumberToObject(o, "bare_wall_s", b->bare_wall_s);
+    cJSON_AddNumberToObject(o, "bare_realtime_factor", b->bare_realtime_factor);
+    cJSON_AddNumberToObject(o, "loop_over_bare", b->loop_over_bare);
+    cJSON_AddNumberToObject(o, "bare_cpu_s", b->bare_cpu_s);
+    cJSON_AddNumberToObject(o, "bare_cpu_realtime_factor", b->bare_cpu_realtime_factor);
+    cJSON_AddNumberToObject(o, "cpu_loop_over_bare", b->cpu_loop_over_bare);
+    cJSON_AddNumberToObject(o, "steps", b->steps);
+    cJSON_AddNumberToObject(o, "replay_final_x_m", b->replay_final_x_m);
+    cJSON_AddNumberToObject(o, "run_final_x_m", b->run_final_x_m);
+    cJSON_AddBoolToObject(o, "replay_reproduces_run", b->replay_reproduces_run);
+    return o;
+}
+
+cJSON *sim_report_json(const sim_results *r)
+{
+    cJSON *j = cJSON_CreateObject();
+    cJSON_AddStringToObject(j, "gait", r->gait);
+    cJSON_AddNumberToObject(j, "gait_id", r->gait_id);
+    cJSON_AddStringToObject(j, "controller", r->controller);
+    cJSON_AddStringToObject(j, "role", r->role);
+    cJSON_AddStringToObject(j, "bus", r->bus);
+    cJSON_AddNumberToObject(j, "tau_s", r->tau_s);
+    cJSON_AddItemToObject(j, "hip_speed_scale", numbers_json(r->hip_speed_scale, (unsigned)r->legs));
+    cJSON_AddNumberToObject(j, "seed", (double)r->seed);
+    cJSON_AddNumberToObject(j, "step_s", r->step_s);
+    cJSON_AddStringToObject(j, "machine", r->machine);
+    cJSON_AddStringToObject(j, "machine_file", r->machine_file);
+    cJSON_AddNumberToObject(j, "legs", r->legs);
+    cJSON_AddNumberToObject(j, "duration_s", r->duration_s);
+    cJSON_AddNumberToObject(j, "settle_s", r->settle_s);
+    cJSON_AddNumberToObject(j, "iterations", r->iterations);
+    cJSON_AddBoolToObject(j, "realtime", r->realtime);
+    cJSON_AddNumberToObject(j, "log_epoch_s", (double)r->log_epoch_s);
+    cJSON_AddNumberToObject(j, "sim_time_s", r->sim_time_s);
+    cJSON_AddNumberToObject(j, "sim_total_s", r->sim_total_s);
+    cJSON_AddNumberToObject(j, "wall_time_s", r->wall_time_s);
+    cJSON_AddNumberToObject(j, "realtime_factor", r->realtime_factor);
+    cJSON_AddNumberToObject(j, "cpu_time_s", r->cpu_time_s);
+    cJSON_AddNumberToObject(j, "cpu_realtime_factor", r->cpu_realtime_factor);
+    if (r->have_plant) {
+        char mr[LM_GAIT_MAX_LEGS + 1];
+        sim_row_string(r->min_margin_row, (unsigned)r->legs, mr);
+        cJSON_AddNumberToObject(j, "distance_m", r->distance_m);
+        cJSON_AddNumberToObject(j, "mean_speed_mps", r->mean_speed_mps);
+        cJSON_AddNumberToObject(j, "min_stability_margin_m", r->min_margin_m);
+        cJSON_AddNumberToObject(j, "min_stability_margin_t_s", r->min_margin_t_s);
+        cJSON_AddStringToObject(j, "min_stability_margin_row", mr);
+        cJSON_AddBoolToObject(j, "fell", r->fell);
+        if (r->fell) {
+            cJSON_AddNumberToObject(j, "fell_t_s", r->fell_t_s);
+        }
+        cJSON_AddNumberToObject(j, "stride_m", r->stride_m);
+        cJSON_AddNumberToObject(j, "cycles", r->cycles);
+        cJSON_AddNumberToObject(j, "cycles_distance_m", r->cycles_distance_m);
+        cJSON_AddNumberToObject(j, "predicted_distance_m", r->predicted_distance_m);
+        cJSON_AddNumberToObject(j, "distance_ratio", r->distance_ratio);
+        cJSON_AddNumberToObject(j, "observed_cycle_s", r->observed_cycle_s);
+    } else {
+        cJSON_AddNullToObject(j, "distance_m");
+        cJSON_AddNullToObject(j, "mean_speed_mps");
+        cJSON_AddNullToObject(j, "min_stability_margin_m");
+        cJSON_AddNullToObject(j, "fell");
+    }
+    cJSON_AddNumberToObject(j, "frames", (double)r->frames);
+    cJSON_AddNumberToObject(j, "bus_load", r->bus_load);
+    cJSON_AddItemToObject(j, "commanded_matrix", matrix_json(r->commanded));
+    cJSON_AddItemToObject(j, "commanded_durations_s", numbers_json(r->commanded_s, r->commanded->rows));
+    if (r->observed != NULL) {
+        cJSON_AddItemToObject(j, "observed_matrix", matrix_json(r->observed));
+        cJSON_AddItemToObject(j, "observed_durations_s", numbers_json(r->observed_s, r->observed->rows));
+    } else {
+        cJSON_AddNullToObject(j, "observed_matrix");
+        cJSON_AddNullToObject(j, "observed_durations_s");
+    }
+    cJSON_AddBoolToObject(j, "observed_matches_commanded", r->matches);
+    cJSON_AddNumberToObject(j, "steady_cycles", r->steady_cycles);
+    cJSON_AddNumberToObject(j, "matching_cycles", r->matching_cycles);
+    cJSON *fa = cJSON_CreateArray();
+    for (unsigned i = 0; i < r->nfaults; i++) {
+        const sim_fault_rec *f = &r->faults[i];
+        cJSON *x = cJSON_CreateObject();
+        cJSON_AddNumberToObject(x, "t_s", f->t_s);
+        cJSON_AddNumberToObject(x, "node", f->node);
+        cJSON_AddNumberToObject(x, "code", f->code);
+        cJSON_AddStringToObject(x, "name", lm_fault_name((lm_fault_code)f->code));
+        cJSON_AddNumberToObject(x, "leg", f->leg);
+        cJSON_AddNumberToObject(x, "detail", f->detail);
+        cJSON_AddBoolToObject(x, "walking", f->walking);
+        cJSON_AddItemToArray(fa, x);
+    }
+    cJSON_AddItemToObject(j, "faults", fa);
+    cJSON_AddNumberToObject(j, "faults_total", r->faults_total);
+    cJSON_AddNumberToObject(j, "faults_walking", r->faults_walking);
+    if (r->started) {
+        cJSON_AddNumberToObject(j, "start_s", r->start_s);
+    } else {
+        cJSON_AddNullToObject(j, "start_s");
+    }
+    cJSON_AddNumberToObject(j, "operator_clear_faults", r->operator_clear_faults);
+    cJSON *ts = cJSON_CreateObject();
+    cJSON_AddNumberToObject(ts, "ode", r->share_ode);
+    cJSON_AddNumberToObject(ts, "firmware", r->share_firmware);
+    cJSON_AddNumberToObject(ts, "bus", r->share_bus);
+    cJSON_AddNumberToObject(ts, "other", r->share_other);
+    cJSON_AddItemToObject(j, "time_share", ts);
+    if (r->bench.present) {
+        cJSON_AddItemToObject(j, "bench", bench_json(&r->bench));
+    }
+    return j;
+}
+
+static void table_row(FILE *fp, const lm_gait *g, const double *secs)
+{
+    for (unsigned k = 0; k < g->rows; k++) {
+        char s[LM_GAIT_MAX_LEGS + 1];
+        sim_row_string(g->row[k], g->legs, s);
+        fprintf(fp, " %s/%.3f", s, secs[k]);
+    }
+}
+
+void sim_report_text(const sim_results *r, FILE *fp)
+{
+    fprintf(fp, "host_sim: %s, %s controller, %s bus\n", r->gait, r->controller, r->bus);
+    fprintf(fp, "  %-28s %.3f s walking (%.3f s total), %.3f s wall, %.1fx real time\n", "time",
+            r->sim_time_s, r->sim_total_s, r->wall_time_s, r->realtime_factor);
+    if (r->have_plant) {
+        fprintf(fp, "  %-28s %.3f m (%.4f m/s)\n", "distance", r->distance_m, r->mean_speed_mps);
+        fprintf(fp, "  %-28s %d cycles x %.4f m stride = %.3f m predicted; walked %.3f m (%.0f %%)\n",
+                "kinematic prediction", r->cycles, r->stride_m, r->predicted_distance_m,
+                r->cycles_distance_m, 100.0 * r->distance_ratio);
+        char mr[LM_GAIT_MAX_LEGS + 1];
+        sim_row_string(r->min_margin_row, (unsigned)r->legs, mr);
+        fprintf(fp, "  %-28s %+.4f m (at t = %.2f s, legs raised %s)\n", "min stability margin",
+                r->min_margin_m, r->min_margin_t_s, mr);
+        if (r->fell) {
+            fprintf(fp, "  %-28s yes, at t = %.2f s\n", "fell", r->fell_t_s);
+        } else {
+            fprintf(fp, "  %-28s no\n", "fell");
+        }
+    }
+    fprintf(fp, "  %-28s %llu (%.2f %% of %u kbit/s, worst-case stuffing)\n", "frames",
+            (unsigned long long)r->frames, 100.0 * r->bus_load, LM_CAN_BITRATE / 1000u);
+    fprintf(fp, "  %-28s", "commanded G / t (s)");
+    table_row(fp, r->commanded, r->commanded_s);
+    fprintf(fp, "\n");
+    if (r->have_plant) {
+        fprintf(fp, "  %-28s", "observed G / t (s)");
+        if (r->observed != NULL) {
+            table_row(fp, r->observed, r->observed_s);
+        } else {
+            fprintf(fp, " (no complete cycle)");
+        }
+        fprintf(fp, "\n  %-28s %s (%d of %d steady cycles)\n", "observed matches commanded",
+                r->matches ? "yes" : "NO", r->matching_cycles, r->steady_cycles);
+    }
+    fprintf(fp, "  %-28s %u (%u while walking)", "faults", r->faults_total, r->faults_walking);
+    for (unsigned i = 0; i < r->nfaults && i < 8; i++) {
+        const sim_fault_rec *f = &r->faults[i];
+        fprintf(fp, "%s node %u %s (leg %u, detail %u) at %.3f s%s", i ? ";" : ":",
+                (unsigned)f->node, lm_fault_name((lm_fault_code)f->code), (unsigned)f->leg,
+                (unsigned)f->detail, f->t_s, f->walking ? "" : " before START");
+    }
+    fprintf(fp, "%s\n", r->nfaults > 8 ? " ..." : "");
+    fprintf(fp, "  %-28s ODE %.0f %%, firmware %.0f %%, bus %.0f %%, other %.0f %%\n", "time share",
+            100 * r->share_ode, 100 * r->share_firmware, 100 * r->share_bus, 100 * r->share_other);
+    if (r->bench.present) {
+        const sim_bench_results *b = &r->bench;
+        fprintf(fp, "  %-28s %.3f s wall (%.1fx real time); whole loop / bare = %.3f; replay %s\n",
+                "bare ODE replay", b->bare_wall_s, b->bare_realtime_factor, b->loop_over_bare,
+                b->replay_reproduces_run ? "reproduces the run" : "DIFFERS from the run");
+    }
+}
