@@ -335,7 +335,7 @@ $(BUILD)/host_sim/host_sim: $(SIM_OBJS) $(FW_OBJS)
 
 # End-to-end: run host_sim and check that it walks (tests/python/test_host_sim*.py).
 e2e: sim venv
-	$(VENV)/bin/python -m pytest -q tests/python/test_host_sim_e2e.py
+	$(VENV)/bin/python -m pytest -q tests/python/test_host_sim*.py
 
 bench: bench-sim
 bench-sim: sim

@@ -27,8 +27,9 @@
  *  can-utils' log2asc and other readers take the first frame as a date (at 0 log2asc treats
  *  the first second as "no start time yet"), and still the same for every run. */
 #define SIM_DEFAULT_LOG_EPOCH_S 1700000000ull
-/** The largest --log-epoch: candump's ten-digit seconds field. */
-#define SIM_MAX_LOG_EPOCH_S 9999999999ull
+/** The largest --log-epoch: epoch + any run shorter than 31 years fits candump's ten-digit
+ *  seconds field. */
+#define SIM_MAX_LOG_EPOCH_S 9000000000ull
 
 /** Which nodes this process runs. */
 typedef enum {

@@ -86,7 +86,7 @@ def test_the_commanded_rows_are_fig1_exactly(
     r = analyze(capsys, "--source", "command", str(log))
     assert r["matrix"] == FIG1
     assert units(r) == pytest.approx(RATIO, abs=1e-4)
-    assert r["tau"] == pytest.approx(summary["cycle_time_s"], abs=1e-6)
+    assert r["tau"] == pytest.approx(summary["tau_s"], abs=1e-6)
     assert r["durations"] == pytest.approx(summary["commanded_durations_s"], abs=1e-6)
 
 
@@ -127,9 +127,7 @@ def test_the_feet_of_the_simulated_crawl_give_fig1(
         assert d[i] + d[i + 1] == pytest.approx(r["tau"] / 4, rel=0.02), d
     assert r["phi"] == pytest.approx([0.5, 0.75, 0.25], abs=0.01)
     assert r["stats"]["tau"]["std"] < 0.05
-    assert (
-        r["cycles"] >= int(60 / summary["cycle_time_s"]) - 2
-    )  # all but the partial ends
+    assert r["cycles"] >= int(60 / summary["tau_s"]) - 2  # all but the partial ends
     assert r["lost_frames"]["1"]["missing"] == 0
     # The simulator's own reconstruction agrees.
     assert summary["observed_matrix"] == FIG1

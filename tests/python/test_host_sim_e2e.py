@@ -164,8 +164,8 @@ def test_log_is_candump_format_read_by_python_can_and_decoded_by_the_dbc(
         ).stdout
     )
     first = log.read_text().splitlines()[0]
-    # (0000000000.002000) vcan0 181#...: simulation time, 3-hex-digit id
-    assert first.startswith("(0000000000.")
+    # (1700000000.004000) vcan0 181#...: the default epoch + simulation time, 3-hex-digit id
+    assert first.startswith("(1700000000.")
     assert " vcan0 " in first and first.split()[2][3] == "#"
     n = 0
     last = -1.0
@@ -178,7 +178,7 @@ def test_log_is_candump_format_read_by_python_can_and_decoded_by_the_dbc(
         last = msg.timestamp
         kinds.add(dbc.decode_frame(msg.arbitration_id, bytes(msg.data)).info.kind)
     assert n == s["frames"]
-    assert last == pytest.approx(s["sim_total_s"], abs=0.01)
+    assert last == pytest.approx(s["log_epoch_s"] + s["sim_total_s"], abs=0.01)
     assert {"CTRL_CMD", "CTRL_STATUS", "LEG_FB", "ACT_CMD", "HEARTBEAT"} <= kinds
 
 
@@ -363,7 +363,7 @@ def test_summary_has_every_key_the_issue_names() -> None:
         "min_stability_margin_m",
         "fell",
         "frames",
-        "bus_load_pct",
+        "bus_load",
         "commanded_matrix",
         "observed_matrix",
         "observed_durations_s",
@@ -371,5 +371,6 @@ def test_summary_has_every_key_the_issue_names() -> None:
         "faults",
     ):
         assert key in s
-    assert 0 < s["bus_load_pct"] < 10
+    # a fraction of the bit rate (docs/can_protocol.md: under 10 %)
+    assert 0 < s["bus_load"] < 0.1
     assert os.path.basename(str(HOST_SIM)) == "host_sim"
