@@ -1,9 +1,10 @@
 /**
  * @file sim_log.h
  * @brief candump -l format log: one line per frame, `(SECONDS.MICROS) IFACE ID#HEX`, the
- *        timestamp being simulation time (seconds zero-padded to 10 digits, as candump
- *        prints them), the id as three upper-case hex digits, the data as upper-case hex
- *        bytes without separators.  canplayer, log2asc and python-can's LogReader read it.
+ *        timestamp being the log epoch (--log-epoch, default 1700000000 s) plus simulation
+ *        time (seconds zero-padded to 10 digits, as candump prints them), the id as three
+ *        upper-case hex digits, the data as upper-case hex bytes without separators.
+ *        canplayer, log2asc and python-can's LogReader read it.
  */
 #ifndef HOST_SIM_LOG_H
 #define HOST_SIM_LOG_H
@@ -13,7 +14,8 @@
 
 #include "locomata/hal.h"
 
-/** Format one frame as a candump -l line (with '\n') into buf (>= 64 bytes). @return length. */
+/** Format one frame at time t_us (epoch included) as a candump -l line (with '\n') into buf
+ *  (>= 64 bytes). @return length. */
 int sim_log_format(char *buf, size_t size, uint64_t t_us, const char *iface, const lm_can_frame *f);
 
 /** Write one frame to a log file. */

@@ -41,7 +41,7 @@ double sim_stability_margin(const sim_model_obs *obs)
     if (n == 2) {
         return -seg_dist(p, pt[0], pt[1]);
     }
-    /* convex hull (Andrew's monotone chain) of at most four points, counter-clockwise */
+    /* convex hull (Andrew's monotone chain) of the feet down, counter-clockwise */
     for (int i = 1; i < n; i++) {
         for (int j = i; j > 0 && (pt[j][0] < pt[j - 1][0] ||
                                   (pt[j][0] == pt[j - 1][0] && pt[j][1] < pt[j - 1][1]));
