@@ -156,9 +156,38 @@ def test_the_leg_count_is_the_descriptions(tmp_path: Path) -> None:
         {"name": "L3", "hip_x_m": -0.25, "hip_y_m": 0.30},
         {"name": "R3", "hip_x_m": -0.25, "hip_y_m": -0.30},
     ]
-    proc = run("--duration", "1", "--machine", str(write(tmp_path, data)))
+    hexapod = write(tmp_path, data, "hexapod.json")
+    proc = run("--duration", "1", "--machine", str(hexapod))
     assert proc.returncode == 2
     assert "gait 'crawl' has 4 legs; the simulated machine has 6" in proc.stderr
+    # with a six-legged gait it walks, and nothing but the two files says "six": a wave gait
+    # lifting one leg at a time (L3 L2 L1 R3 R2 R1), beta = 11/12
+    rows = []
+    for leg in (4, 2, 0, 5, 3, 1):
+        rows += ["000000", "".join("1" if i == leg else "0" for i in range(6))]
+    gait = write(tmp_path, {"matrix": rows, "durations": [1] * 12}, "wave.json")
+    s = json.loads(
+        run(
+            "--json",
+            "--machine",
+            str(hexapod),
+            "--gait-file",
+            str(gait),
+            "--controller",
+            "async",
+            "--duration",
+            "20",
+        ).stdout
+    )
+    assert s["machine"] == "hexapod_sketch" and s["legs"] == 6
+    assert s["hip_speed_scale"] == [1.0] * 6
+    assert s["faults"] == [] and s["fell"] is False
+    assert s["min_stability_margin_m"] > 0.05  # five feet down at any time
+    # the canonical form of the same table (Definition 4), walked as commanded
+    assert sorted(s["commanded_matrix"]) == sorted(rows)
+    assert s["observed_matrix"] == s["commanded_matrix"]
+    assert s["observed_matches_commanded"] is True
+    assert s["distance_m"] > 1.0
     # --hip-speed-scale names legs of the machine: leg 6 exists on it, not on the quadruped
     proc = run("--hip-speed-scale", "6:1.1", "--duration", "1")
     assert proc.returncode == 2 and "leg '6' is not 1..4" in proc.stderr
