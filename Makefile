@@ -61,22 +61,31 @@ GEN_HDRS := $(patsubst scripts/gen_%_vectors.py,$(BUILD)/gen/%_vectors.h,$(VEC_G
 
 VENV_STAMP := $(VENV)/.locomata-installed
 
-.PHONY: all test tools deps apt venv unity firmware firmware-cross unit pytest lint catalog bench bench-firmware \
-        clean distclean
+# ---------------------------------------------------------------------------
+# Every target a user runs is listed, with what it does, by `make help` (the `## ` text after
+# its prerequisites).  Targets by group: dependencies; the firmware builds; the test suites
+# (each one of TEST_SUITES below); the host simulator; benchmarks; cleaning.
+.PHONY: all help test tools deps apt venv unity catalog \
+        firmware firmware-cross unit unit-m0 firmware-m0 pytest scanner-asan lint e2e test-vcan \
+        sim sim-deps bench bench-firmware bench-analyze bench-sim clean distclean
 
-all: firmware unit
+all: firmware unit ## the firmware's host build and the Unity tests (the default)
 
 # Keep intermediate objects (pattern-rule chains) between runs.
 .SECONDARY:
 
+help: ## this list
+	@awk 'BEGIN {FS = ":[^#]*## "} /^[a-z][a-z0-9-]*:.*## / {printf "  %-15s %s\n", $$1, $$2}' \
+	    $(firstword $(MAKEFILE_LIST))
+
 # ---------------------------------------------------------------------------
 # Dependencies: each step checks before it installs, so a second run is quiet.
-deps: apt venv unity
+deps: apt venv unity ## the Debian packages, .venv and Unity (what a fresh machine needs)
 
-apt:
+apt: ## the Debian packages (APT_ALL) that are missing
 	@scripts/ensure-apt.sh $(APT_ALL)
 
-venv: $(VENV_STAMP)
+venv: $(VENV_STAMP) ## .venv with the pinned Python packages and locomata (editable)
 # The editable install also compiles the C scanner tools/locomata/_candump.c with the
 # project's warnings as errors (tools/setup.py reads LOCOMATA_CFLAGS).
 $(VENV_STAMP): tools/requirements.lock tools/pyproject.toml tools/setup.py tools/locomata/_candump.c
@@ -87,32 +96,33 @@ $(VENV_STAMP): tools/requirements.lock tools/pyproject.toml tools/setup.py tools
 	    --disable-pip-version-check --no-deps --no-build-isolation -e tools
 	@touch $@
 
-tools: venv
+tools: venv ## install the locomata CLI into .venv and print its version
 	@$(VENV)/bin/locomata --version
 
-unity: $(UNITY_DIR)/.verified
+unity: $(UNITY_DIR)/.verified ## fetch and verify the pinned Unity sources
 $(UNITY_DIR)/.verified: scripts/fetch-unity.sh
 	@PYTHON=$(PYTHON) scripts/fetch-unity.sh $(UNITY_DIR)
 
+# The firmware's gait catalog is generated from the Python one (committed; a pytest
+# checks it is current).
+catalog: ## regenerate firmware/src/gait_catalog.c from the Python catalog
+	$(PYTHON) scripts/gen_catalog_c.py > firmware/src/gait_catalog.c.tmp
+	mv firmware/src/gait_catalog.c.tmp firmware/src/gait_catalog.c
+
 # ---------------------------------------------------------------------------
-# Firmware, host build (proves -ffreestanding, no float) and Cortex-M0 build.
-firmware: $(patsubst firmware/src/%.c,$(BUILD)/fw/%.o,$(FW_SRCS))
+# Suite firmware: the host build (proves -ffreestanding, no float).
+firmware: $(patsubst firmware/src/%.c,$(BUILD)/fw/%.o,$(FW_SRCS)) ## suite: the firmware, host build (freestanding, no float)
 $(BUILD)/fw/%.o: firmware/src/%.c $(FW_HDRS)
 	@mkdir -p $(@D)
 	@echo "  CC      $<"
 	$(Q)$(CC) $(FW_CFLAGS) -c $< -o $@
 
-# The firmware's gait catalog is generated from the Python one (committed; a pytest
-# checks it is current).
-catalog:
-	$(PYTHON) scripts/gen_catalog_c.py > firmware/src/gait_catalog.c.tmp
-	mv firmware/src/gait_catalog.c.tmp firmware/src/gait_catalog.c
-
 # ---------------------------------------------------------------------------
-# Cortex-M0 build (docs/firmware.md): every firmware source plus the blank port, compiled
-# with ARM_CFLAGS and linked with no C library and no start files; only libgcc (integer
-# division) and newlib's mem* functions may be pulled in, no soft-float helper may appear,
-# and the firmware may include no system header but the four freestanding ones.
+# Suite firmware-cross: the Cortex-M0 build (docs/firmware.md): every firmware source plus
+# the blank port, compiled with ARM_CFLAGS and linked with no C library and no start files;
+# only libgcc (integer division) and newlib's mem* functions may be pulled in, no soft-float
+# helper may appear, and the firmware may include no system header but the four
+# freestanding ones.
 ARM_DIR        := $(BUILD)/arm
 BLANK_DIR      := firmware/port/blank
 BLANK_SRCS     := $(sort $(wildcard $(BLANK_DIR)/*.c))
@@ -143,13 +153,14 @@ $(ARM_DIR)/blank.elf: $(ARM_FW_OBJS) $(ARM_BLANK_OBJS) $(BLANK_DIR)/blank.ld
 	$(Q)$(ARM_CC) $(ARM_LDFLAGS) $(ARM_FW_OBJS) $(ARM_BLANK_OBJS) \
 	    -Wl,--start-group -lgcc -lc_nano -Wl,--end-group -Wl,-Map=$(ARM_DIR)/blank.map -o $@
 
-firmware-cross: $(ARM_DIR)/blank.elf $(ARM_DIR)/blank-libgcc.elf
+firmware-cross: $(ARM_DIR)/blank.elf $(ARM_DIR)/blank-libgcc.elf ## suite: the Cortex-M0 image links (no soft float; libgcc and mem* only)
 	$(Q)ARM_NM=$(ARM_NM) ARM_CC=$(ARM_CC) HOST_CC=$(CC) scripts/check-firmware-cross.sh $(ARM_DIR) $(ARM_DIR)/blank-libgcc.elf \
 	    $(ARM_DIR)/blank.elf $(ARM_DIR)/blank.map $(ARM_FW_OBJS) $(ARM_BLANK_OBJS)
 	$(Q)$(ARM_SIZE) $(ARM_DIR)/blank.elf
 
 # ---------------------------------------------------------------------------
-# Unit tests.
+# Suite unit: one Unity binary per tests/unit/test_*.c under ASan + UBSan (the vectors
+# headers come from the generators in scripts/).
 $(BUILD)/gen/%_vectors.h: scripts/gen_%_vectors.py tests/vectors/%.json
 	@mkdir -p $(@D)
 	@echo "  GEN     $@"
@@ -175,12 +186,14 @@ $(BUILD)/unit/test_%: tests/unit/test_%.c $(FW_TEST_OBJS) $(BUILD)/unit/unity.o 
 	@echo "  LD      $@"
 	$(Q)$(CC) $(TEST_CFLAGS) $< $(FW_TEST_OBJS) $(BUILD)/unit/unity.o -o $@
 
-unit: $(TEST_BINS)
+unit: $(TEST_BINS) ## suite: the Unity tests under ASan + UBSan
 	@scripts/run-unity.sh $(TEST_BINS)
 
-# The same Unity tests built for the Cortex-M0 (-O1, the firmware's flags otherwise) and run
-# on the emulated core by scripts/run_unity_m0.py (unicorn): 32-bit Thumb code, soft float,
-# newlib-nano; Unity prints through tests/m0/m0_runtime.c.
+# ---------------------------------------------------------------------------
+# Suite unit-m0: the same Unity tests built for the Cortex-M0 (-O1, the firmware's flags
+# otherwise) and run on the emulated core (tests/m0/emulator.py, unicorn) by
+# tests/m0/run_unity.py: 32-bit Thumb code, soft float, newlib-nano; Unity prints through
+# tests/m0/m0_runtime.c.
 M0_DIR       := $(BUILD)/m0
 M0_BASE      := $(CSTD) -mcpu=cortex-m0 -mthumb -O1 -g -ffunction-sections -fdata-sections \
                 $(FW_INC) -Itests/support -Itests/m0 -I$(UNITY_DIR) -I$(BUILD)/gen \
@@ -211,88 +224,62 @@ $(M0_DIR)/support/%.o: tests/support/%.c $(FW_HDRS) $(wildcard tests/support/*.h
 	@mkdir -p $(@D)
 	$(Q)$(ARM_CC) $(M0_CFLAGS) -c $< -o $@
 
-$(M0_DIR)/test_%.elf: tests/unit/test_%.c $(M0_OBJS) $(GEN_HDRS) scripts/m0_emu.ld \
+$(M0_DIR)/test_%.elf: tests/unit/test_%.c $(M0_OBJS) $(GEN_HDRS) tests/m0/m0_emu.ld \
                       $(wildcard tests/support/*.h)
 	@mkdir -p $(@D)
 	@echo "  ARM-LD  $@"
 	$(Q)$(ARM_CC) $(M0_CFLAGS) $< $(M0_OBJS) -nostartfiles --specs=nano.specs \
-	    --specs=nosys.specs -Wl,--gc-sections -Tscripts/m0_emu.ld -Wl,--entry=m0_start \
+	    --specs=nosys.specs -Wl,--gc-sections -Ttests/m0/m0_emu.ld -Wl,--entry=m0_start \
 	    -Wl,--start-group -lc_nano -lgcc -lnosys -Wl,--end-group -o $@
 
-.PHONY: unit-m0
-unit-m0: $(M0_TEST_BINS) venv
-	$(VENV)/bin/python scripts/run_unity_m0.py $(M0_TEST_BINS)
+unit-m0: $(M0_TEST_BINS) venv ## suite: the Unity tests on the emulated Cortex-M0
+	$(VENV)/bin/python -m tests.m0.run_unity $(M0_TEST_BINS)
 
 # ---------------------------------------------------------------------------
-# Python: pytest, ruff (lint + format) and mypy over tools/ and tests/python.
-pytest: venv
-	$(VENV)/bin/python -m pytest -q tests/python --ignore-glob='tests/python/test_host_sim*'
-
-# The C candump scanner under ASan + UBSan, fuzzed against the numpy scanner.
-.PHONY: scanner-asan
-scanner-asan: venv
-	@scripts/check-scanner-asan.sh $(VENV)/bin/python $(BUILD)/asan $(CSTD) $(WARN)
-
-lint: venv
-	$(VENV)/bin/ruff check tools tests/python tests/fuzz scripts
-	$(VENV)/bin/ruff format --check tools tests/python tests/fuzz scripts
-	$(VENV)/bin/mypy tools/locomata
-
-# ---------------------------------------------------------------------------
-# Real SocketCAN in a throwaway qemu VM (Debian kernel with vcan): see docs/vcan.md.
-# The kernel, its modules and the initramfs are cached under $(BUILD)/vm/.
-.PHONY: test-vcan
-test-vcan: venv sim
-	@scripts/ensure-apt.sh $(APT_CAN)
-	@VMDIR=$(BUILD)/vm scripts/vm/test-vcan.sh
-
-# ---------------------------------------------------------------------------
-# Benchmarks (measurements, not tests).  bench-firmware: callgrind instruction counts of
-# one step of each controller, the application and a leg node, at two run lengths, the
-# Cortex-M0 RAM/code sizes, and Cortex-M0 cycle counts of the same steps (emulated, the
-# core's instruction timings) (docs/firmware.md, "Measurements").
+# The closed-loop driver bench/bench_firmware.c (one firmware piece with the leg model), built
+# for the host and for the emulated Cortex-M0: measured by bench-firmware, compared by
+# firmware-m0.
 BENCH_DIR := $(BUILD)/bench
 BENCH_SUPPORT := tests/support/hal_fake.c tests/support/leg_model.c
 
-$(BENCH_DIR)/bench_firmware: scripts/bench_firmware.c $(FW_SRCS) $(BENCH_SUPPORT) $(FW_HDRS) \
+$(BENCH_DIR)/bench_firmware: bench/bench_firmware.c $(FW_SRCS) $(BENCH_SUPPORT) $(FW_HDRS) \
                              $(wildcard tests/support/*.h)
 	@mkdir -p $(@D)
 	@echo "  CC      $@"
-	$(Q)$(CC) $(CSTD) $(WARN) -O2 -g $(FW_INC) -Itests/support scripts/bench_firmware.c \
+	$(Q)$(CC) $(CSTD) $(WARN) -O2 -g $(FW_INC) -Itests/support bench/bench_firmware.c \
 	    $(FW_SRCS) $(BENCH_SUPPORT) -o $@
 
-# The same driver for the Cortex-M0 (-Os, the firmware's flags), run in an emulator by
-# scripts/bench_m0.py, which counts cycles with the Cortex-M0's instruction timings.
-$(BENCH_DIR)/bench_m0.elf: scripts/bench_firmware.c scripts/m0_emu.ld $(FW_SRCS) \
+# The same driver for the Cortex-M0 (-Os, the firmware's flags), run on the emulated core.
+$(BENCH_DIR)/bench_m0.elf: bench/bench_firmware.c tests/m0/m0_emu.ld $(FW_SRCS) \
                            $(BENCH_SUPPORT) $(FW_HDRS) $(wildcard tests/support/*.h)
 	@mkdir -p $(@D)
 	@echo "  ARM-CC  $@"
-	$(Q)$(ARM_CC) $(ARM_CFLAGS) -DBENCH_M0 -Itests/support -g scripts/bench_firmware.c \
-	    $(FW_SRCS) $(BENCH_SUPPORT) -nostartfiles -Wl,--gc-sections -Tscripts/m0_emu.ld -Wl,--entry=bench_run \
+	$(Q)$(ARM_CC) $(ARM_CFLAGS) -DBENCH_M0 -Itests/support -g bench/bench_firmware.c \
+	    $(FW_SRCS) $(BENCH_SUPPORT) -nostartfiles -Wl,--gc-sections -Ttests/m0/m0_emu.ld -Wl,--entry=bench_run \
 	    -Wl,--start-group -lgcc -lc_nano -Wl,--end-group -o $@
 
-bench-firmware: $(BENCH_DIR)/bench_firmware $(ARM_DIR)/blank.elf $(BENCH_DIR)/bench_m0.elf venv
-	$(Q)ARM_SIZE=$(ARM_SIZE) scripts/bench-firmware.sh $(BENCH_DIR)/bench_firmware $(ARM_DIR) \
-	    $(BENCH_DIR)/firmware.md
-	$(Q)$(VENV)/bin/python scripts/bench_m0.py $(BENCH_DIR)/bench_m0.elf \
-	    --markdown $(BENCH_DIR)/firmware-m0.md
+# Suite firmware-m0 (tests/m0/check_targets.py): every piece, run for two gait cycles on the
+# emulated Cortex-M0 and on the host, must give the same steps, events, faults and digest of
+# every step's outputs (bit-identical behaviour on both targets).
+firmware-m0: $(BENCH_DIR)/bench_firmware $(BENCH_DIR)/bench_m0.elf venv ## suite: same outputs on the Cortex-M0 and the host
+	$(VENV)/bin/python -m tests.m0.check_targets $(BENCH_DIR)/bench_m0.elf $(BENCH_DIR)/bench_firmware
 
-# A test on the same two builds: every piece, run for two gait cycles on the emulated
-# Cortex-M0 and on the host, must give the same steps, events, faults and digest of every
-# step's outputs (bit-identical behaviour on both targets).
-.PHONY: firmware-m0
-firmware-m0: $(BENCH_DIR)/bench_firmware $(BENCH_DIR)/bench_m0.elf venv
-	$(VENV)/bin/python scripts/bench_m0.py $(BENCH_DIR)/bench_m0.elf \
-	    --check $(BENCH_DIR)/bench_firmware
+# ---------------------------------------------------------------------------
+# Suites pytest, scanner-asan, lint: the Python package and the Python tools of tests/ and
+# bench/.  tests/ is a package tree (tests/__init__.py): modules import one another by full name.
+pytest: venv ## suite: pytest (tests/python, host_sim tests apart)
+	$(VENV)/bin/python -m pytest -q tests/python --ignore-glob='tests/python/test_host_sim*'
 
-# bench-analyze: `locomata analyze` on a generated 1,000,000-frame candump log against merely
-# reading it with python-can's LogReader (docs/tools.md, "Speed").
-.PHONY: bench-analyze
-bench-analyze: venv
-	$(VENV)/bin/python scripts/bench-analyze.py --out $(BENCH_DIR)/crawl-1M.log
+# The C candump scanner under ASan + UBSan, fuzzed against the numpy scanner.
+scanner-asan: venv ## suite: the C candump scanner under ASan + UBSan, fuzzed
+	@scripts/check-scanner-asan.sh $(VENV)/bin/python $(BUILD)/asan $(CSTD) $(WARN)
 
-bench: bench-firmware bench-analyze
+lint: venv ## suite: ruff (lint + format) over the Python, mypy over tools/locomata
+	$(VENV)/bin/ruff check tools tests scripts bench
+	$(VENV)/bin/ruff format --check tools tests scripts bench
+	$(VENV)/bin/mypy tools/locomata
 
+# ---------------------------------------------------------------------------
 # The host simulator (docs/simulator.md): host_sim/src/*.c + the firmware's own
 # objects ($(BUILD)/fw/*.o, the same code the firmware target builds), ODE and cJSON.
 SIM_SRCS   := $(sort $(wildcard host_sim/src/*.c))
@@ -301,11 +288,10 @@ SIM_OBJS   := $(patsubst host_sim/src/%.c,$(BUILD)/host_sim/%.o,$(SIM_SRCS))
 FW_OBJS    := $(patsubst firmware/src/%.c,$(BUILD)/fw/%.o,$(FW_SRCS))
 SIM_CFLAGS := $(CSTD) $(WARN) -O2 -g -Ihost_sim/include $(FW_INC)
 SIM_LIBS   := -lode -lcjson -lm
-.PHONY: sim sim-deps e2e bench-sim
 
-sim: sim-deps $(BUILD)/host_sim/host_sim
+sim: sim-deps $(BUILD)/host_sim/host_sim ## build host_sim/host_sim
 	@cp $(BUILD)/host_sim/host_sim host_sim/host_sim
-sim-deps:
+sim-deps: ## the Debian packages host_sim needs
 	@scripts/ensure-apt.sh $(APT_HOST) $(APT_SIM)
 $(BUILD)/host_sim/%.o: host_sim/src/%.c $(SIM_HDRS) $(FW_HDRS)
 	@mkdir -p $(@D)
@@ -315,25 +301,54 @@ $(BUILD)/host_sim/host_sim: $(SIM_OBJS) $(FW_OBJS)
 	@echo "  LD      $@"
 	$(Q)$(CC) $(SIM_OBJS) $(FW_OBJS) $(SIM_LIBS) -o $@
 
-# End-to-end: run host_sim and check that it walks (tests/python/test_host_sim*.py).
-e2e: sim venv
+# Suite e2e: run host_sim and check that it walks (tests/python/test_host_sim*.py).
+e2e: sim venv ## suite: host_sim walks, end to end
 	$(VENV)/bin/python -m pytest -q tests/python/test_host_sim_e2e.py
 
-bench: bench-sim
-bench-sim: sim
-	@scripts/bench-sim.sh
+# ---------------------------------------------------------------------------
+# Suite test-vcan: real SocketCAN in a throwaway qemu VM (Debian kernel with vcan), see
+# docs/vcan.md.  Host half in tests/vcan/host/ (builds and boots the VM, checks the results),
+# guest half in tests/vcan/guest/ (the scenarios).  The kernel, its modules and the initramfs
+# are cached under $(BUILD)/vm/.
+test-vcan: venv sim ## suite: real SocketCAN in a qemu VM (about 1.5 min)
+	@scripts/ensure-apt.sh $(APT_CAN)
+	@VMDIR=$(BUILD)/vm tests/vcan/host/test-vcan.sh
 
+# ---------------------------------------------------------------------------
+# Benchmarks (bench/; measurements, not tests: nothing fails on a slow machine).
+bench: bench-firmware bench-analyze bench-sim ## all three benchmarks below
+
+# bench-firmware: callgrind instruction counts of one step of each controller, the application
+# and a leg node, at two run lengths, the Cortex-M0 RAM/code sizes, and Cortex-M0 cycle counts
+# of the same steps (emulated, the core's instruction timings) (docs/firmware.md,
+# "Measurements").
+bench-firmware: $(BENCH_DIR)/bench_firmware $(ARM_DIR)/blank.elf $(BENCH_DIR)/bench_m0.elf venv ## instructions, cycles, sizes of the firmware's steps
+	$(Q)ARM_SIZE=$(ARM_SIZE) bench/firmware.sh $(BENCH_DIR)/bench_firmware $(ARM_DIR) \
+	    $(BENCH_DIR)/firmware.md
+	$(Q)$(VENV)/bin/python -m bench.m0 $(BENCH_DIR)/bench_m0.elf \
+	    --markdown $(BENCH_DIR)/firmware-m0.md
+
+# bench-analyze: `locomata analyze` on a generated 1,000,000-frame candump log against merely
+# reading it with python-can's LogReader (docs/tools.md, "Speed").
+bench-analyze: venv ## locomata analyze on a 1,000,000-frame log
+	$(VENV)/bin/python bench/analyze.py --out $(BENCH_DIR)/crawl-1M.log
+
+# bench-sim: host_sim's real-time factor, time shares, and accuracy against a 0.5 ms step
+# (docs/simulator.md).
+bench-sim: sim ## host_sim real-time factor and step accuracy
+	@bench/sim.sh
 
 # ---------------------------------------------------------------------------
 # The one test command: every suite runs even if an earlier one fails, then a
 # summary; the exit status is non-zero if any suite failed.
+# (docs/building.md, "Test suites", says what each checks and how long it takes.)
 TEST_SUITES := firmware firmware-cross firmware-m0 unit unit-m0 pytest scanner-asan lint test-vcan e2e
 
-test: deps
+test: deps ## every suite of TEST_SUITES, then a summary (docs/building.md)
 	@scripts/run-suites.sh $(TEST_SUITES)
 
-clean:
+clean: ## remove build/ and host_sim/host_sim
 	rm -rf $(BUILD) host_sim/host_sim
 
-distclean: clean
+distclean: clean ## also .venv and the compiled scanner
 	rm -rf $(VENV) tools/build tools/locomata/_candump.*.so

@@ -1,5 +1,5 @@
 /* The few lines a Unity test binary needs to run on the emulated Cortex-M0
- * (scripts/run_unity_m0.py): the entry point, Unity's character output and the exit, both
+ * (tests/m0/run_unity.py): the entry point, Unity's character output and the exit, both
  * through two memory-mapped words the emulator watches.  Not firmware: test support. */
 #include <stdint.h>
 

@@ -3,14 +3,12 @@
 from __future__ import annotations
 
 import json
-import sys
 from pathlib import Path
 
 import pytest
 from locomata import cli, footfall
 
-sys.path.insert(0, str(Path(__file__).parent))
-import gaitgen
+from tests.python import gaitgen
 
 DATA = Path(__file__).resolve().parent.parent / "data"
 

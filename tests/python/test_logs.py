@@ -11,8 +11,7 @@ import numpy as np
 import pytest
 from locomata import candump_scan, cmd_analyze, logs, reconstruct
 
-sys.path.insert(0, str(Path(__file__).parent))
-import gaitgen
+from tests.python import gaitgen
 
 DATA = Path(__file__).resolve().parent.parent / "data"
 

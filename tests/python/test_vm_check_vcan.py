@@ -1,4 +1,4 @@
-"""scripts/vm/check_vcan.py: the host-side checks of `make test-vcan` catch what they claim."""
+"""tests/vcan/host/check_vcan.py: the host-side checks of `make test-vcan` catch what they claim."""
 
 from __future__ import annotations
 
@@ -8,14 +8,15 @@ from types import ModuleType
 from typing import Any
 
 import pytest
-from scripts_loader import load_script
+
+from tests.vcan.host import check_vcan as check_vcan_module
 
 FIG1 = ["0000", "0001", "0000", "0100", "0000", "0010", "0000", "1000"]
 
 
 @pytest.fixture(scope="module")
 def check() -> ModuleType:
-    return load_script("vm/check_vcan.py", "vm_check_vcan")
+    return check_vcan_module
 
 
 def candump_lines(frames: list[str], t0: float = 1700000000.0) -> str:

@@ -1,4 +1,4 @@
-"""scripts/vm/initramfs.py: kernel-module load order from modules.dep, busybox check."""
+"""tests/vcan/host/initramfs.py: kernel-module load order from modules.dep, busybox check."""
 
 from __future__ import annotations
 
@@ -8,7 +8,8 @@ from pathlib import Path
 from types import ModuleType
 
 import pytest
-from scripts_loader import load_script
+
+from tests.vcan.host import initramfs as initramfs_module
 
 # Lines as depmod writes them for Debian's 6.1 kernel (dependencies of 9p and
 # vcan, abridged): each line lists every module the first one needs.
@@ -26,7 +27,7 @@ kernel/drivers/net/can/vcan.ko: kernel/drivers/net/can/dev/can-dev.ko
 
 @pytest.fixture(scope="module")
 def initramfs() -> ModuleType:
-    return load_script("vm/initramfs.py", "vm_initramfs")
+    return initramfs_module
 
 
 @pytest.fixture

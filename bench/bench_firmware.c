@@ -1,4 +1,4 @@
-/* Driver for `make bench-firmware` (scripts/bench-firmware.sh): runs one firmware piece in a
+/* Driver for `make bench-firmware` (bench/firmware.sh): runs one firmware piece in a
  * closed loop with the kinematic leg model and calls the step being measured through a
  * wrapper that callgrind collects (--toggle-collect=bench_measured_*), so the instruction
  * count of exactly the measured steps, and nothing else, is reported.
@@ -15,8 +15,8 @@
  * Not firmware: a host measurement tool.
  *
  * The same file is built for the Cortex-M0 with BENCH_M0 defined (no stdio, no main; see
- * scripts/bench_m0.py): there the emulator calls bench_run() directly and counts the cycles
- * of the bench_measured_* calls. */
+ * bench/m0.py and tests/m0/emulator.py): there the emulator calls bench_run() directly and
+ * counts the cycles of the bench_measured_* calls. */
 #include <stdbool.h>
 #include <stdint.h>
 #include <string.h>
@@ -52,7 +52,8 @@ static leg_model model;
  * (a controller's state changes; the application's frames received), faults, and an FNV-1a
  * digest of every step's outputs (the controller's state, stage, faults and leg commands; for
  * ctrlnode/legnode every leg command and every frame sent).
- * bench_m0.py reads it from the emulated Cortex-M0's RAM and compares it with the host's. */
+ * tests/m0/check_targets.py (make firmware-m0) reads it from the emulated Cortex-M0's RAM and
+ * compares it with the host's. */
 typedef struct {
     uint32_t steps;
     uint32_t events;

@@ -3,14 +3,14 @@
 # python-can's real socketcan interface (through `locomata record`) against
 # can-utils on vcan0.
 #
-#   tests/vcan/pycan.sh OUTDIR [FRAMES]
+#   tests/vcan/guest/pycan.sh OUTDIR [FRAMES]
 #
 # candump -l and `locomata record --interface socketcan --channel vcan0` listen
 # on vcan0; cansend sends five
 # hand-picked frames (classic 8-byte, empty, highest standard id, extended id,
 # remote request) and cangen FRAMES random classic frames.  Both captures land
-# in OUTDIR/pycan/; scripts/vm/check_vcan.py compares them on the host.
-. tests/vcan/lib.sh
+# in OUTDIR/pycan/; tests/vcan/host/check_vcan.py compares them on the host.
+. tests/vcan/guest/lib.sh
 out=$1
 frames=${2:-500}
 dir="$out/pycan"

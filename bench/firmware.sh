@@ -3,7 +3,7 @@
 # the host build, -O2) and static RAM / code size of the Cortex-M0 objects (arm-none-eabi-size
 # on the blank-port build).  Numbers go to stdout as Markdown and to OUT.
 #
-# Usage: bench-firmware.sh BENCH_BINARY ARM_BUILD_DIR OUT
+# Usage: bench/firmware.sh BENCH_BINARY ARM_BUILD_DIR OUT
 #
 # Step cost: for each piece, the mean instructions per step over one whole gait cycle and the
 # cost of the first step of a cycle, each measured after a short run (1 cycle) and a long

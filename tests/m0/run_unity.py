@@ -1,10 +1,10 @@
-#!/usr/bin/env python3
 """Run Unity test binaries built for the Cortex-M0 on the emulated core (``make unit-m0``).
 
+Run as ``python -m tests.m0.run_unity build/m0/test_*.elf`` from the repository root.
 Each ``build/m0/test_*.elf`` is a test file of tests/unit/ with the firmware, the test
 support, Unity and newlib-nano, compiled for ``-mcpu=cortex-m0 -mthumb`` and linked with
-``scripts/m0_emu.ld``.  It runs in unicorn (the machine of ``scripts/bench_m0.py``: flash at 0,
-RAM at 0x20000000) from ``m0_start`` (tests/m0/m0_runtime.c), which calls the test's
+``tests/m0/m0_emu.ld``.  It runs in unicorn (the machine of ``tests/m0/emulator.py``: flash at
+0, RAM at 0x20000000) from ``m0_start`` (tests/m0/m0_runtime.c), which calls the test's
 ``main``; Unity's characters arrive as writes to one memory-mapped word and ``main``'s
 status as a write to the next.  The output and the verdict are those of
 ``scripts/run-unity.sh``: a binary fails when its status is not 0, when Unity's summary line
@@ -18,37 +18,39 @@ import re
 import sys
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-import bench_m0
 from unicorn import arm_const
+
+from tests.m0 import emulator
 
 SUMMARY = re.compile(r"^(\d+) Tests (\d+) Failures (\d+) Ignored", re.MULTILINE)
 
 
 def run(elf: Path, timeout_s: float) -> tuple[int | None, str]:
     """(exit status or None if it never finished, Unity's output) of one binary."""
-    code, ram, syms = bench_m0.load(elf)
+    code, ram, syms = emulator.load(elf)
     out = bytearray()
     status: list[int] = []
 
     def on_mmio(uc: object, address: int, value: int) -> None:
-        if address == bench_m0.MMIO[0]:
+        if address == emulator.MMIO[0]:
             out.append(value & 0xFF)
-        elif address == bench_m0.MMIO[0] + 4:
+        elif address == emulator.MMIO[0] + 4:
             status.append(value)
             uc.emu_stop()  # type: ignore[attr-defined]
 
-    top = bench_m0.RAM[0] + bench_m0.RAM[1] - 16
-    regs = {arm_const.UC_ARM_REG_SP: top, arm_const.UC_ARM_REG_LR: bench_m0.RETURN | 1}
-    bench_m0.emulate(
-        code, syms["m0_start"], bench_m0.RETURN, set(), ram, regs, on_mmio, timeout_s
+    top = emulator.RAM[0] + emulator.RAM[1] - 16
+    regs = {arm_const.UC_ARM_REG_SP: top, arm_const.UC_ARM_REG_LR: emulator.RETURN | 1}
+    emulator.emulate(
+        code, syms["m0_start"], emulator.RETURN, set(), ram, regs, on_mmio, timeout_s
     )
     return (status[0] if status else None), out.decode("utf-8", errors="replace")
 
 
 def main() -> int:
     ap = argparse.ArgumentParser(
-        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+        prog="python -m tests.m0.run_unity",
+        description=__doc__,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     ap.add_argument("elf", type=Path, nargs="+", help="build/m0/test_*.elf")
     ap.add_argument("--timeout", type=float, default=120.0, help="seconds per binary")
@@ -58,7 +60,7 @@ def main() -> int:
         name = elf.stem
         try:
             status, text = run(elf, args.timeout)
-        except (bench_m0.BenchError, OSError, KeyError) as exc:
+        except (emulator.EmulatorError, OSError, KeyError) as exc:
             print(f"FAIL {name} (Cortex-M0): {exc}")
             bad += 1
             continue

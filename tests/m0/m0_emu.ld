@@ -1,5 +1,6 @@
-/* Linker script of the images run on the emulated Cortex-M0 (scripts/bench_m0.py and
- * scripts/run_unity_m0.py, unicorn): the benchmark driver, and every Unity test binary.
+/* Linker script of the images run on the emulated Cortex-M0 (tests/m0/emulator.py, unicorn):
+ * the driver bench/bench_firmware.c (make bench-firmware, make firmware-m0) and every Unity
+ * test binary (make unit-m0).
  * They hold test code beside the firmware (the fake HAL keeps a log of 8,192 frames per
  * port, Unity and newlib's printf), so the memory is larger than a real part's; the
  * firmware's own sizes are those of the blank port.  Memory as the emulator maps it:

@@ -2,11 +2,11 @@
 # `make test-vcan`: real SocketCAN, end to end, in a throwaway VM.
 #
 # 0. On the host (a kernel without CAN): host_sim --can vcan0 must fail with a
-#    clear message (scripts/vm/check_vcan.py nocan).
-# 1. Boots the vcan test VM once (scripts/vm/run-vm.sh) and runs every scenario
-#    in tests/vcan/ inside it (tests/vcan/guest.sh); results come back through
+#    clear message (tests/vcan/host/check_vcan.py nocan).
+# 1. Boots the vcan test VM once (tests/vcan/host/run-vm.sh) and runs every scenario
+#    in tests/vcan/guest/ inside it (tests/vcan/guest/guest.sh); results come back through
 #    the writable share VMDIR/out/.
-# 2. Checks on the host what came back (scripts/vm/check_vcan.py).
+# 2. Checks on the host what came back (tests/vcan/host/check_vcan.py).
 # Exit status 0 only if the VM booted, every scenario passed inside it and every
 # host-side check passed; otherwise 1 with a "FAIL:" line saying what failed.
 # See docs/vcan.md.
@@ -19,14 +19,14 @@ fail() { echo "test-vcan: FAIL: $*" >&2; exit 1; }
 [ -x "$py" ] || fail "$py missing: run 'make venv' first"
 
 [ -x host_sim/host_sim ] || fail "host_sim/host_sim missing: run 'make sim' first"
-"$py" scripts/vm/check_vcan.py nocan host_sim/host_sim || fail "host_sim --can on this kernel (see above)"
+"$py" tests/vcan/host/check_vcan.py nocan host_sim/host_sim || fail "host_sim --can on this kernel (see above)"
 
 # The guest sees the repository read-only and cannot cache compiled Python;
 # compile the project's modules here so `locomata record` starts faster there.
 "$py" -m compileall -q tools/locomata >/dev/null || fail "cannot compile tools/locomata"
 
 rm -rf "$out" && mkdir -p "$out" || fail "cannot create $out"
-VMDIR=$vmdir scripts/vm/run-vm.sh -t "${VCAN_TIMEOUT:-170}" "$out" sh tests/vcan/guest.sh "$out"
+VMDIR=$vmdir tests/vcan/host/run-vm.sh -t "${VCAN_TIMEOUT:-170}" "$out" sh tests/vcan/guest/guest.sh "$out"
 vm_rc=$?
 
 failed=""
@@ -37,7 +37,7 @@ for status in "$out"/*.status; do
         failed="$failed $scenario(in the VM)"
         continue
     fi
-    "$py" scripts/vm/check_vcan.py "$scenario" "$out" || failed="$failed $scenario(host check)"
+    "$py" tests/vcan/host/check_vcan.py "$scenario" "$out" || failed="$failed $scenario(host check)"
 done
 [ "$vm_rc" -eq 0 ] || [ -n "$failed" ] || failed="the VM job (status $vm_rc)"
 secs=$(( $(date +%s) - start ))

@@ -1,4 +1,5 @@
-"""The Cortex-M0 cycle model of scripts/bench_m0.py, on hand-assembled Thumb code."""
+"""The Cortex-M0 cycle model of tests/m0/emulator.py on hand-assembled Thumb code, and the
+cross-target check of tests/m0/check_targets.py."""
 
 from __future__ import annotations
 
@@ -7,12 +8,13 @@ from pathlib import Path
 from types import ModuleType
 
 import pytest
-from scripts_loader import load_script
+
+from tests.m0 import check_targets, emulator
 
 
 @pytest.fixture(scope="module")
 def m0() -> ModuleType:
-    return load_script("bench_m0.py", "bench_m0")
+    return emulator
 
 
 def thumb(*halfwords: int) -> bytes:
@@ -57,7 +59,9 @@ def test_an_instruction_without_m0_timing_is_named(m0: ModuleType) -> None:
     md = m0.capstone.Cs(m0.capstone.CS_ARCH_ARM, m0.capstone.CS_MODE_THUMB)
     md.detail = True
     insn = next(md.disasm(thumb(0xDF00), 0x40))
-    with pytest.raises(m0.BenchError, match="no Cortex-M0 timing for 'svc #0' at 0x40"):
+    with pytest.raises(
+        m0.EmulatorError, match="no Cortex-M0 timing for 'svc #0' at 0x40"
+    ):
         m0.cost(insn)
 
 
@@ -65,20 +69,22 @@ def test_an_instruction_the_m0_lacks_stops_the_count(m0: ModuleType) -> None:
     # sdiv r0, r0, r1 (ARMv7-M, not ARMv6-M): unicorn's Cortex-M0 model would execute it,
     # but it has no Cortex-M0 timing, so a measured step holding it is an error, not a number.
     with pytest.raises(
-        m0.BenchError, match="no Cortex-M0 timing for 'sdiv r0, r0, r1' at 0x200"
+        m0.EmulatorError, match="no Cortex-M0 timing for 'sdiv r0, r0, r1' at 0x200"
     ):
         measure(m0, thumb(0xFB90, 0xF0F1, 0x4770))
 
 
 def test_the_cross_target_check_fails_on_any_difference(
-    m0: ModuleType, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+    monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
 ) -> None:
     same = {"steps": 2400, "events": 15, "faults": 0, "digest": 0x0DC30767}
     rows = [{"piece": "sync", "summary": dict(same)}]
-    monkeypatch.setattr(m0, "host_summary", lambda _h, _p, _w: dict(same))
-    assert m0.check(rows, Path("host"), 1) == 0
-    monkeypatch.setattr(m0, "host_summary", lambda _h, _p, _w: {**same, "digest": 1})
-    assert m0.check(rows, Path("host"), 1) == 1
+    monkeypatch.setattr(check_targets, "host_summary", lambda _h, _p, _w: dict(same))
+    assert check_targets.check(rows, Path("host"), 1) == 0
+    monkeypatch.setattr(
+        check_targets, "host_summary", lambda _h, _p, _w: {**same, "digest": 1}
+    )
+    assert check_targets.check(rows, Path("host"), 1) == 1
     out = capsys.readouterr()
     assert "sync          DIFFERENT" in out.out and "behave differently" in out.err
 

@@ -1,15 +1,15 @@
-#!/usr/bin/env python3
-"""Cortex-M0 cycle counts of the firmware's steps (part of ``make bench-firmware``).
+"""The emulated Cortex-M0: load an image, run it, count its cycles.
 
-``build/bench/bench_m0.elf`` is ``scripts/bench_firmware.c`` (the closed-loop driver of the
-x86 callgrind benchmark) with the firmware, the fake HAL and the leg model, compiled for the
-Cortex-M0 with the firmware's own flags (``-mcpu=cortex-m0 -mthumb -Os``).  It runs here in
-unicorn (QEMU's ARM core, CPU model Cortex-M0), and every basic block that executes inside a
-``bench_measured_*`` call is charged with the Cortex-M0's instruction timings (Cortex-M0
-Technical Reference Manual, r0p0, Table 3-1; instructions decoded with capstone).  An
-instruction without an entry below (of ARMv6-M only SVC, BKPT, WFI and WFE, which take an
-exception or wait; unicorn would also run ARMv7-M ones) is an error naming it and its
-address, never a guess:
+The images of ``make unit-m0`` (tests/m0/run_unity.py) and of ``make firmware-m0``
+(tests/m0/check_targets.py) and ``make bench-firmware`` (bench/m0.py) are linked with
+``tests/m0/m0_emu.ld`` for this machine: flash at 0, RAM at 0x20000000, a page of
+memory-mapped words at 0x40000000 (tests/m0/m0_runtime.c).  They run in unicorn (QEMU's ARM
+core, CPU model Cortex-M0).  When asked, every basic block that executes inside a call to
+one of a set of entry points (the driver's ``bench_measured_*``) is charged with the
+Cortex-M0's instruction timings (Cortex-M0 Technical Reference Manual, r0p0, Table 3-1;
+instructions decoded with capstone).  An instruction without an entry below (of ARMv6-M only
+SVC, BKPT, WFI and WFE, which take an exception or wait; unicorn would also run ARMv7-M
+ones) is an error naming it and its address, never a guess:
 
 * 1 cycle: data processing, compares, shifts, extends, ADR, MOVS/MOV/ADD to a register,
   MULS (the single-cycle multiplier; the small one takes 32);
@@ -21,21 +21,17 @@ address, never a guess:
 * zero wait states for code and data (on an STM32F0 that holds up to 24 MHz).
 
 So the numbers are the core's own cycles, without flash wait states, bus contention or
-interrupts.  Per piece it reports the mean, the largest and the first step of a gait cycle
-over one whole cycle after a warm-up cycle, the share of a 1 ms control period on a
-48 MHz part, and the deepest the stack goes in any step (from the stack pointer at each block
-and the PUSH / SUB SP inside it; the caller's frame not counted).  A measurement, not a test; it fails only if the emulation or the driver does
-(a faulted controller does less work, so the number would lie).
+interrupts; the deepest the stack goes in a measured call comes from the stack pointer at
+each block and the PUSH / SUB SP inside it (the caller's frame not counted).
+
+``run_driver`` runs the closed-loop driver ``bench/bench_firmware.c`` (built for this
+machine with ``-DBENCH_M0`` as ``build/bench/bench_m0.elf``) for one piece of the firmware.
+A library: tests/python/test_m0_emulator.py tests the cycle model on hand-assembled code.
 """
 
 from __future__ import annotations
 
-import argparse
-import json
-import statistics
 import struct
-import subprocess
-import sys
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -53,6 +49,7 @@ RAM = (0x20000000, 4 * 1024 * 1024)
 MMIO = (0x40000000, 0x1000)
 #: Where bench_run returns to (a word in flash after the image; never executed).
 RETURN = FLASH[0] + FLASH[1] - 16
+#: The pieces of the firmware the driver runs (its first argument).
 PIECES = ("sync", "combinational", "async", "async_robust", "ctrlnode", "legnode")
 CONDITIONAL = {
     "beq", "bne", "bcs", "bhs", "bcc", "blo", "bmi", "bpl",
@@ -69,14 +66,12 @@ MULTIPLE = {"ldm", "ldmia", "stm", "stmia", "push", "pop"}
 #: Leaves a block by a branch whose cost does not depend on the outcome.
 BRANCH = {"b": 3, "bx": 3, "blx": 3, "bl": 4}
 SYSTEM = {"mrs": 4, "msr": 4, "dmb": 4, "dsb": 4, "isb": 4}
-#: The 48 MHz budget of one 1 ms control step, in cycles.
-BUDGET = 48_000
-#: bench_summary in bench_firmware.c: four uint32.
+#: bench_summary in bench/bench_firmware.c: four uint32.
 SUMMARY = ("steps", "events", "faults", "digest")
 
 
-class BenchError(RuntimeError):
-    """The emulation or the benchmark driver failed."""
+class EmulatorError(RuntimeError):
+    """The emulation failed, or the image does not fit the machine."""
 
 
 @dataclass
@@ -131,7 +126,7 @@ def cost(insn: Any) -> tuple[int, bool]:
         if m in ("mov", "add") and ops.startswith("pc,"):
             return 3, False
         return 1, False
-    raise BenchError(f"no Cortex-M0 timing for '{m} {ops}' at 0x{insn.address:x}")
+    raise EmulatorError(f"no Cortex-M0 timing for '{m} {ops}' at 0x{insn.address:x}")
 
 
 @dataclass
@@ -176,7 +171,7 @@ class Counter:
             self.sp_entry = self.sp_min = uc.reg_read(arm_const.UC_ARM_REG_SP)
         elif address == self.ret:
             if self.pending is not None:  # cannot happen: a return is unconditional
-                raise BenchError(
+                raise EmulatorError(
                     f"conditional branch pending at the return 0x{address:x}"
                 )
             self.calls.append(
@@ -214,12 +209,12 @@ def load(path: Path) -> tuple[bytes, list[tuple[int, bytes]], dict[str, int]]:
             elif RAM[0] <= addr < RAM[0] + RAM[1]:
                 ram.append((addr, data))
             else:
-                raise BenchError(
+                raise EmulatorError(
                     f"{path}: section {sec.name} at 0x{addr:x} outside the map"
                 )
         symtab = elf.get_section_by_name(".symtab")
         if symtab is None:
-            raise BenchError(f"{path}: no symbol table")
+            raise EmulatorError(f"{path}: no symbol table")
         syms = {s.name: s["st_value"] for s in symtab.iter_symbols() if s.name}
     return bytes(code), ram, syms
 
@@ -269,16 +264,28 @@ def emulate(
         uc.emu_start(start | 1, until, timeout=int(timeout_s * 1e6))
     except unicorn.UcError as exc:
         pc = uc.reg_read(arm_const.UC_ARM_REG_PC)
-        raise BenchError(f"emulation stopped at 0x{pc:x}: {exc}") from None
+        raise EmulatorError(f"emulation stopped at 0x{pc:x}: {exc}") from None
     return counter, uc.reg_read(arm_const.UC_ARM_REG_R0), uc
 
 
-def run_piece(
-    image: tuple[bytes, list[tuple[int, bytes]], dict[str, int]], piece: str, warm: int
-) -> dict[str, Any]:
+def run_driver(
+    image: tuple[bytes, list[tuple[int, bytes]], dict[str, int]],
+    piece: str,
+    warm: int,
+    *,
+    count: bool = True,
+) -> tuple[Counter, dict[str, int]]:
+    """Run ``bench_run(piece, warm, 0)`` of the driver image: WARM gait cycles, then one whole
+    cycle.  Returns the counter (the cycles of every ``bench_measured_*`` call when
+    ``count``; nothing counted, at full speed, otherwise) and the driver's ``bench_summary``.
+    An error names the piece; a non-zero status of ``bench_run`` (a fault) is one."""
     code, ram, syms = image
     arg = RAM[0] + RAM[1] - 64
-    entries = {v & ~1 for k, v in syms.items() if k.startswith("bench_measured_")}
+    entries = (
+        {v & ~1 for k, v in syms.items() if k.startswith("bench_measured_")}
+        if count
+        else set()
+    )
     regs = {
         arm_const.UC_ARM_REG_SP: arg - 64,
         arm_const.UC_ARM_REG_LR: RETURN | 1,
@@ -297,126 +304,10 @@ def run_piece(
         )
         words = struct.unpack("<4I", uc.mem_read(syms["bench_summary"], 16))
         summary = dict(zip(SUMMARY, words, strict=True))
-    except BenchError as exc:
-        raise BenchError(f"{piece}: {exc}") from None
+    except EmulatorError as exc:
+        raise EmulatorError(f"{piece}: {exc}") from None
     if status != 0:
-        raise BenchError(
+        raise EmulatorError(
             f"{piece}: bench_run returned {status} (a fault: see bench_firmware)"
         )
-    if not counter.calls:
-        raise BenchError(f"{piece}: no measured call")
-    cycles = [c for c, _, _ in counter.calls]
-    return {
-        "piece": piece,
-        "steps": len(cycles),
-        "mean_cycles": statistics.fmean(cycles),
-        "max_cycles": max(cycles),
-        "min_cycles": min(cycles),
-        "first_step_cycles": cycles[0],
-        "mean_instructions": statistics.fmean(i for _, i, _ in counter.calls),
-        "max_stack_bytes": max(st for _, _, st in counter.calls),
-        "budget_48mhz_1ms_pct": 100.0 * max(cycles) / BUDGET,
-        "summary": summary,
-    }
-
-
-def host_summary(host: Path, piece: str, warm: int) -> dict[str, int]:
-    """The same run on the host build (``bench_firmware PIECE WARM 0``): its summary line."""
-    out = subprocess.run(
-        [str(host), piece, str(warm), "0"], capture_output=True, text=True, check=False
-    )
-    for line in out.stdout.splitlines():
-        if line.startswith("summary "):
-            fields = dict(kv.split("=") for kv in line.split()[1:])
-            return {k: int(fields[k], 0) for k in SUMMARY}
-    raise BenchError(
-        f"{host} {piece}: no summary line (exit {out.returncode}): {out.stderr}"
-    )
-
-
-def markdown(rows: list[dict[str, Any]]) -> str:
-    out = [
-        "### Step cost on the Cortex-M0 (cycles, arm-none-eabi-gcc -Os, zero wait states)",
-        "",
-        (
-            "| piece | steps | mean cycles/step | max | min | first step of a cycle "
-            "| mean instructions/step | max, % of 1 ms at 48 MHz | stack, bytes |"
-        ),
-        "|---|---|---|---|---|---|---|---|---|",
-    ]
-    for r in rows:
-        out.append(
-            f"| {r['piece']} | {r['steps']} | {r['mean_cycles']:.1f} | {r['max_cycles']} "
-            f"| {r['min_cycles']} | {r['first_step_cycles']} | {r['mean_instructions']:.1f} "
-            f"| {r['budget_48mhz_1ms_pct']:.2f} % | {r['max_stack_bytes']} |"
-        )
-    return "\n".join(out) + "\n"
-
-
-def check(rows: list[dict[str, Any]], host: Path, warm: int) -> int:
-    """Compare each piece's run on the emulated Cortex-M0 with the host build's."""
-    bad = 0
-    for r in rows:
-        m0, x86 = r["summary"], host_summary(host, r["piece"], warm)
-        same = m0 == x86
-        bad += not same
-        print(
-            f"bench_m0: {r['piece']:13s} {'same' if same else 'DIFFERENT'}: "
-            f"Cortex-M0 {fmt(m0)}; host {fmt(x86)}"
-        )
-    if bad:
-        print(
-            f"bench_m0: {bad} piece(s) behave differently on the Cortex-M0",
-            file=sys.stderr,
-        )
-        return 1
-    print(
-        f"bench_m0: all {len(rows)} pieces give the same outputs, step by step, on both targets"
-    )
-    return 0
-
-
-def fmt(s: dict[str, int]) -> str:
-    return (
-        f"{s['steps']} steps, {s['events']} events, faults 0x{s['faults']:x}, "
-        f"digest 0x{s['digest']:08x}"
-    )
-
-
-def main() -> int:
-    ap = argparse.ArgumentParser(
-        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
-    )
-    ap.add_argument("elf", type=Path, help="build/bench/bench_m0.elf")
-    ap.add_argument("--piece", action="append", choices=PIECES, help="default: all")
-    ap.add_argument(
-        "--warm", type=int, default=1, help="gait cycles before the measured one"
-    )
-    ap.add_argument("--markdown", type=Path, help="also write the table here")
-    ap.add_argument("--json", action="store_true", help="print the numbers as JSON")
-    ap.add_argument(
-        "--check",
-        type=Path,
-        metavar="HOST_BENCH",
-        help="a test, not a measurement: run every piece on the host build too "
-        "(build/bench/bench_firmware) and fail unless both targets give the same steps, "
-        "events, faults and digest of every output",
-    )
-    args = ap.parse_args()
-    try:
-        image = load(args.elf)
-        rows = [run_piece(image, p, args.warm) for p in args.piece or PIECES]
-        if args.check:
-            return check(rows, args.check, args.warm)
-    except (BenchError, OSError, KeyError) as exc:
-        print(f"bench_m0: {exc}", file=sys.stderr)
-        return 1
-    table = markdown(rows)
-    if args.markdown:
-        args.markdown.write_text(table)
-    print(json.dumps(rows, indent=2) if args.json else table)
-    return 0
-
-
-if __name__ == "__main__":
-    sys.exit(main())
+    return counter, summary

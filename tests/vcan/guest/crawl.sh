@@ -3,7 +3,7 @@
 # controller and the plant as two host_sim processes talking over vcan0, the
 # real candump -l capturing the bus.
 #
-#   tests/vcan/crawl.sh OUTDIR [SECONDS]
+#   tests/vcan/guest/crawl.sh OUTDIR [SECONDS]
 #
 # Order: candump first, then the plant (host_sim --role plant: the ODE machine
 # and its four leg nodes), then, once the plant's sockets are bound, the
@@ -12,9 +12,9 @@
 # plus the partial ones at the ends; --role implies --realtime, paced to the
 # guest's instruction-count clock), at the simulator's default physics step.
 # Everything lands in OUTDIR/crawl/: candump's own candump-*.log, each
-# process's --json summary and stderr.  scripts/vm/check_vcan.py analyzes the
+# process's --json summary and stderr.  tests/vcan/host/check_vcan.py analyzes the
 # log on the host with `locomata analyze`.
-. tests/vcan/lib.sh
+. tests/vcan/guest/lib.sh
 out=$1
 seconds=${2:-13}
 dir="$out/crawl"

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Host-side checks of what the vcan test VM brought back (run by scripts/vm/test-vcan.sh).
+"""Host-side checks of what the vcan test VM brought back (run by tests/vcan/host/test-vcan.sh).
 
 Usage: ``check_vcan.py CHECK ARG``; exit status 0 when the check passes, 1 with a
 ``FAIL:`` line saying what is wrong.
@@ -37,7 +37,7 @@ from typing import Any
 
 import can
 
-#: The frames tests/vcan/pycan.sh sends first with cansend, as candump -l prints them.
+#: The frames tests/vcan/guest/pycan.sh sends first with cansend, as candump -l prints them.
 HANDPICKED = ("123#DEADBEEF", "000#", "7FF#0102030405060708", "1ABCDEF0#CAFE", "321#R")
 #: Largest allowed timestamp difference between the two captures of one frame.
 TIMESTAMP_TOLERANCE_S = 2e-6

@@ -1,7 +1,7 @@
 #!/bin/sh
 # Boot the throwaway vcan test VM once and run one command inside it.
 #
-#   scripts/vm/run-vm.sh [-t SECONDS] OUTDIR COMMAND [ARG...]
+#   tests/vcan/host/run-vm.sh [-t SECONDS] OUTDIR COMMAND [ARG...]
 #
 # The guest (Debian's kernel under qemu-system-x86_64, software emulation) sees
 # the host's whole filesystem read-only and OUTDIR writable at the same path,

@@ -1,4 +1,4 @@
-# Helpers for the vcan scenarios (sourced by tests/vcan/*.sh inside the VM).
+# Helpers for the vcan scenarios (sourced by tests/vcan/guest/*.sh inside the VM).
 # Every helper prints "vcan-test: ..." lines; fail() exits the scenario with 1.
 
 say() { echo "vcan-test: [$(cut -d" " -f1 /proc/uptime) s] $*"; }
@@ -23,7 +23,7 @@ can_receivers() {
 # longer than its sleep under emulation), and generous: the guest's clock counts
 # instructions and runs ahead while the guest idles waiting for the host's disk
 # (9p), so e.g. Python starting over 9p can take tens of guest seconds.  The
-# host's timeout (scripts/vm/run-vm.sh -t) is the real limit.
+# host's timeout (tests/vcan/host/run-vm.sh -t) is the real limit.
 wait_receivers() {
     _end=$(($(date +%s) + $3))
     while [ "$(can_receivers "$1")" -lt "$2" ]; do

@@ -1,9 +1,9 @@
 #!/bin/sh
 # Fetch and unpack the Debian kernel for the vcan test VM, reproducibly.
 #
-#   scripts/vm/fetch-kernel.sh [VMDIR]        (VMDIR default build/vm)
+#   tests/vcan/host/fetch-kernel.sh [VMDIR]        (VMDIR default build/vm)
 #
-# Downloads the package pinned in scripts/vm/kernel.pin with `apt-get download`
+# Downloads the package pinned in tests/vcan/host/kernel.pin with `apt-get download`
 # (no install), checks its SHA-256, unpacks it with `dpkg -x` and generates
 # modules.dep with `depmod -b` (the package ships none: its postinst makes it).
 # If the mirror no longer has the pinned version, it resolves linux-image-amd64
@@ -66,7 +66,7 @@ if [ ! -f "$deb" ]; then
         new_ver=$(apt-cache show --no-all-versions "$meta_dep" | sed -n 's/^Version: //p' | head -n1)
         say "WARNING: pinned $pkg=$ver is not on the mirror ($(tr '\n' ' ' <"$vmdir/apt-download.err"))"
         say "WARNING: using what apt resolves for linux-image-amd64 now: $meta_dep=$new_ver"
-        say "WARNING: re-pin by copying build/vm/kernel.lock's package/version/sha256 into scripts/vm/kernel.pin"
+        say "WARNING: re-pin by copying build/vm/kernel.lock's package/version/sha256 into tests/vcan/host/kernel.pin"
         pkg=$meta_dep ver=$new_ver
         want_sha=$(apt-cache show --no-all-versions "$pkg" | sed -n 's/^SHA256: //p' | head -n1)
         deb="$debs/${pkg}_${ver}_amd64.deb"

@@ -1,10 +1,10 @@
 #!/usr/bin/env python3
 """Build the boot files of the vcan test VM: the initramfs (busybox, modules, /init), vmlinux.
 
-Usage: ``scripts/vm/initramfs.py [VMDIR]`` (default ``build/vm``), after
-``scripts/vm/fetch-kernel.sh`` wrote ``VMDIR/kernel.lock``.
+Usage: ``tests/vcan/host/initramfs.py [VMDIR]`` (default ``build/vm``), after
+``tests/vcan/host/fetch-kernel.sh`` wrote ``VMDIR/kernel.lock``.
 
-* The modules named in ``scripts/vm/modules.txt`` are resolved through the
+* The modules named in ``tests/vcan/host/modules.txt`` are resolved through the
   unpacked kernel's ``modules.dep`` into load order (every dependency before the
   module needing it) and written to ``/etc/modules.order`` for ``/init``.
 * ``/bin/busybox`` must be the static one (Debian ``busybox-static``): the
@@ -44,7 +44,7 @@ def read_lock(vmdir: Path) -> dict[str, str]:
     """Return the key=value pairs of ``VMDIR/kernel.lock``."""
     lock = vmdir / "kernel.lock"
     if not lock.is_file():
-        raise BuildError(f"{lock} missing: run scripts/vm/fetch-kernel.sh first")
+        raise BuildError(f"{lock} missing: run tests/vcan/host/fetch-kernel.sh first")
     pairs = {}
     for line in lock.read_text().splitlines():
         key, sep, value = line.partition("=")
@@ -110,7 +110,7 @@ def load_order(names: list[str], table: dict[str, tuple[str, list[str]]]) -> lis
         order.append(rel)
 
     for name in names:
-        visit(name.replace("-", "_"), "scripts/vm/modules.txt")
+        visit(name.replace("-", "_"), "tests/vcan/host/modules.txt")
     return order
 
 
@@ -172,7 +172,9 @@ def build(vmdir: Path) -> Path:
     moddir = Path(lock["tree"]) / "lib" / "modules" / release
     dep_file = moddir / "modules.dep"
     if not dep_file.is_file():
-        raise BuildError(f"{dep_file} missing: run scripts/vm/fetch-kernel.sh again")
+        raise BuildError(
+            f"{dep_file} missing: run tests/vcan/host/fetch-kernel.sh again"
+        )
     order = load_order(
         wanted_modules(HERE / "modules.txt"), parse_modules_dep(dep_file)
     )

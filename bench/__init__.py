@@ -1,0 +1,1 @@
+"""Benchmarks (``make bench``): measurements, never tests.  See docs/building.md."""

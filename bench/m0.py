@@ -1,0 +1,106 @@
+"""Cortex-M0 cycle counts of the firmware's steps (part of ``make bench-firmware``).
+
+Run as ``python -m bench.m0 build/bench/bench_m0.elf`` from the repository root.
+``build/bench/bench_m0.elf`` is ``bench/bench_firmware.c`` (the closed-loop driver of the
+x86 callgrind benchmark) with the firmware, the fake HAL and the leg model, compiled for the
+Cortex-M0 with the firmware's own flags (``-mcpu=cortex-m0 -mthumb -Os``).  It runs on the
+emulated core of ``tests/m0/emulator.py``, which charges every basic block executed inside
+a ``bench_measured_*`` call with the Cortex-M0's instruction timings (listed there: zero
+wait states, no bus contention, no interrupts).
+
+Per piece it reports the mean, the largest and the first step of a gait cycle over one whole
+cycle after a warm-up cycle, the share of a 1 ms control period on a 48 MHz part, and the
+deepest the stack goes in any step (the caller's frame not counted).  A measurement, not a
+test; it fails only if the emulation or the driver does (a faulted controller does less
+work, so the number would lie).  That both targets behave the same is the test
+``make firmware-m0`` (tests/m0/check_targets.py).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import statistics
+import sys
+from pathlib import Path
+from typing import Any
+
+from tests.m0 import emulator
+from tests.m0.emulator import EmulatorError
+
+#: The 48 MHz budget of one 1 ms control step, in cycles.
+BUDGET = 48_000
+
+
+def run_piece(
+    image: tuple[bytes, list[tuple[int, bytes]], dict[str, int]], piece: str, warm: int
+) -> dict[str, Any]:
+    """The cycle figures of one piece's measured steps over one whole gait cycle."""
+    counter, summary = emulator.run_driver(image, piece, warm)
+    if not counter.calls:
+        raise EmulatorError(f"{piece}: no measured call")
+    cycles = [c for c, _, _ in counter.calls]
+    return {
+        "piece": piece,
+        "steps": len(cycles),
+        "mean_cycles": statistics.fmean(cycles),
+        "max_cycles": max(cycles),
+        "min_cycles": min(cycles),
+        "first_step_cycles": cycles[0],
+        "mean_instructions": statistics.fmean(i for _, i, _ in counter.calls),
+        "max_stack_bytes": max(st for _, _, st in counter.calls),
+        "budget_48mhz_1ms_pct": 100.0 * max(cycles) / BUDGET,
+        "summary": summary,
+    }
+
+
+def markdown(rows: list[dict[str, Any]]) -> str:
+    out = [
+        "### Step cost on the Cortex-M0 (cycles, arm-none-eabi-gcc -Os, zero wait states)",
+        "",
+        (
+            "| piece | steps | mean cycles/step | max | min | first step of a cycle "
+            "| mean instructions/step | max, % of 1 ms at 48 MHz | stack, bytes |"
+        ),
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
+    for r in rows:
+        out.append(
+            f"| {r['piece']} | {r['steps']} | {r['mean_cycles']:.1f} | {r['max_cycles']} "
+            f"| {r['min_cycles']} | {r['first_step_cycles']} | {r['mean_instructions']:.1f} "
+            f"| {r['budget_48mhz_1ms_pct']:.2f} % | {r['max_stack_bytes']} |"
+        )
+    return "\n".join(out) + "\n"
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(
+        prog="python -m bench.m0",
+        description=__doc__,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    ap.add_argument("elf", type=Path, help="build/bench/bench_m0.elf")
+    ap.add_argument(
+        "--piece", action="append", choices=emulator.PIECES, help="default: all"
+    )
+    ap.add_argument(
+        "--warm", type=int, default=1, help="gait cycles before the measured one"
+    )
+    ap.add_argument("--markdown", type=Path, help="also write the table here")
+    ap.add_argument("--json", action="store_true", help="print the numbers as JSON")
+    args = ap.parse_args()
+    try:
+        image = emulator.load(args.elf)
+        rows = [run_piece(image, p, args.warm) for p in args.piece or emulator.PIECES]
+    except (EmulatorError, OSError, KeyError) as exc:
+        print(f"bench_m0: {exc}", file=sys.stderr)
+        return 1
+    table = markdown(rows)
+    if args.markdown:
+        args.markdown.write_text(table)
+    print(json.dumps(rows, indent=2) if args.json else table)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,1 @@
+"""pytest suite (make pytest): the Python package, the CLI and the tools of tests/."""

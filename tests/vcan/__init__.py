@@ -1,0 +1,1 @@
+"""Real SocketCAN in a qemu VM (make test-vcan, docs/vcan.md): host/ and guest/."""
