@@ -67,7 +67,7 @@ echo "|---|---|"
 cat > "$tmp/sizes.c" <<'CEOF'
 #include "locomata/ctrlnode.h"
 #include "locomata/legnode.h"
-char size_lm_app[sizeof(lm_ctrlnode)];
+char size_lm_ctrlnode[sizeof(lm_ctrlnode)];
 char size_lm_legnode[sizeof(lm_legnode)];
 char size_lm_safety[sizeof(lm_safety)];
 char size_lm_shiftreg[sizeof(lm_shiftreg)];
