@@ -4,12 +4,16 @@ cross-target check of tests/m0/check_targets.py."""
 from __future__ import annotations
 
 import struct
+import subprocess
+import sys
 from pathlib import Path
 from types import ModuleType
 
 import pytest
 
 from tests.m0 import check_targets, emulator
+
+ROOT = Path(__file__).resolve().parents[2]
 
 
 @pytest.fixture(scope="module")
@@ -101,3 +105,21 @@ def test_the_stack_depth_counts_pushes_and_frames_of_callees(m0: ModuleType) -> 
     assert stack == 44
     # (1+5) + 1 + 4 + [(1+2) + (4+2)] + 1 + (4+5)
     assert cycles == 6 + 1 + 4 + 9 + 1 + 9
+
+
+@pytest.mark.parametrize(
+    "module", ["tests.m0.run_unity", "tests.m0.check_targets", "bench.m0"]
+)
+def test_the_tools_on_the_emulator_run_as_modules_from_the_repository_root(
+    module: str,
+) -> None:
+    # As the Makefile runs them: no sys.path edits, the imports resolve from the root.
+    out = subprocess.run(
+        [sys.executable, "-m", module, "--help"],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        check=False,
+    )
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.startswith(f"usage: python -m {module} ")
