@@ -25,9 +25,20 @@ The convention (also in docs/building.md, "Examples in the docs"):
       run COMMAND first (once per doc file; its output is not shown), e.g. the host_sim run
       whose log the example analyses;
   ``<!-- doc-example: when=no-socketcan -->``
-      only where the kernel has no SocketCAN (the example shows that failure).
+      only where the kernel has no SocketCAN (the example shows that failure);
+  ``<!-- doc-example: figure=FILE:DOCPATH -->``
+      the example writes FILE, a picture the doc shows: the generator copies it to DOCPATH
+      (the check does not compare pictures).
 
   Options combine: ``<!-- doc-example: setup="..." noisy=time -->``.
+
+Figures that come from a longer command than an example (a benchmark) are tables preceded by
+
+  ``<!-- figures: COMMAND -> FILE "TITLE" -->``
+
+``scripts/gen_docs.py --figures`` runs each COMMAND once from the repository root and replaces
+the table after the marker with the first table under the heading containing TITLE in FILE.
+Other figures carry ``<!-- from: COMMAND -->``, naming the command that measured them.
 
 Commands run under bash in a scratch folder per doc file that holds a symbolic link to every
 top-level entry of the repository (so ``.venv/bin/locomata``, ``./host_sim/host_sim`` and
@@ -40,6 +51,8 @@ Usage:
                                    changed (lines that still match, wildcards included, stay)
     scripts/gen_docs.py --check    only compare; a readable diff per mismatch, exit 1
     scripts/gen_docs.py --list     list the blocks and what is done with each
+    scripts/gen_docs.py --figures  also rerun the figure commands (make bench-firmware: minutes)
+                                   and rewrite their tables
     scripts/gen_docs.py FILE ...   only these doc files
 
 tests/python/test_docs.py runs the same check, one test per block.
@@ -104,6 +117,7 @@ class Block:
     noisy: list[str] = field(default_factory=list)
     setup: list[str] = field(default_factory=list)
     when: str = ""
+    figures: list[tuple[str, str]] = field(default_factory=list)
     commands: list[Command] = field(default_factory=list)
 
     @property
@@ -153,10 +167,13 @@ def parse_directive(text: str, where: str) -> dict[str, Any]:
             out["setup"].append(value)
         elif eq and key == "when" and value == "no-socketcan":
             out["when"] = value
+        elif eq and key == "figure" and ":" in value:
+            src, _, dest = value.partition(":")
+            out.setdefault("figures", []).append((src, dest))
         else:
             raise DocError(
                 f"{where}: unknown doc-example option {word!r} (known: skip (reason), run, "
-                'noisy=A,B, setup="COMMAND", when=no-socketcan)'
+                'noisy=A,B, setup="COMMAND", when=no-socketcan, figure=FILE:DOCPATH)'
             )
     return out
 
@@ -284,6 +301,7 @@ def make_block(
         noisy=opts.get("noisy", []),
         setup=opts.get("setup", []),
         when=opts.get("when", ""),
+        figures=opts.get("figures", []),
     )
     if kind == "example":
         split_commands(block, content, first)
@@ -724,6 +742,77 @@ def rewrite(path: Path, updates: list[tuple[Block, list[Result]]]) -> bool:
 
 
 # ---------------------------------------------------------------------------------------------
+# Figure tables
+
+FIGURES = re.compile(r'^\s*<!--\s*figures:\s*(.+?)\s*->\s*(\S+)\s+"([^"]+)"\s*-->\s*$')
+
+
+@dataclass
+class FigureTable:
+    path: Path
+    line: int  # 1-based line of the marker
+    command: str
+    source: str  # file the command writes, relative to the repository
+    title: str
+
+
+def figure_tables(path: Path) -> list[FigureTable]:
+    out = []
+    for n, text in enumerate(path.read_text(encoding="utf-8").split("\n"), 1):
+        m = FIGURES.match(text)
+        if m:
+            out.append(FigureTable(path, n, m.group(1), m.group(2), m.group(3)))
+    return out
+
+
+def table_after(lines: list[str], start: int) -> tuple[int, int]:
+    """[first, end) of the markdown table at or after lines[start] (blank lines skipped)."""
+    i = start
+    while i < len(lines) and not lines[i].strip():
+        i += 1
+    j = i
+    while j < len(lines) and lines[j].lstrip().startswith("|"):
+        j += 1
+    return i, j
+
+
+def source_table(text: str, title: str, where: str) -> list[str]:
+    lines = text.split("\n")
+    for n, ln in enumerate(lines):
+        if ln.lstrip().startswith("#") and title in ln:
+            i, j = table_after(lines, n + 1)
+            if j > i:
+                return lines[i:j]
+    raise DocError(f"{where}: no table under a heading with {title!r}")
+
+
+def refresh_figures(files: list[Path]) -> int:
+    """Run every figure command once, rewrite the tables; the number of tables changed."""
+    tables = [t for f in files for t in figure_tables(f)]
+    done: set[str] = set()
+    changed = 0
+    for t in tables:
+        if t.command not in done:
+            print(f"gen_docs: running {t.command}", flush=True)
+            subprocess.run(["bash", "-c", t.command], cwd=ROOT, check=True)
+            done.add(t.command)
+    for t in sorted(tables, key=lambda t: -t.line):
+        lines = t.path.read_text(encoding="utf-8").split("\n")
+        where = f"{rel(t.path)}:{t.line}"
+        new = source_table(
+            (ROOT / t.source).read_text(encoding="utf-8"), t.title, where
+        )
+        i, j = table_after(lines, t.line)
+        if j == i:
+            raise DocError(f"{where}: no table after the figures marker")
+        if lines[i:j] != new:
+            lines[i:j] = new
+            t.path.write_text("\n".join(lines), encoding="utf-8")
+            changed += 1
+    return changed
+
+
+# ---------------------------------------------------------------------------------------------
 
 
 def check_block(runner: Runner, block: Block) -> tuple[list[Result], list[str]]:
@@ -762,6 +851,11 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument(
         "--list", action="store_true", help="list the blocks and what is done"
     )
+    ap.add_argument(
+        "--figures",
+        action="store_true",
+        help="also rerun the figure commands (benchmarks) and rewrite their tables",
+    )
     args = ap.parse_args(argv)
     files = [f.resolve() for f in args.files] or doc_files()
     try:
@@ -791,6 +885,11 @@ def main(argv: list[str] | None = None) -> int:
                     print(f"{b.where}: {e}", file=sys.stderr)
                     failed += 1
                     continue
+                if not args.check:
+                    cwd = runner.workdir(b)
+                    for src, dest in b.figures:
+                        if (cwd / src).is_file():
+                            shutil.copyfile(cwd / src, ROOT / dest)
                 if problems:
                     failed += 1
                     if args.check or b.kind == "run":
@@ -806,6 +905,13 @@ def main(argv: list[str] | None = None) -> int:
                 except DocError as e:
                     print(f"gen_docs: {rel(f)}: {e}", file=sys.stderr)
                     return 1
+        if args.figures and not args.check:
+            try:
+                n = refresh_figures(files)
+            except (DocError, subprocess.CalledProcessError) as e:
+                print(f"gen_docs: {e}", file=sys.stderr)
+                return 1
+            print(f"gen_docs: {n} figure table(s) rewritten")
     finally:
         runner.close()
     if args.check:
