@@ -81,6 +81,28 @@ def test_example(block: Any, runner: Any) -> None:
         )
 
 
+def test_every_figures_marker_is_followed_by_a_table() -> None:
+    tables = [t for f in gen_docs.doc_files() for t in gen_docs.figure_tables(f)]
+    assert tables, (
+        "docs/firmware.md's benchmark tables carry <!-- figures: ... --> markers"
+    )
+    for t in tables:
+        lines = t.path.read_text(encoding="utf-8").split("\n")
+        first, end = gen_docs.table_after(lines, t.line)
+        assert end - first >= 3, (
+            f"{gen_docs.rel(t.path)}:{t.line}: no table after the marker"
+        )
+
+
+def test_a_figures_table_is_taken_from_under_its_heading(tmp_path: Path) -> None:
+    text = "### Other\n\n| a |\n|---|\n| 1 |\n\n### Sizes (M0)\n\n| b |\n|---|\n| 2 |\n"
+    assert gen_docs.source_table(text, "Sizes", "x") == ["| b |", "|---|", "| 2 |"]
+    with pytest.raises(
+        gen_docs.DocError, match="no table under a heading with 'Speed'"
+    ):
+        gen_docs.source_table(text, "Speed", "x")
+
+
 # The checker itself: what it accepts and what it rejects.
 
 
