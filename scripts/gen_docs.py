@@ -813,6 +813,112 @@ def refresh_figures(files: list[Path]) -> int:
 
 
 # ---------------------------------------------------------------------------------------------
+# The simulator's result tables (docs/simulator.md): `--sim-tables FILE` runs host_sim and writes
+# them as markdown, for a `<!-- figures: -->` marker to take.
+
+SIM_CRAWL = ["--gait", "crawl"]
+SIM_OTHER_GAITS = [
+    ("walk", ["sync", "async"]),
+    ("trot", ["sync"]),
+    ("slow_trot", ["sync"]),
+    ("rs_walk_lateral_43", ["sync", "async"]),
+    ("rs_walk_diagonal_43", ["sync", "async"]),
+    ("rs_walk_diagonal_432_lateral_pairs", ["sync", "async"]),
+    ("rs_walk_diagonal_432_diagonal_pairs", ["sync", "async"]),
+    ("rs_walk_lateral_432_diagonal_pairs", ["sync", "async"]),
+    ("rs_walk_lateral_432_lateral_pairs", ["sync", "async"]),
+]
+
+
+def sim_summary(*args: str) -> dict[str, Any]:
+    host_sim = ROOT / "host_sim" / "host_sim"
+    proc = subprocess.run(
+        [str(host_sim), "--no-progress", "--json", *args],
+        capture_output=True,
+        text=True,
+        check=False,
+        timeout=TIMEOUT_S,
+    )
+    if proc.returncode != 0:
+        raise DocError(
+            f"host_sim {' '.join(args)} exited {proc.returncode}: {proc.stderr}"
+        )
+    data: dict[str, Any] = json.loads(proc.stdout)
+    return data
+
+
+def signed(x: float, digits: int) -> str:
+    """+1.5 / −1.5 with a real minus sign, as the docs write them."""
+    return f"{x:+.{digits}f}".replace("-", "\u2212")
+
+
+def sim_outcome(d: dict[str, Any]) -> str:
+    """One run in words: what the tables of docs/simulator.md say about it."""
+    faults = [f for f in d.get("faults", []) if f.get("walking")]
+    margin = d["min_stability_margin_m"] * 1000
+    g = f"G = commanded in {d['matching_cycles']} of {d['steady_cycles']} cycles"
+    if not faults and not d["fell"] and d["observed_matches_commanded"]:
+        return (
+            f"walks: {d['distance_m']:.2f} m, cycle {d['observed_cycle_s']:.2f} s, "
+            f"margin {signed(margin, 1)} mm, {g}"
+        )
+    parts = []
+    if faults:
+        f = faults[0]
+        parts.append(
+            f"{f['name']} (leg {f['leg']}) at {f['t_s']:.2f} s, controller safe"
+        )
+    parts.append(f"falls at {d['fell_t_s']:.2f} s" if d["fell"] else "stands")
+    if margin > -999:
+        parts.append(f"margin {signed(margin, 0)} mm")
+    parts.append(f"{d['distance_m']:.2f} m".replace("-", "\u2212"))
+    if d["steady_cycles"]:
+        parts.append(g)
+    return ", ".join(parts)
+
+
+def sim_tables() -> str:
+    out = ["### crawl by controller", ""]
+    out += [
+        (
+            "| controller | distance | complete cycles, walked / predicted | min margin "
+            "| observed G = Fig. 1 | faults |"
+        ),
+        "| --- | --- | --- | --- | --- | --- |",
+    ]
+    for c in ("sync", "async", "async_robust"):
+        d = sim_summary(*SIM_CRAWL, "--controller", c)
+        faults = d["faults_total"]
+        out.append(
+            f"| {c} | {d['distance_m']:.2f} m ({d['mean_speed_mps']:.3f} m/s) "
+            f"| {d['cycles']} cycles of {d['observed_cycle_s']:.2f} s, "
+            f"{d['cycles_distance_m']:.2f} / {d['predicted_distance_m']:.2f} m "
+            f"({d['distance_ratio'] * 100:.0f} %) "
+            f"| {signed(d['min_stability_margin_m'] * 1000, 1)} mm "
+            f"| {'yes' if d['observed_matches_commanded'] else 'no'}, "
+            f"{d['matching_cycles']} of {d['steady_cycles']} "
+            f"| {faults if faults else 'none'} |"
+        )
+    out += ["", "### hip speed", ""]
+    out += ["| `--hip-speed-scale` | sync | async |", "| --- | --- | --- |"]
+    for scale in ("0.7", "1.3", "1:0.7,3:1.3"):
+        cells = [
+            sim_outcome(
+                sim_summary(*SIM_CRAWL, "--controller", c, "--hip-speed-scale", scale)
+            )
+            for c in ("sync", "async")
+        ]
+        out.append(f"| `{scale}` | {cells[0]} | {cells[1]} |")
+    out += ["", "### other gaits", ""]
+    out += ["| gait | controller | result |", "| --- | --- | --- |"]
+    for gait, controllers in SIM_OTHER_GAITS:
+        for c in controllers:
+            d = sim_summary("--gait", gait, "--controller", c, "--duration", "30")
+            out.append(f"| `{gait}` | {c} | {sim_outcome(d)} |")
+    return "\n".join(out) + "\n"
+
+
+# ---------------------------------------------------------------------------------------------
 
 
 def check_block(runner: Runner, block: Block) -> tuple[list[Result], list[str]]:
@@ -856,7 +962,17 @@ def main(argv: list[str] | None = None) -> int:
         action="store_true",
         help="also rerun the figure commands (benchmarks) and rewrite their tables",
     )
+    ap.add_argument(
+        "--sim-tables",
+        type=Path,
+        metavar="FILE",
+        help="run host_sim and write docs/simulator.md's result tables to FILE (markdown)",
+    )
     args = ap.parse_args(argv)
+    if args.sim_tables:
+        args.sim_tables.parent.mkdir(parents=True, exist_ok=True)
+        args.sim_tables.write_text(sim_tables(), encoding="utf-8")
+        return 0
     files = [f.resolve() for f in args.files] or doc_files()
     try:
         blocks = {f: parse(f) for f in files}
