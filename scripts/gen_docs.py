@@ -321,7 +321,7 @@ def make_block(
 
 def has_socketcan() -> bool:
     try:
-        s = socket.socket(socket.AF_CAN, socket.SOCK_RAW, socket.CAN_RAW)  # type: ignore[attr-defined]
+        s = socket.socket(socket.AF_CAN, socket.SOCK_RAW, socket.CAN_RAW)
     except (OSError, AttributeError):
         return False
     s.close()
@@ -332,12 +332,11 @@ class Runner:
     """One scratch folder per doc file; setup commands run once per folder."""
 
     def __init__(self, base: Path | None = None) -> None:
-        self._tmp = (
-            tempfile.TemporaryDirectory(prefix="locomata-docs-")
-            if base is None
-            else None
-        )
-        self.base = Path(self._tmp.name) if self._tmp is not None else base  # type: ignore[assignment]
+        self._tmp: tempfile.TemporaryDirectory[str] | None = None
+        if base is None:
+            self._tmp = tempfile.TemporaryDirectory(prefix="locomata-docs-")
+            base = Path(self._tmp.name)
+        self.base: Path = base
         self.dirs: dict[str, Path] = {}
         self.done_setup: set[tuple[str, str]] = set()
         path = os.pathsep.join([str(ROOT / ".venv" / "bin"), str(ROOT / "host_sim")])
@@ -583,7 +582,7 @@ def fill_json(p: Any, a: Any, noisy: list[str]) -> Any:
         for k, v in p.items():
             if k == MORE_KEY:
                 continue
-            key = k if k in a else RENAMED.get(k, k)
+            key = str(k) if k in a else RENAMED.get(str(k), str(k))
             if key not in a:
                 raise DocError(f"key {k!r} is not in the output any more")
             out[key] = a[key] if key in noisy else fill_json(v, a[key], noisy)
