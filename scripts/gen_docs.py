@@ -51,8 +51,10 @@ Usage:
                                    changed (lines that still match, wildcards included, stay)
     scripts/gen_docs.py --check    only compare; a readable diff per mismatch, exit 1
     scripts/gen_docs.py --list     list the blocks and what is done with each
-    scripts/gen_docs.py --figures  also rerun the figure commands (make bench-firmware: minutes)
-                                   and rewrite their tables
+    scripts/gen_docs.py --figures  also rerun the figure commands (make bench-firmware, the
+                                   host_sim runs of --sim-tables: minutes), rewrite their tables
+    scripts/gen_docs.py --sim-tables FILE
+                                   run host_sim and write docs/simulator.md's result tables
     scripts/gen_docs.py FILE ...   only these doc files
 
 tests/python/test_docs.py runs the same check, one test per block.
