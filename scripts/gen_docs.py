@@ -926,6 +926,16 @@ def check_block(runner: Runner, block: Block) -> tuple[list[Result], list[str]]:
     """Run one block; the list of problems (empty: the doc is right)."""
     results = run_block(runner, block)
     problems = []
+    text_lines = [
+        x for c in block.commands if not is_json(c.expected) for x in c.expected
+    ]
+    if text_lines:
+        for name in block.noisy:
+            if not any(label_of(x) == name for x in text_lines):
+                problems.append(
+                    f"{block.where}: noisy={name!r} labels no line of the doc's output "
+                    "(the program's labels changed? update the directive)"
+                )
     for r in results:
         c = r.command
         if block.kind == "run":

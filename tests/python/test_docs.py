@@ -183,3 +183,13 @@ def test_a_mismatch_names_the_doc_file_and_line(tmp_path: Path) -> None:
         and "x.md:5]" in problems[0]
         and "+ two" in problems[0]
     )
+
+
+def test_a_noisy_label_that_labels_nothing_is_reported(tmp_path: Path) -> None:
+    (b,) = _doc(
+        tmp_path,
+        "<!-- doc-example: noisy=wall -->\n\n    $ echo 'time  1 s'\n    time  1 s\n",
+    )
+    r = gen_docs.Runner(tmp_path / "work")
+    _, problems = gen_docs.check_block(r, b)
+    assert len(problems) == 1 and "noisy='wall' labels no line" in problems[0]
