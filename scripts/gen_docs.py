@@ -20,7 +20,8 @@ The convention (also in docs/building.md, "Examples in the docs"):
   ``<!-- doc-example: noisy=NAME,NAME -->``
       values that differ from run to run: JSON keys (at any depth), or, in text output, the
       label a line starts with (``time``, ``time share``): the rest of such a line is not
-      compared (the generator still writes the fresh value, so readers see real numbers);
+      compared (the generator keeps the value written, a real one from an earlier run, so
+      that rerunning it does not rewrite the doc for noise);
   ``<!-- doc-example: setup="COMMAND" -->``
       run COMMAND first (once per doc file; its output is not shown), e.g. the host_sim run
       whose log the example analyses;
