@@ -36,7 +36,20 @@ def _load() -> ModuleType:
 
 
 gen_docs = _load()
-BLOCKS = [b for f in gen_docs.doc_files() for b in gen_docs.parse(f)]
+
+
+def _collect() -> tuple[list[Any], list[str]]:
+    blocks: list[Any] = []
+    errors: list[str] = []
+    for f in gen_docs.doc_files():
+        try:
+            blocks += gen_docs.parse(f)
+        except gen_docs.DocError as e:
+            errors.append(str(e))
+    return blocks, errors
+
+
+BLOCKS, PARSE_ERRORS = _collect()
 
 
 @cache
@@ -52,7 +65,8 @@ def runner() -> Iterator[Any]:
 
 
 def test_the_docs_have_examples_and_every_command_block_is_marked() -> None:
-    # parse() above raises for an unmarked `sh` block; here: the checker really finds examples.
+    # parse() raises for an unmarked `sh` block or a bad directive; the message names the line.
+    assert not PARSE_ERRORS, "\n".join(PARSE_ERRORS)
     kinds = [b.kind for b in BLOCKS]
     assert kinds.count("example") >= 10
     assert "run" in kinds and "skip" in kinds
