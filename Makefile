@@ -65,7 +65,7 @@ VENV_STAMP := $(VENV)/.locomata-installed
 # Every target a user runs is listed, with what it does, by `make help` (the `## ` text after
 # its prerequisites).  Targets by group: dependencies; the firmware builds; the test suites
 # (each one of TEST_SUITES below); the host simulator; benchmarks; cleaning.
-.PHONY: all help test tools deps apt venv unity catalog \
+.PHONY: all help test tools deps apt venv unity catalog doc-examples \
         firmware firmware-cross unit unit-m0 firmware-m0 pytest scanner-asan lint e2e test-vcan \
         sim sim-deps bench bench-firmware bench-analyze bench-sim clean distclean
 
@@ -267,8 +267,14 @@ firmware-m0: $(BENCH_DIR)/bench_firmware $(BENCH_DIR)/bench_m0.elf venv ## suite
 # ---------------------------------------------------------------------------
 # Suites pytest, scanner-asan, lint: the Python package and the Python tools of tests/ and
 # bench/.  tests/ is a package tree (tests/__init__.py): modules import one another by full name.
-pytest: venv ## suite: pytest (tests/python, host_sim tests apart)
-	$(VENV)/bin/python -m pytest -q tests/python --ignore-glob='tests/python/test_host_sim*'
+pytest: venv ## suite: pytest (tests/python, host_sim tests and doc examples apart)
+	$(VENV)/bin/python -m pytest -q tests/python --ignore-glob='tests/python/test_host_sim*' \
+	    --ignore=tests/python/test_docs.py
+
+# Suite doc-examples: every command-line example in README.md and docs/*.md runs and prints
+# what the docs show (tests/python/test_docs.py; regenerate with scripts/gen_docs.py).
+doc-examples: sim venv ## suite: every CLI example in the docs prints what the docs show
+	$(VENV)/bin/python -m pytest -q tests/python/test_docs.py
 
 # The C candump scanner under ASan + UBSan, fuzzed against the numpy scanner.
 scanner-asan: venv ## suite: the C candump scanner under ASan + UBSan, fuzzed
@@ -360,7 +366,8 @@ bench-sim: sim ## host_sim real-time factor and step accuracy
 # The one test command: every suite runs even if an earlier one fails, then a
 # summary; the exit status is non-zero if any suite failed.
 # (docs/building.md, "Test suites", says what each checks and how long it takes.)
-TEST_SUITES := firmware firmware-cross firmware-m0 unit unit-m0 pytest scanner-asan lint test-vcan e2e
+TEST_SUITES := firmware firmware-cross firmware-m0 unit unit-m0 pytest scanner-asan lint test-vcan e2e \
+               doc-examples
 
 test: deps ## every suite of TEST_SUITES, then a summary (docs/building.md)
 	@scripts/run-suites.sh $(TEST_SUITES)
