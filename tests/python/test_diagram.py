@@ -83,7 +83,7 @@ def test_a_picture_format_other_than_png_or_svg_exits_2(
     status, _, err = run(
         capsys, "diagram", str(DATA / "crawl_small.log"), "-o", str(tmp_path / "x.jpg")
     )
-    assert status == 2 and ".png or .svg" in err
+    assert status == 2 and "'.jpg'; use .png, .svg or .pdf" in err
 
 
 def test_no_complete_cycle_means_no_picture(

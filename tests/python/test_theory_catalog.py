@@ -58,7 +58,7 @@ def test_ids_are_positions_and_entries_are_canonical_with_integer_durations() ->
         f = u.formula()
         assert item["beta"] == [str(x) for x in f.beta]
         assert item["phi"] == [str(x) for x in f.phi]
-        assert item["tau"] == str(u.tau)
+        assert isinstance(item["tau"], int) and item["tau"] == u.tau  # docs/json.md
         for key in ("name", "source", "description", "legs", "connected", "markov"):
             assert key in item
 

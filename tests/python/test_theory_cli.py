@@ -30,7 +30,7 @@ def test_convert_matrix_to_formula_gives_fig1b(
     d = run_json(capsys, "convert", "--matrix", CRAWL, "--durations", "2,1,2,1,2,1,2,1")
     assert d["beta"] == ["11/12"] * 4
     assert d["phi"] == ["1/2", "3/4", "1/4"]
-    assert d["tau"] == "12"
+    assert d["tau"] == 12
     assert d["matrix"] == CRAWL.split(",")
     assert d["durations"] == [2, 1, 2, 1, 2, 1, 2, 1]
 
@@ -41,7 +41,7 @@ def test_convert_formula_without_tau_picks_smallest_whole_tau(
     d = run_json(
         capsys, "convert", "--beta", "11/12,11/12,11/12,11/12", "--phi", "1/2,3/4,1/4"
     )
-    assert d["tau"] == "12"
+    assert d["tau"] == 12
     assert d["matrix"] == CRAWL.split(",")
     assert d["durations"] == [2, 1, 2, 1, 2, 1, 2, 1]
 
@@ -93,9 +93,9 @@ def test_classify_crawl_json_has_every_key(capsys: pytest.CaptureFixture[str]) -
     assert d["connected"] is True and d["singular"] is False and d["markov"] is False
     assert d["markov_witness"]["state"] == "0000"
     assert d["regular"] is True and d["symmetric"] is True
-    assert d["regular_witness"]["objective_8"] == "0"
-    assert d["symmetric_witness"]["objective_13"] == "0"
-    assert d["tau"] == "12"
+    assert d["regular_witness"]["objective_8"] == 0
+    assert d["symmetric_witness"]["objective_13"] == 0
+    assert d["tau"] == 12
 
 
 def test_classify_eq9_has_no_regular_realization(
@@ -132,7 +132,33 @@ def test_classify_trot_is_markov_with_successor(
         (["convert", "--beta", "1/2,1/2", "--phi", "1"], "phi_2 = 1"),
         (["convert", "--beta", "1/2,x/3", "--phi", "1/2"], "beta_2 'x/3'"),
         (["convert", "--beta", "1/2,1/0", "--phi", "1/2"], "'1/0'"),
-        (["convert", "--beta", "11/12,11/12", "--phi", "1/2", "--tau", "6"], "11/2"),
+        (["convert", "--beta", "1/2,1/2", "--phi", "1/2", "--tau", "0"], "--tau '0'"),
+        (
+            ["convert", "--beta", "1/2,1/2", "--phi", "1/2", "--tau=-6/5"],
+            "--tau '-6/5'",
+        ),
+        (
+            ["convert", "--beta", "1/2,1/2", "--phi", "1/2", "--tau", "-1.2"],
+            "--tau '-1.2'",
+        ),
+        (
+            ["convert", "--beta", "1/2,1/2", "--phi", "1/2", "--tau", "abc"],
+            "--tau 'abc'",
+        ),
+        (
+            ["convert", "--beta", "1/2,1/2", "--phi", "1/2", "--tau", "1/0"],
+            "--tau '1/0'",
+        ),
+        (["convert", "--beta", "1/2,1/2", "--phi", "1/2", "--tau", ""], "--tau ''"),
+        (["convert", "--beta", "1/2,1/2", "--phi", "x"], "--phi: phi_2 'x'"),
+        (
+            ["convert", "--matrix", "01,10", "--durations", "1,y"],
+            "--durations: duration t_2 'y'",
+        ),
+        (
+            ["classify", "--matrix", "01,10", "--durations", "1/0,1"],
+            "--durations: duration t_1",
+        ),
         (["convert", "--matrix", "01,10", "--durations", "1,0"], "t_2 = 0"),
         (["convert", "--matrix", "01,10", "--durations", "1"], "1 durations"),
         (["convert"], "--matrix"),
@@ -227,3 +253,124 @@ def test_catalog_lists_the_first_five_in_firmware_order(
 def test_catalog_single_entry(capsys: pytest.CaptureFixture[str]) -> None:
     d = run_json(capsys, "catalog", "walk")
     assert d["markov"] is True and d["connected"] is True
+
+
+# ---- convert --tau: any positive rational or decimal (Theorem 3's durations are real) ----
+
+# beta_i = 3/4, phi = 1/2, 1/4, 3/4 by hand (time in fractions of tau, leg 1 lands at 0):
+#   leg 1 lands 0,   lifts 3/4;   leg 2 lands 1/2, lifts 1/2 + 3/4 = 5/4 = 1/4 (mod 1);
+#   leg 3 lands 1/4, lifts 1 = 0; leg 4 lands 3/4, lifts 3/2 = 1/2.
+# Event instants {0, 1/4, 1/2, 3/4}: four rows of tau/4 each.  At instant 0 leg 3 is raised
+# (its support is [1/4, 1)), the others down: 0010; at 1/4 leg 2 (support [1/2, 1/4 + 1)):
+# 0100; at 1/2 leg 4: 0001; at 3/4 leg 1: 1000.  With tau = 6/5 every row lasts
+# 6/5 / 4 = 3/10; the smallest whole tau is lcm(4, 2, 4, 4) = 4.
+CRAWL34 = ["--beta", "3/4,3/4,3/4,3/4", "--phi", "1/2,1/4,3/4"]
+
+
+@pytest.mark.parametrize("tau", ["6/5", "1.2", "12/10", "1.20"])
+def test_convert_tau_six_fifths_gives_exact_durations_however_it_is_written(
+    capsys: pytest.CaptureFixture[str], tau: str
+) -> None:
+    d = run_json(capsys, "convert", *CRAWL34, "--tau", tau)
+    assert d == {
+        "beta": ["3/4"] * 4,
+        "phi": ["1/2", "1/4", "3/4"],
+        "tau": "6/5",
+        "matrix": ["0010", "0100", "0001", "1000"],
+        "durations": ["3/10"] * 4,
+        "smallest_whole_tau": 4,
+    }
+
+
+def test_convert_tau_6_5_and_1_2_print_the_same_bytes(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    texts = {}
+    for mode, extra in (("", []), ("--json", ["--json"])):
+        for tau in ("6/5", "1.2"):
+            status, out, err = run(capsys, "convert", *CRAWL34, "--tau", tau, *extra)
+            assert status == 0, err
+            texts[mode, tau] = out
+    assert texts["", "6/5"] == texts["", "1.2"]
+    assert texts["--json", "6/5"] == texts["--json", "1.2"]
+    assert texts["", "1.2"] == (
+        "row  G     t\n"
+        "  1  0010  3/10\n"
+        "  2  0100  3/10\n"
+        "  3  0001  3/10\n"
+        "  4  1000  3/10\n"
+        "tau = 6/5 (smallest whole tau: 4)\n"
+    )
+
+
+def test_convert_a_biologists_tau_of_1_102_s(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    # Fig. 1's crawl (beta 11/12, phi 1/2, 3/4, 1/4) has rows of 2/12 and 1/12 of tau
+    # (t = 2,1,2,1,2,1,2,1 at tau = 12).  tau = 1.102 = 551/500, so the rows last
+    # 2/12 * 551/500 = 551/3000 and 1/12 * 551/500 = 551/6000; they add up to
+    # 4 * (1102 + 551)/6000 = 6612/6000 = 551/500.
+    d = run_json(
+        capsys, "convert", "--beta", "11/12,11/12,11/12,11/12", "--phi", "1/2,3/4,1/4",
+        "--tau", "1.102",
+    )  # fmt: skip
+    assert d["tau"] == "551/500"
+    assert d["matrix"] == CRAWL.split(",")
+    assert d["durations"] == ["551/3000", "551/6000"] * 4
+    assert d["smallest_whole_tau"] == 12
+    status, out, _ = run(
+        capsys, "convert", "--beta", "11/12,11/12,11/12,11/12", "--phi", "1/2,3/4,1/4",
+        "--tau", "1.102",
+    )  # fmt: skip
+    assert status == 0
+    assert "  2  0001  551/6000\n" in out
+    assert out.endswith("tau = 551/500 (smallest whole tau: 12)\n")
+
+
+def test_convert_a_whole_tau_written_as_a_decimal_gives_integer_durations(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    d = run_json(capsys, "convert", *CRAWL34, "--tau", "8.0")
+    assert d["tau"] == 8 and d["durations"] == [2, 2, 2, 2]
+
+
+def test_convert_without_tau_is_the_smallest_whole_tau(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    d = run_json(capsys, "convert", *CRAWL34)
+    assert d["tau"] == 4 == d["smallest_whole_tau"] and d["durations"] == [1, 1, 1, 1]
+
+
+def test_convert_decimal_and_fraction_durations_give_the_formula_back(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    # The rows of the 1.102 s crawl above, as decimals (0.2 and 0.1 of a 1.2 s cycle) and as
+    # fractions: the same formula, tau exact.
+    d = run_json(
+        capsys,
+        "convert",
+        "--matrix",
+        CRAWL,
+        "--durations",
+        "0.2,0.1,0.2,0.1,0.2,0.1,0.2,0.1",
+    )
+    assert d["tau"] == "6/5"
+    assert d["beta"] == ["11/12"] * 4 and d["phi"] == ["1/2", "3/4", "1/4"]
+    assert d["durations"] == ["1/5", "1/10"] * 4
+    d = run_json(
+        capsys,
+        "convert",
+        "--matrix",
+        CRAWL,
+        "--durations",
+        ",".join(["551/3000", "551/6000"] * 4),
+    )
+    assert d["tau"] == "551/500" and d["beta"] == ["11/12"] * 4
+
+
+def test_classify_takes_decimal_durations(capsys: pytest.CaptureFixture[str]) -> None:
+    d = run_json(
+        capsys, "classify", "--matrix", CRAWL, "--durations", "0.2,0.1," * 3 + "0.2,0.1"
+    )
+    assert d["tau"] == "6/5" and d["durations"] == ["1/5", "1/10"] * 4
+    assert d["regular"] is True and d["symmetric"] is True

@@ -1,4 +1,4 @@
-"""``locomata diagram FILE -o OUT.png|svg``: Hildebrand's gait diagram of a log or table."""
+"""``locomata diagram FILE -o OUT.png|svg|pdf``: Hildebrand's gait diagram of a log or table."""
 
 from __future__ import annotations
 
@@ -7,13 +7,15 @@ import json
 import sys
 from typing import Any
 
-from locomata import cmd_analyze, diagram
+from locomata import cmd_analyze, diagram, pictures
 from locomata.cli import UsageError
 
 
 def cmd_diagram(args: argparse.Namespace) -> int:
-    if not args.output.lower().endswith(diagram.FORMATS):
-        raise UsageError(f"-o {args.output!r}: the picture must be .png or .svg")
+    try:
+        pictures.picture_format(args.output, "-o")
+    except pictures.PictureError as exc:
+        raise UsageError(str(exc)) from None
     if args.cycles < 1:
         raise UsageError(f"--cycles {args.cycles} must be at least 1")
     try:
@@ -25,7 +27,9 @@ def cmd_diagram(args: argparse.Namespace) -> int:
         print(f"locomata: {inp.path}: no complete gait cycle to draw", file=sys.stderr)
         return 1
     try:
-        info = diagram.draw(a, args.output, cycles=args.cycles, title=inp.path, source=inp.source)
+        info = diagram.draw(
+            a, args.output, cycles=args.cycles, title=inp.path, source=inp.source, dpi=args.dpi
+        )
     except OSError as exc:
         raise UsageError(f"cannot write {args.output!r}: {exc.strerror}") from None
     if args.json:
@@ -51,7 +55,10 @@ def register(sub: Any) -> None:
         "(beta, phi_3) square of regular symmetric gaits.",
     )
     cmd_analyze.add_common(p)
-    p.add_argument("-o", "--output", required=True, help="picture to write: OUT.png or OUT.svg")
+    p.add_argument(
+        "-o", "--output", required=True, help="picture to write: OUT.png, OUT.svg or OUT.pdf"
+    )
+    pictures.add_picture_args(p, default_dpi=pictures.DIAGRAM_DPI)
     p.add_argument("--cycles", type=int, default=4, help="cycles to draw (default 4)")
     p.add_argument("--json", action="store_true", help="print what was drawn as JSON")
     p.set_defaults(func=cmd_diagram)

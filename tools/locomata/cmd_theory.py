@@ -10,6 +10,7 @@ from collections.abc import Callable, Sequence
 from fractions import Fraction
 from typing import Any
 
+from locomata import pictures
 from locomata.cli import UsageError
 from locomata.theory import catalog as cat
 from locomata.theory import enumerate as enum
@@ -20,6 +21,8 @@ from locomata.theory.core import (
     GaitError,
     GaitMatrix,
     Realization,
+    exact_json,
+    exact_list_json,
     frac_str,
     parse_fraction,
 )
@@ -31,11 +34,30 @@ ROWS_HELP = (
 )
 
 
-def _numbers(text: str, what: str, first: int = 1) -> list[Fraction]:
-    """Comma-separated exact numbers; an error names e.g. ``phi_3 'x'``."""
+NUMBER_HELP = "p/q, an integer or a decimal such as 1.2, read exactly"
+
+
+def _numbers(text: str, option: str, what: str, first: int = 1) -> list[Fraction]:
+    """Comma-separated exact numbers (p/q, integers, decimals); an error names the option,
+    the element and its text, e.g. ``--phi: phi_3 'x' is not a number``."""
     if text.strip() == "":
         return []
-    return [parse_fraction(x, f"{what}_{i + first}") for i, x in enumerate(text.split(","))]
+    try:
+        return [parse_fraction(x, f"{what}_{i + first}") for i, x in enumerate(text.split(","))]
+    except GaitError as exc:
+        raise UsageError(f"{option}: {exc}") from exc
+
+
+def _tau(text: str) -> Fraction:
+    """``--tau``: any positive exact number (p/q, integer, decimal); the error names the
+    option and the text."""
+    try:
+        tau = parse_fraction(text, "--tau")
+    except GaitError as exc:
+        raise UsageError(str(exc)) from exc
+    if tau <= 0:
+        raise UsageError(f"--tau {text!r}: the cycle time must be positive")
+    return tau
 
 
 def _rows(text: str) -> list[str]:
@@ -44,10 +66,8 @@ def _rows(text: str) -> list[str]:
 
 
 def _durations_json(ts: Sequence[Fraction]) -> list[int] | list[str]:
-    """Integers when every duration is whole, else "p/q" strings."""
-    if all(t.denominator == 1 for t in ts):
-        return [int(t) for t in ts]
-    return [frac_str(t) for t in ts]
+    """Integers when every duration is whole, else "p/q" strings (docs/json.md)."""
+    return exact_list_json(ts)
 
 
 def _emit(args: argparse.Namespace, data: dict[str, Any], table: Callable[[], str]) -> int:
@@ -93,16 +113,17 @@ def _convert(args: argparse.Namespace) -> int:
             raise UsageError("--matrix needs --durations (one positive number per row)")
         if args.phi is not None or args.tau is not None:
             raise UsageError("--phi and --tau go with --beta, not with --matrix")
-        u = Realization.make(_rows(args.matrix), _numbers(args.durations, "duration t"))
+        u = Realization.make(
+            _rows(args.matrix), _numbers(args.durations, "--durations", "duration t")
+        )
         f = u.formula()
         c = u.canonical()
-        beta, phi = f.strings()
         data: dict[str, Any] = {
             "matrix": u.matrix.strings(),
             "durations": _durations_json(u.durations),
-            "beta": beta,
-            "phi": phi,
-            "tau": frac_str(u.tau),
+            "beta": exact_list_json(f.beta),
+            "phi": exact_list_json(f.phi),
+            "tau": exact_json(u.tau),
             "canonical_matrix": c.matrix.strings(),
             "canonical_durations": _durations_json(c.durations),
         }
@@ -123,14 +144,17 @@ def _convert(args: argparse.Namespace) -> int:
         raise UsageError("give --matrix ROWS --durations T, or --beta B --phi P [--tau T]")
     if args.durations is not None:
         raise UsageError("--durations goes with --matrix, not with --beta")
-    f = Formula.make(_numbers(args.beta, "beta"), _numbers(args.phi or "", "phi", 2))
-    tau = parse_fraction(args.tau, "tau") if args.tau is not None else Fraction(f.min_whole_tau())
-    u = f.realize(tau, whole=True)
-    beta, phi = f.strings()
+    f = Formula.make(
+        _numbers(args.beta, "--beta", "beta"), _numbers(args.phi or "", "--phi", "phi", 2)
+    )
+    # Theorem 3 takes any positive cycle time; without --tau the smallest whole one, so
+    # that every duration is a whole number of ticks (what the firmware runs).
+    tau = _tau(args.tau) if args.tau is not None else Fraction(f.min_whole_tau())
+    u = f.realize(tau)
     data = {
-        "beta": beta,
-        "phi": phi,
-        "tau": frac_str(tau),
+        "beta": exact_list_json(f.beta),
+        "phi": exact_list_json(f.phi),
+        "tau": exact_json(tau),
         "matrix": u.matrix.strings(),
         "durations": _durations_json(u.durations),
         "smallest_whole_tau": f.min_whole_tau(),
@@ -140,7 +164,7 @@ def _convert(args: argparse.Namespace) -> int:
         lines = [f"{'row':>3}  {'G':<{f.legs}}  t"]
         for r, (s, t) in enumerate(zip(u.matrix.strings(), u.durations, strict=True)):
             lines.append(f"{r + 1:>3}  {s}  {frac_str(t)}")
-        lines.append(f"tau = {frac_str(tau)} (smallest whole: {f.min_whole_tau()})")
+        lines.append(f"tau = {frac_str(tau)} (smallest whole tau: {f.min_whole_tau()})")
         return "\n".join(lines) + "\n"
 
     return _emit(args, data, table)
@@ -153,7 +177,9 @@ def _classify(args: argparse.Namespace) -> int:
     rows = _rows(args.matrix)
     c: Classification
     if args.durations is not None:
-        c = classify_realization(Realization.make(rows, _numbers(args.durations, "duration t")))
+        c = classify_realization(
+            Realization.make(rows, _numbers(args.durations, "--durations", "duration t"))
+        )
     else:
         c = classify_matrix(GaitMatrix.from_strings(rows))
     return _emit(args, c.to_json(), lambda: _classify_table(c))
@@ -266,17 +292,16 @@ _DIM = {2: "region", 1: "line", 0: "point"}
 
 def _hildebrand_json(h: hb.HildebrandGait) -> dict[str, Any]:
     f = h.formula
-    beta, phi = f.strings()
     u = f.realize(h.tau, whole=True)
     return {
         "number": h.number,
         "matrix": h.matrix.strings(),
         "durations": _durations_json(u.durations),
-        "beta": beta,
-        "phi": phi,
-        "tau": str(h.tau),
-        "phi_3": frac_str(h.phi),
-        "hildebrand_phase": frac_str(hb.hildebrand_phase(h.phi)),
+        "beta": exact_list_json(f.beta),
+        "phi": exact_list_json(f.phi),
+        "tau": h.tau,
+        "phi_3": exact_json(h.phi),
+        "hildebrand_phase": exact_json(hb.hildebrand_phase(h.phi)),
         "cell": _DIM[h.dimension],
         "connected": h.connected,
         "markov": h.markov,
@@ -292,10 +317,14 @@ def _hildebrand(args: argparse.Namespace) -> int:
         "gaits": [_hildebrand_json(g) for g in gs],
     }
     if args.plot:
+        try:
+            pictures.picture_format(args.plot, "--plot")
+        except pictures.PictureError as exc:
+            raise UsageError(str(exc)) from exc
         from locomata.theory.plot import plot_hildebrand
 
         try:
-            plot_hildebrand(gs, args.plot)
+            plot_hildebrand(gs, args.plot, dpi=args.dpi)
         except OSError as exc:
             raise UsageError(f"cannot write plot {args.plot!r}: {exc.strerror}") from exc
 
@@ -378,13 +407,20 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
         help="Theorem 3: {G, t} -> gait formula and tau, or formula -> canonical {G, t}",
         description="Theorem 3 both ways. --matrix ROWS --durations T gives beta_1..beta_k, "
         "phi_2..phi_k and tau; --beta B --phi P [--tau T] gives the canonical gait matrix and "
-        "whole-tick durations (without --tau: the smallest whole tau).",
+        "its exact row durations for the cycle time T (without --tau: the smallest whole tau, "
+        f"which makes every duration a whole number). Numbers: {NUMBER_HELP}. Durations and "
+        "tau are in whatever unit you give them (ticks, seconds).",
     )
     c.add_argument("--matrix", metavar="ROWS", help=ROWS_HELP)
     c.add_argument("--durations", metavar="T", help="row durations, comma-separated, each > 0")
     c.add_argument("--beta", metavar="B", help="duty factors beta_1..beta_k, each in (0,1)")
     c.add_argument("--phi", metavar="P", help="phases phi_2..phi_k, each in [0,1) (equation 4)")
-    c.add_argument("--tau", metavar="T", help="cycle time in whole ticks (default: smallest)")
+    c.add_argument(
+        "--tau",
+        metavar="T",
+        help="cycle time, any positive number, e.g. 12, 6/5 or 1.102 (default: the smallest "
+        "whole tau, the lcm of the denominators of beta and phi)",
+    )
     common(c)
     c.set_defaults(func=_guard(_convert))
 
@@ -424,7 +460,13 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
         "phi_3 in [0,1), computed exactly over the regions, lines and points of the "
         "partition; each with a witness (beta, phi_3), connected and Markov.",
     )
-    h.add_argument("--plot", metavar="FILE.png", help="draw the partitioned square to FILE.png")
+    h.add_argument(
+        "--plot",
+        metavar="FILE",
+        help="draw the partitioned square to FILE, in the format its suffix names: .png, "
+        ".svg (text kept as text) or .pdf",
+    )
+    pictures.add_picture_args(h, default_dpi=pictures.HILDEBRAND_DPI)
     common(h)
     h.set_defaults(func=_guard(_hildebrand))
 

@@ -14,14 +14,16 @@ error bars of one standard deviation over its cycles.
 
 from __future__ import annotations
 
-from pathlib import Path
 from typing import Any
 
-from locomata import reconstruct, theory
+from locomata import pictures, reconstruct, theory
 from locomata.theory.plot import draw_hildebrand
 
 QUADRUPED_NAMES = {1: "LF", 2: "RF", 3: "LH", 4: "RH"}
-FORMATS = (".png", ".svg")
+#: Picture suffixes :func:`draw` writes (:mod:`locomata.pictures`).
+FORMATS = tuple(pictures.FORMATS)
+#: Default resolution of a .png diagram (``diagram --dpi``).
+DEFAULT_DPI = pictures.DIAGRAM_DPI
 
 
 def _window(
@@ -50,24 +52,21 @@ def draw(
     cycles: int = 4,
     title: str = "",
     source: str = "contact",
+    dpi: int = DEFAULT_DPI,
 ) -> dict[str, Any]:
-    """Write the figure to ``path`` (.png or .svg); returns what was drawn."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
+    """Write the figure to ``path``, in the format its suffix names (.png, .svg, .pdf:
+    :mod:`locomata.pictures`; ``dpi`` for .png); returns what was drawn.  Raises
+    :class:`locomata.pictures.PictureError` (a ValueError) for another suffix."""
     g = a.primary
     if g is None:
         raise ValueError("no complete gait cycle to draw")
-    suffix = Path(path).suffix.lower()
-    if suffix not in FORMATS:
-        raise ValueError(f"{path}: the picture must be .png or .svg")
+    pictures.picture_format(path, "-o")
+    plt = pictures.pyplot()
     shown = _window(g, a, cycles)
     t0, t1 = shown[0].start_s, shown[-1].end_s
     tau = g.tau
     quad = a.legs == 4
-    fig = plt.figure(figsize=(15 if quad else 11, 5.6), dpi=110)
+    fig = plt.figure(figsize=(15 if quad else 11, 5.6))
     if quad:
         gs = fig.add_gridspec(1, 2, width_ratios=[2.1, 1])
         ax = fig.add_subplot(gs[0, 0])
@@ -151,8 +150,10 @@ def draw(
         sq.xaxis.label.set_fontsize(8)
         sq.yaxis.label.set_fontsize(7)
     fig.tight_layout()
-    fig.savefig(path, format=suffix[1:])
-    plt.close(fig)
+    try:
+        pictures.save_figure(fig, path, dpi)
+    finally:
+        plt.close(fig)
     return {
         "output": path,
         "cycles_drawn": len(shown),

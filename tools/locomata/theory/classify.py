@@ -6,7 +6,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any
 
-from locomata.theory.core import GaitMatrix, Realization, frac_str
+from locomata.theory.core import GaitMatrix, Realization, exact_json, exact_list_json
 from locomata.theory.properties import (
     MarkovResult,
     RealizationProperties,
@@ -71,11 +71,10 @@ class Classification:
         }
         if self.realization is not None and self.realized is not None:
             f = self.realized.formula
-            beta, phi = f.strings()
-            out["durations"] = self.realization.duration_strings()
-            out["beta"] = beta
-            out["phi"] = phi
-            out["tau"] = frac_str(self.realized.tau)
+            out["durations"] = exact_list_json(self.realization.durations)
+            out["beta"] = exact_list_json(f.beta)
+            out["phi"] = exact_list_json(f.phi)
+            out["tau"] = exact_json(self.realized.tau)
             out["regular"] = self.realized.regular
             out["symmetric"] = self.realized.symmetric
             out["symmetric_pairs"] = (
@@ -90,15 +89,14 @@ def _witness_json(w: Witness | None, objective: str) -> dict[str, Any] | None:
     if w is None:
         return None
     f = w.formula
-    beta, phi = f.strings()
     return {
-        "durations": [int(t) for t in w.realization.durations],
-        "normalized": [frac_str(t) for t in w.normalized],
-        "min_duration": frac_str(w.slack),
-        objective: frac_str(w.objective),
-        "beta": beta,
-        "phi": phi,
-        "tau": frac_str(w.realization.tau),
+        "durations": exact_list_json(w.realization.durations),
+        "normalized": exact_list_json(w.normalized),
+        "min_duration": exact_json(w.slack),
+        objective: exact_json(w.objective),
+        "beta": exact_list_json(f.beta),
+        "phi": exact_list_json(f.phi),
+        "tau": exact_json(w.realization.tau),
         "pairs": [list(p) for p in w.pairs] if w.pairs else None,
     }
 

@@ -57,7 +57,10 @@ def parse_fraction(text: str, what: str = "number") -> Fraction:
     """
     s = text.strip()
     if not _NUMBER.match(s):
-        raise GaitError("bad_number", f"{what} {text!r} is not a number (use p/q or an integer)")
+        raise GaitError(
+            "bad_number",
+            f"{what} {text!r} is not a number (use p/q, an integer or a decimal such as 1.2)",
+        )
     try:
         return Fraction(s)
     except ZeroDivisionError:
@@ -80,8 +83,23 @@ def as_fraction(value: Number | float, what: str = "number") -> Fraction:
 
 
 def frac_str(x: Fraction) -> str:
-    """``"p/q"`` (or ``"p"`` for an integer): the JSON spelling of an exact fraction."""
+    """``"p/q"`` (or ``"p"`` for an integer): the text spelling of an exact fraction."""
     return str(x)
+
+
+def exact_json(x: Fraction) -> int | str:
+    """The JSON spelling of one exact number (docs/json.md): an integer when it is whole,
+    otherwise a ``"p/q"`` string."""
+    return int(x) if x.denominator == 1 else str(x)
+
+
+def exact_list_json(xs: Sequence[Fraction]) -> list[int] | list[str]:
+    """The JSON spelling of a list of exact numbers (docs/json.md): integers when every
+    element is whole, otherwise ``"p/q"`` strings for all of them (one element type per
+    list)."""
+    if all(x.denominator == 1 for x in xs):
+        return [int(x) for x in xs]
+    return [str(x) for x in xs]
 
 
 def row_string(mask: int, legs: int) -> str:

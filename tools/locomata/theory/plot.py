@@ -6,6 +6,7 @@ from collections.abc import Sequence
 from fractions import Fraction
 from typing import Any
 
+from locomata import pictures
 from locomata.theory.hildebrand import (
     CRITICAL_LINES,
     HildebrandGait,
@@ -40,20 +41,26 @@ def _flip(y: Any) -> Any:
     return 1 - y
 
 
-def plot_hildebrand(gaits: Sequence[HildebrandGait], path: str) -> None:
-    """Write a PNG of the square partitioned into the regions, lines and points of the
+#: Size of :func:`plot_hildebrand`'s figure in inches (a .png is this x dpi pixels).
+FIGSIZE_IN = (10, 10)
+#: Default resolution of :func:`plot_hildebrand` (``theory hildebrand --dpi``).
+DEFAULT_DPI = pictures.HILDEBRAND_DPI
+
+
+def plot_hildebrand(gaits: Sequence[HildebrandGait], path: str, dpi: int = DEFAULT_DPI) -> None:
+    """Write a picture of the square partitioned into the regions, lines and points of the
     regular symmetric quadruped gaits, each labelled with its number (as in
-    ``locomata theory hildebrand``)."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, ax = plt.subplots(figsize=(10, 10), dpi=120)
-    draw_hildebrand(ax, gaits)
-    fig.tight_layout()
-    fig.savefig(path, format="png")
-    plt.close(fig)
+    ``locomata theory hildebrand``); the format from ``path``'s suffix (.png, .svg, .pdf,
+    :mod:`locomata.pictures`), checked before drawing."""
+    pictures.picture_format(path, "--plot")
+    plt = pictures.pyplot()
+    fig, ax = plt.subplots(figsize=FIGSIZE_IN)
+    try:
+        draw_hildebrand(ax, gaits)
+        fig.tight_layout()
+        pictures.save_figure(fig, path, dpi)
+    finally:
+        plt.close(fig)
 
 
 def draw_hildebrand(ax: Any, gaits: Sequence[HildebrandGait], fontsize: float = 15) -> None:
