@@ -7,7 +7,6 @@ decoders agree bit for bit.
 
 from __future__ import annotations
 
-import importlib.util
 import json
 import re
 import subprocess
@@ -357,82 +356,6 @@ def test_decode_frame_error_names_frame_and_dlc() -> None:
 
 
 # --------------------------------------------------------------------------------------
-# The bus-load calculator (scripts/busload.py)
-
-
-def load_busload() -> Any:
-    spec = importlib.util.spec_from_file_location(
-        "busload", ROOT / "scripts" / "busload.py"
-    )
-    assert spec is not None and spec.loader is not None
-    module = importlib.util.module_from_spec(spec)
-    sys.modules["busload"] = module
-    spec.loader.exec_module(module)
-    return module
-
-
-def test_worst_case_frame_lengths_match_the_formula_and_the_linux_count() -> None:
-    bl = load_busload()
-    assert [bl.worst_case_bits(n) for n in range(9)] == [
-        55, 65, 75, 85, 95, 105, 115, 125, 135
-    ]  # fmt: skip
-    assert [bl.worst_case_bits_linux(n) for n in range(9)] == [
-        bl.worst_case_bits(n) for n in range(9)
-    ]
-    d = header_defines("can_proto.h")
-    assert d["LM_CAN_BITRATE"] == bl.BITRATE
-
-
-def test_crc15_gives_the_catalogued_check_value() -> None:
-    bl = load_busload()
-    bits = [(byte >> (7 - i)) & 1 for byte in b"123456789" for i in range(8)]
-    assert bl.crc15(bits) == 0x059E  # CRC-15/CAN check value
-
-
-def test_stuffing_of_the_alternating_four_bit_pattern_is_the_worst_case() -> None:
-    bl = load_busload()
-    pattern = [1] + [1, 1, 1, 1, 0, 0, 0, 0] * 2 + [1, 1, 1, 1]
-    assert bl.stuff_count(pattern) == (len(pattern) - 1) // 4 == 5
-    assert bl.stuff_count([0, 1] * 20) == 0
-    assert bl.stuff_count([0] * 5) == 1
-    assert bl.stuff_count([0] * 9) == 1  # the stuff bit starts a run of ones
-    assert bl.stuff_count([0] * 10) == 2
-
-
-def test_every_vector_frame_is_no_longer_than_its_worst_case() -> None:
-    bl = load_busload()
-    for vec in VECTORS["frames"]:
-        data = bytes.fromhex(vec["data"])
-        actual = bl.actual_bits(int(vec["id"], 16), data)
-        assert 47 + 8 * len(data) <= actual <= bl.worst_case_bits(len(data)), vec[
-            "name"
-        ]
-
-
-def test_crawl_bus_load_of_four_legs_is_under_ten_percent() -> None:
-    bl = load_busload()
-    # periodic: 100 x 135 + 100 x 75 + 10 x 135 + 50 x 95 = 27100 bit/s;
-    # per cycle: 4 x (20 x 135 + 8 x 75) + 12 x 135 = 14820 bits
-    lines = bl.load_table(4, 1200.0, 40, 40)
-    assert sum(line.bits_per_s for line in lines) == pytest.approx(27100 + 14820 / 1.2)
-    assert round(bl.percent(lines), 2) == 7.89
-    assert round(bl.percent(bl.load_table(4, 1000.0, 40, 40)), 2) == 8.38
-    assert bl.shortest_cycle_ms(4, 40, 40) == pytest.approx(1000 * 14820 / 22900)
-    # the statement in can_proto.h, for the simulator to cite
-    d = header_defines("can_proto.h")
-    stated = bl.load_table(4, float(d["LM_CAN_BUSLOAD_CRAWL4_CYCLE_MS"]), 40, 40)
-    assert sum(line.bits_per_s for line in stated) == pytest.approx(
-        d["LM_CAN_BUSLOAD_CRAWL4_WORST_BPS"]
-    )
-    assert bl.DEFAULT_CYCLE_MS == d["LM_CAN_BUSLOAD_CRAWL4_CYCLE_MS"]
-    assert 100 * d["LM_CAN_BUSLOAD_CRAWL4_WORST_BPS"] < (
-        d["LM_CAN_BUSLOAD_LIMIT_PERCENT"] * d["LM_CAN_BITRATE"]
-    )
-    # the original 20 ms refresh periods would not fit under 10 % for the 1.2 s crawl
-    assert bl.percent(bl.load_table(4, 1200.0, 20, 20)) > 11.9
-
-
-# --------------------------------------------------------------------------------------
 # docs/can_protocol.md shows only frames the vectors check
 
 
@@ -453,44 +376,6 @@ def test_every_candump_example_in_the_docs_is_a_shared_vector() -> None:
     assert len(shown_bad) >= 5
     for frame_id, data, cause in shown_bad:
         assert rejected.get((f"0X{frame_id}", data)) == cause, f"{frame_id}#{data}"
-
-
-def test_a_candump_log_is_measured_per_message_kind(tmp_path: Path) -> None:
-    bl = load_busload()
-    log = tmp_path / "run.log"
-    log.write_text(
-        "(1700000000.000000) vcan0 181#3302780005001100\n"
-        "(1700000000.500000) vcan0 203#0509\n"
-        "(1700000000.750000) vcan0 700#01000000\n"
-        "(1700000001.000000) vcan0 7FF#ffffffffffffffff\n",
-        encoding="utf-8",
-    )
-    load = bl.measure_log(str(log))
-    assert load.seconds == pytest.approx(1.0)
-    assert {k: m.frames for k, m in load.kinds.items()} == {
-        "LEG_FB": 1,
-        "ACT_CMD": 1,
-        "HEARTBEAT": 1,
-        "other": 1,
-    }
-    assert load.total("worst_bits") == 135 + 75 + 95 + 135
-    exact = bl.actual_bits(0x181, bytes.fromhex("3302780005001100"))
-    assert load.kinds["LEG_FB"].exact_bits == exact
-    assert load.percent("worst_bits") == pytest.approx(100 * 440 / 500_000)
-
-
-def test_a_malformed_log_is_an_error_naming_the_file(tmp_path: Path) -> None:
-    bl = load_busload()
-    log = tmp_path / "bad.log"
-    log.write_text("(1700000000.000000) vcan0 181#3302780005001100\nnonsense\n")
-    with pytest.raises(
-        ValueError, match=r"bad\.log: not a candump -l line after 1 frames"
-    ):
-        bl.measure_log(str(log))
-    empty = tmp_path / "empty.log"
-    empty.write_text("")
-    with pytest.raises(ValueError, match="no data frames"):
-        bl.measure_log(str(empty))
 
 
 # --------------------------------------------------------------------------------------

@@ -20,6 +20,7 @@ COMMAND_MODULES: tuple[str, ...] = (
     "locomata.cmd_record",
     "locomata.cmd_analyze",
     "locomata.cmd_diagram",
+    "locomata.cmd_busload",
 )
 
 

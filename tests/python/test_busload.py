@@ -1,0 +1,396 @@
+"""``locomata busload`` and locomata.busload: frame lengths, the crawl's worst case (the
+statement in can_proto.h and docs/can_protocol.md) and the load measured on a log."""
+
+from __future__ import annotations
+
+import json
+import re
+import subprocess
+import sys
+from pathlib import Path
+from typing import Any
+
+import pytest
+from locomata import busload as bl
+from locomata import cli, cmd_busload
+
+ROOT = Path(__file__).resolve().parents[2]
+INCLUDE = ROOT / "firmware" / "include" / "locomata"
+DOC = ROOT / "docs" / "can_protocol.md"
+CRAWL_LOG = ROOT / "tests" / "data" / "crawl_small.log"
+HOST_SIM = ROOT / "host_sim" / "host_sim"
+VECTORS = json.loads(
+    (ROOT / "tests" / "vectors" / "can.json").read_text(encoding="utf-8")
+)
+
+
+def header_defines(name: str) -> dict[str, int]:
+    """Integer #defines of a firmware header (``#define LM_X 0x10u``)."""
+    text = (INCLUDE / name).read_text(encoding="utf-8")
+    pattern = r"^#define\s+(LM_\w+)\s+\(?(0x[0-9A-Fa-f]+|\d+)u?\)?"
+    return {m[1]: int(m[2], 0) for m in re.finditer(pattern, text, re.MULTILINE)}
+
+
+def run(capsys: pytest.CaptureFixture[str], *argv: str) -> tuple[int, str, str]:
+    status = cli.main(["busload", *argv])
+    out, err = capsys.readouterr()
+    return status, out, err
+
+
+def run_json(capsys: pytest.CaptureFixture[str], *argv: str) -> Any:
+    status, out, err = run(capsys, *argv, "--json")
+    assert status == 0, err
+    return json.loads(out)
+
+
+# ---- frame lengths -------------------------------------------------------------------------
+
+
+def test_worst_case_frame_lengths_match_the_formula_and_the_linux_count() -> None:
+    assert [bl.worst_case_bits(n) for n in range(9)] == [
+        55, 65, 75, 85, 95, 105, 115, 125, 135
+    ]  # fmt: skip
+    assert [bl.worst_case_bits_linux(n) for n in range(9)] == [
+        bl.worst_case_bits(n) for n in range(9)
+    ]
+    assert header_defines("can_proto.h")["LM_CAN_BITRATE"] == bl.BITRATE_BPS
+
+
+def test_crc15_gives_the_catalogued_check_value() -> None:
+    bits = [(byte >> (7 - i)) & 1 for byte in b"123456789" for i in range(8)]
+    assert bl.crc15(bits) == 0x059E  # CRC-15/CAN check value
+
+
+def test_stuffing_of_the_alternating_four_bit_pattern_is_the_worst_case() -> None:
+    pattern = [1] + [1, 1, 1, 1, 0, 0, 0, 0] * 2 + [1, 1, 1, 1]
+    assert bl.stuff_count(pattern) == (len(pattern) - 1) // 4 == 5
+    assert bl.stuff_count([0, 1] * 20) == 0
+    assert bl.stuff_count([0] * 5) == 1
+    assert bl.stuff_count([0] * 9) == 1  # the stuff bit starts a run of ones
+    assert bl.stuff_count([0] * 10) == 2
+
+
+def test_every_vector_frame_is_no_longer_than_its_worst_case() -> None:
+    for vec in VECTORS["frames"]:
+        data = bytes.fromhex(vec["data"])
+        actual = bl.actual_bits(int(vec["id"], 16), data)
+        assert 47 + 8 * len(data) <= actual <= bl.worst_case_bits(len(data)), vec[
+            "name"
+        ]
+
+
+def test_lengths_outside_classic_can_are_refused() -> None:
+    with pytest.raises(bl.BusLoadError, match="data length 9 outside 0..8"):
+        bl.worst_case_bits(9)
+    with pytest.raises(bl.BusLoadError, match="not a classic 11-bit frame: id 0x800"):
+        bl.actual_bits(0x800, b"")
+
+
+# ---- the crawl's worst case ----------------------------------------------------------------
+
+
+def test_crawl_bus_load_of_four_legs_is_under_ten_percent() -> None:
+    # periodic: 100 x 135 + 100 x 75 + 10 x 135 + 50 x 95 = 27100 bit/s;
+    # per cycle: 4 x (20 x 135 + 8 x 75) + 12 x 135 = 14820 bits
+    lines = bl.load_table(4, 1.2, 0.04, 0.04)
+    assert bl.traffic_bps(lines) == pytest.approx(27100 + 14820 / 1.2)
+    assert round(100 * bl.bus_load(lines), 2) == 7.89
+    assert round(100 * bl.bus_load(bl.load_table(4, 1.0, 0.04, 0.04)), 2) == 8.38
+    assert bl.shortest_cycle_s(4, 0.04, 0.04) == pytest.approx(14820 / 22900)
+    # the statement in can_proto.h, for the simulator to cite
+    d = header_defines("can_proto.h")
+    stated = bl.load_table(4, d["LM_CAN_BUSLOAD_CRAWL4_CYCLE_MS"] / 1000, 0.04, 0.04)
+    assert bl.traffic_bps(stated) == pytest.approx(d["LM_CAN_BUSLOAD_CRAWL4_WORST_BPS"])
+    assert bl.DEFAULT_CYCLE_S * 1000 == d["LM_CAN_BUSLOAD_CRAWL4_CYCLE_MS"]
+    assert 100 * d["LM_CAN_BUSLOAD_CRAWL4_WORST_BPS"] < (
+        d["LM_CAN_BUSLOAD_LIMIT_PERCENT"] * d["LM_CAN_BITRATE"]
+    )
+    assert bl.LIMIT * 100 == d["LM_CAN_BUSLOAD_LIMIT_PERCENT"]
+    # the original 20 ms refresh periods would not fit under 10 % for the 1.2 s crawl
+    assert bl.bus_load(bl.load_table(4, 1.2, 0.02, 0.02)) > 0.119
+
+
+def test_the_model_refuses_impossible_input() -> None:
+    with pytest.raises(bl.BusLoadError, match="legs 9 outside 1..8"):
+        bl.load_table(9, 1.2, 0.04, 0.04)
+    with pytest.raises(bl.BusLoadError, match="cycle time 0 must be a positive"):
+        bl.load_table(4, 0.0, 0.04, 0.04)
+    with pytest.raises(bl.BusLoadError, match="LEG_FB period nan"):
+        bl.load_table(4, 1.2, float("nan"), 0.04)
+
+
+def test_busload_json_is_the_statement_in_si_units_and_fractions(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    d = run_json(capsys)
+    assert d["legs"] == 4 and d["tau_s"] == 1.2
+    assert d["leg_fb_period_s"] == d["act_cmd_period_s"] == 0.04
+    assert d["bitrate_bps"] == 500_000
+    assert d["frame_bits_by_dlc"]["8"] == 135 and d["frame_bits_by_dlc"]["0"] == 55
+    assert d["traffic_bps"] == pytest.approx(39450)
+    assert d["bus_load"] == pytest.approx(
+        39450 / 500_000
+    )  # a fraction, not a percentage
+    assert d["limit"] == 0.1
+    assert d["shortest_tau_s_under_limit"] == pytest.approx(14820 / 22900)
+    assert d["frame_rate_hz"] == pytest.approx(363.3, abs=0.05)
+    assert [round(x["traffic_bps"]) for x in d["lines"]] == [
+        13500, 9000, 7500, 2000, 1350, 1350, 4750
+    ]  # fmt: skip
+    assert sum(x["traffic_bps"] for x in d["lines"]) == pytest.approx(d["traffic_bps"])
+
+
+@pytest.mark.parametrize(
+    ("argv", "bps"),
+    [
+        (["--cycle-time", "1"], 27100 + 14820),
+        (["--cycle-time", "6/5"], 27100 + 14820 / 1.2),
+        (["--cycle-time", "6"], 27100 + 14820 / 6),
+        # 2 legs: 50 x 135 + 50 x 75 + 10 x 135 + 30 x 95 = 14700 periodic,
+        # 2 x (20 x 135 + 8 x 75) + 12 x 135 = 8220 per cycle
+        (["--legs", "2"], 14700 + 8220 / 1.2),
+        # 20 ms refresh: 27000 + 15000 + 1350 + 4750 = 48100 periodic (the doc's 12.09 %)
+        (["--leg-fb-period", "0.02", "--act-cmd-period", "1/50"], 48100 + 14820 / 1.2),
+    ],
+)
+def test_the_model_options_change_the_load_as_worked_out_by_hand(
+    capsys: pytest.CaptureFixture[str], argv: list[str], bps: float
+) -> None:
+    d = run_json(capsys, *argv)
+    assert d["traffic_bps"] == pytest.approx(bps)
+
+
+def test_busload_text_ends_with_the_total_and_the_limit(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    status, out, _ = run(capsys)
+    assert status == 0
+    assert out.splitlines()[-1] == (
+        "total 39450 bit/s of 500000 = 7.89 % (limit 10 %: reached at a crawl cycle of 647 ms)"
+    )
+    status, out, _ = run(capsys, "--leg-fb-period", "0.004")
+    assert status == 0 and out.splitlines()[-1].endswith(
+        "periodic traffic alone reaches it)"
+    )
+
+
+def test_the_help_states_the_defaults_the_command_uses(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    with pytest.raises(SystemExit) as info:
+        cli.main(["busload", "--help"])
+    assert info.value.code == 0
+    text = " ".join(capsys.readouterr().out.split())
+    assert "leg nodes, 1..8 (default 4)" in text
+    assert "crawl cycle time tau (default 1.2," in text
+    assert "LEG_FB refresh period (default: the DBC's, 0.04)" in text
+    assert "ACT_CMD refresh period (default: the DBC's, 0.04)" in text
+    assert cmd_busload.DEFAULT_LEGS == 4
+    assert cmd_busload.DEFAULT_CYCLE_S == bl.DEFAULT_CYCLE_S
+    assert (
+        cmd_busload.DBC_PERIOD_MS / 1000
+        == bl.period_s("LEG_FB")
+        == bl.period_s("ACT_CMD")
+    )
+    d = run_json(capsys)
+    assert (d["legs"], d["tau_s"], d["leg_fb_period_s"]) == (4, 1.2, 0.04)
+
+
+@pytest.mark.parametrize(
+    ("argv", "needle"),
+    [
+        (["--legs", "9"], "--legs 9: give 1..8 leg nodes"),
+        (["--legs", "four"], "--legs 'four' is not a whole number"),
+        (
+            ["--cycle-time", "0"],
+            "--cycle-time '0': must be a positive number of seconds",
+        ),
+        (["--cycle-time=-1"], "--cycle-time '-1': must be a positive"),
+        (["--cycle-time", "abc"], "--cycle-time 'abc' is not a number of seconds"),
+        (["--cycle-time", "1/0"], "--cycle-time '1/0' is not a number of seconds"),
+        (["--leg-fb-period", "inf"], "--leg-fb-period 'inf'"),
+        (["--act-cmd-period", ""], "--act-cmd-period ''"),
+        ([str(CRAWL_LOG), "--legs", "4"], "--legs: options of the modelled crawl"),
+        (["/no/such/run.log"], "/no/such/run.log: no such file"),
+    ],
+)
+def test_bad_input_exits_2_naming_it_in_text_and_json(
+    capsys: pytest.CaptureFixture[str], argv: list[str], needle: str
+) -> None:
+    status, out, err = run(capsys, *argv)
+    assert status == 2 and out == ""
+    assert err == f"locomata: error: {needle}" + err.split(needle, 1)[1]
+    status, out, err = run(capsys, *argv, "--json")
+    assert status == 2
+    doc = json.loads(out)
+    assert needle in doc["error"] and doc["error"] in err
+
+
+def test_the_doc_table_is_the_commands_output(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    text = DOC.read_text(encoding="utf-8")
+    section = text.split("**The crawl, 4 legs, τ = 1.2 s, 500 kbit/s:**", 1)[1]
+    rows = re.findall(
+        r"^\| ([A-Z_]+ [^|]+?) \| ([\d.]+) \| (\d+) \| ([\d ]+) \|$",
+        section,
+        re.MULTILINE,
+    )
+    d = run_json(capsys)
+    assert [(m, float(f), int(b), int(t.replace(" ", ""))) for m, f, b, t in rows] == [
+        (
+            x["message"],
+            round(x["frame_rate_hz"], 1),
+            x["frame_bits"],
+            round(x["traffic_bps"]),
+        )
+        for x in d["lines"]
+    ]
+    assert "**39 450 = 7.89 %**" in section
+    for tau, load in (("1", "8.38"), ("6", "5.91")):
+        assert f"{load} %" in text
+        assert round(
+            100 * run_json(capsys, "--cycle-time", tau)["bus_load"], 2
+        ) == float(load)
+
+
+# ---- a measured log ------------------------------------------------------------------------
+
+
+def test_a_candump_log_is_measured_per_message_kind(tmp_path: Path) -> None:
+    log = tmp_path / "run.log"
+    log.write_text(
+        "(1700000000.000000) vcan0 181#3302780005001100\n"
+        "(1700000000.500000) vcan0 203#0509\n"
+        "(1700000000.750000) vcan0 700#01000000\n"
+        "(1700000001.000000) vcan0 7FF#ffffffffffffffff\n",
+        encoding="utf-8",
+    )
+    load = bl.measure_log(str(log))
+    assert load.duration_s == pytest.approx(1.0)
+    assert {k: m.frames for k, m in load.kinds.items()} == {
+        "LEG_FB": 1,
+        "ACT_CMD": 1,
+        "HEARTBEAT": 1,
+        "other": 1,
+    }
+    assert load.total("worst_bits") == 135 + 75 + 95 + 135
+    exact = bl.actual_bits(0x181, bytes.fromhex("3302780005001100"))
+    assert load.kinds["LEG_FB"].exact_bits == exact
+    assert load.bus_load("worst_bits") == pytest.approx(440 / 500_000)
+
+
+def test_error_remote_and_fd_frames_are_counted_but_not_in_the_load(
+    capsys: pytest.CaptureFixture[str], tmp_path: Path
+) -> None:
+    log = tmp_path / "mixed.log"
+    log.write_text(
+        "(1700000000.000000) vcan0 181#3302780005001100\n"
+        "(1700000000.100000) vcan0 123##1" + "00" * 32 + "\n"  # CAN FD, 32 bytes
+        "(1700000000.200000) vcan0 181#R\n"  # remote
+        "(1700000000.300000) vcan0 20000080#0000000000000000\n"  # error frame (CAN_ERR_FLAG)
+        "(1700000002.000000) vcan0 12345678#00\n",  # extended id: worst case 67 + 8 + 15
+        encoding="utf-8",
+    )
+    d = run_json(capsys, str(log))
+    assert d["not_counted"] == {"can_fd": 1, "error": 1, "remote": 1}
+    assert d["kinds"]["other"] == {"frames": 1, "worst_bits": 90, "exact_bits": 90}
+    assert d["frames"] == 2 and d["duration_s"] == pytest.approx(2.0)
+    assert d["worst_traffic_bps"] == pytest.approx((135 + 90) / 2)
+    assert d["bus_load"] == pytest.approx((135 + 90) / 2 / 500_000)
+    status, out, _ = run(capsys, str(log))
+    assert status == 0 and "(not counted: 1 can_fd, 1 error, 1 remote frames)" in out
+
+
+def test_a_malformed_log_is_an_error_naming_the_file(
+    capsys: pytest.CaptureFixture[str], tmp_path: Path
+) -> None:
+    log = tmp_path / "bad.log"
+    log.write_text("(1700000000.000000) vcan0 181#3302780005001100\nnonsense\n")
+    with pytest.raises(
+        bl.BusLoadError, match=r"bad\.log: not a candump -l line after 1 frames"
+    ):
+        bl.measure_log(str(log))
+    status, out, _ = run(capsys, str(log), "--json")
+    assert status == 2 and json.loads(out)["file"] == str(log)
+    empty = tmp_path / "empty.log"
+    empty.write_text("")
+    with pytest.raises(bl.BusLoadError, match="no data frames"):
+        bl.measure_log(str(empty))
+    one = tmp_path / "one.log"
+    one.write_text("(1700000000.000000) vcan0 181#3302780005001100\n")
+    with pytest.raises(bl.BusLoadError, match="same timestamp, no duration"):
+        bl.measure_log(str(one))
+
+
+def test_the_fixture_log_is_measured_as_counted_independently(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    # Count the fixture by hand: frames per id range (docs/can_protocol.md's frame table),
+    # worst-case bits from each frame's data length, time from the first to the last line.
+    kinds = {
+        0x180: "CTRL_STATUS",
+        0x200: "ACT_CMD",
+        0x700: "HEARTBEAT",
+        0x180 | 1: "LEG_FB",
+    }
+    frames: dict[str, int] = {}
+    worst: dict[str, int] = {}
+    times = []
+    for line in CRAWL_LOG.read_text(encoding="utf-8").splitlines():
+        stamp, _, frame = line.split()[:3]
+        times.append(float(stamp.strip("()")))
+        ident, data = frame.split("#")
+        i = int(ident, 16)
+        kind = (
+            kinds[0x180]
+            if i == 0x180
+            else kinds[0x181]
+            if i < 0x190
+            else kinds[i & 0x780]
+        )
+        frames[kind] = frames.get(kind, 0) + 1
+        worst[kind] = (
+            worst.get(kind, 0) + 47 + 4 * len(data) + (34 + 4 * len(data) - 1) // 4
+        )
+    d = run_json(capsys, str(CRAWL_LOG))
+    assert {k: v["frames"] for k, v in d["kinds"].items()} == frames
+    assert {k: v["worst_bits"] for k, v in d["kinds"].items()} == worst
+    seconds = max(times) - min(times)
+    assert d["duration_s"] == pytest.approx(seconds)
+    assert d["bus_load"] == pytest.approx(sum(worst.values()) / seconds / 500_000)
+    assert d["bus_load_exact"] < d["bus_load"]
+
+
+@pytest.mark.skipif(not HOST_SIM.exists(), reason="host_sim not built (make sim)")
+def test_the_doc_measurement_of_the_simulator_default_run(tmp_path: Path) -> None:
+    """The figures docs/can_protocol.md quotes for `host_sim --gait crawl --controller sync
+    --duration 30 --log run.log` (tau 6 s, 4 ms step: the simulator's defaults)."""
+    log = tmp_path / "run.log"
+    sim = subprocess.run(
+        [str(HOST_SIM), "--gait", "crawl", "--controller", "sync", "--duration", "30",
+         "--log", str(log), "--no-progress", "--json"],
+        capture_output=True, text=True, check=True,
+    )  # fmt: skip
+    summary = json.loads(sim.stdout)
+    assert summary["step_s"] == 0.004
+    assert summary.get("tau_s", summary.get("cycle_time_s")) == 6
+    load = bl.measure_log(str(log))
+    text = DOC.read_text(encoding="utf-8")
+    assert f"worst case: **{100 * load.bus_load('worst_bits'):.2f} %**" in text
+    assert f"exact stuffing: {100 * load.bus_load('exact_bits'):.2f} %" in text
+    for kind, m in load.kinds.items():
+        rate = f"{m.frames / load.duration_s:.1f}"
+        bps = f"{m.worst_bits / load.duration_s:,.0f}".replace(",", " ")
+        assert f"| {kind} | {rate} | {bps} |" in text, kind
+
+
+def test_the_command_module_imports_neither_cantools_nor_python_can() -> None:
+    code = (
+        "import sys, locomata.cmd_busload; "
+        "print(sorted(m for m in ('can', 'cantools', 'numpy') if m in sys.modules))"
+    )
+    out = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, check=True
+    )
+    assert out.stdout.strip() == "[]"
