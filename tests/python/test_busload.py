@@ -132,7 +132,7 @@ def test_busload_json_is_the_statement_in_si_units_and_fractions(
         39450 / 500_000
     )  # a fraction, not a percentage
     assert d["limit"] == 0.1
-    assert d["shortest_tau_s_under_limit"] == pytest.approx(14820 / 22900)
+    assert d["shortest_tau_s"] == pytest.approx(14820 / 22900)
     assert d["frame_rate_hz"] == pytest.approx(363.3, abs=0.05)
     assert [round(x["traffic_bps"]) for x in d["lines"]] == [
         13500, 9000, 7500, 2000, 1350, 1350, 4750
@@ -394,3 +394,28 @@ def test_the_command_module_imports_neither_cantools_nor_python_can() -> None:
         [sys.executable, "-c", code], capture_output=True, text=True, check=True
     )
     assert out.stdout.strip() == "[]"
+
+
+def _float_keys(doc: Any, key: str = "") -> list[str]:
+    """The keys of every float in ``doc`` (a list's floats under its key)."""
+    if isinstance(doc, float):
+        return [key]
+    if isinstance(doc, dict):
+        return [k2 for k, v in doc.items() for k2 in _float_keys(v, k)]
+    if isinstance(doc, list):
+        return [k2 for v in doc for k2 in _float_keys(v, key)]
+    return []
+
+
+def test_busload_json_follows_docs_json_md(capsys: pytest.CaptureFixture[str]) -> None:
+    # measured values: SI unit suffix; fractions 0..1 without one; never a percentage
+    for doc in (run_json(capsys), run_json(capsys, str(CRAWL_LOG))):
+        for key in _float_keys(doc):
+            assert key.endswith(("_s", "_hz", "_bps")) or key in {
+                "bus_load",
+                "bus_load_exact",
+                "limit",
+            }, key
+        text = json.dumps(doc)
+        assert "pct" not in text and "percent" not in text
+        assert 0 < doc["bus_load"] < 1

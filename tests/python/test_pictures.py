@@ -5,6 +5,7 @@ the labels, the ``%PDF-`` header.  Both picture writers: ``theory hildebrand --p
 
 from __future__ import annotations
 
+import json
 import struct
 import subprocess
 import sys
@@ -172,6 +173,24 @@ def test_diagram_svg_keeps_the_labels_as_text(
     assert {"leg 1 LF", "leg 2 RF", "leg 3 LH", "leg 4 RH"} <= set(texts)
     assert any(t.startswith("measured: beta 0.91") for t in texts)
     assert "Hildebrand's regions of regular symmetric gaits" in texts
+
+
+def test_diagram_json_names_its_times_in_seconds(
+    capsys: pytest.CaptureFixture[str], tmp_path: Path
+) -> None:
+    # docs/json.md: measured times carry _s; the point is (mean beta, phi_3), fractions
+    status, out, err = run(
+        capsys, "diagram", str(CRAWL_TABLE), "-o", str(tmp_path / "d.svg"), "--json"
+    )
+    assert status == 0, err
+    info = json.loads(out)
+    assert "tau" not in info and info["tau_s"] == pytest.approx(1.2, abs=0.01)
+    assert info["from_s"] < info["to_s"]
+    assert all(0 < x < 1 for x in info["point"])
+    status, out, _ = run(
+        capsys, "diagram", str(CRAWL_TABLE), "-o", str(tmp_path / "d.svg")
+    )
+    assert status == 0 and f"tau {info['tau_s']:.3f} s" in out
 
 
 def test_diagram_pdf_is_a_pdf(

@@ -30,7 +30,7 @@ def _fail(args: argparse.Namespace, message: str) -> int:
         doc: dict[str, Any] = {"error": message}
         if args.log is not None:
             doc["file"] = args.log
-        print(json.dumps(doc))
+        print(json.dumps(doc, indent=2))
     print(f"locomata: error: {message}", file=sys.stderr)
     return 2
 
@@ -89,7 +89,7 @@ def _model(args: argparse.Namespace) -> int:
             "traffic_bps": total,
             "bus_load": load,
             "limit": bl.LIMIT,
-            "shortest_tau_s_under_limit": None if math.isinf(limit_cycle) else limit_cycle,
+            "shortest_tau_s": None if math.isinf(limit_cycle) else limit_cycle,
         }
         print(json.dumps(doc, indent=2))
         return 0

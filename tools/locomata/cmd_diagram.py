@@ -40,7 +40,7 @@ def cmd_diagram(args: argparse.Namespace) -> int:
         print(
             f"wrote {info['output']}: {info['cycles_drawn']} cycles "
             f"{info['from_s']:.3f}-{info['to_s']:.3f} s of {','.join(info['matrix'])} "
-            f"(~{info['name']}, tau {info['tau']:.3f} s){where}"
+            f"(~{info['name']}, tau {info['tau_s']:.3f} s){where}"
         )
     return 0
 

@@ -160,7 +160,7 @@ def draw(
         "from_s": round(t0, 6),
         "to_s": round(t1, 6),
         "matrix": list(g.matrix),
-        "tau": tau,
+        "tau_s": tau,
         "name": name,
         "point": [round(point[0], 6), round(point[1], 6)] if point else None,
     }
