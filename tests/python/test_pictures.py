@@ -71,30 +71,25 @@ def test_hildebrand_dpi_sets_the_png_pixel_size(
     assert png_size(hildebrand(capsys, tmp_path / "h.png", "--dpi", "50")) == (500, 500)
 
 
-def test_hildebrand_svg_keeps_every_label_as_text(
+def test_hildebrand_svg_keeps_every_label_as_text_and_the_same_bytes(
     capsys: pytest.CaptureFixture[str], tmp_path: Path
 ) -> None:
-    texts = svg_texts(hildebrand(capsys, tmp_path / "h.svg"))
+    data = hildebrand(capsys, tmp_path / "a.svg")
+    texts = svg_texts(data)
     assert {str(n) for n in range(1, 45)} <= set(texts)  # the 44 gait numbers
     assert "duty factor beta (all legs)" in texts
     assert "Hildebrand phase h" in texts
+    assert hildebrand(capsys, tmp_path / "b.svg") == data  # no date, fixed ids
 
 
-def test_hildebrand_svg_is_the_same_bytes_every_time(
+def test_hildebrand_pdf_embeds_truetype_fonts_and_is_the_same_bytes(
     capsys: pytest.CaptureFixture[str], tmp_path: Path
 ) -> None:
-    assert hildebrand(capsys, tmp_path / "a.svg") == hildebrand(
-        capsys, tmp_path / "b.svg"
-    )
-
-
-def test_hildebrand_pdf_is_a_pdf_with_embedded_truetype_fonts(
-    capsys: pytest.CaptureFixture[str], tmp_path: Path
-) -> None:
-    data = hildebrand(capsys, tmp_path / "h.pdf")
+    data = hildebrand(capsys, tmp_path / "a.pdf")
     assert data[:5] == b"%PDF-"
     assert b"/FontFile2" in data  # pdf.fonttype 42
     assert data.rstrip().endswith(b"%%EOF")
+    assert hildebrand(capsys, tmp_path / "b.pdf") == data  # no creation date
 
 
 def test_the_suffix_is_matched_without_regard_to_case(

@@ -374,3 +374,24 @@ def test_classify_takes_decimal_durations(capsys: pytest.CaptureFixture[str]) ->
     )
     assert d["tau"] == "6/5" and d["durations"] == ["1/5", "1/10"] * 4
     assert d["regular"] is True and d["symmetric"] is True
+
+
+def test_the_tau_example_in_docs_theory_md_is_what_convert_prints(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    doc = (Path(__file__).resolve().parents[2] / "docs" / "theory.md").read_text(
+        "utf-8"
+    )
+    command = "$ locomata theory convert --beta 11/12,11/12,11/12,11/12 --phi 1/2,3/4,1/4 --tau 1.102\n"
+    shown = doc.split(command, 1)[1].split("```", 1)[0]
+    argv = command.split()[3:]
+    status, out, _ = run(capsys, *argv)
+    assert status == 0 and out == shown
+
+
+def test_convert_tau_24_0_is_whole(capsys: pytest.CaptureFixture[str]) -> None:
+    d = run_json(
+        capsys, "convert", "--beta", "11/12,11/12,11/12,11/12", "--phi", "1/2,3/4,1/4",
+        "--tau", "24.0",
+    )  # fmt: skip
+    assert d["tau"] == 24 and d["durations"] == [4, 2, 4, 2, 4, 2, 4, 2]
