@@ -395,3 +395,15 @@ def test_convert_tau_24_0_is_whole(capsys: pytest.CaptureFixture[str]) -> None:
         "--tau", "24.0",
     )  # fmt: skip
     assert d["tau"] == 24 and d["durations"] == [4, 2, 4, 2, 4, 2, 4, 2]
+
+
+def test_beta_and_phi_take_decimals_exactly(capsys: pytest.CaptureFixture[str]) -> None:
+    decimal = run_json(
+        capsys, "convert", "--beta", "0.75,0.75,0.75,0.75", "--phi", "0.5,0.25,0.75",
+        "--tau", "1.2",
+    )  # fmt: skip
+    fraction = run_json(capsys, "convert", *CRAWL34, "--tau", "6/5")
+    assert decimal == fraction
+    # 0.1 is 1/10 exactly (not the binary float 0.1000000000000000055...)
+    d = run_json(capsys, "convert", "--beta", "0.9,0.9", "--phi", "0.5")
+    assert d["beta"] == ["9/10", "9/10"] and d["smallest_whole_tau"] == 10
