@@ -123,11 +123,12 @@ def test_hildebrand_refuses_another_suffix_and_writes_nothing(
 def test_a_dpi_outside_its_range_exits_2(
     capsys: pytest.CaptureFixture[str], tmp_path: Path, dpi: str, needle: str
 ) -> None:
-    with pytest.raises(SystemExit) as info:
-        cli.main(
-            ["theory", "hildebrand", "--plot", str(tmp_path / "h.png"), "--dpi", dpi]
-        )
-    assert info.value.code == 2
+    argv = ["theory", "hildebrand", "--plot", str(tmp_path / "h.png"), "--dpi", dpi]
+    try:  # argparse's own error: exit status 2, returned or raised as SystemExit
+        status = cli.main(argv)
+    except SystemExit as exc:
+        status = exc.code
+    assert status == 2
     err = capsys.readouterr().err
     assert "--dpi" in err and needle in err
 
