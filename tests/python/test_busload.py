@@ -419,3 +419,38 @@ def test_busload_json_follows_docs_json_md(capsys: pytest.CaptureFixture[str]) -
         text = json.dumps(doc)
         assert "pct" not in text and "percent" not in text
         assert 0 < doc["bus_load"] < 1
+
+
+@pytest.mark.parametrize("suffix", [".asc", ".blf", ".csv", ".trc"])
+def test_python_can_formats_are_measured_like_the_candump_log(
+    capsys: pytest.CaptureFixture[str], tmp_path: Path, suffix: str
+) -> None:
+    import can
+
+    # the first 200 frames of the fixture, written by python-can's own writer for the format
+    with can.CanutilsLogReader(str(CRAWL_LOG)) as reader:
+        msgs = [m for _, m in zip(range(200), reader, strict=False)]
+    candump = tmp_path / "part.log"
+    candump.write_text(
+        "".join(CRAWL_LOG.read_text(encoding="utf-8").splitlines(keepends=True)[:200]),
+        encoding="utf-8",
+    )
+    path = tmp_path / f"part{suffix}"
+    with can.Logger(str(path)) as writer:
+        for m in msgs:
+            writer.on_message_received(m)
+    want = run_json(capsys, str(candump))
+    got = run_json(capsys, str(path))
+    assert got["kinds"] == want["kinds"]
+    assert got["duration_s"] == pytest.approx(want["duration_s"], abs=1e-3)
+
+
+def test_a_bad_binary_log_or_a_directory_is_an_error_naming_it(
+    capsys: pytest.CaptureFixture[str], tmp_path: Path
+) -> None:
+    blf = tmp_path / "bad.blf"
+    blf.write_bytes(b"not a BLF file at all")
+    status, _, err = run(capsys, str(blf))
+    assert status == 2 and f"{blf}: cannot be read as a .blf log" in err
+    status, _, err = run(capsys, str(tmp_path))
+    assert status == 2 and f"{tmp_path}: not a file" in err

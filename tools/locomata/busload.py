@@ -251,53 +251,78 @@ class LogLoad:
         return self.traffic_bps(attr) / BITRATE_BPS
 
 
+#: Suffixes python-can's LogReader reads in their own format; any other file is read as a
+#: candump ``-l`` log.
+PYTHON_CAN_SUFFIXES = (".asc", ".blf", ".csv", ".trc")
+
+
+def _count(load: LogLoad, frame_id: int, extended: bool, data: bytes) -> None:
+    """Add one data frame to its message kind's counts."""
+    info = None if extended else dbc.frame_info(frame_id)
+    kind = load.kinds.setdefault(info.kind if info else "other", Measured())
+    kind.frames += 1
+    if extended:
+        worst = worst_case_bits_extended(len(data))
+        kind.worst_bits += worst
+        kind.exact_bits += worst  # no exact count for extended frames
+    else:
+        kind.worst_bits += worst_case_bits(len(data))
+        kind.exact_bits += actual_bits(frame_id, data)
+
+
 def measure_log(path: str) -> LogLoad:
-    """Count every data frame of a ``candump -l`` log (read with python-can) by message
-    kind, with worst-case and exact (real bits, real stuffing) lengths.
+    """Count every data frame of a log by message kind, with worst-case and exact (real
+    bits, real stuffing) lengths.  The log is read with python-can: a candump ``-l`` log
+    (``.log`` or any suffix but those of :data:`PYTHON_CAN_SUFFIXES`), or ASC, BLF, CSV,
+    TRC by suffix.
 
     Raises :class:`BusLoadError` naming the file (and, for a malformed line, how many frames
     were read before it) when the log cannot be read, holds no data frame or spans no time.
     """
     import can  # python-can: only when a log is measured
 
-    if not Path(path).is_file():
+    p = Path(path)
+    if not p.exists():
         raise BusLoadError(f"{path}: no such file")
+    if not p.is_file():
+        raise BusLoadError(f"{path}: not a file")
     first: float | None = None
     last = 0.0
     load = LogLoad(path, 0.0)
     read = 0
+    candump = p.suffix.lower() not in PYTHON_CAN_SUFFIXES
+    what = "a candump -l line" if candump else "a readable record"
     try:
-        for msg in can.CanutilsLogReader(path):
-            read += 1
-            skip = (
-                "error"
-                if msg.is_error_frame
-                else "remote"
-                if msg.is_remote_frame
-                else "can_fd"
-                if msg.is_fd or len(msg.data) > 8
-                else None
-            )
-            if skip is not None:
-                load.not_counted[skip] = load.not_counted.get(skip, 0) + 1
-                continue
-            first = msg.timestamp if first is None else first
-            last = msg.timestamp
-            data = bytes(msg.data)
-            info = None if msg.is_extended_id else dbc.frame_info(msg.arbitration_id)
-            kind = load.kinds.setdefault(info.kind if info else "other", Measured())
-            kind.frames += 1
-            if msg.is_extended_id:
-                worst = worst_case_bits_extended(len(data))
-                kind.worst_bits += worst
-                kind.exact_bits += worst  # no exact count for extended frames
-            else:
-                kind.worst_bits += worst_case_bits(len(data))
-                kind.exact_bits += actual_bits(msg.arbitration_id, data)
+        reader = can.CanutilsLogReader(path) if candump else can.LogReader(path)
     except OSError as exc:
         raise BusLoadError(f"{path}: {exc.strerror or exc}") from exc
-    except (ValueError, IndexError) as exc:
-        raise BusLoadError(f"{path}: not a candump -l line after {read} frames ({exc})") from exc
+    except Exception as exc:  # python-can's readers raise many kinds on a bad header
+        raise BusLoadError(
+            f"{path}: cannot be read as a {p.suffix or 'candump'} log ({exc})"
+        ) from exc
+    with reader:
+        try:
+            for msg in reader:
+                read += 1
+                skip = (
+                    "error"
+                    if msg.is_error_frame
+                    else "remote"
+                    if msg.is_remote_frame
+                    else "can_fd"
+                    if msg.is_fd or len(msg.data) > 8
+                    else None
+                )
+                if skip is not None:
+                    load.not_counted[skip] = load.not_counted.get(skip, 0) + 1
+                    continue
+                first = msg.timestamp if first is None else first
+                last = msg.timestamp
+                _count(load, msg.arbitration_id, msg.is_extended_id, bytes(msg.data))
+        except OSError as exc:
+            raise BusLoadError(f"{path}: {exc.strerror or exc}") from exc
+        except Exception as exc:  # python-can: ValueError, IndexError, struct.error, ...
+            raise BusLoadError(f"{path}: not {what} after {read} frames ({exc})") from exc
     if first is None:
         raise BusLoadError(f"{path}: no data frames")
     load.duration_s = last - first

@@ -181,13 +181,18 @@ def register(sub: Any) -> None:
         "locomata protocol at 500 kbit/s for a crawl of K legs with cycle time tau: the "
         "periodic frames (DBC GenMsgCycleTime) and every state change of a crawl cycle as a "
         "frame of its own, and the shortest crawl cycle that stays under the 10 % limit. "
-        "With LOG (candump -l, read with python-can): every data frame counted by message "
+        "With LOG (read with python-can: a candump -l log, or .asc, .blf, .csv, .trc by "
+        "suffix): every data frame counted by message "
         "kind, with worst-case and exact (real bits, real stuffing) lengths; error, remote "
         "and CAN FD frames are counted but not in the load. Numbers in seconds take decimals "
         "or p/q. See docs/can_protocol.md, 'Bus load'. Exit status 2 for bad input.",
     )
     p.add_argument(
-        "log", nargs="?", metavar="LOG", help="a candump -l log to measure (default: the model)"
+        "log",
+        nargs="?",
+        metavar="LOG",
+        help="a log to measure: candump -l (any suffix but .asc, .blf, .csv, .trc, which "
+        "python-can reads in their own format); without LOG: the model",
     )
     p.add_argument(
         "--legs",
