@@ -454,3 +454,19 @@ def test_a_bad_binary_log_or_a_directory_is_an_error_naming_it(
     assert status == 2 and f"{blf}: cannot be read as a .blf log" in err
     status, _, err = run(capsys, str(tmp_path))
     assert status == 2 and f"{tmp_path}: not a file" in err
+
+
+def test_the_busload_examples_in_the_doc_print_what_it_shows(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    block = DOC.read_text(encoding="utf-8").split("```\n$ locomata busload\n", 1)[1]
+    block = "$ locomata busload\n" + block.split("```", 1)[0]
+    examples = [e for e in block.split("$ ") if e]
+    assert len(examples) == 3
+    for example in examples:
+        command, shown = example.split("\n", 1)
+        argv = command.split()
+        tail = argv[-3:] == ["|", "tail", "-1"]
+        status, out, _ = run(capsys, *argv[2 : -3 if tail else None])
+        assert status == 0
+        assert (out.splitlines()[-1] + "\n" if tail else out) == shown, command

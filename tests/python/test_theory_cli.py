@@ -299,7 +299,7 @@ def test_convert_tau_6_5_and_1_2_print_the_same_bytes(
         "  2  0100  3/10\n"
         "  3  0001  3/10\n"
         "  4  1000  3/10\n"
-        "tau = 6/5 (smallest whole tau: 4)\n"
+        "tau = 6/5 (smallest whole: 4)\n"
     )
 
 
@@ -324,7 +324,7 @@ def test_convert_a_biologists_tau_of_1_102_s(
     )  # fmt: skip
     assert status == 0
     assert "  2  0001  551/6000\n" in out
-    assert out.endswith("tau = 551/500 (smallest whole tau: 12)\n")
+    assert out.endswith("tau = 551/500 (smallest whole: 12)\n")
 
 
 def test_convert_a_whole_tau_written_as_a_decimal_gives_integer_durations(

@@ -164,7 +164,7 @@ def _convert(args: argparse.Namespace) -> int:
         lines = [f"{'row':>3}  {'G':<{f.legs}}  t"]
         for r, (s, t) in enumerate(zip(u.matrix.strings(), u.durations, strict=True)):
             lines.append(f"{r + 1:>3}  {s}  {frac_str(t)}")
-        lines.append(f"tau = {frac_str(tau)} (smallest whole tau: {f.min_whole_tau()})")
+        lines.append(f"tau = {frac_str(tau)} (smallest whole: {f.min_whole_tau()})")
         return "\n".join(lines) + "\n"
 
     return _emit(args, data, table)
