@@ -391,7 +391,7 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     p = subparsers.add_parser(
         "theory",
         help="McGhee's gait theory, exact: convert, classify, enumerate, hildebrand, catalog",
-        description="McGhee's 1968 gait theory with exact fractions. Numbers are p/q or "
+        description="McGhee's 1968 gait theory with exact fractions. Numbers are p/q, decimals or "
         "integers. See docs/theory.md.",
     )
     sub = p.add_subparsers(dest="theory_command", metavar="SUBCOMMAND")
