@@ -102,6 +102,8 @@ __attribute__((noinline)) static void ctrl_step(const lm_leg_feedback *fb, uint3
     case LM_CTRL_ASYNC_ROBUST:
         lm_async_step(&ctrl.async, fb, t, out);
         return;
+    case LM_CTRL_KIND_COUNT:
+        return;
     }
 }
 
@@ -158,6 +160,8 @@ static int run_controller(const lm_gait *g, uint32_t warm_steps, uint32_t window
         e = lm_async_init(&ctrl.async, g, &c, T0, NULL);
         break;
     }
+    case LM_CTRL_KIND_COUNT:
+        return 2;
     }
     if (e != LM_OK) {
         BENCH_LOG("bench_firmware: controller init: %s\n", lm_err_name(e));

@@ -14,6 +14,49 @@
 #include <stdint.h>
 
 /* ---------------------------------------------------------------------------------------- */
+/* Every enum this file casts to or from a wire byte, against the protocol's values
+ * (can_proto.h, "Wire values"; docs/can_protocol.md).  The range checks below rely on them. */
+
+_Static_assert(LM_JOINT_LOCKED == LM_CAN_JOINT_LOCKED, "lm_joint_cmd LOCKED is wire value 0");
+_Static_assert(LM_JOINT_FORWARD == LM_CAN_JOINT_FORWARD, "lm_joint_cmd FORWARD is wire value 1");
+_Static_assert(LM_JOINT_REARWARD == LM_CAN_JOINT_REARWARD, "lm_joint_cmd REARWARD is wire value 2");
+
+_Static_assert(LM_CTRL_SYNC == LM_CAN_CONTROLLER_SYNC, "lm_ctrl_kind SYNC is wire value 0");
+_Static_assert(LM_CTRL_COMBINATIONAL == LM_CAN_CONTROLLER_COMBINATIONAL,
+               "lm_ctrl_kind COMBINATIONAL is wire value 1");
+_Static_assert(LM_CTRL_ASYNC == LM_CAN_CONTROLLER_ASYNC, "lm_ctrl_kind ASYNC is wire value 2");
+_Static_assert(LM_CTRL_ASYNC_ROBUST == LM_CAN_CONTROLLER_ASYNC_ROBUST,
+               "lm_ctrl_kind ASYNC_ROBUST is wire value 3");
+_Static_assert(LM_CTRL_KIND_COUNT == LM_CAN_CONTROLLER_COUNT,
+               "every controller kind has a wire value, and no more");
+
+_Static_assert(LM_FAULT_NONE == 0, "fault code 0 is no fault (never sent)");
+_Static_assert(LM_FAULT_STOP_COMMANDED == LM_CAN_FAULT_STOP_COMMANDED, "fault code 1");
+_Static_assert(LM_FAULT_FEEDBACK_TIMEOUT == LM_CAN_FAULT_FEEDBACK_TIMEOUT, "fault code 2");
+_Static_assert(LM_FAULT_HEARTBEAT_TIMEOUT == LM_CAN_FAULT_HEARTBEAT_TIMEOUT, "fault code 3");
+_Static_assert(LM_FAULT_H3_WITHOUT_H2 == LM_CAN_FAULT_H3_WITHOUT_H2, "fault code 4");
+_Static_assert(LM_FAULT_HBITS_BACKWARDS == LM_CAN_FAULT_HBITS_BACKWARDS, "fault code 5");
+_Static_assert(LM_FAULT_TRANSFER_TIMEOUT == LM_CAN_FAULT_TRANSFER_TIMEOUT, "fault code 6");
+_Static_assert(LM_FAULT_TRANSFER_TOO_SHORT == LM_CAN_FAULT_TRANSFER_TOO_SHORT, "fault code 7");
+_Static_assert(LM_FAULT_KNEE_TIMEOUT == LM_CAN_FAULT_KNEE_TIMEOUT, "fault code 8");
+_Static_assert(LM_FAULT_SEQUENCE == LM_CAN_FAULT_SEQUENCE, "fault code 9");
+_Static_assert(LM_FAULT_BAD_CONFIG == LM_CAN_FAULT_BAD_CONFIG, "fault code 10");
+_Static_assert(LM_FAULT_COMMAND_TIMEOUT == LM_CAN_FAULT_COMMAND_TIMEOUT, "fault code 11");
+_Static_assert(LM_FAULT_BUS_TX == LM_CAN_FAULT_BUS_TX, "fault code 12");
+_Static_assert(LM_FAULT_COUNT == LM_CAN_FAULT_CODE_COUNT, "every fault code has a wire value");
+_Static_assert(LM_FAULT_COUNT <= 16, "every fault code has its bit in the 16-bit active masks");
+
+/* The protocol's own enums (can_proto.h), written as bytes: the values the DBC tables give. */
+_Static_assert(LM_CAN_CMD_START == 1 && LM_CAN_CMD_STOP == 2 && LM_CAN_CMD_CLEAR_FAULT == 3 &&
+                   LM_CAN_CMD_SELECT == 4 && LM_CAN_CMD_SET_CYCLE == 5,
+               "CTRL_CMD command codes are the contiguous wire values 1..5");
+_Static_assert(LM_CAN_CTRL_IDLE == 0 && LM_CAN_CTRL_RUNNING == 1 && LM_CAN_CTRL_SAFE == 2,
+               "CTRL_STATUS states are the wire values 0..2");
+_Static_assert(LM_CAN_NODE_BOOT == 0 && LM_CAN_NODE_OPERATIONAL == 1 &&
+                   LM_CAN_NODE_STOPPED == 2 && LM_CAN_NODE_SAFE == 3,
+               "node states (HEARTBEAT byte 0, FAULT byte 6) are the wire values 0..3");
+
+/* ---------------------------------------------------------------------------------------- */
 /* Little-endian field access. */
 
 static uint16_t get_u16(const uint8_t *p)
@@ -65,7 +108,7 @@ static bool command_ok(unsigned v)
 
 static bool ctrl_kind_ok(unsigned v)
 {
-    return v <= (unsigned)LM_CTRL_ASYNC_ROBUST;
+    return v < (unsigned)LM_CTRL_KIND_COUNT;
 }
 
 static bool ctrl_state_ok(unsigned v)

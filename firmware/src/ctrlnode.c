@@ -8,6 +8,17 @@
 
 #include "locomata/gait_catalog.h"
 
+/* CTRL_STATUS's state byte is the supervisor's state, cast (send_status); the CTRL_CMD
+ * commands the supervisor acts on keep their wire values. */
+_Static_assert((int)LM_SAFETY_IDLE == (int)LM_CAN_CTRL_IDLE &&
+                   (int)LM_SAFETY_RUNNING == (int)LM_CAN_CTRL_RUNNING &&
+                   (int)LM_SAFETY_SAFE == (int)LM_CAN_CTRL_SAFE && LM_SAFETY_STATE_COUNT == 3u,
+               "lm_safety_state values are CTRL_STATUS's state wire values");
+_Static_assert((int)LM_SAFETY_CMD_START == (int)LM_CAN_CMD_START &&
+                   (int)LM_SAFETY_CMD_STOP == (int)LM_CAN_CMD_STOP &&
+                   (int)LM_SAFETY_CMD_CLEAR_FAULT == (int)LM_CAN_CMD_CLEAR_FAULT,
+               "lm_safety_cmd values are CTRL_CMD's command wire values");
+
 /* ---- the selected controller, behind one small interface ------------------------------- */
 
 static lm_err ctrl_init(lm_ctrlnode_ctrl *c, lm_ctrl_kind kind, const lm_gait *g, uint32_t cycle_us,
@@ -24,6 +35,8 @@ static lm_err ctrl_init(lm_ctrlnode_ctrl *c, lm_ctrl_kind kind, const lm_gait *g
         lm_async_default_config(&ac, kind);
         return lm_async_init(&c->async, g, &ac, now_us, NULL);
     }
+    case LM_CTRL_KIND_COUNT:
+        break;
     }
     return LM_E_CTRLNODE_UNKNOWN_CONTROLLER;
 }
@@ -42,6 +55,8 @@ static void ctrl_step(lm_ctrlnode_ctrl *c, lm_ctrl_kind kind, const lm_leg_feedb
     case LM_CTRL_ASYNC_ROBUST:
         lm_async_step(&c->async, fb, now_us, out);
         return;
+    case LM_CTRL_KIND_COUNT:
+        return;
     }
 }
 
@@ -56,6 +71,8 @@ static lm_err ctrl_set_cycle(lm_ctrlnode_ctrl *c, lm_ctrl_kind kind, uint32_t cy
     case LM_CTRL_ASYNC:
     case LM_CTRL_ASYNC_ROBUST:
         return LM_OK;  /* no clock: the rate is the legs' own */
+    case LM_CTRL_KIND_COUNT:
+        break;
     }
     return LM_E_CTRLNODE_UNKNOWN_CONTROLLER;
 }

@@ -85,6 +85,8 @@ const char *sim_ctrl_name(lm_ctrl_kind k)
         return "async";
     case LM_CTRL_ASYNC_ROBUST:
         return "async_robust";
+    case LM_CTRL_KIND_COUNT:
+        break;
     }
     return "?";
 }

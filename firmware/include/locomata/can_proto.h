@@ -110,6 +110,37 @@ extern "C" {
 /** Bits of a 16-bit active-faults field that may be set: one per code 1..LM_FAULT_COUNT-1. */
 #define LM_CAN_FAULT_MASK_VALID ((uint16_t)(((1u << (unsigned)LM_FAULT_COUNT) - 1u) & ~1u))
 
+/**
+ * @name Wire values of the fields whose C enum lives in another header
+ * The protocol's numbers (docs/can_protocol.md; the DBC's value tables).  lm_joint_cmd
+ * (leg.h), lm_ctrl_kind (controller.h) and lm_fault_code (faults.h) are cast to and from
+ * these bytes; can_codec.c checks every enumerator against them with _Static_assert, so
+ * renumbering an enum cannot change the protocol unnoticed.
+ */
+/** @{ */
+#define LM_CAN_JOINT_LOCKED 0u             /**< ACT_CMD / LEG_FB 2-bit joint field: hold */
+#define LM_CAN_JOINT_FORWARD 1u            /**< rotate forward (knee: raise the foot) */
+#define LM_CAN_JOINT_REARWARD 2u           /**< rotate rearward (knee: lower the foot); 3 invalid */
+#define LM_CAN_CONTROLLER_SYNC 0u          /**< CTRL_CMD byte 2, CTRL_STATUS byte 1 */
+#define LM_CAN_CONTROLLER_COMBINATIONAL 1u /**< combinational controller */
+#define LM_CAN_CONTROLLER_ASYNC 2u         /**< asynchronous controller */
+#define LM_CAN_CONTROLLER_ASYNC_ROBUST 3u  /**< robust asynchronous controller */
+#define LM_CAN_CONTROLLER_COUNT 4u         /**< controller values are 0..3; 4..255 rejected */
+#define LM_CAN_FAULT_STOP_COMMANDED 1u     /**< FAULT byte 0; bit 1 of an active mask */
+#define LM_CAN_FAULT_FEEDBACK_TIMEOUT 2u   /**< code 2 */
+#define LM_CAN_FAULT_HEARTBEAT_TIMEOUT 3u  /**< code 3 */
+#define LM_CAN_FAULT_H3_WITHOUT_H2 4u      /**< code 4 */
+#define LM_CAN_FAULT_HBITS_BACKWARDS 5u    /**< code 5 */
+#define LM_CAN_FAULT_TRANSFER_TIMEOUT 6u   /**< code 6 */
+#define LM_CAN_FAULT_TRANSFER_TOO_SHORT 7u /**< code 7 */
+#define LM_CAN_FAULT_KNEE_TIMEOUT 8u       /**< code 8 */
+#define LM_CAN_FAULT_SEQUENCE 9u           /**< code 9 */
+#define LM_CAN_FAULT_BAD_CONFIG 10u        /**< code 10 */
+#define LM_CAN_FAULT_COMMAND_TIMEOUT 11u   /**< code 11 */
+#define LM_CAN_FAULT_BUS_TX 12u            /**< code 12 */
+#define LM_CAN_FAULT_CODE_COUNT 13u        /**< codes are 1..12; 0 and 13..255 rejected */
+/** @} */
+
 /* ---------------------------------------------------------------------------------------- */
 /** CTRL_CMD command codes (byte 0).  Wire values. */
 typedef enum {

@@ -17,12 +17,17 @@
 extern "C" {
 #endif
 
-/** Which controller; values are the wire values of CTRL_CMD's `controller` field. */
+/**
+ * Which controller; values are the wire values of CTRL_CMD's and CTRL_STATUS's `controller`
+ * field (LM_CAN_CONTROLLER_* in can_proto.h; the codec checks them with _Static_assert).
+ * LM_CTRL_KIND_COUNT follows the last kind: a value v is a kind iff v < LM_CTRL_KIND_COUNT.
+ */
 typedef enum {
     LM_CTRL_SYNC = 0,           /**< shift-register synchronous controller (Fig. 3) */
     LM_CTRL_COMBINATIONAL = 1,  /**< memoryless next-state table, Markov gaits only */
     LM_CTRL_ASYNC = 2,          /**< asynchronous h-bit controller (Fig. 4) */
-    LM_CTRL_ASYNC_ROBUST = 3    /**< the "slightly more complicated" asynchronous controller */
+    LM_CTRL_ASYNC_ROBUST = 3,   /**< the "slightly more complicated" asynchronous controller */
+    LM_CTRL_KIND_COUNT          /**< number of kinds (4); not a kind, never on the wire */
 } lm_ctrl_kind;
 
 /** One step's result. */

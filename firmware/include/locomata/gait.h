@@ -21,6 +21,8 @@
 #include <stdbool.h>
 #include <stdint.h>
 
+#include "locomata/err.h"
+
 #ifdef __cplusplus
 extern "C" {
 #endif
@@ -32,38 +34,6 @@ extern "C" {
 
 /** A row of a gait matrix: bit (i-1) is leg i's state, 1 = transfer. */
 typedef uint8_t lm_row;
-
-/** Project error type: 0 = OK, a distinct negative value per cause. */
-typedef enum {
-    LM_OK = 0,
-    LM_E_LEGS_RANGE = -1,          /**< k outside 1..LM_GAIT_MAX_LEGS */
-    LM_E_ROWS_RANGE = -2,          /**< n == 0 or n > 2k (Theorem 2) */
-    LM_E_ROW_BITS = -3,            /**< a row has a bit set for a leg >= k */
-    LM_E_LEG_NEVER_CHANGES = -4,   /**< a leg is constant over the cycle (Definition 3) */
-    LM_E_LEG_CHANGES_TWICE = -5,   /**< a leg changes 0->1 (and 1->0) more than once */
-    LM_E_EQUAL_NEIGHBOURS = -6,    /**< two successive rows are equal (first follows last) */
-    LM_E_ZERO_DURATION = -7,       /**< a row duration is 0 */
-    LM_E_NOT_REPRESENTABLE = -8,   /**< a gait formula does not fall on whole ticks */
-    LM_E_OVERFLOW = -9,            /**< an intermediate exceeds the integer range */
-    LM_E_BAD_FORMULA = -10,        /**< beta outside (0,1), phi outside [0,1), den 0 */
-    LM_E_NOT_MARKOV = -11,         /**< a state has two different predecessors */
-    LM_E_NOT_A_ROW = -12,          /**< the state asked about is not a row of the gait */
-    LM_E_NULL = -13,               /**< a required pointer is NULL */
-    /* CAN codec (can_proto.h), block -32..-39 */
-    LM_E_CAN_LENGTH = -32,         /**< frame dlc differs from the message's length */
-    LM_E_CAN_UNKNOWN_ID = -33,     /**< id not in the frame set / not a message kind */
-    LM_E_CAN_RANGE = -34,          /**< a field or node id outside its range */
-    /* Synchronous controllers' timing (tickgen.h), block -40..-47 */
-    LM_E_CYCLE_RANGE = -40,        /**< cycle time outside tau..LM_TICKGEN_CYCLE_MAX_US us */
-    /* asynchronous controller (async.h), block -48..-55 */
-    LM_E_ASYNC_KIND = -48,         /**< controller kind is not ASYNC or ASYNC_ROBUST */
-    LM_E_ASYNC_LEGS = -49,         /**< fewer than 2 legs: no leg can mark another's landing */
-    LM_E_ASYNC_NOT_CONNECTED = -50, /**< two legs change at once (Definition 14) */
-    LM_E_ASYNC_NO_SENSOR = -51,    /**< the leg that landed before leg j is raised when j lands */
-    /* Controller application (ctrlnode.h), block -64..-71 */
-    LM_E_CTRLNODE_UNKNOWN_GAIT = -64,   /**< no catalog entry with this gait id */
-    LM_E_CTRLNODE_UNKNOWN_CONTROLLER = -65 /**< not an lm_ctrl_kind value */
-} lm_err;
 
 /** A gait realization {G, t} (Definition 6). */
 typedef struct {
@@ -100,9 +70,6 @@ typedef struct {
  *         LM_E_LEG_NEVER_CHANGES, LM_E_LEG_CHANGES_TWICE.
  */
 lm_err lm_gait_validate(const lm_gait *g, lm_gait_where *where);
-
-/** A short constant English name for an error ("leg never changes", ...). */
-const char *lm_err_name(lm_err e);
 
 /** True when g is in canonical form: row 0 has leg 1 = 0 and row n-1 has leg 1 = 1. */
 bool lm_gait_is_canonical(const lm_gait *g);

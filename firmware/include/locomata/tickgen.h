@@ -26,7 +26,7 @@
 #include <stdbool.h>
 #include <stdint.h>
 
-#include "locomata/gait.h"
+#include "locomata/err.h"
 
 #ifdef __cplusplus
 extern "C" {
