@@ -121,11 +121,6 @@ static void add_literal(lm_async_state *s, uint8_t leg, lm_async_signal sig, boo
     s->literals++;
 }
 
-static uint8_t hbit_level(const lm_leg_feedback *fb)
-{
-    return (uint8_t)((fb->h1 ? 1u : 0u) + (fb->h2 ? 1u : 0u) + (fb->h3 ? 1u : 0u));
-}
-
 static lm_joint_cmd hip_of(const lm_async_state *s, uint8_t leg)
 {
     lm_row b = bit_of(leg);
@@ -323,11 +318,11 @@ static void supervise(lm_async *c, const lm_leg_feedback fb[LM_GAIT_MAX_LEGS], u
     for (uint8_t i = 1; i <= c->legs; i++) {
         const lm_leg_feedback *f = &fb[i - 1u];
         lm_async_leg *l = &c->leg[i - 1u];
-        if ((f->h3 && !f->h2) || (f->h2 && !f->h1)) {
+        if (!lm_leg_hbits_plausible(f)) {
             note_fault(faults, fault_leg, LM_FAULT_H3_WITHOUT_H2, i);
             continue;
         }
-        uint8_t lvl = hbit_level(f);
+        uint8_t lvl = lm_leg_hbit_level(f);
         if (!l->extreme_valid) {
             l->extreme = lvl;
             l->extreme_valid = true;
@@ -403,7 +398,7 @@ void lm_async_step(lm_async *c, const lm_leg_feedback fb[LM_GAIT_MAX_LEGS], uint
                  * transfer began) is checked where it matters: when support is commanded,
                  * the hip must read h1'h2'h3'.  ROBUST waited for exactly that. */
                 take = c->cfg.kind == LM_CTRL_ASYNC_ROBUST ||
-                       hbit_level(&fb[st->leg - 1u]) == 0u;
+                       lm_leg_at_forward_limit(&fb[st->leg - 1u]);
                 if (!take) {
                     note_fault(&faults, &fault_leg, LM_FAULT_TRANSFER_TOO_SHORT, st->leg);
                 }

@@ -84,7 +84,7 @@ bool lm_legseq_is_support(lm_legseq_state st)
  * feedback shows the effect of the previous step's command). */
 static void legseq_check_hbits(lm_legseq *s, const lm_leg_feedback *fb, uint32_t *faults)
 {
-    bool implausible = (fb->h3 && !fb->h2) || (fb->h2 && !fb->h1);
+    bool implausible = !lm_leg_hbits_plausible(fb);
     if (implausible) {
         if (!s->prev_implausible) {
             *faults |= LM_FAULT_BIT(LM_FAULT_H3_WITHOUT_H2);
@@ -93,7 +93,7 @@ static void legseq_check_hbits(lm_legseq *s, const lm_leg_feedback *fb, uint32_t
         return; /* no level can be read from an impossible pattern */
     }
     s->prev_implausible = false;
-    uint8_t level = (uint8_t)((fb->h1 ? 1u : 0u) + (fb->h2 ? 1u : 0u) + (fb->h3 ? 1u : 0u));
+    uint8_t level = lm_leg_hbit_level(fb);
     if (s->have_prev_level && s->state == LM_LEGSEQ_SUPPORT_PUSHING && level < s->prev_level) {
         /* driven rearward, yet the hip went forward past a threshold */
         *faults |= LM_FAULT_BIT(LM_FAULT_HBITS_BACKWARDS);
@@ -120,11 +120,6 @@ static void legseq_check_transfer_timeout(lm_legseq *s, uint32_t now_us, uint32_
         s->transfer_timeout_reported = true;
         *faults |= LM_FAULT_BIT(LM_FAULT_TRANSFER_TIMEOUT);
     }
-}
-
-static bool at_forward_limit(const lm_leg_feedback *fb)
-{
-    return !fb->h1 && !fb->h2 && !fb->h3;
 }
 
 lm_leg_cmd lm_legseq_step(lm_legseq *s, bool transfer, const lm_leg_feedback *fb,
@@ -173,7 +168,7 @@ lm_leg_cmd lm_legseq_step(lm_legseq *s, bool transfer, const lm_leg_feedback *fb
         if (!transfer) {
             *faults |= LM_FAULT_BIT(LM_FAULT_TRANSFER_TOO_SHORT);
             legseq_enter(s, LM_LEGSEQ_SUPPORT_LOWERING, now_us);
-        } else if (at_forward_limit(fb)) {
+        } else if (lm_leg_at_forward_limit(fb)) {
             legseq_enter(s, LM_LEGSEQ_TRANSFER_LOCKED, now_us);
         } else {
             legseq_check_transfer_timeout(s, now_us, faults);

@@ -53,22 +53,6 @@ void lm_safety_default_config(lm_safety_config *c, uint8_t legs)
     c->transfer_timeout_us = LM_SAFETY_TRANSFER_TIMEOUT_US;
 }
 
-uint8_t lm_safety_hbit_pattern(const lm_leg_feedback *fb)
-{
-    return (uint8_t)((fb->h1 ? 1u : 0u) | (fb->h2 ? 2u : 0u) | (fb->h3 ? 4u : 0u));
-}
-
-uint8_t lm_safety_hbit_level(const lm_leg_feedback *fb)
-{
-    return (uint8_t)((fb->h1 ? 1u : 0u) + (fb->h2 ? 1u : 0u) + (fb->h3 ? 1u : 0u));
-}
-
-/* The switches are passed in order h1, h2, h3 going rearward: h2 implies h1, h3 implies h2. */
-static bool hbits_possible(const lm_leg_feedback *fb)
-{
-    return !((fb->h3 && !fb->h2) || (fb->h2 && !fb->h1));
-}
-
 static uint16_t us_to_ms_sat(uint32_t us)
 {
     uint32_t ms = us / 1000u;
@@ -188,7 +172,7 @@ static void rereport_causes(lm_safety *s, uint32_t now_us)
             queue_report(s, LM_FAULT_HEARTBEAT_TIMEOUT, leg, us_to_ms_sat(now_us - l->last_hb_us));
         }
         if (l->implausible) {
-            queue_report(s, LM_FAULT_H3_WITHOUT_H2, leg, lm_safety_hbit_pattern(&l->fb));
+            queue_report(s, LM_FAULT_H3_WITHOUT_H2, leg, lm_leg_hbit_pattern(&l->fb));
         }
     }
 }
@@ -258,13 +242,13 @@ void lm_safety_feedback(lm_safety *s, uint8_t leg, const lm_leg_feedback *fb,
     l->last_fb_us = now_us;
     l->fb_stale = false;
 
-    l->implausible = !hbits_possible(fb);
+    l->implausible = !lm_leg_hbits_plausible(fb);
     if (l->implausible) {
-        lm_safety_raise(s, LM_FAULT_H3_WITHOUT_H2, leg, lm_safety_hbit_pattern(fb));
+        lm_safety_raise(s, LM_FAULT_H3_WITHOUT_H2, leg, lm_leg_hbit_pattern(fb));
         l->has_max_level = false;
         return;
     }
-    uint8_t level = lm_safety_hbit_level(fb);
+    uint8_t level = lm_leg_hbit_level(fb);
     if (level == 0u && l->hip_cmd == LM_JOINT_FORWARD) {
         l->reached_forward = true;
     }
@@ -318,7 +302,7 @@ void lm_safety_step(lm_safety *s, uint32_t now_us, const lm_leg_cmd cmd[LM_GAIT_
             l->has_max_level = false;
             l->forward_since_us = now_us;
             l->reached_forward = (hip == LM_JOINT_FORWARD) && !l->fb_stale &&
-                                 lm_safety_hbit_level(&l->fb) == 0u;
+                                 lm_leg_at_forward_limit(&l->fb);
             l->hip_cmd = hip;
         }
         if (hip == LM_JOINT_FORWARD && !l->reached_forward) {

@@ -112,11 +112,11 @@ static void test_state_names_match_the_wire_states(void)
 static void test_hbit_level_and_pattern_pack_as_leg_fb_byte0(void)
 {
     lm_leg_feedback f = test_fb_level(2);
-    TEST_ASSERT_EQUAL_UINT8(2, lm_safety_hbit_level(&f));
-    TEST_ASSERT_EQUAL_HEX8(0x03, lm_safety_hbit_pattern(&f));
+    TEST_ASSERT_EQUAL_UINT8(2, lm_leg_hbit_level(&f));
+    TEST_ASSERT_EQUAL_HEX8(0x03, lm_leg_hbit_pattern(&f));
     f.h2 = false;
     f.h3 = true;
-    TEST_ASSERT_EQUAL_HEX8(0x05, lm_safety_hbit_pattern(&f));
+    TEST_ASSERT_EQUAL_HEX8(0x05, lm_leg_hbit_pattern(&f));
 }
 
 /* ---- transitions from IDLE ------------------------------------------------------------- */

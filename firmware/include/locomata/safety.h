@@ -180,12 +180,6 @@ bool lm_safety_peek_report(const lm_safety *s, lm_safety_report *r);
 /** Drop the oldest report (after it was sent). */
 void lm_safety_pop_report(lm_safety *s);
 
-/** h-bit level 0..3 for a plausible pattern (number of bits set). */
-uint8_t lm_safety_hbit_level(const lm_leg_feedback *fb);
-
-/** h-bits packed as in LEG_FB byte 0: bit0 h1, bit1 h2, bit2 h3. */
-uint8_t lm_safety_hbit_pattern(const lm_leg_feedback *fb);
-
 /** Constant name of a state ("idle", "running", "safe"). */
 const char *lm_safety_state_name(lm_safety_state st);
 
