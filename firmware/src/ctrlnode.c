@@ -382,7 +382,7 @@ static void count_cycles(lm_ctrlnode *cn)
 
 static void send_faults(lm_ctrlnode *cn)
 {
-    lm_safety_report r;
+    lm_fault_report r;
     while (lm_safety_peek_report(&cn->safety, &r)) {
         lm_msg m;
         memset(&m, 0, sizeof m);

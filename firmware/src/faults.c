@@ -1,6 +1,10 @@
-/* Fault names: see faults.h.  Kept beside the enum so a new code cannot go unnamed
- * (-Wswitch-enum). */
+/* Fault names, the FAULT detail of a duration, and the fault report ring: see faults.h.
+ * The names are kept beside the enum so a new code cannot go unnamed (-Wswitch-enum). */
 #include "locomata/faults.h"
+
+#include <stddef.h>
+
+#include "locomata/hal.h"
 
 const char *lm_fault_name(lm_fault_code code)
 {
@@ -35,4 +39,51 @@ const char *lm_fault_name(lm_fault_code code)
         break;
     }
     return "unknown";
+}
+
+uint16_t lm_fault_detail_ms(uint32_t us)
+{
+    uint32_t ms = us / 1000u;
+    return (ms > 0xFFFFu) ? 0xFFFFu : (uint16_t)ms;
+}
+
+void lm_faultring_init(lm_faultring *r, uint8_t capacity)
+{
+    LM_ASSERT(r != NULL && capacity >= 1u);
+    if (r == NULL) {
+        return;
+    }
+    r->head = 0u;
+    r->count = 0u;
+    r->capacity = capacity >= 1u ? capacity : 1u;
+}
+
+bool lm_faultring_push(lm_faultring *r, lm_fault_report slot[], lm_fault_report report)
+{
+    if (r->count >= r->capacity) {
+        return false;
+    }
+    uint8_t tail = (uint8_t)(((unsigned)r->head + r->count) % r->capacity);
+    slot[tail] = report;
+    r->count++;
+    return true;
+}
+
+bool lm_faultring_peek(const lm_faultring *r, const lm_fault_report slot[],
+                       lm_fault_report *out)
+{
+    if (r->count == 0u) {
+        return false;
+    }
+    *out = slot[r->head];
+    return true;
+}
+
+void lm_faultring_pop(lm_faultring *r)
+{
+    if (r->count == 0u) {
+        return;
+    }
+    r->head = (uint8_t)(((unsigned)r->head + 1u) % r->capacity);
+    r->count--;
 }

@@ -16,23 +16,13 @@ const char *lm_legnode_state_name(lm_legnode_state st)
     return ((unsigned)st < LM_LEGNODE_STATE_COUNT) ? state_names[st] : "?";
 }
 
-static uint16_t us_to_ms_sat(uint32_t us)
-{
-    uint32_t ms = us / 1000u;
-    return (ms > 0xFFFFu) ? 0xFFFFu : (uint16_t)ms;
-}
-
 static void queue_fault(lm_legnode *n, lm_fault_code code, uint16_t detail)
 {
     n->active = (uint16_t)(n->active | LM_FAULT_BIT(code));
-    if (n->fault_count >= LM_LEGNODE_FAULT_QUEUE) {
+    lm_fault_report r = {.code = (uint8_t)code, .leg = n->leg, .detail = detail};
+    if (!lm_faultring_push(&n->fault_ring, n->faults, r)) {
         n->stats.faults_dropped++;
-        return;
     }
-    uint8_t tail = (uint8_t)((n->fault_head + n->fault_count) % LM_LEGNODE_FAULT_QUEUE);
-    n->faults[tail].code = (uint8_t)code;
-    n->faults[tail].detail = detail;
-    n->fault_count++;
 }
 
 static void enter(lm_legnode *n, lm_legnode_state next, uint32_t now_us)
@@ -48,7 +38,7 @@ static void enter(lm_legnode *n, lm_legnode_state next, uint32_t now_us)
         break;
     case LM_LEGNODE_HOLDING:
         n->stats.holds++;
-        queue_fault(n, LM_FAULT_COMMAND_TIMEOUT, us_to_ms_sat(now_us - n->last_cmd_us));
+        queue_fault(n, LM_FAULT_COMMAND_TIMEOUT, lm_fault_detail_ms(now_us - n->last_cmd_us));
         break;
     }
 }
@@ -64,6 +54,7 @@ lm_err lm_legnode_init(lm_legnode *node, lm_hal_port *port, uint8_t leg, uint32_
     memset(node, 0, sizeof *node);
     node->port = port;
     node->leg = leg;
+    lm_faultring_init(&node->fault_ring, LM_LEGNODE_FAULT_QUEUE);
     lm_can_codec_init(&node->codec);
     node->last_cmd_us = now_us;
     enter(node, LM_LEGNODE_WAITING, now_us);
@@ -210,15 +201,15 @@ static void send_heartbeat(lm_legnode *n, uint32_t now_us)
 
 static void send_faults(lm_legnode *n)
 {
-    while (n->fault_count > 0u) {
-        const lm_legnode_fault *q = &n->faults[n->fault_head];
+    lm_fault_report q;
+    while (lm_faultring_peek(&n->fault_ring, n->faults, &q)) {
         lm_msg m;
         memset(&m, 0, sizeof m);
         m.kind = LM_MSG_FAULT;
         m.node = n->leg;
-        m.fault.code = (lm_fault_code)q->code;
-        m.fault.leg = n->leg;
-        m.fault.detail = q->detail;
+        m.fault.code = (lm_fault_code)q.code;
+        m.fault.leg = q.leg;
+        m.fault.detail = q.detail;
         m.fault.active = n->active;
         m.fault.node_state = lm_legnode_node_state(n);
         m.fault.seq = n->fault_seq;
@@ -226,8 +217,7 @@ static void send_faults(lm_legnode *n)
             return;  /* retried next step */
         }
         n->fault_seq++;
-        n->fault_head = (uint8_t)((n->fault_head + 1u) % LM_LEGNODE_FAULT_QUEUE);
-        n->fault_count--;
+        lm_faultring_pop(&n->fault_ring);
     }
 }
 

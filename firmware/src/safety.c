@@ -53,12 +53,6 @@ void lm_safety_default_config(lm_safety_config *c, uint8_t legs)
     c->transfer_timeout_us = LM_SAFETY_TRANSFER_TIMEOUT_US;
 }
 
-static uint16_t us_to_ms_sat(uint32_t us)
-{
-    uint32_t ms = us / 1000u;
-    return (ms > 0xFFFFu) ? 0xFFFFu : (uint16_t)ms;
-}
-
 static void forget_motion(lm_safety_leg *l)
 {
     l->hip_cmd = LM_JOINT_LOCKED;
@@ -87,15 +81,10 @@ static void enter(lm_safety *s, lm_safety_state next)
 /* Queue a report regardless of what is active (used for re-reports). */
 static void queue_report(lm_safety *s, uint8_t code, uint8_t leg, uint16_t detail)
 {
-    if (s->queue_count >= LM_SAFETY_REPORT_QUEUE) {
+    lm_fault_report r = {.code = code, .leg = leg, .detail = detail};
+    if (!lm_faultring_push(&s->reports, s->queue, r)) {
         s->reports_dropped++;
-        return;
     }
-    uint8_t tail = (uint8_t)((s->queue_head + s->queue_count) % LM_SAFETY_REPORT_QUEUE);
-    s->queue[tail].code = code;
-    s->queue[tail].leg = leg;
-    s->queue[tail].detail = detail;
-    s->queue_count++;
 }
 
 lm_err lm_safety_init(lm_safety *s, const lm_safety_config *c, uint32_t now_us)
@@ -112,6 +101,7 @@ lm_err lm_safety_init(lm_safety *s, const lm_safety_config *c, uint32_t now_us)
     }
     memset(s, 0, sizeof *s);
     s->cfg = *c;
+    lm_faultring_init(&s->reports, LM_SAFETY_REPORT_QUEUE);
     for (uint8_t i = 0; i < c->legs; i++) {
         s->leg[i].last_fb_us = now_us;
         s->leg[i].last_hb_us = now_us;
@@ -166,10 +156,10 @@ static void rereport_causes(lm_safety *s, uint32_t now_us)
         const lm_safety_leg *l = &s->leg[i];
         uint8_t leg = (uint8_t)(i + 1u);
         if (l->fb_stale) {
-            queue_report(s, LM_FAULT_FEEDBACK_TIMEOUT, leg, us_to_ms_sat(now_us - l->last_fb_us));
+            queue_report(s, LM_FAULT_FEEDBACK_TIMEOUT, leg, lm_fault_detail_ms(now_us - l->last_fb_us));
         }
         if (l->hb_stale) {
-            queue_report(s, LM_FAULT_HEARTBEAT_TIMEOUT, leg, us_to_ms_sat(now_us - l->last_hb_us));
+            queue_report(s, LM_FAULT_HEARTBEAT_TIMEOUT, leg, lm_fault_detail_ms(now_us - l->last_hb_us));
         }
         if (l->implausible) {
             queue_report(s, LM_FAULT_H3_WITHOUT_H2, leg, lm_leg_hbit_pattern(&l->fb));
@@ -289,12 +279,12 @@ void lm_safety_step(lm_safety *s, uint32_t now_us, const lm_leg_cmd cmd[LM_GAIT_
         uint32_t fb_age = now_us - l->last_fb_us;
         if (!l->fb_stale && fb_age > s->cfg.feedback_timeout_us) {
             l->fb_stale = true;
-            lm_safety_raise(s, LM_FAULT_FEEDBACK_TIMEOUT, leg, us_to_ms_sat(fb_age));
+            lm_safety_raise(s, LM_FAULT_FEEDBACK_TIMEOUT, leg, lm_fault_detail_ms(fb_age));
         }
         uint32_t hb_age = now_us - l->last_hb_us;
         if (!l->hb_stale && hb_age > s->cfg.heartbeat_timeout_us) {
             l->hb_stale = true;
-            lm_safety_raise(s, LM_FAULT_HEARTBEAT_TIMEOUT, leg, us_to_ms_sat(hb_age));
+            lm_safety_raise(s, LM_FAULT_HEARTBEAT_TIMEOUT, leg, lm_fault_detail_ms(hb_age));
         }
 
         lm_joint_cmd hip = cmd[i].hip;
@@ -308,7 +298,7 @@ void lm_safety_step(lm_safety *s, uint32_t now_us, const lm_leg_cmd cmd[LM_GAIT_
         if (hip == LM_JOINT_FORWARD && !l->reached_forward) {
             uint32_t fwd_age = now_us - l->forward_since_us;
             if (fwd_age > s->cfg.transfer_timeout_us) {
-                lm_safety_raise(s, LM_FAULT_TRANSFER_TIMEOUT, leg, us_to_ms_sat(fwd_age));
+                lm_safety_raise(s, LM_FAULT_TRANSFER_TIMEOUT, leg, lm_fault_detail_ms(fwd_age));
                 l->reached_forward = true;  /* reported; do not repeat for this command */
             }
         }
@@ -352,20 +342,12 @@ uint16_t lm_safety_leg_faults(const lm_safety *s, uint8_t leg)
     return (leg <= LM_GAIT_MAX_LEGS) ? s->active[leg] : 0u;
 }
 
-bool lm_safety_peek_report(const lm_safety *s, lm_safety_report *r)
+bool lm_safety_peek_report(const lm_safety *s, lm_fault_report *r)
 {
-    if (s->queue_count == 0u) {
-        return false;
-    }
-    *r = s->queue[s->queue_head];
-    return true;
+    return lm_faultring_peek(&s->reports, s->queue, r);
 }
 
 void lm_safety_pop_report(lm_safety *s)
 {
-    if (s->queue_count == 0u) {
-        return;
-    }
-    s->queue_head = (uint8_t)((s->queue_head + 1u) % LM_SAFETY_REPORT_QUEUE);
-    s->queue_count--;
+    lm_faultring_pop(&s->reports);
 }

@@ -280,7 +280,7 @@ static void test_a_refused_send_is_counted_retried_and_reported_when_the_bus_is_
     TEST_ASSERT_EQUAL_size_t(0, hal_fake_sent_count(port));
     TEST_ASSERT_EQUAL_UINT32(5, node.stats.tx_refused);  /* FB+HB, then FAULT+FB+HB */
     TEST_ASSERT_EQUAL_HEX16(LM_FAULT_BIT(LM_FAULT_BUS_TX), node.active);
-    TEST_ASSERT_EQUAL_UINT8(1, node.fault_count);  /* reported once for the episode */
+    TEST_ASSERT_EQUAL_UINT8(1, node.fault_ring.count);  /* reported once for the episode */
 
     hal_fake_set_tx_refused(port, false);
     step(T0 + 2000u);

@@ -33,12 +33,12 @@ static void all_legs_alive(uint32_t t)
 
 static unsigned report_count(void)
 {
-    return s.queue_count;
+    return s.reports.count;
 }
 
-static lm_safety_report pop(void)
+static lm_fault_report pop(void)
 {
-    lm_safety_report r = {0, 0, 0};
+    lm_fault_report r = {0, 0, 0};
     TEST_ASSERT_TRUE_MESSAGE(lm_safety_peek_report(&s, &r), "a report is queued");
     lm_safety_pop_report(&s);
     return r;
@@ -133,7 +133,7 @@ static void test_idle_stop_enters_safe_and_reports_stop_commanded_from_idle(void
     TEST_ASSERT_TRUE(lm_safety_command(&s, LM_SAFETY_CMD_STOP, T0));
     TEST_ASSERT_EQUAL(LM_SAFETY_SAFE, lm_safety_get_state(&s));
     TEST_ASSERT_EQUAL_HEX16(LM_FAULT_BIT(LM_FAULT_STOP_COMMANDED), lm_safety_active_faults(&s));
-    lm_safety_report r = pop();
+    lm_fault_report r = pop();
     TEST_ASSERT_EQUAL_UINT8(LM_FAULT_STOP_COMMANDED, r.code);
     TEST_ASSERT_EQUAL_UINT8(0, r.leg);
     TEST_ASSERT_EQUAL_UINT16(LM_SAFETY_IDLE, r.detail);
@@ -151,7 +151,7 @@ static void test_idle_fault_enters_safe(void)
     lm_safety_raise(&s, LM_FAULT_SEQUENCE, 2, 5);
     TEST_ASSERT_EQUAL(LM_SAFETY_SAFE, lm_safety_get_state(&s));
     TEST_ASSERT_EQUAL_HEX16(LM_FAULT_BIT(LM_FAULT_SEQUENCE), lm_safety_leg_faults(&s, 2));
-    lm_safety_report r = pop();
+    lm_fault_report r = pop();
     TEST_ASSERT_EQUAL_UINT8(LM_FAULT_SEQUENCE, r.code);
     TEST_ASSERT_EQUAL_UINT8(2, r.leg);
     TEST_ASSERT_EQUAL_UINT16(5, r.detail);
@@ -177,7 +177,7 @@ static void test_running_stop_enters_safe_with_detail_running(void)
     lm_safety_command(&s, LM_SAFETY_CMD_START, T0);
     TEST_ASSERT_TRUE(lm_safety_command(&s, LM_SAFETY_CMD_STOP, T0));
     TEST_ASSERT_EQUAL(LM_SAFETY_SAFE, lm_safety_get_state(&s));
-    lm_safety_report r = pop();
+    lm_fault_report r = pop();
     TEST_ASSERT_EQUAL_UINT8(LM_FAULT_STOP_COMMANDED, r.code);
     TEST_ASSERT_EQUAL_UINT16(LM_SAFETY_RUNNING, r.detail);
 }
@@ -234,7 +234,7 @@ static void test_safe_new_faults_are_reported_once_per_code_and_leg(void)
     TEST_ASSERT_EQUAL_UINT8(1, pop().leg);
     TEST_ASSERT_EQUAL_UINT8(2, pop().leg);
     TEST_ASSERT_EQUAL_UINT8(LM_FAULT_KNEE_TIMEOUT, pop().code);
-    TEST_ASSERT_FALSE(lm_safety_peek_report(&s, &(lm_safety_report){0, 0, 0}));
+    TEST_ASSERT_FALSE(lm_safety_peek_report(&s, &(lm_fault_report){0, 0, 0}));
 }
 
 static void test_safe_clear_with_causes_gone_returns_to_idle_and_clears_faults(void)
@@ -264,7 +264,7 @@ static void test_safe_clear_refused_while_a_leg_is_silent_and_the_cause_is_repor
         lm_safety_step(&s, t, cmds);
     }
     TEST_ASSERT_EQUAL(LM_SAFETY_SAFE, lm_safety_get_state(&s));
-    lm_safety_report r = pop();
+    lm_fault_report r = pop();
     TEST_ASSERT_EQUAL_UINT8(LM_FAULT_FEEDBACK_TIMEOUT, r.code);
     TEST_ASSERT_EQUAL_UINT8(3, r.leg);
     TEST_ASSERT_EQUAL_UINT16(120, r.detail);  /* first step past 100 ms: 120 ms of silence */
@@ -298,7 +298,7 @@ static void test_safe_clear_refused_while_a_heartbeat_is_missing(void)
     TEST_ASSERT_EQUAL(LM_SAFETY_SAFE, lm_safety_get_state(&s));
     pop();
     TEST_ASSERT_FALSE(lm_safety_command(&s, LM_SAFETY_CMD_CLEAR_FAULT, T0 + 300000u));
-    lm_safety_report r = pop();
+    lm_fault_report r = pop();
     TEST_ASSERT_EQUAL_UINT8(LM_FAULT_HEARTBEAT_TIMEOUT, r.code);
     TEST_ASSERT_EQUAL_UINT8(2, r.leg);
     TEST_ASSERT_EQUAL_UINT16(300, r.detail);
@@ -311,7 +311,7 @@ static void test_a_fault_for_a_leg_outside_the_machine_is_the_node_s_own(void)
     lm_safety_raise(&s, LM_FAULT_SEQUENCE, 7, 3);
     TEST_ASSERT_EQUAL_UINT(1, hal_fake_assert_count());
     TEST_ASSERT_EQUAL(LM_SAFETY_SAFE, lm_safety_get_state(&s));
-    lm_safety_report r = pop();
+    lm_fault_report r = pop();
     TEST_ASSERT_EQUAL_UINT8(0, r.leg);
     TEST_ASSERT_EQUAL_HEX16(LM_FAULT_BIT(LM_FAULT_SEQUENCE), lm_safety_leg_faults(&s, 0));
 }
@@ -330,7 +330,7 @@ static void test_feedback_timeout_fires_just_after_100_ms_not_at_100_ms(void)
     TEST_ASSERT_EQUAL_HEX16(LM_FAULT_BIT(LM_FAULT_FEEDBACK_TIMEOUT), lm_safety_active_faults(&s));
     TEST_ASSERT_EQUAL_UINT(LEGS, report_count());  /* every leg silent: one report each */
     for (uint8_t leg = 1; leg <= LEGS; leg++) {
-        lm_safety_report r = pop();
+        lm_fault_report r = pop();
         TEST_ASSERT_EQUAL_UINT8(LM_FAULT_FEEDBACK_TIMEOUT, r.code);
         TEST_ASSERT_EQUAL_UINT8(leg, r.leg);
         TEST_ASSERT_EQUAL_UINT16(100, r.detail);
@@ -354,7 +354,7 @@ static void test_heartbeat_timeout_fires_just_after_250_ms(void)
     lm_safety_step(&s, T0 + 250001u, cmds);
     TEST_ASSERT_EQUAL(LM_SAFETY_SAFE, lm_safety_get_state(&s));
     TEST_ASSERT_EQUAL_HEX16(LM_FAULT_BIT(LM_FAULT_HEARTBEAT_TIMEOUT), lm_safety_active_faults(&s));
-    lm_safety_report r = pop();
+    lm_fault_report r = pop();
     TEST_ASSERT_EQUAL_UINT8(LM_FAULT_HEARTBEAT_TIMEOUT, r.code);
     TEST_ASSERT_EQUAL_UINT8(1, r.leg);
     TEST_ASSERT_EQUAL_UINT16(250, r.detail);
@@ -392,7 +392,7 @@ static void test_h3_without_h2_is_implausible_in_any_state(void)
     f.h3 = true;  /* h1 h3, no h2 */
     lm_safety_feedback(&s, 2, &f, LM_JOINT_LOCKED, T0);
     TEST_ASSERT_EQUAL(LM_SAFETY_SAFE, lm_safety_get_state(&s));
-    lm_safety_report r = pop();
+    lm_fault_report r = pop();
     TEST_ASSERT_EQUAL_UINT8(LM_FAULT_H3_WITHOUT_H2, r.code);
     TEST_ASSERT_EQUAL_UINT8(2, r.leg);
     TEST_ASSERT_EQUAL_UINT16(0x05, r.detail);
@@ -405,7 +405,7 @@ static void test_h2_without_h1_is_implausible(void)
     lm_safety_command(&s, LM_SAFETY_CMD_START, T0);
     lm_safety_feedback(&s, 4, &f, LM_JOINT_REARWARD, T0);
     TEST_ASSERT_EQUAL(LM_SAFETY_SAFE, lm_safety_get_state(&s));
-    lm_safety_report r = pop();
+    lm_fault_report r = pop();
     TEST_ASSERT_EQUAL_UINT8(LM_FAULT_H3_WITHOUT_H2, r.code);
     TEST_ASSERT_EQUAL_UINT8(4, r.leg);
     TEST_ASSERT_EQUAL_UINT16(0x02, r.detail);
@@ -429,7 +429,7 @@ static void test_clear_refused_while_the_latest_hbits_are_implausible(void)
     lm_safety_feedback(&s, 1, &bad, LM_JOINT_LOCKED, T0);
     pop();
     TEST_ASSERT_FALSE(lm_safety_command(&s, LM_SAFETY_CMD_CLEAR_FAULT, T0));
-    lm_safety_report r = pop();
+    lm_fault_report r = pop();
     TEST_ASSERT_EQUAL_UINT8(LM_FAULT_H3_WITHOUT_H2, r.code);
     TEST_ASSERT_EQUAL_UINT16(0x04, r.detail);
     lm_leg_feedback good = test_fb_level(3);
@@ -454,7 +454,7 @@ static void test_hbits_falling_during_support_fault_with_highest_and_current_lev
     TEST_ASSERT_EQUAL(LM_SAFETY_RUNNING, lm_safety_get_state(&s));
     lm_safety_feedback(&s, 1, &f1, LM_JOINT_REARWARD, T0 + 4000u);
     TEST_ASSERT_EQUAL(LM_SAFETY_SAFE, lm_safety_get_state(&s));
-    lm_safety_report r = pop();
+    lm_fault_report r = pop();
     TEST_ASSERT_EQUAL_UINT8(LM_FAULT_HBITS_BACKWARDS, r.code);
     TEST_ASSERT_EQUAL_UINT8(1, r.leg);
     TEST_ASSERT_EQUAL_HEX16(0x0201, r.detail);
@@ -514,7 +514,7 @@ static void test_transfer_that_never_reaches_the_forward_limit_times_out_after_1
     TEST_ASSERT_EQUAL(LM_SAFETY_RUNNING, lm_safety_get_state(&s));
     run_with_hip(LM_JOINT_FORWARD, T0 + 1000001u);
     TEST_ASSERT_EQUAL(LM_SAFETY_SAFE, lm_safety_get_state(&s));
-    lm_safety_report r = pop();
+    lm_fault_report r = pop();
     TEST_ASSERT_EQUAL_UINT8(LM_FAULT_TRANSFER_TIMEOUT, r.code);
     TEST_ASSERT_EQUAL_UINT8(1, r.leg);
     TEST_ASSERT_EQUAL_UINT16(1000, r.detail);

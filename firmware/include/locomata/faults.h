@@ -11,6 +11,7 @@
 #ifndef LOCOMATA_FAULTS_H
 #define LOCOMATA_FAULTS_H
 
+#include <stdbool.h>
 #include <stdint.h>
 
 #ifdef __cplusplus
@@ -50,6 +51,58 @@ const char *lm_fault_name(lm_fault_code code);
 #define LM_HEARTBEAT_TIMEOUT_US 250000u
 /** Actuator-command silence after which a leg node holds its joints. */
 #define LM_COMMAND_TIMEOUT_US 100000u
+
+/**
+ * A duration as the 16-bit `detail` of a FAULT frame (the timeouts' "silence, ms", "time,
+ * ms"): whole milliseconds, truncated, saturating at 65535 (a duration of 65.535 s or more
+ * reads 65535).
+ * @param us the duration, microseconds, 0..UINT32_MAX
+ * @return us / 1000 if that is at most 0xFFFF, else 0xFFFF
+ */
+uint16_t lm_fault_detail_ms(uint32_t us);
+
+/** One fault report waiting to go out in a FAULT frame (the sender adds mask, state, seq). */
+typedef struct {
+    uint8_t code;     /**< lm_fault_code, LM_FAULT_STOP_COMMANDED..LM_FAULT_COUNT-1 */
+    uint8_t leg;      /**< leg concerned 1..8, 0 = the node itself */
+    uint16_t detail;  /**< code-specific (docs/can_protocol.md), e.g. lm_fault_detail_ms() */
+} lm_fault_report;
+
+/**
+ * A first-in first-out ring of fault reports, over an array of `capacity` slots that the
+ * owner keeps beside it (the ring holds indices only, so the owner's struct stays copyable
+ * and sized by the owner: the safety supervisor 16 slots, a leg node 4).  Every call that
+ * touches the slots takes that array.  A report pushed into a full ring is dropped (the
+ * owner counts it); the oldest report is read with peek and removed with pop once sent.
+ * Caller-owned; initialise with lm_faultring_init().
+ */
+typedef struct {
+    uint8_t head;      /**< slot of the oldest report, 0..capacity-1 */
+    uint8_t count;     /**< reports waiting, 0..capacity */
+    uint8_t capacity;  /**< slots of the owner's array, 1..255 */
+} lm_faultring;
+
+/** Empty ring over `capacity` slots (1..255; 0 is taken as 1 and asserted). */
+void lm_faultring_init(lm_faultring *r, uint8_t capacity);
+
+/**
+ * Append `report` behind the newest one.
+ * @param slot the owner's array of r->capacity reports
+ * @return true if queued; false if the ring was full (nothing changed: the report is dropped)
+ */
+bool lm_faultring_push(lm_faultring *r, lm_fault_report slot[], lm_fault_report report);
+
+/**
+ * The oldest report, left in the ring.
+ * @param slot the owner's array of r->capacity reports
+ * @param out  receives the report; untouched when the ring is empty
+ * @return false when the ring is empty
+ */
+bool lm_faultring_peek(const lm_faultring *r, const lm_fault_report slot[],
+                       lm_fault_report *out);
+
+/** Remove the oldest report (after it was sent); nothing when the ring is empty. */
+void lm_faultring_pop(lm_faultring *r);
 
 #ifdef __cplusplus
 }

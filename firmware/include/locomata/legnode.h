@@ -71,12 +71,6 @@ typedef enum {
 /** Number of lm_legnode_state values. */
 #define LM_LEGNODE_STATE_COUNT 3u
 
-/** A FAULT frame waiting to be sent. */
-typedef struct {
-    uint8_t code;     /**< lm_fault_code */
-    uint16_t detail;  /**< COMMAND_TIMEOUT: silence, ms; BUS_TX: id of the refused frame */
-} lm_legnode_fault;
-
 /** Counters, for tests, logs and the benchmark. */
 typedef struct {
     uint32_t commands;        /**< valid ACT_CMD frames for this leg */
@@ -104,9 +98,10 @@ typedef struct {
     uint8_t fb_seq;
     uint8_t hb_seq;
     uint8_t fault_seq;
-    lm_legnode_fault faults[LM_LEGNODE_FAULT_QUEUE];
-    uint8_t fault_head;
-    uint8_t fault_count;
+    lm_fault_report faults[LM_LEGNODE_FAULT_QUEUE]; /**< slots of `fault_ring`; leg = this
+                                                      leg, detail: COMMAND_TIMEOUT silence, ms;
+                                                      BUS_TX id of the refused frame */
+    lm_faultring fault_ring;        /**< FAULT frames waiting to be sent */
     lm_legnode_stats stats;
 } lm_legnode;
 

@@ -77,13 +77,6 @@ typedef struct {
     uint32_t transfer_timeout_us;   /**< hip forward without reaching the limit, > 0 */
 } lm_safety_config;
 
-/** One FAULT frame to send (the application adds the bitmask, node state and seq). */
-typedef struct {
-    uint8_t code;     /**< lm_fault_code */
-    uint8_t leg;      /**< 1..8, 0 = the node itself */
-    uint16_t detail;  /**< code-specific, see docs/firmware.md */
-} lm_safety_report;
-
 /** Per-leg supervision data (internal; read it through the functions below). */
 typedef struct {
     uint32_t last_fb_us;        /**< time of the latest LEG_FB */
@@ -105,9 +98,8 @@ typedef struct {
     lm_safety_state state;
     lm_safety_leg leg[LM_GAIT_MAX_LEGS];
     uint16_t active[LM_GAIT_MAX_LEGS + 1u];  /**< active fault bits; index 0 = node, 1..8 = leg */
-    lm_safety_report queue[LM_SAFETY_REPORT_QUEUE];
-    uint8_t queue_head;                      /**< oldest report */
-    uint8_t queue_count;
+    lm_fault_report queue[LM_SAFETY_REPORT_QUEUE]; /**< the slots of `reports` */
+    lm_faultring reports;                    /**< FAULT reports waiting to be sent */
     uint32_t reports_dropped;                /**< reports lost to a full queue */
     uint32_t clears_refused;                 /**< CLEAR_FAULT commands refused */
 } lm_safety;
@@ -175,7 +167,7 @@ uint16_t lm_safety_active_faults(const lm_safety *s);
 uint16_t lm_safety_leg_faults(const lm_safety *s, uint8_t leg);
 
 /** Oldest unsent report; false when none. */
-bool lm_safety_peek_report(const lm_safety *s, lm_safety_report *r);
+bool lm_safety_peek_report(const lm_safety *s, lm_fault_report *r);
 
 /** Drop the oldest report (after it was sent). */
 void lm_safety_pop_report(lm_safety *s);
