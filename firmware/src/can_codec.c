@@ -468,15 +468,13 @@ static uint8_t joints_byte(lm_joint_cmd hip, lm_joint_cmd knee)
     return (uint8_t)((unsigned)hip | ((unsigned)knee << 2));
 }
 
-static uint8_t bits_byte(const bool *b, unsigned n)
+uint16_t lm_can_leg_fb_binary(const lm_msg_leg_fb *m)
 {
-    unsigned v = 0u;
-    for (unsigned i = 0u; i < n; i++) {
-        if (b[i]) {
-            v |= 1u << i;
-        }
-    }
-    return (uint8_t)v;
+    const lm_leg_feedback *fb = &m->fb;
+    unsigned b0 = (unsigned)lm_leg_hbit_pattern(fb) | (fb->knee_raised ? 0x08u : 0u) |
+                  (fb->knee_lowered ? 0x10u : 0u) | (fb->contact ? 0x20u : 0u);
+    unsigned b1 = (unsigned)joints_byte(m->hip_state, m->knee_state) | (m->holding ? 0x10u : 0u);
+    return (uint16_t)(b0 | (b1 << 8));
 }
 
 /* Check a message against its kind's rules; true when it may be encoded. */
@@ -541,18 +539,12 @@ lm_err lm_can_encode(const lm_msg *m, lm_can_frame *f)
         put_u16(&d[5], m->ctrl_status.cycle_count);
         d[7] = m->ctrl_status.seq;
         break;
-    case LM_MSG_LEG_FB: {
-        const lm_leg_feedback *fb = &m->leg_fb.fb;
-        const bool b[6] = {fb->h1,          fb->h2,           fb->h3,
-                           fb->knee_raised, fb->knee_lowered, fb->contact};
-        d[0] = bits_byte(b, 6u);
-        d[1] = (uint8_t)(joints_byte(m->leg_fb.hip_state, m->leg_fb.knee_state) |
-                         (m->leg_fb.holding ? 0x10u : 0u));
-        put_u16(&d[2], i16_to_u16(fb->hip_mrad));
-        put_u16(&d[4], i16_to_u16(fb->knee_mrad));
+    case LM_MSG_LEG_FB:
+        put_u16(&d[0], lm_can_leg_fb_binary(&m->leg_fb));
+        put_u16(&d[2], i16_to_u16(m->leg_fb.fb.hip_mrad));
+        put_u16(&d[4], i16_to_u16(m->leg_fb.fb.knee_mrad));
         d[6] = m->leg_fb.seq;
         break;
-    }
     case LM_MSG_ACT_CMD:
         d[0] = joints_byte(m->act_cmd.cmd.hip, m->act_cmd.cmd.knee);
         d[1] = m->act_cmd.seq;

@@ -121,21 +121,16 @@ static lm_can_node_state node_state(const lm_ctrlnode *cn)
     return LM_CAN_NODE_SAFE;
 }
 
-/* Encode and send; a refusal is counted and raised as BUS_TX (detail = id). */
-static bool send_msg(lm_ctrlnode *cn, const lm_msg *m)
+/* Send (cantx.h); a refusal is counted and raised as BUS_TX (detail = id). */
+static lm_err send_msg(lm_ctrlnode *cn, const lm_msg *m)
 {
-    lm_can_frame f;
-    lm_err e = lm_can_encode(m, &f);
-    LM_ASSERT(e == LM_OK);
-    if (e != LM_OK) {
-        return false;
+    uint16_t id = 0u;
+    lm_err e = lm_cantx_send(cn->port, m, &id);
+    if (e == LM_E_CAN_TX_REFUSED) {
+        cn->stats.tx_refused++;
+        lm_safety_raise(&cn->safety, LM_FAULT_BUS_TX, 0, id);
     }
-    if (lm_hal_can_send(cn->port, &f)) {
-        return true;
-    }
-    cn->stats.tx_refused++;
-    lm_safety_raise(&cn->safety, LM_FAULT_BUS_TX, 0, f.id);
-    return false;
+    return e;
 }
 
 /* ---- init ------------------------------------------------------------------------------- */
@@ -394,30 +389,23 @@ static void send_faults(lm_ctrlnode *cn)
         m.fault.active = lm_safety_active_faults(&cn->safety);
         m.fault.node_state = node_state(cn);
         m.fault.seq = cn->fault_seq;
-        lm_can_frame f;
-        if (lm_can_encode(&m, &f) != LM_OK) {
-            LM_ASSERT(false);
-            lm_safety_pop_report(&cn->safety);
-            continue;
+        lm_err e = send_msg(cn, &m);
+        if (e == LM_E_CAN_TX_REFUSED) {
+            return;  /* counted and raised; this report and the BUS_TX one wait for the next step */
         }
-        if (!lm_hal_can_send(cn->port, &f)) {
-            /* Counted and raised; this report and the BUS_TX one wait for the next step. */
-            cn->stats.tx_refused++;
-            lm_safety_raise(&cn->safety, LM_FAULT_BUS_TX, 0, f.id);
-            return;
+        if (e == LM_OK) {
+            cn->fault_seq++;
         }
-        cn->fault_seq++;
-        lm_safety_pop_report(&cn->safety);
+        lm_safety_pop_report(&cn->safety);  /* sent, or not encodable (asserted): done */
     }
 }
 
 static void send_commands(lm_ctrlnode *cn, uint32_t now_us)
 {
     for (uint8_t i = 0; i < cn->legs; i++) {
-        uint8_t bit = (uint8_t)(1u << i);
-        bool changed = (cn->act_sent_mask & bit) == 0u || cn->cmd[i].hip != cn->act_sent[i].hip ||
+        bool changed = cn->cmd[i].hip != cn->act_sent[i].hip ||
                        cn->cmd[i].knee != cn->act_sent[i].knee;
-        if (!changed && (uint32_t)(now_us - cn->act_tx_us[i]) < LM_CAN_ACT_CMD_PERIOD_US) {
+        if (!lm_txtimer_due(&cn->act_tx[i], changed, now_us, LM_CAN_ACT_CMD_PERIOD_US)) {
             continue;
         }
         lm_msg m;
@@ -426,11 +414,10 @@ static void send_commands(lm_ctrlnode *cn, uint32_t now_us)
         m.node = (uint8_t)(i + 1u);
         m.act_cmd.cmd = cn->cmd[i];
         m.act_cmd.seq = cn->act_seq[i];
-        if (send_msg(cn, &m)) {
+        if (send_msg(cn, &m) == LM_OK) {
             cn->act_seq[i]++;
             cn->act_sent[i] = cn->cmd[i];
-            cn->act_tx_us[i] = now_us;
-            cn->act_sent_mask = (uint8_t)(cn->act_sent_mask | bit);
+            lm_txtimer_sent(&cn->act_tx[i], now_us);
         }
     }
 }
@@ -449,25 +436,24 @@ static void send_status(lm_ctrlnode *cn, uint32_t now_us)
     m.ctrl_status.legs = running ? cn->out.state : 0u;
     m.ctrl_status.cycle_count = cn->cycle_count;
     const lm_msg_ctrl_status *p = &cn->status_sent;
-    bool changed = !cn->status_sent_once || p->state != m.ctrl_status.state ||
+    bool changed = p->state != m.ctrl_status.state ||
                    p->controller != m.ctrl_status.controller ||
                    p->gait_id != m.ctrl_status.gait_id || p->stage != m.ctrl_status.stage ||
                    p->legs != m.ctrl_status.legs;
-    if (!changed && (uint32_t)(now_us - cn->status_tx_us) < LM_CAN_CTRL_STATUS_PERIOD_US) {
+    if (!lm_txtimer_due(&cn->status_tx, changed, now_us, LM_CAN_CTRL_STATUS_PERIOD_US)) {
         return;
     }
     m.ctrl_status.seq = cn->status_seq;
-    if (send_msg(cn, &m)) {
+    if (send_msg(cn, &m) == LM_OK) {
         cn->status_seq++;
         cn->status_sent = m.ctrl_status;
-        cn->status_sent_once = true;
-        cn->status_tx_us = now_us;
+        lm_txtimer_sent(&cn->status_tx, now_us);
     }
 }
 
 static void send_heartbeat(lm_ctrlnode *cn, uint32_t now_us)
 {
-    if (cn->hb_sent_once && (uint32_t)(now_us - cn->hb_tx_us) < LM_CAN_HEARTBEAT_PERIOD_US) {
+    if (!lm_txtimer_due(&cn->hb_tx, false, now_us, LM_CAN_HEARTBEAT_PERIOD_US)) {
         return;
     }
     lm_msg m;
@@ -477,10 +463,9 @@ static void send_heartbeat(lm_ctrlnode *cn, uint32_t now_us)
     m.heartbeat.state = node_state(cn);
     m.heartbeat.seq = cn->hb_seq;
     m.heartbeat.active = lm_safety_active_faults(&cn->safety);
-    if (send_msg(cn, &m)) {
+    if (send_msg(cn, &m) == LM_OK) {
         cn->hb_seq++;
-        cn->hb_sent_once = true;
-        cn->hb_tx_us = now_us;
+        lm_txtimer_sent(&cn->hb_tx, now_us);
     }
 }
 

@@ -81,22 +81,21 @@ lm_can_node_state lm_legnode_node_state(const lm_legnode *node)
     return LM_CAN_NODE_SAFE;
 }
 
-/* Encode and send; a refusal is counted and raises BUS_TX once per episode. */
+/* Send (cantx.h); a refusal is counted and raises BUS_TX once per episode, which the next
+ * accepted send ends. */
 static bool send_msg(lm_legnode *n, const lm_msg *m)
 {
-    lm_can_frame f;
-    lm_err e = lm_can_encode(m, &f);
-    LM_ASSERT(e == LM_OK);
-    if (e != LM_OK) {
-        return false;
-    }
-    if (lm_hal_can_send(n->port, &f)) {
+    uint16_t id = 0u;
+    lm_err e = lm_cantx_send(n->port, m, &id);
+    if (e == LM_OK) {
         n->active = (uint16_t)(n->active & ~LM_FAULT_BIT(LM_FAULT_BUS_TX));
         return true;
     }
-    n->stats.tx_refused++;
-    if ((n->active & LM_FAULT_BIT(LM_FAULT_BUS_TX)) == 0u) {
-        queue_fault(n, LM_FAULT_BUS_TX, f.id);
+    if (e == LM_E_CAN_TX_REFUSED) {
+        n->stats.tx_refused++;
+        if ((n->active & LM_FAULT_BIT(LM_FAULT_BUS_TX)) == 0u) {
+            queue_fault(n, LM_FAULT_BUS_TX, id);
+        }
     }
     return false;
 }
@@ -145,16 +144,6 @@ static void check_watchdog(lm_legnode *n, uint32_t now_us)
     }
 }
 
-static uint16_t fb_bits(const lm_msg_leg_fb *fb)
-{
-    unsigned b0 = (fb->fb.h1 ? 0x01u : 0u) | (fb->fb.h2 ? 0x02u : 0u) | (fb->fb.h3 ? 0x04u : 0u) |
-                  (fb->fb.knee_raised ? 0x08u : 0u) | (fb->fb.knee_lowered ? 0x10u : 0u) |
-                  (fb->fb.contact ? 0x20u : 0u);
-    unsigned b1 = (unsigned)fb->hip_state | ((unsigned)fb->knee_state << 2) |
-                  (fb->holding ? 0x10u : 0u);
-    return (uint16_t)(b0 | (b1 << 8));
-}
-
 static void send_feedback(lm_legnode *n, uint32_t now_us, const lm_leg_feedback *sensors)
 {
     lm_msg m;
@@ -165,24 +154,21 @@ static void send_feedback(lm_legnode *n, uint32_t now_us, const lm_leg_feedback 
     m.leg_fb.hip_state = n->applied.hip;
     m.leg_fb.knee_state = n->applied.knee;
     m.leg_fb.holding = (n->state == LM_LEGNODE_HOLDING);
-    uint16_t bits = fb_bits(&m.leg_fb);
-    bool due = !n->fb_sent || bits != n->last_fb_bits ||
-               (uint32_t)(now_us - n->last_fb_tx_us) >= LM_CAN_LEG_FB_PERIOD_US;
-    if (!due) {
+    uint16_t bits = lm_can_leg_fb_binary(&m.leg_fb);
+    if (!lm_txtimer_due(&n->fb_tx, bits != n->last_fb_bits, now_us, LM_CAN_LEG_FB_PERIOD_US)) {
         return;
     }
     m.leg_fb.seq = n->fb_seq;
     if (send_msg(n, &m)) {
         n->fb_seq++;
-        n->fb_sent = true;
         n->last_fb_bits = bits;
-        n->last_fb_tx_us = now_us;
+        lm_txtimer_sent(&n->fb_tx, now_us);
     }
 }
 
 static void send_heartbeat(lm_legnode *n, uint32_t now_us)
 {
-    if (n->hb_sent && (uint32_t)(now_us - n->last_hb_tx_us) < LM_CAN_HEARTBEAT_PERIOD_US) {
+    if (!lm_txtimer_due(&n->hb_tx, false, now_us, LM_CAN_HEARTBEAT_PERIOD_US)) {
         return;
     }
     lm_msg m;
@@ -194,8 +180,7 @@ static void send_heartbeat(lm_legnode *n, uint32_t now_us)
     m.heartbeat.active = n->active;
     if (send_msg(n, &m)) {
         n->hb_seq++;
-        n->hb_sent = true;
-        n->last_hb_tx_us = now_us;
+        lm_txtimer_sent(&n->hb_tx, now_us);
     }
 }
 

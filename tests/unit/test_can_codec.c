@@ -810,6 +810,44 @@ static void test_worst_case_frame_bits_are_55_at_dlc_0_and_135_at_dlc_8(void)
     TEST_ASSERT_EQUAL_UINT(95u, LM_CAN_FRAME_BITS_WORST(LM_CAN_DLC_HEARTBEAT));
 }
 
+/* LEG_FB bytes 0-1 by hand from docs/can_protocol.md: byte 0 bit 0 h1, bit 1 h2, bit 2 h3,
+ * bit 3 knee_raised, bit 4 knee_lowered, bit 5 contact; byte 1 bits 0-1 hip, bits 2-3 knee,
+ * bit 4 holding. */
+static void test_leg_fb_binary_fields_are_bytes_0_and_1_of_the_frame(void)
+{
+    lm_msg m;
+    memset(&m, 0, sizeof m);
+    m.kind = LM_MSG_LEG_FB;
+    m.node = 3;
+    TEST_ASSERT_EQUAL_HEX16(0x0000, lm_can_leg_fb_binary(&m.leg_fb));
+    m.leg_fb.fb.h1 = true;
+    m.leg_fb.fb.h2 = true;
+    m.leg_fb.fb.contact = true;           /* byte 0 = 0x01 | 0x02 | 0x20 = 0x23 */
+    m.leg_fb.hip_state = LM_JOINT_REARWARD;
+    m.leg_fb.knee_state = LM_JOINT_FORWARD;
+    m.leg_fb.holding = true;              /* byte 1 = 2 | 1 << 2 | 0x10 = 0x16 */
+    m.leg_fb.fb.hip_mrad = -300;          /* not binary: no effect */
+    m.leg_fb.seq = 77;
+    TEST_ASSERT_EQUAL_HEX16(0x1623, lm_can_leg_fb_binary(&m.leg_fb));
+    lm_can_frame f;
+    TEST_ASSERT_EQUAL_INT(LM_OK, lm_can_encode(&m, &f));
+    TEST_ASSERT_EQUAL_HEX8(0x23, f.data[0]);
+    TEST_ASSERT_EQUAL_HEX8(0x16, f.data[1]);
+    m.leg_fb.fb.h1 = false;
+    m.leg_fb.fb.h2 = false;
+    m.leg_fb.fb.h3 = true;
+    m.leg_fb.fb.knee_raised = true;
+    m.leg_fb.fb.knee_lowered = true;
+    m.leg_fb.fb.contact = false;          /* byte 0 = 0x04 | 0x08 | 0x10 = 0x1C */
+    m.leg_fb.hip_state = LM_JOINT_LOCKED;
+    m.leg_fb.knee_state = LM_JOINT_REARWARD;
+    m.leg_fb.holding = false;             /* byte 1 = 2 << 2 = 0x08 */
+    TEST_ASSERT_EQUAL_HEX16(0x081C, lm_can_leg_fb_binary(&m.leg_fb));
+    TEST_ASSERT_EQUAL_INT(LM_OK, lm_can_encode(&m, &f));
+    TEST_ASSERT_EQUAL_HEX8(0x1C, f.data[0]);
+    TEST_ASSERT_EQUAL_HEX8(0x08, f.data[1]);
+}
+
 int main(void)
 {
     UNITY_BEGIN();
@@ -848,5 +886,6 @@ int main(void)
     RUN_TEST(test_message_ids_follow_the_frame_table);
     RUN_TEST(test_message_dlcs_and_names_follow_the_frame_table);
     RUN_TEST(test_worst_case_frame_bits_are_55_at_dlc_0_and_135_at_dlc_8);
+    RUN_TEST(test_leg_fb_binary_fields_are_bytes_0_and_1_of_the_frame);
     return UNITY_END();
 }

@@ -292,6 +292,15 @@ lm_err lm_can_decode(lm_can_codec *c, const lm_can_frame *f, lm_msg *out);
  */
 uint16_t lm_can_msg_id(lm_msg_kind kind, uint8_t node);
 
+/**
+ * LEG_FB's binary fields, bytes 0-1 of its frame as the little-endian uint16 the encoder
+ * writes: byte 0 bits 0-5 h1 h2 h3 knee_raised knee_lowered contact (bits 0-2 are
+ * lm_leg_hbit_pattern()), byte 1 bits 0-1 hip_state, bits 2-3 knee_state, bit 4 holding.
+ * A leg node sends LEG_FB at once when this value changes.  The joint states are not range
+ * checked here (lm_can_encode does that).
+ */
+uint16_t lm_can_leg_fb_binary(const lm_msg_leg_fb *m);
+
 /** The data length of message `kind` (0 for an invalid kind). */
 uint8_t lm_can_msg_dlc(lm_msg_kind kind);
 

@@ -55,6 +55,7 @@
 
 #include "locomata/async.h"
 #include "locomata/can_proto.h"
+#include "locomata/cantx.h"
 #include "locomata/combinational.h"
 #include "locomata/controller.h"
 #include "locomata/gait.h"
@@ -125,15 +126,12 @@ typedef struct {
     lm_leg_feedback fb[LM_GAIT_MAX_LEGS];  /**< latest feedback of legs 1..k */
     lm_leg_cmd cmd[LM_GAIT_MAX_LEGS];      /**< commands chosen by the latest step */
     lm_leg_cmd act_sent[LM_GAIT_MAX_LEGS]; /**< latest ACT_CMD sent to each leg */
-    uint32_t act_tx_us[LM_GAIT_MAX_LEGS];  /**< when it was sent */
+    lm_txtimer act_tx[LM_GAIT_MAX_LEGS];   /**< when it was sent */
     uint8_t act_seq[LM_GAIT_MAX_LEGS];
-    uint8_t act_sent_mask;                 /**< bit i-1: leg i has been sent an ACT_CMD */
     lm_msg_ctrl_status status_sent;        /**< latest CTRL_STATUS sent */
-    bool status_sent_once;
-    uint32_t status_tx_us;
+    lm_txtimer status_tx;                  /**< when it was sent */
     uint8_t status_seq;
-    bool hb_sent_once;
-    uint32_t hb_tx_us;
+    lm_txtimer hb_tx;                      /**< when the latest HEARTBEAT was sent */
     uint8_t hb_seq;
     uint8_t fault_seq;
     uint16_t cycle_count;                  /**< leg 1 support starts while running, wraps */

@@ -47,6 +47,7 @@
 #include <stdint.h>
 
 #include "locomata/can_proto.h"
+#include "locomata/cantx.h"
 #include "locomata/faults.h"
 #include "locomata/gait.h"
 #include "locomata/hal.h"
@@ -89,11 +90,9 @@ typedef struct {
     lm_leg_cmd cmd;                 /**< latest valid ACT_CMD */
     lm_leg_cmd applied;             /**< what the last step returned */
     uint32_t last_cmd_us;           /**< time of the latest ACT_CMD (init time before the first) */
-    uint32_t last_fb_tx_us;         /**< time of the latest LEG_FB sent */
-    uint32_t last_hb_tx_us;         /**< time of the latest HEARTBEAT sent */
-    bool fb_sent;                   /**< at least one LEG_FB went out */
-    bool hb_sent;                   /**< at least one HEARTBEAT went out */
-    uint16_t last_fb_bits;          /**< bytes 0-1 of the latest LEG_FB sent */
+    lm_txtimer fb_tx;               /**< when the latest LEG_FB went out */
+    lm_txtimer hb_tx;               /**< when the latest HEARTBEAT went out */
+    uint16_t last_fb_bits;          /**< bytes 0-1 of the latest LEG_FB sent (lm_can_leg_fb_binary) */
     uint16_t active;                /**< active faults, LM_FAULT_BIT()s */
     uint8_t fb_seq;
     uint8_t hb_seq;

@@ -1,0 +1,42 @@
+/* A node's transmit side: see cantx.h. */
+#include "locomata/cantx.h"
+
+#include <stddef.h>
+
+void lm_txtimer_init(lm_txtimer *t)
+{
+    LM_ASSERT(t != NULL);
+    if (t == NULL) {
+        return;
+    }
+    t->last_us = 0u;
+    t->sent = false;
+}
+
+bool lm_txtimer_due(const lm_txtimer *t, bool changed, uint32_t now_us, uint32_t period_us)
+{
+    return !t->sent || changed || (uint32_t)(now_us - t->last_us) >= period_us;
+}
+
+void lm_txtimer_sent(lm_txtimer *t, uint32_t now_us)
+{
+    t->last_us = now_us;
+    t->sent = true;
+}
+
+lm_err lm_cantx_send(lm_hal_port *port, const lm_msg *m, uint16_t *id)
+{
+    lm_can_frame f;
+    if (id != NULL) {
+        *id = 0u;
+    }
+    lm_err e = lm_can_encode(m, &f);
+    LM_ASSERT(e == LM_OK);
+    if (e != LM_OK) {
+        return e;
+    }
+    if (id != NULL) {
+        *id = f.id;
+    }
+    return lm_hal_can_send(port, &f) ? LM_OK : LM_E_CAN_TX_REFUSED;
+}
