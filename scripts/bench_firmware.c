@@ -146,12 +146,14 @@ static int run_controller(const lm_gait *g, uint32_t warm_steps, uint32_t window
     (void)lm_gait_cycle_ticks(g, &tau);
     uint32_t cycle_us = tau * 100000u;
     lm_err e = LM_OK;
+    lm_sync_config sc;
+    lm_sync_default_config(&sc, cycle_us);
     switch (kind) {
     case LM_CTRL_SYNC:
-        e = lm_shiftreg_init(&ctrl.sync, g, cycle_us, NULL);
+        e = lm_shiftreg_init(&ctrl.sync, g, &sc, NULL);
         break;
     case LM_CTRL_COMBINATIONAL:
-        e = lm_comb_init(&ctrl.comb, g, cycle_us, NULL);
+        e = lm_comb_init(&ctrl.comb, g, &sc, NULL);
         break;
     case LM_CTRL_ASYNC:
     case LM_CTRL_ASYNC_ROBUST: {

@@ -81,7 +81,7 @@ void lm_async_default_config(lm_async_config *c, lm_ctrl_kind kind)
         return;
     }
     c->kind = kind;
-    c->transfer_timeout_us = LM_ASYNC_TRANSFER_TIMEOUT_US;
+    c->transfer_timeout_us = LM_TRANSFER_TIMEOUT_US;
     c->state_timeout_us = LM_ASYNC_STATE_TIMEOUT_US;
     c->knee_timeout_us = LM_KNEE_TIMEOUT_US;
     c->confirm_contact = true;

@@ -27,14 +27,14 @@ static void find_two_predecessors(const lm_gait *g, lm_row witness, lm_comb_why 
     }
 }
 
-lm_err lm_comb_init(lm_comb *c, const lm_gait *g, uint32_t cycle_us, lm_comb_why *why)
+lm_err lm_comb_init(lm_comb *c, const lm_gait *g, const lm_sync_config *cfg, lm_comb_why *why)
 {
     lm_comb_why scratch;
     if (why == NULL) {
         why = &scratch;
     }
     memset(why, 0, sizeof *why);
-    if (c == NULL || g == NULL) {
+    if (c == NULL || g == NULL || cfg == NULL) {
         return LM_E_NULL;
     }
     lm_err e = lm_gait_validate(g, &why->where);
@@ -51,7 +51,7 @@ lm_err lm_comb_init(lm_comb *c, const lm_gait *g, uint32_t cycle_us, lm_comb_why
     if (e != LM_OK) {
         return e;
     }
-    e = lm_tickgen_init(&c->timing.ticks, tau, cycle_us);
+    e = lm_sync_start(&c->timing.ticks, c->leg, tau, cfg);
     if (e != LM_OK) {
         return e;
     }
@@ -76,9 +76,6 @@ lm_err lm_comb_init(lm_comb *c, const lm_gait *g, uint32_t cycle_us, lm_comb_why
     c->state = g->row[0];
     c->timing.ticks_in_state = 0u;
     c->states_skipped = 0u;
-    for (unsigned i = 0; i < LM_GAIT_MAX_LEGS; i++) {
-        lm_legseq_init(&c->leg[i]);
-    }
     return LM_OK;
 }
 
@@ -90,46 +87,22 @@ lm_err lm_comb_set_cycle(lm_comb *c, uint32_t cycle_us, uint32_t now_us)
     return lm_tickgen_set_cycle(&c->timing.ticks, cycle_us, now_us);
 }
 
-/* The timing signal generator fires once per elapsed state duration; each firing applies the
- * network once: m <- next[m].  Whole cycles bring m back to itself, so only ticks mod tau
- * are played. */
-static void comb_advance(lm_comb *c, uint32_t ticks)
-{
-    uint32_t tau = c->timing.ticks.tau_ticks;
-    if (ticks >= tau) {
-        /* every state of the cycle was passed (ticks / tau) times */
-        c->states_skipped += (ticks / tau) * c->rows;
-        ticks %= tau;
-    }
-    c->timing.ticks_in_state += ticks;
-    uint32_t fired = 0u;
-    while (c->timing.ticks_in_state >= c->duration[c->state]) {
-        c->timing.ticks_in_state -= c->duration[c->state];
-        c->state = c->next[c->state];
-        fired++;
-    }
-    if (fired > 1u) {
-        c->states_skipped += fired - 1u;
-    }
-}
-
 void lm_comb_step(lm_comb *c, const lm_leg_feedback fb[], uint32_t now_us, lm_ctrl_output *out)
 {
     LM_ASSERT(c != NULL && fb != NULL && out != NULL);
     if (c == NULL || fb == NULL || out == NULL) {
         return;
     }
-    comb_advance(c, lm_tickgen_step(&c->timing.ticks, now_us));
+    /* The timing signal generator fires once per elapsed state duration; each firing applies
+     * the network once: m <- next[m]. */
+    const lm_sync_tables network = {.duration = c->duration,
+                                    .next = c->next,
+                                    .states = c->rows,
+                                    .tau_ticks = c->timing.ticks.tau_ticks};
+    lm_sync_advance(&network, lm_tickgen_step(&c->timing.ticks, now_us), &c->state,
+                    &c->timing.ticks_in_state, &c->states_skipped);
     memset(out, 0, sizeof *out);
     out->state = c->state;
     out->stage = c->row_of[c->state];
-    for (unsigned i = 0; i < c->legs; i++) {
-        uint32_t leg_faults = 0u;
-        bool transfer = (((unsigned)c->state >> i) & 1u) != 0u;
-        out->leg[i] = lm_legseq_step(&c->leg[i], transfer, &fb[i], now_us, &leg_faults);
-        if (leg_faults != 0u && out->fault_leg == 0u) {
-            out->fault_leg = (uint8_t)(i + 1u);
-        }
-        out->faults |= leg_faults;
-    }
+    lm_sync_legs_step(c->leg, c->legs, c->state, fb, now_us, out);
 }

@@ -21,18 +21,26 @@ _Static_assert((int)LM_SAFETY_CMD_START == (int)LM_CAN_CMD_START &&
 
 /* ---- the selected controller, behind one small interface ------------------------------- */
 
-static lm_err ctrl_init(lm_ctrlnode_ctrl *c, lm_ctrl_kind kind, const lm_gait *g, uint32_t cycle_us,
+/* Initialise cn->ctrl as controller `kind` for gait g: the synchronous ones at cycle_us, every
+ * one with the node's one transfer timeout. */
+static lm_err ctrl_init(lm_ctrlnode *cn, lm_ctrl_kind kind, const lm_gait *g, uint32_t cycle_us,
                         uint32_t now_us)
 {
+    lm_ctrlnode_ctrl *c = &cn->ctrl;
     switch (kind) {
     case LM_CTRL_SYNC:
-        return lm_shiftreg_init(&c->sync, g, cycle_us, NULL);
-    case LM_CTRL_COMBINATIONAL:
-        return lm_comb_init(&c->comb, g, cycle_us, NULL);
+    case LM_CTRL_COMBINATIONAL: {
+        lm_sync_config sc;
+        lm_sync_default_config(&sc, cycle_us);
+        sc.transfer_timeout_us = cn->transfer_timeout_us;
+        return kind == LM_CTRL_SYNC ? lm_shiftreg_init(&c->sync, g, &sc, NULL)
+                                    : lm_comb_init(&c->comb, g, &sc, NULL);
+    }
     case LM_CTRL_ASYNC:
     case LM_CTRL_ASYNC_ROBUST: {
         lm_async_config ac;
         lm_async_default_config(&ac, kind);
+        ac.transfer_timeout_us = cn->transfer_timeout_us;
         return lm_async_init(&c->async, g, &ac, now_us, NULL);
     }
     case LM_CTRL_KIND_COUNT:
@@ -82,7 +90,7 @@ static lm_err ctrl_set_cycle(lm_ctrlnode_ctrl *c, lm_ctrl_kind kind, uint32_t cy
 static lm_err ctrl_check(lm_ctrlnode *cn, lm_ctrl_kind kind, const lm_gait *g, uint32_t cycle_us,
                          uint32_t now_us)
 {
-    return ctrl_init(&cn->ctrl, kind, g, cycle_us, now_us);
+    return ctrl_init(cn, kind, g, cycle_us, now_us);
 }
 
 /* ---- helpers ---------------------------------------------------------------------------- */
@@ -143,7 +151,9 @@ static lm_err init_common(lm_ctrlnode *cn, const lm_ctrlnode_config *cfg, const 
         return e;
     }
     uint32_t cycle_us = default_cycle_us(g, cfg->cycle_time_ms);
-    e = ctrl_init(&cn->ctrl, cfg->controller, g, cycle_us, now_us);
+    cn->transfer_timeout_us =
+        cfg->transfer_timeout_us != 0u ? cfg->transfer_timeout_us : LM_TRANSFER_TIMEOUT_US;
+    e = ctrl_init(cn, cfg->controller, g, cycle_us, now_us);
     if (e != LM_OK) {
         return e;
     }
@@ -156,6 +166,7 @@ static lm_err init_common(lm_ctrlnode *cn, const lm_ctrlnode_config *cfg, const 
     lm_can_codec_init(&cn->codec);
     lm_safety_config sc;
     lm_safety_default_config(&sc, g->legs);
+    sc.transfer_timeout_us = cn->transfer_timeout_us;
     e = lm_safety_init(&cn->safety, &sc, now_us);
     if (e != LM_OK) {
         return e;
@@ -258,7 +269,7 @@ static void do_start(lm_ctrlnode *cn, uint32_t now_us)
         cn->stats.commands_refused++;
         return;
     }
-    if (ctrl_init(&cn->ctrl, cn->kind, &cn->gait, cn->cycle_us, now_us) != LM_OK) {
+    if (ctrl_init(cn, cn->kind, &cn->gait, cn->cycle_us, now_us) != LM_OK) {
         refuse_config(cn, LM_CTRLNODE_REASON_CONTROLLER, cn->kind, cn->gait_id);
         return;
     }

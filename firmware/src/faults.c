@@ -63,7 +63,10 @@ bool lm_faultring_push(lm_faultring *r, lm_fault_report slot[], lm_fault_report 
     if (r->count >= r->capacity) {
         return false;
     }
-    uint8_t tail = (uint8_t)(((unsigned)r->head + r->count) % r->capacity);
+    unsigned tail = (unsigned)r->head + r->count; /* < 2 * capacity: one wrap at most */
+    if (tail >= r->capacity) {
+        tail -= r->capacity;
+    }
     slot[tail] = report;
     r->count++;
     return true;
@@ -84,6 +87,6 @@ void lm_faultring_pop(lm_faultring *r)
     if (r->count == 0u) {
         return;
     }
-    r->head = (uint8_t)(((unsigned)r->head + 1u) % r->capacity);
+    r->head = (uint8_t)(r->head + 1u < r->capacity ? r->head + 1u : 0u);
     r->count--;
 }

@@ -50,7 +50,7 @@ void lm_safety_default_config(lm_safety_config *c, uint8_t legs)
     c->legs = legs;
     c->feedback_timeout_us = LM_FEEDBACK_TIMEOUT_US;
     c->heartbeat_timeout_us = LM_HEARTBEAT_TIMEOUT_US;
-    c->transfer_timeout_us = LM_SAFETY_TRANSFER_TIMEOUT_US;
+    c->transfer_timeout_us = LM_TRANSFER_TIMEOUT_US;
 }
 
 static void forget_motion(lm_safety_leg *l)

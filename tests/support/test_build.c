@@ -16,6 +16,21 @@ lm_gait test_gait_table(uint8_t legs, uint8_t rows, const lm_row *row, const uin
     return g;
 }
 
+static lm_sync_config sync_cfg;
+
+const lm_sync_config *test_sync_cycle(uint32_t cycle_us)
+{
+    lm_sync_default_config(&sync_cfg, cycle_us);
+    return &sync_cfg;
+}
+
+const lm_sync_config *test_sync_tick(uint32_t tick_us)
+{
+    lm_sync_default_config(&sync_cfg, 0u);
+    sync_cfg.tick_us = tick_us;
+    return &sync_cfg;
+}
+
 lm_leg_feedback test_fb_level(unsigned level)
 {
     lm_leg_feedback f;

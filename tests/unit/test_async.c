@@ -958,9 +958,9 @@ static void test_a_transfer_that_never_reaches_the_forward_limit_times_out(void)
     advance(5000); /* leg 4 lifts at 5 ms */
     level[3] = 1;  /* ... and gets stuck short of the forward limit */
     contact[3] = false;
-    step_at(5000u + LM_ASYNC_TRANSFER_TIMEOUT_US);
+    step_at(5000u + LM_TRANSFER_TIMEOUT_US);
     TEST_ASSERT_EQUAL_HEX32(0, out.faults);
-    step_at(5001u + LM_ASYNC_TRANSFER_TIMEOUT_US);
+    step_at(5001u + LM_TRANSFER_TIMEOUT_US);
     TEST_ASSERT_EQUAL_HEX32(LM_FAULT_BIT(LM_FAULT_TRANSFER_TIMEOUT), out.faults);
     TEST_ASSERT_EQUAL_UINT8(4, out.fault_leg);
 }

@@ -75,7 +75,7 @@ static void test_the_network_of_every_markov_vector_gait_is_the_theory_core_succ
         }
         markov++;
         lm_gait g = test_gait_table(x->legs, x->rows, x->row, x->duration);
-        TEST_ASSERT_EQUAL_INT_MESSAGE(LM_OK, lm_comb_init(&c, &g, 1000u * x->tau, NULL), x->name);
+        TEST_ASSERT_EQUAL_INT_MESSAGE(LM_OK, lm_comb_init(&c, &g, test_sync_cycle(1000u * x->tau), NULL), x->name);
         for (unsigned i = 0; i < x->n_next; i++) {
             TEST_ASSERT_EQUAL_HEX8_MESSAGE(x->next_to[i], c.next[x->next_from[i]], x->name);
         }
@@ -91,7 +91,7 @@ static void test_the_network_of_every_markov_vector_gait_is_the_theory_core_succ
 static void test_states_that_are_not_rows_have_no_duration_and_no_row(void)
 {
     lm_gait g = trot();
-    TEST_ASSERT_EQUAL_INT(LM_OK, lm_comb_init(&c, &g, 8000u, NULL));
+    TEST_ASSERT_EQUAL_INT(LM_OK, lm_comb_init(&c, &g, test_sync_cycle(8000u), NULL));
     unsigned rows = 0u;
     for (unsigned m = 0; m < LM_COMB_STATES; m++) {
         bool is_row = m == 0x06u || m == 0x09u;
@@ -110,11 +110,11 @@ static void test_the_crawl_is_refused_naming_0000_with_predecessors_1000_and_000
 {
     lm_gait g = crawl();
     lm_comb_why why;
-    TEST_ASSERT_EQUAL_INT(LM_E_NOT_MARKOV, lm_comb_init(&c, &g, 12000u, &why));
+    TEST_ASSERT_EQUAL_INT(LM_E_NOT_MARKOV, lm_comb_init(&c, &g, test_sync_cycle(12000u), &why));
     TEST_ASSERT_EQUAL_HEX8(0x00, why.state);  /* 0000 */
     TEST_ASSERT_EQUAL_HEX8(0x01, why.pred[0]); /* 1000: row 7 precedes row 0 */
     TEST_ASSERT_EQUAL_HEX8(0x08, why.pred[1]); /* 0001: row 1 precedes row 2 */
-    TEST_ASSERT_EQUAL_INT(LM_E_NOT_MARKOV, lm_comb_init(&c, &g, 12000u, NULL));
+    TEST_ASSERT_EQUAL_INT(LM_E_NOT_MARKOV, lm_comb_init(&c, &g, test_sync_cycle(12000u), NULL));
 }
 
 static void test_every_non_markov_vector_gait_is_refused_with_two_real_predecessors(void)
@@ -128,7 +128,7 @@ static void test_every_non_markov_vector_gait_is_refused_with_two_real_predecess
         refused++;
         lm_gait g = test_gait_table(x->legs, x->rows, x->row, x->duration);
         lm_comb_why why;
-        TEST_ASSERT_EQUAL_INT_MESSAGE(LM_E_NOT_MARKOV, lm_comb_init(&c, &g, 1000u * x->tau, &why),
+        TEST_ASSERT_EQUAL_INT_MESSAGE(LM_E_NOT_MARKOV, lm_comb_init(&c, &g, test_sync_cycle(1000u * x->tau), &why),
                                       x->name);
         TEST_ASSERT_TRUE(x->has_witness);
         TEST_ASSERT_EQUAL_HEX8_MESSAGE(x->witness, why.state, x->name);
@@ -152,7 +152,7 @@ static void test_the_slow_trot_is_refused_with_0000_after_1001_and_0110(void)
     static const uint32_t t[4] = {1, 1, 1, 1};
     lm_gait g = test_gait_table(4, 4, rows, t);
     lm_comb_why why;
-    TEST_ASSERT_EQUAL_INT(LM_E_NOT_MARKOV, lm_comb_init(&c, &g, 4000u, &why));
+    TEST_ASSERT_EQUAL_INT(LM_E_NOT_MARKOV, lm_comb_init(&c, &g, test_sync_cycle(4000u), &why));
     TEST_ASSERT_EQUAL_HEX8(0x00, why.state);
     TEST_ASSERT_EQUAL_HEX8(0x09, why.pred[0]);
     TEST_ASSERT_EQUAL_HEX8(0x06, why.pred[1]);
@@ -164,11 +164,11 @@ static void test_a_table_that_is_not_a_gait_is_refused_with_the_validation_error
     static const uint32_t t[2] = {1, 1};
     lm_gait g = test_gait_table(4, 2, rows, t);
     lm_comb_why why;
-    TEST_ASSERT_EQUAL_INT(LM_E_LEG_NEVER_CHANGES, lm_comb_init(&c, &g, 2000u, &why));
+    TEST_ASSERT_EQUAL_INT(LM_E_LEG_NEVER_CHANGES, lm_comb_init(&c, &g, test_sync_cycle(2000u), &why));
     TEST_ASSERT_EQUAL_UINT8(2u, why.where.leg); /* leg 2 is raised in both rows */
-    TEST_ASSERT_EQUAL_INT(LM_E_NULL, lm_comb_init(&c, NULL, 2000u, &why));
+    TEST_ASSERT_EQUAL_INT(LM_E_NULL, lm_comb_init(&c, NULL, test_sync_cycle(2000u), &why));
     lm_gait ok = trot();
-    TEST_ASSERT_EQUAL_INT(LM_E_CYCLE_RANGE, lm_comb_init(&c, &ok, 7u, &why));
+    TEST_ASSERT_EQUAL_INT(LM_E_CYCLE_RANGE, lm_comb_init(&c, &ok, test_sync_cycle(7u), &why));
 }
 
 /* ---- stepping ------------------------------------------------------------------------ */
@@ -176,7 +176,7 @@ static void test_a_table_that_is_not_a_gait_is_refused_with_the_validation_error
 static void test_the_trot_alternates_0110_and_1001_at_the_row_durations(void)
 {
     lm_gait g = trot();
-    TEST_ASSERT_EQUAL_INT(LM_OK, lm_comb_init(&c, &g, 8000u, NULL)); /* 1 ms ticks */
+    TEST_ASSERT_EQUAL_INT(LM_OK, lm_comb_init(&c, &g, test_sync_cycle(8000u), NULL)); /* 1 ms ticks */
     for (uint32_t t = 0u; t < 5u * 8000u; t += 100u) {
         step_at(t);
         bool first = t % 8000u < 3000u;
@@ -193,7 +193,7 @@ static void test_the_trot_alternates_0110_and_1001_at_the_row_durations(void)
 static void test_the_trot_changes_state_exactly_at_each_boundary(void)
 {
     lm_gait g = trot();
-    TEST_ASSERT_EQUAL_INT(LM_OK, lm_comb_init(&c, &g, 8000u, NULL));
+    TEST_ASSERT_EQUAL_INT(LM_OK, lm_comb_init(&c, &g, test_sync_cycle(8000u), NULL));
     const uint32_t t0 = 0xFFFFF000u; /* across the clock's wrap */
     step_at(t0);
     for (uint32_t n = 0; n < 20u; n++) {
@@ -212,7 +212,7 @@ static void test_the_trot_changes_state_exactly_at_each_boundary(void)
 static void test_trot_legs_are_commanded_by_their_bit_of_the_state(void)
 {
     lm_gait g = trot();
-    TEST_ASSERT_EQUAL_INT(LM_OK, lm_comb_init(&c, &g, 8000u, NULL));
+    TEST_ASSERT_EQUAL_INT(LM_OK, lm_comb_init(&c, &g, test_sync_cycle(8000u), NULL));
     for (uint32_t t = 0u; t < 3000u; t += 100u) {
         step_at(t);
     }
@@ -234,7 +234,7 @@ static void test_trot_legs_are_commanded_by_their_bit_of_the_state(void)
 static void test_a_connected_markov_gait_visits_its_eight_states_in_order(void)
 {
     lm_gait g = markov_walk();
-    TEST_ASSERT_EQUAL_INT(LM_OK, lm_comb_init(&c, &g, 12000u, NULL)); /* tau 12, 1 ms ticks */
+    TEST_ASSERT_EQUAL_INT(LM_OK, lm_comb_init(&c, &g, test_sync_cycle(12000u), NULL)); /* tau 12, 1 ms ticks */
     static const uint8_t row_of_tick[12] = {0, 0, 1, 2, 3, 3, 4, 4, 5, 6, 7, 7};
     for (uint32_t t = 0u; t < 3u * 12000u; t += 250u) {
         step_at(t);
@@ -251,7 +251,7 @@ static void test_the_successor_depends_on_nothing_but_the_current_state(void)
      * continues from that state, with that state's duration, as if it had always been there.
      * A sequential controller with its own stage counter would not. */
     lm_gait g = markov_walk();
-    TEST_ASSERT_EQUAL_INT(LM_OK, lm_comb_init(&c, &g, 12000u, NULL));
+    TEST_ASSERT_EQUAL_INT(LM_OK, lm_comb_init(&c, &g, test_sync_cycle(12000u), NULL));
     step_at(0u);
     step_at(500u);
     c.state = 0x0A; /* row 4, duration 2 */
@@ -268,7 +268,7 @@ static void test_the_successor_depends_on_nothing_but_the_current_state(void)
 static void test_a_corrupted_state_that_is_no_row_returns_to_row_0(void)
 {
     lm_gait g = trot();
-    TEST_ASSERT_EQUAL_INT(LM_OK, lm_comb_init(&c, &g, 8000u, NULL));
+    TEST_ASSERT_EQUAL_INT(LM_OK, lm_comb_init(&c, &g, test_sync_cycle(8000u), NULL));
     step_at(0u);
     c.state = 0x0F; /* not a row: duration 0, next = row 0's state */
     step_at(100u);
@@ -278,7 +278,7 @@ static void test_a_corrupted_state_that_is_no_row_returns_to_row_0(void)
 static void test_stretching_and_compressing_the_cycle_rescale_the_state_durations(void)
 {
     lm_gait g = trot();
-    TEST_ASSERT_EQUAL_INT(LM_OK, lm_comb_init(&c, &g, 8000u, NULL));
+    TEST_ASSERT_EQUAL_INT(LM_OK, lm_comb_init(&c, &g, test_sync_cycle(8000u), NULL));
     step_at(0u);
     step_at(8000u); /* second cycle, 0110 begins */
     TEST_ASSERT_EQUAL_INT(LM_OK, lm_comb_set_cycle(&c, 16000u, 8000u)); /* 2 ms ticks */
@@ -303,7 +303,7 @@ static void test_stretching_and_compressing_the_cycle_rescale_the_state_duration
 static void test_a_caller_slower_than_a_state_counts_the_states_it_skipped(void)
 {
     lm_gait g = markov_walk();
-    TEST_ASSERT_EQUAL_INT(LM_OK, lm_comb_init(&c, &g, 12000u, NULL));
+    TEST_ASSERT_EQUAL_INT(LM_OK, lm_comb_init(&c, &g, test_sync_cycle(12000u), NULL));
     step_at(0u);
     step_at(4000u); /* ticks 0..3 passed: rows 1 and 2 never seen, now row 3 */
     TEST_ASSERT_EQUAL_HEX8(0x08, out.state);
@@ -318,7 +318,7 @@ static void test_a_caller_slower_than_a_state_counts_the_states_it_skipped(void)
 static void test_a_trot_too_fast_for_the_hip_return_is_a_tau_r_violation_on_that_leg(void)
 {
     lm_gait g = trot();
-    TEST_ASSERT_EQUAL_INT(LM_OK, lm_comb_init(&c, &g, 8000u, NULL));
+    TEST_ASSERT_EQUAL_INT(LM_OK, lm_comb_init(&c, &g, test_sync_cycle(8000u), NULL));
     plant[0].fwd_speed = 1; /* leg 1 needs 30 steps (3 ms) to return; its transfer is 5 ms */
     plant[3].fwd_speed = 1; /* leg 4 likewise */
     plant[1].fwd_speed = 1; /* leg 2: transfer in 0110, 3 ms: knee 2 steps + 30 steps > 30 */
@@ -338,7 +338,7 @@ static void test_a_trot_too_fast_for_the_hip_return_is_a_tau_r_violation_on_that
 static void test_implausible_h_bits_are_reported_with_the_leg(void)
 {
     lm_gait g = trot();
-    TEST_ASSERT_EQUAL_INT(LM_OK, lm_comb_init(&c, &g, 8000u, NULL));
+    TEST_ASSERT_EQUAL_INT(LM_OK, lm_comb_init(&c, &g, test_sync_cycle(8000u), NULL));
     step_at(0u);
     synth_legs_feedback(plant, fb);
     fb[3].h3 = true;
@@ -353,7 +353,7 @@ static void test_the_trot_on_the_kinematic_model_produces_equation_6(void)
     static const lm_row rows[2] = {0x06, 0x09};
     static const uint32_t t[2] = {1, 1};
     lm_gait g = test_gait_table(4, 2, rows, t);
-    TEST_ASSERT_EQUAL_INT(LM_OK, lm_comb_init(&c, &g, 2400000u, NULL));
+    TEST_ASSERT_EQUAL_INT(LM_OK, lm_comb_init(&c, &g, test_sync_cycle(2400000u), NULL));
     static leg_model m;
     static leg_model_seq seq;
     leg_model_init(&m, 4u); /* all at the forward limit, feet down */
@@ -393,9 +393,9 @@ static void test_the_trot_on_the_kinematic_model_produces_equation_6(void)
 static void test_null_arguments_are_refused_or_go_to_the_assert_hook(void)
 {
     lm_gait g = trot();
-    TEST_ASSERT_EQUAL_INT(LM_E_NULL, lm_comb_init(NULL, &g, 8000u, NULL));
+    TEST_ASSERT_EQUAL_INT(LM_E_NULL, lm_comb_init(NULL, &g, test_sync_cycle(8000u), NULL));
     TEST_ASSERT_EQUAL_INT(LM_E_NULL, lm_comb_set_cycle(NULL, 8000u, 0u));
-    TEST_ASSERT_EQUAL_INT(LM_OK, lm_comb_init(&c, &g, 8000u, NULL));
+    TEST_ASSERT_EQUAL_INT(LM_OK, lm_comb_init(&c, &g, test_sync_cycle(8000u), NULL));
     lm_comb_step(&c, NULL, 0u, &out);
     TEST_ASSERT_EQUAL_UINT(1u, hal_fake_assert_count());
 }

@@ -173,6 +173,40 @@ static void test_init_from_the_catalog_selects_the_crawl_by_id(void)
     TEST_ASSERT_EQUAL_UINT8(4, app.legs);
 }
 
+static void test_one_transfer_timeout_reaches_the_supervisor_and_every_controller(void)
+{
+    /* 0 = the default, 1 s, for the supervisor and the controller alike */
+    TEST_ASSERT_EQUAL_UINT32(1000000u, app.safety.cfg.transfer_timeout_us);
+    TEST_ASSERT_EQUAL_UINT32(1000000u, app.ctrl.sync.leg[0].transfer_timeout_us);
+    lm_ctrlnode_config cfg = {.port = cp, .controller = LM_CTRL_SYNC, .gait_id = 0,
+                              .cycle_time_ms = 0, .transfer_timeout_us = 400000u};
+    TEST_ASSERT_EQUAL(LM_OK, lm_ctrlnode_init_gait(&app, &cfg, &crawl, T0));
+    TEST_ASSERT_EQUAL_UINT32(400000u, app.safety.cfg.transfer_timeout_us);
+    for (unsigned i = 0; i < LEGS; i++) {
+        TEST_ASSERT_EQUAL_UINT32(400000u, app.ctrl.sync.leg[i].transfer_timeout_us);
+    }
+    cfg.controller = LM_CTRL_ASYNC_ROBUST;
+    TEST_ASSERT_EQUAL(LM_OK, lm_ctrlnode_init_gait(&app, &cfg, &crawl, T0));
+    TEST_ASSERT_EQUAL_UINT32(400000u, app.ctrl.async.cfg.transfer_timeout_us);
+    cfg.controller = LM_CTRL_COMBINATIONAL;
+    TEST_ASSERT_EQUAL(LM_OK, lm_ctrlnode_init_gait(&app, &cfg, &trot, T0));
+    TEST_ASSERT_EQUAL_UINT32(400000u, app.ctrl.comb.leg[3].transfer_timeout_us);
+    /* and a controller started later (START re-initialises it) gets the same */
+    app.ctrl.comb.leg[3].transfer_timeout_us = 1u;
+    run_static(T0, T0 + 5u * MS, 0, 0);
+    command(LM_CAN_CMD_START, 0, LM_CTRL_SYNC, 0);
+    run_static(T0 + 5u * MS, T0 + 6u * MS, 0, 0);
+    TEST_ASSERT_EQUAL(LM_SAFETY_RUNNING, lm_ctrlnode_get_state(&app));
+    TEST_ASSERT_EQUAL_UINT32(400000u, app.ctrl.comb.leg[3].transfer_timeout_us);
+}
+
+static void test_the_kind_count_is_not_a_controller(void)
+{
+    lm_ctrlnode_config cfg = {.port = cp, .controller = LM_CTRL_KIND_COUNT, .gait_id = 0,
+                              .cycle_time_ms = 0};
+    TEST_ASSERT_EQUAL(LM_E_CTRLNODE_UNKNOWN_CONTROLLER, lm_ctrlnode_init_gait(&app, &cfg, &crawl, T0));
+}
+
 static void test_first_step_announces_idle_and_commands_every_leg_safe(void)
 {
     lm_ctrlnode_step(&app, T0);
@@ -930,6 +964,8 @@ int main(void)
     UNITY_BEGIN();
     RUN_TEST(test_init_rejects_null_unknown_catalog_ids_and_gaits_the_controller_refuses);
     RUN_TEST(test_init_from_the_catalog_selects_the_crawl_by_id);
+    RUN_TEST(test_one_transfer_timeout_reaches_the_supervisor_and_every_controller);
+    RUN_TEST(test_the_kind_count_is_not_a_controller);
     RUN_TEST(test_first_step_announces_idle_and_commands_every_leg_safe);
     RUN_TEST(test_start_runs_the_controller_and_reports_running_at_once);
     RUN_TEST(test_stop_enters_safe_reports_it_and_locks_the_hips);

@@ -66,7 +66,7 @@ static void test_default_config_uses_the_timeouts_of_faults_h(void)
     TEST_ASSERT_EQUAL_UINT8(6, c.legs);
     TEST_ASSERT_EQUAL_UINT32(100000u, c.feedback_timeout_us);
     TEST_ASSERT_EQUAL_UINT32(250000u, c.heartbeat_timeout_us);
-    TEST_ASSERT_EQUAL_UINT32(LM_SAFETY_TRANSFER_TIMEOUT_US, c.transfer_timeout_us);
+    TEST_ASSERT_EQUAL_UINT32(LM_TRANSFER_TIMEOUT_US, c.transfer_timeout_us);
 }
 
 static void test_init_rejects_null_leg_count_and_zero_timeouts(void)

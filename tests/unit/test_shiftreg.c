@@ -83,27 +83,27 @@ static void test_init_refuses_a_table_that_is_not_a_gait_with_the_validation_err
     static const uint32_t t[3] = {1, 1, 1};
     lm_gait g = test_gait_table(2, 3, rows, t);
     lm_gait_where where = {0, 0};
-    TEST_ASSERT_EQUAL_INT(LM_E_EQUAL_NEIGHBOURS, lm_shiftreg_init(&sr, &g, 3000u, &where));
+    TEST_ASSERT_EQUAL_INT(LM_E_EQUAL_NEIGHBOURS, lm_shiftreg_init(&sr, &g, test_sync_cycle(3000u), &where));
     TEST_ASSERT_EQUAL_UINT8(2u, where.row);
     lm_gait z = crawl();
     z.duration[5] = 0u;
-    TEST_ASSERT_EQUAL_INT(LM_E_ZERO_DURATION, lm_shiftreg_init(&sr, &z, 12000u, NULL));
-    TEST_ASSERT_EQUAL_INT(LM_E_ZERO_DURATION, lm_shiftreg_init_tick(&sr, &z, 1000u, NULL));
-    TEST_ASSERT_EQUAL_INT(LM_E_NULL, lm_shiftreg_init(&sr, NULL, 12000u, NULL));
-    TEST_ASSERT_EQUAL_INT(LM_E_NULL, lm_shiftreg_init_tick(NULL, &z, 1000u, NULL));
+    TEST_ASSERT_EQUAL_INT(LM_E_ZERO_DURATION, lm_shiftreg_init(&sr, &z, test_sync_cycle(12000u), NULL));
+    TEST_ASSERT_EQUAL_INT(LM_E_ZERO_DURATION, lm_shiftreg_init(&sr, &z, test_sync_tick(1000u), NULL));
+    TEST_ASSERT_EQUAL_INT(LM_E_NULL, lm_shiftreg_init(&sr, NULL, test_sync_cycle(12000u), NULL));
+    TEST_ASSERT_EQUAL_INT(LM_E_NULL, lm_shiftreg_init(NULL, &z, test_sync_tick(1000u), NULL));
 }
 
 static void test_init_refuses_a_cycle_shorter_than_one_microsecond_per_tick(void)
 {
     lm_gait g = crawl();
-    TEST_ASSERT_EQUAL_INT(LM_E_CYCLE_RANGE, lm_shiftreg_init(&sr, &g, 11u, NULL));
-    TEST_ASSERT_EQUAL_INT(LM_OK, lm_shiftreg_init(&sr, &g, 12u, NULL));
-    TEST_ASSERT_EQUAL_INT(LM_E_CYCLE_RANGE, lm_shiftreg_init_tick(&sr, &g, 0u, NULL));
+    TEST_ASSERT_EQUAL_INT(LM_E_CYCLE_RANGE, lm_shiftreg_init(&sr, &g, test_sync_cycle(11u), NULL));
+    TEST_ASSERT_EQUAL_INT(LM_OK, lm_shiftreg_init(&sr, &g, test_sync_cycle(12u), NULL));
+    TEST_ASSERT_EQUAL_INT(LM_E_CYCLE_RANGE, lm_shiftreg_init(&sr, &g, test_sync_tick(0u), NULL));
     TEST_ASSERT_EQUAL_INT(LM_E_CYCLE_RANGE,
-                          lm_shiftreg_init(&sr, &g, LM_TICKGEN_CYCLE_MAX_US + 1u, NULL));
+                          lm_shiftreg_init(&sr, &g, test_sync_cycle(LM_TICKGEN_CYCLE_MAX_US + 1u), NULL));
     /* 12 ticks of 2^28 us = 3 * 2^30 us exceeds the 2^31 us maximum */
-    TEST_ASSERT_EQUAL_INT(LM_E_CYCLE_RANGE, lm_shiftreg_init_tick(&sr, &g, 1u << 28, NULL));
-    TEST_ASSERT_EQUAL_INT(LM_OK, lm_shiftreg_init_tick(&sr, &g, 1000u, NULL));
+    TEST_ASSERT_EQUAL_INT(LM_E_CYCLE_RANGE, lm_shiftreg_init(&sr, &g, test_sync_tick(1u << 28), NULL));
+    TEST_ASSERT_EQUAL_INT(LM_OK, lm_shiftreg_init(&sr, &g, test_sync_tick(1000u), NULL));
     TEST_ASSERT_EQUAL_UINT32(12000u, sr.timer.cycle_us);
     TEST_ASSERT_EQUAL_INT(LM_E_CYCLE_RANGE, lm_shiftreg_set_cycle(&sr, 5u, 0u));
     TEST_ASSERT_EQUAL_UINT32(12000u, sr.timer.cycle_us);
@@ -114,7 +114,7 @@ static void test_init_reports_an_overflowing_cycle(void)
     static const lm_row rows[2] = {0x00, 0x01};
     static const uint32_t t[2] = {0xF0000000u, 0x20000000u};
     lm_gait g = test_gait_table(1, 2, rows, t);
-    TEST_ASSERT_EQUAL_INT(LM_E_OVERFLOW, lm_shiftreg_init(&sr, &g, 0x80000000u, NULL));
+    TEST_ASSERT_EQUAL_INT(LM_E_OVERFLOW, lm_shiftreg_init(&sr, &g, test_sync_cycle(0x80000000u), NULL));
 }
 
 /* ---- Fig. 1's crawl ----------------------------------------------------------------- */
@@ -144,7 +144,7 @@ static void assert_boundary_commands(lm_row before, lm_row now_row, unsigned tic
 static void test_crawl_plays_fig1_rows_and_durations_tick_by_tick_for_five_cycles(void)
 {
     lm_gait g = crawl();
-    TEST_ASSERT_EQUAL_INT(LM_OK, lm_shiftreg_init_tick(&sr, &g, 1000u, NULL));
+    TEST_ASSERT_EQUAL_INT(LM_OK, lm_shiftreg_init(&sr, &g, test_sync_tick(1000u), NULL));
     const uint32_t t0 = 5000u;
     lm_row before = 0x00;
     /* Step every 100 us for 5 cycles of 12 ms. */
@@ -172,7 +172,7 @@ static void test_crawl_plays_fig1_rows_and_durations_tick_by_tick_for_five_cycle
 static void test_crawl_shifts_exactly_at_each_tick_boundary_and_not_one_microsecond_early(void)
 {
     lm_gait g = crawl();
-    TEST_ASSERT_EQUAL_INT(LM_OK, lm_shiftreg_init_tick(&sr, &g, 1000u, NULL));
+    TEST_ASSERT_EQUAL_INT(LM_OK, lm_shiftreg_init(&sr, &g, test_sync_tick(1000u), NULL));
     const uint32_t t0 = 777u;
     step_at(t0);
     TEST_ASSERT_EQUAL_UINT8(0u, out.stage);
@@ -188,7 +188,7 @@ static void test_crawl_shifts_exactly_at_each_tick_boundary_and_not_one_microsec
 static void test_leg_commands_follow_the_decoded_row_transfer_leg_raises_and_swings(void)
 {
     lm_gait g = crawl();
-    TEST_ASSERT_EQUAL_INT(LM_OK, lm_shiftreg_init_tick(&sr, &g, 1000u, NULL));
+    TEST_ASSERT_EQUAL_INT(LM_OK, lm_shiftreg_init(&sr, &g, test_sync_tick(1000u), NULL));
     for (uint32_t t = 0; t < 2000u; t += 100u) {
         step_at(t);
     }
@@ -219,7 +219,7 @@ static void test_a_cycle_time_not_divisible_by_tau_has_no_drift_over_ten_thousan
 {
     lm_gait g = crawl();
     const uint32_t cycle = 1000003u; /* prime: ticks of 83333.58 us */
-    TEST_ASSERT_EQUAL_INT(LM_OK, lm_shiftreg_init(&sr, &g, cycle, NULL));
+    TEST_ASSERT_EQUAL_INT(LM_OK, lm_shiftreg_init(&sr, &g, test_sync_cycle(cycle), NULL));
     const uint32_t t0 = 0xFFF00000u; /* the run crosses the uint32 wrap of the clock */
     step_at(t0);
     for (uint32_t n = 1; n <= 10000u; n++) {
@@ -254,7 +254,7 @@ static void test_tick_boundaries_of_an_uneven_cycle_are_at_the_ceiling_of_j_c_ov
 static void test_stretching_the_cycle_keeps_the_row_and_lengthens_every_later_row(void)
 {
     lm_gait g = crawl();
-    TEST_ASSERT_EQUAL_INT(LM_OK, lm_shiftreg_init_tick(&sr, &g, 1000u, NULL));
+    TEST_ASSERT_EQUAL_INT(LM_OK, lm_shiftreg_init(&sr, &g, test_sync_tick(1000u), NULL));
     for (uint32_t t = 0; t <= 12500u; t += 100u) {
         step_at(t);
     }
@@ -276,7 +276,7 @@ static void test_stretching_the_cycle_keeps_the_row_and_lengthens_every_later_ro
 static void test_compressing_the_cycle_shortens_every_later_row(void)
 {
     lm_gait g = crawl();
-    TEST_ASSERT_EQUAL_INT(LM_OK, lm_shiftreg_init_tick(&sr, &g, 1000u, NULL));
+    TEST_ASSERT_EQUAL_INT(LM_OK, lm_shiftreg_init(&sr, &g, test_sync_tick(1000u), NULL));
     step_at(0u);
     step_at(2000u); /* row 1 begins */
     TEST_ASSERT_EQUAL_UINT8(1u, out.stage);
@@ -299,7 +299,7 @@ static void test_compressing_the_cycle_shortens_every_later_row(void)
 static void test_a_caller_slower_than_a_row_counts_the_rows_it_skipped(void)
 {
     lm_gait g = crawl();
-    TEST_ASSERT_EQUAL_INT(LM_OK, lm_shiftreg_init_tick(&sr, &g, 1000u, NULL));
+    TEST_ASSERT_EQUAL_INT(LM_OK, lm_shiftreg_init(&sr, &g, test_sync_tick(1000u), NULL));
     step_at(0u);
     step_at(3000u); /* ticks 1, 2, 3 passed: rows 1 (0001) was never seen */
     TEST_ASSERT_EQUAL_UINT8(2u, out.stage);
@@ -314,7 +314,7 @@ static void test_a_caller_slower_than_a_row_counts_the_rows_it_skipped(void)
 static void test_a_hip_too_slow_to_lock_before_support_is_a_tau_r_violation_on_that_leg(void)
 {
     lm_gait g = crawl();
-    TEST_ASSERT_EQUAL_INT(LM_OK, lm_shiftreg_init_tick(&sr, &g, 1000u, NULL));
+    TEST_ASSERT_EQUAL_INT(LM_OK, lm_shiftreg_init(&sr, &g, test_sync_tick(1000u), NULL));
     plant[3].fwd_speed = 1; /* leg 4 needs 30 steps of 100 us to return: more than a tick */
     uint32_t t = 0u;
     for (; t < 3000u; t += 100u) {
@@ -330,7 +330,7 @@ static void test_the_same_hip_is_fine_when_the_cycle_is_stretched_enough(void)
 {
     lm_gait g = crawl();
     /* 4 ms ticks: 40 steps per transfer row, the return needs 30 + 2 (knee) steps */
-    TEST_ASSERT_EQUAL_INT(LM_OK, lm_shiftreg_init_tick(&sr, &g, 4000u, NULL));
+    TEST_ASSERT_EQUAL_INT(LM_OK, lm_shiftreg_init(&sr, &g, test_sync_tick(4000u), NULL));
     plant[3].fwd_speed = 1;
     for (uint32_t t = 0u; t < 3u * 48000u; t += 100u) {
         step_at(t);
@@ -342,7 +342,7 @@ static void test_the_same_hip_is_fine_when_the_cycle_is_stretched_enough(void)
 static void test_implausible_feedback_names_the_lowest_faulty_leg(void)
 {
     lm_gait g = crawl();
-    TEST_ASSERT_EQUAL_INT(LM_OK, lm_shiftreg_init_tick(&sr, &g, 1000u, NULL));
+    TEST_ASSERT_EQUAL_INT(LM_OK, lm_shiftreg_init(&sr, &g, test_sync_tick(1000u), NULL));
     step_at(0u);
     plant_feedback();
     fb[2].h3 = true; /* leg 3: h3 without h2 */
@@ -356,7 +356,7 @@ static void test_implausible_feedback_names_the_lowest_faulty_leg(void)
 static void test_h_bits_falling_during_support_are_reported_with_the_leg(void)
 {
     lm_gait g = crawl();
-    TEST_ASSERT_EQUAL_INT(LM_OK, lm_shiftreg_init_tick(&sr, &g, 1000u, NULL));
+    TEST_ASSERT_EQUAL_INT(LM_OK, lm_shiftreg_init(&sr, &g, test_sync_tick(1000u), NULL));
     for (uint32_t t = 0u; t < 1000u; t += 100u) {
         step_at(t); /* all legs reach h3 */
     }
@@ -373,7 +373,7 @@ static void test_a_transfer_that_never_reaches_the_forward_limit_times_out(void)
     static const lm_row rows[3] = {0x02, 0x03, 0x00};
     static const uint32_t t[3] = {6, 6, 6};
     lm_gait g = test_gait_table(2, 3, rows, t);
-    TEST_ASSERT_EQUAL_INT(LM_OK, lm_shiftreg_init_tick(&sr, &g, 100000u, NULL)); /* 1.8 s */
+    TEST_ASSERT_EQUAL_INT(LM_OK, lm_shiftreg_init(&sr, &g, test_sync_tick(100000u), NULL)); /* 1.8 s */
     plant[1].fwd_speed = 0; /* leg 2's hip is stuck */
     plant[1].pos = 5;
     uint32_t seen = 0u;
@@ -401,7 +401,7 @@ static void test_a_knee_timeout_is_reported_with_the_leg(void)
     static const lm_row rows[3] = {0x02, 0x03, 0x00};
     static const uint32_t t[3] = {6, 6, 6};
     lm_gait g = test_gait_table(2, 3, rows, t);
-    TEST_ASSERT_EQUAL_INT(LM_OK, lm_shiftreg_init_tick(&sr, &g, 100000u, NULL));
+    TEST_ASSERT_EQUAL_INT(LM_OK, lm_shiftreg_init(&sr, &g, test_sync_tick(100000u), NULL));
     uint32_t seen = 0u;
     uint8_t leg = 0u;
     uint32_t when = 0u;
@@ -433,7 +433,7 @@ static void test_any_valid_gait_plays_here_the_two_state_trot(void)
     static const lm_row rows[2] = {0x06, 0x09};
     static const uint32_t t[2] = {3, 5};
     lm_gait g = test_gait_table(4, 2, rows, t);
-    TEST_ASSERT_EQUAL_INT(LM_OK, lm_shiftreg_init_tick(&sr, &g, 1000u, NULL));
+    TEST_ASSERT_EQUAL_INT(LM_OK, lm_shiftreg_init(&sr, &g, test_sync_tick(1000u), NULL));
     for (uint32_t tt = 0u; tt < 4u * 8000u; tt += 100u) {
         step_at(tt);
         uint32_t in_cycle = tt % 8000u;
@@ -451,7 +451,7 @@ static void test_legs_beyond_k_are_commanded_locked(void)
     static const lm_row rows[2] = {0x00, 0x01};
     static const uint32_t t[2] = {1, 1};
     lm_gait g = test_gait_table(1, 2, rows, t);
-    TEST_ASSERT_EQUAL_INT(LM_OK, lm_shiftreg_init_tick(&sr, &g, 1000u, NULL));
+    TEST_ASSERT_EQUAL_INT(LM_OK, lm_shiftreg_init(&sr, &g, test_sync_tick(1000u), NULL));
     memset(&out, 0xFF, sizeof out);
     step_at(0u);
     for (unsigned i = 1; i < LM_GAIT_MAX_LEGS; i++) {
@@ -468,7 +468,7 @@ static void test_legs_beyond_k_are_commanded_locked(void)
 static uint32_t run_crawl_on_model(leg_model *m, leg_model_seq *seq, uint32_t cycles)
 {
     lm_gait g = crawl();
-    TEST_ASSERT_EQUAL_INT(LM_OK, lm_shiftreg_init_tick(&sr, &g, 100000u, NULL));
+    TEST_ASSERT_EQUAL_INT(LM_OK, lm_shiftreg_init(&sr, &g, test_sync_tick(100000u), NULL));
     TEST_ASSERT_TRUE(leg_model_place_from_gait(m, &g));
     leg_model_seq_reset(seq);
     uint32_t faults = 0u;

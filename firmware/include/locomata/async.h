@@ -76,6 +76,7 @@
 #include <stdint.h>
 
 #include "locomata/controller.h"
+#include "locomata/faults.h"
 #include "locomata/gait.h"
 #include "locomata/knee.h"
 #include "locomata/leg.h"
@@ -88,8 +89,6 @@ extern "C" {
 #define LM_ASYNC_MAX_STATES (3u * LM_GAIT_MAX_LEGS)
 /** Most literals in one transition condition. */
 #define LM_ASYNC_MAX_LITERALS 4u
-/** Default transfer timeout: a hip commanded forward must read h1'h2'h3' within this, us. */
-#define LM_ASYNC_TRANSFER_TIMEOUT_US 1000000u
 /**
  * Default state timeout: longest any state may wait for its condition, us.  This bounds the
  * slowest leg rotation accepted (the crawl's longest wait is 3/11 of a support stroke).
@@ -136,7 +135,8 @@ typedef struct {
 /** Settings; lm_async_default_config() fills them. */
 typedef struct {
     lm_ctrl_kind kind;             /**< LM_CTRL_ASYNC or LM_CTRL_ASYNC_ROBUST */
-    uint32_t transfer_timeout_us;  /**< see LM_ASYNC_TRANSFER_TIMEOUT_US, >= 1 */
+    uint32_t transfer_timeout_us;  /**< a hip commanded forward must read h1'h2'h3' within
+                                        this, us, >= 1; default LM_TRANSFER_TIMEOUT_US */
     uint32_t state_timeout_us;     /**< see LM_ASYNC_STATE_TIMEOUT_US, >= 1 */
     uint32_t knee_timeout_us;      /**< knee travel timeout (knee.h), >= 1 */
     bool confirm_contact;          /**< add the contact confirmation literal (default true) */

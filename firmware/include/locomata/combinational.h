@@ -37,6 +37,7 @@
 #include "locomata/gait.h"
 #include "locomata/leg.h"
 #include "locomata/legseq.h"
+#include "locomata/sync.h"
 #include "locomata/tickgen.h"
 
 #ifdef __cplusplus
@@ -75,19 +76,21 @@ typedef struct {
 } lm_comb_why;
 
 /**
- * Build the network and the timing table from a Markov gait and a cycle time.
- * @param c        the controller
- * @param g        the gait (validated; must be Markov)
- * @param cycle_us cycle time tau, microseconds (sum(t)..LM_TICKGEN_CYCLE_MAX_US)
- * @param why      if not NULL, receives why the gait was refused
+ * Build the network and the timing table from a Markov gait and the settings (the cycle
+ * time, cfg->cycle_us or cfg->tick_us per tick, and the legs' timeouts).
+ * @param c   the controller
+ * @param g   the gait (validated; must be Markov)
+ * @param cfg the settings (sync.h; lm_sync_default_config() fills them)
+ * @param why if not NULL, receives why the gait was refused
  * @retval LM_OK
+ * @retval LM_E_NULL        c, g or cfg is NULL
  * @retval any lm_gait_validate() error (why->where says where)
  * @retval LM_E_NOT_MARKOV  (why->state and why->pred say which state and predecessors; for
  *                           Fig. 1's crawl: 0000, preceded by 1000 and by 0001)
- * @retval LM_E_OVERFLOW, LM_E_CYCLE_RANGE, LM_E_NULL
+ * @retval LM_E_OVERFLOW, LM_E_ZERO_DURATION (a timeout in cfg is 0), LM_E_CYCLE_RANGE
  * The controller starts in the state of row 0.
  */
-lm_err lm_comb_init(lm_comb *c, const lm_gait *g, uint32_t cycle_us, lm_comb_why *why);
+lm_err lm_comb_init(lm_comb *c, const lm_gait *g, const lm_sync_config *cfg, lm_comb_why *why);
 
 /** Stretch or compress the cycle from now on (tickgen.h semantics). */
 lm_err lm_comb_set_cycle(lm_comb *c, uint32_t cycle_us, uint32_t now_us);

@@ -90,6 +90,9 @@ typedef struct {
     lm_ctrl_kind controller;  /**< controller selected at boot */
     uint8_t gait_id;          /**< catalog id (lm_ctrlnode_init) */
     uint16_t cycle_time_ms;   /**< 0 = the gait's tick count x LM_CTRLNODE_DEFAULT_TICK_US */
+    uint32_t transfer_timeout_us; /**< the node's one transfer timeout, us, given to the
+                                       supervisor and to every controller it starts;
+                                       0 = LM_TRANSFER_TIMEOUT_US (1 s) */
 } lm_ctrlnode_config;
 
 /** Counters, for tests, logs and the benchmark. */
@@ -121,6 +124,7 @@ typedef struct {
     lm_gait custom;                        /**< the table given to lm_ctrlnode_init_gait() */
     bool has_custom;
     uint32_t cycle_us;                     /**< cycle time for the synchronous controllers */
+    uint32_t transfer_timeout_us;          /**< the one transfer timeout, us (from the config) */
     lm_ctrlnode_ctrl ctrl;
     lm_ctrl_output out;                    /**< the controller's latest output */
     lm_leg_feedback fb[LM_GAIT_MAX_LEGS];  /**< latest feedback of legs 1..k */

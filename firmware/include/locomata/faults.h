@@ -51,6 +51,14 @@ const char *lm_fault_name(lm_fault_code code);
 #define LM_HEARTBEAT_TIMEOUT_US 250000u
 /** Actuator-command silence after which a leg node holds its joints. */
 #define LM_COMMAND_TIMEOUT_US 100000u
+/**
+ * Longest a hip commanded forward (a transfer) may take to reach its forward limit
+ * h1'h2'h3', us: the one default of every transfer timeout (LM_FAULT_TRANSFER_TIMEOUT): the
+ * synchronous controllers' sequencers (lm_sync_config, legseq.h), the asynchronous
+ * controller (lm_async_config) and the safety supervisor (lm_safety_config).  The
+ * controller node gives all three the same value (lm_ctrlnode_config.transfer_timeout_us).
+ */
+#define LM_TRANSFER_TIMEOUT_US 1000000u
 
 /**
  * A duration as the 16-bit `detail` of a FAULT frame (the timeouts' "silence, ms", "time,

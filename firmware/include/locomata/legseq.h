@@ -62,15 +62,13 @@
 #include <stdbool.h>
 #include <stdint.h>
 
+#include "locomata/faults.h"
 #include "locomata/knee.h"
 #include "locomata/leg.h"
 
 #ifdef __cplusplus
 extern "C" {
 #endif
-
-/** Default longest a transfer may take to reach the forward limit, microseconds. */
-#define LM_TRANSFER_TIMEOUT_US 1000000u
 
 /** Sequencer states. */
 typedef enum {

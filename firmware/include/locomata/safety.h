@@ -47,8 +47,6 @@
 extern "C" {
 #endif
 
-/** Default limit for a hip commanded forward to reach its forward limit, us. */
-#define LM_SAFETY_TRANSFER_TIMEOUT_US 1000000u
 /** FAULT reports that can wait to be sent; more are counted in `reports_dropped`. */
 #define LM_SAFETY_REPORT_QUEUE 16u
 
@@ -74,7 +72,8 @@ typedef struct {
     uint8_t legs;                   /**< legs supervised, numbered 1..legs, 1..LM_GAIT_MAX_LEGS */
     uint32_t feedback_timeout_us;   /**< LEG_FB silence that faults a leg, > 0 */
     uint32_t heartbeat_timeout_us;  /**< HEARTBEAT silence that faults a leg, > 0 */
-    uint32_t transfer_timeout_us;   /**< hip forward without reaching the limit, > 0 */
+    uint32_t transfer_timeout_us;   /**< hip forward without reaching the limit, us, > 0
+                                         (LM_TRANSFER_TIMEOUT_US) */
 } lm_safety_config;
 
 /** Per-leg supervision data (internal; read it through the functions below). */
@@ -104,7 +103,7 @@ typedef struct {
     uint32_t clears_refused;                 /**< CLEAR_FAULT commands refused */
 } lm_safety;
 
-/** Fill `c` with the timeouts of faults.h and LM_SAFETY_TRANSFER_TIMEOUT_US for `legs` legs. */
+/** Fill `c` with the timeouts of faults.h (LM_TRANSFER_TIMEOUT_US among them) for `legs` legs. */
 void lm_safety_default_config(lm_safety_config *c, uint8_t legs);
 
 /**

@@ -17,6 +17,10 @@
  * (stage, counter) is a binary encoding of that ring position needing O(n) instead of O(tau)
  * storage.
  *
+ * The register and the legs' sequencers are the ones both synchronous controllers share
+ * (sync.h): this controller's register state is the stage, its successor table the ring's
+ * wiring r -> r + 1 mod n.
+ *
  * The first step starts row 0, tick 0.  Cost per step: one tickgen step, at most n + 1
  * register shifts when the caller was late (normally 0 or 1), then k legseq steps: O(k).
  */
@@ -30,6 +34,7 @@
 #include "locomata/gait.h"
 #include "locomata/leg.h"
 #include "locomata/legseq.h"
+#include "locomata/sync.h"
 #include "locomata/tickgen.h"
 
 #ifdef __cplusplus
@@ -42,31 +47,28 @@ typedef struct {
     lm_tickgen timer;                      /**< the timing generator */
     uint8_t stage;                         /**< the register: current row, 0..n-1 */
     uint32_t tick_in_stage;                /**< the register: ticks spent in it, < t[stage] */
+    uint8_t next_row[LM_GAIT_MAX_ROWS];    /**< the ring's wiring: row r shifts to (r + 1) mod n */
     uint32_t rows_skipped;                 /**< rows passed without a step inside them (wraps) */
     lm_legseq leg[LM_GAIT_MAX_LEGS];       /**< hip/knee sequencer of legs 1..k */
 } lm_shiftreg;
 
 /**
- * Load a gait realization and a cycle time.
- * @param s        the controller
- * @param g        the gait table (validated with lm_gait_validate; copied)
- * @param cycle_us the cycle time tau in microseconds (tau_ticks..LM_TICKGEN_CYCLE_MAX_US)
- * @param where    if not NULL, receives the row/leg of a validation error
+ * Load a gait realization and the settings: the cycle time (cfg->cycle_us, or cfg->tick_us
+ * per tick) and the legs' timeouts.
+ * @param s     the controller
+ * @param g     the gait table (validated with lm_gait_validate; copied)
+ * @param cfg   the settings (sync.h; lm_sync_default_config() fills them)
+ * @param where if not NULL, receives the row/leg of a validation error
  * @retval LM_OK
+ * @retval LM_E_NULL          s, g or cfg is NULL
  * @retval any lm_gait_validate() error: the table is not a gait (s left unusable)
- * @retval LM_E_OVERFLOW    sum(t) exceeds UINT32_MAX
- * @retval LM_E_CYCLE_RANGE cycle_us shorter than sum(t) us or longer than the maximum
- * @retval LM_E_NULL        s or g is NULL
+ * @retval LM_E_OVERFLOW      sum(t) exceeds UINT32_MAX
+ * @retval LM_E_ZERO_DURATION a timeout in cfg is 0
+ * @retval LM_E_CYCLE_RANGE   cycle_us shorter than sum(t) us or longer than the maximum;
+ *                            with cycle_us 0, sum(t) * tick_us 0 or longer than the maximum
  */
-lm_err lm_shiftreg_init(lm_shiftreg *s, const lm_gait *g, uint32_t cycle_us,
+lm_err lm_shiftreg_init(lm_shiftreg *s, const lm_gait *g, const lm_sync_config *cfg,
                         lm_gait_where *where);
-
-/**
- * As lm_shiftreg_init() with the cycle time given as microseconds per tick
- * (cycle = sum(t) * tick_us; LM_E_CYCLE_RANGE if that is 0 or exceeds the maximum).
- */
-lm_err lm_shiftreg_init_tick(lm_shiftreg *s, const lm_gait *g, uint32_t tick_us,
-                             lm_gait_where *where);
 
 /** Stretch or compress the cycle from now on (tickgen.h semantics). */
 lm_err lm_shiftreg_set_cycle(lm_shiftreg *s, uint32_t cycle_us, uint32_t now_us);
