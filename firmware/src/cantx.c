@@ -13,17 +13,6 @@ void lm_txtimer_init(lm_txtimer *t)
     t->sent = false;
 }
 
-bool lm_txtimer_due(const lm_txtimer *t, bool changed, uint32_t now_us, uint32_t period_us)
-{
-    return !t->sent || changed || (uint32_t)(now_us - t->last_us) >= period_us;
-}
-
-void lm_txtimer_sent(lm_txtimer *t, uint32_t now_us)
-{
-    t->last_us = now_us;
-    t->sent = true;
-}
-
 lm_err lm_cantx_send(lm_hal_port *port, const lm_msg *m, uint16_t *id)
 {
     lm_can_frame f;

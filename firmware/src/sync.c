@@ -44,37 +44,3 @@ lm_err lm_sync_start(lm_tickgen *timer, lm_legseq leg[LM_GAIT_MAX_LEGS], uint32_
     }
     return LM_OK;
 }
-
-void lm_sync_advance(const lm_sync_tables *t, uint32_t ticks, uint8_t *state,
-                     uint32_t *ticks_in_state, uint32_t *skipped)
-{
-    if (ticks >= t->tau_ticks) {
-        /* every state of the cycle was passed (ticks / tau) times */
-        *skipped += (ticks / t->tau_ticks) * t->states;
-        ticks %= t->tau_ticks;
-    }
-    *ticks_in_state += ticks;
-    uint32_t moves = 0u;
-    while (*ticks_in_state >= t->duration[*state]) {
-        *ticks_in_state -= t->duration[*state];
-        *state = t->next[*state];
-        moves++;
-    }
-    if (moves > 1u) {
-        *skipped += moves - 1u;
-    }
-}
-
-void lm_sync_legs_step(lm_legseq leg[LM_GAIT_MAX_LEGS], uint8_t legs, lm_row row,
-                       const lm_leg_feedback fb[], uint32_t now_us, lm_ctrl_output *out)
-{
-    for (unsigned i = 0; i < legs; i++) {
-        uint32_t leg_faults = 0u;
-        bool transfer = (((unsigned)row >> i) & 1u) != 0u;
-        out->leg[i] = lm_legseq_step(&leg[i], transfer, &fb[i], now_us, &leg_faults);
-        if (leg_faults != 0u && out->fault_leg == 0u) {
-            out->fault_leg = (uint8_t)(i + 1u);
-        }
-        out->faults |= leg_faults;
-    }
-}

@@ -39,17 +39,25 @@ typedef struct {
 void lm_txtimer_init(lm_txtimer *t);
 
 /**
- * Is the message due at `now_us`?
+ * Is the message due at `now_us`?  (Inline: a node asks for every message in every step.)
  * @param t         its timer
  * @param changed   the content differs from what was last sent
  * @param now_us    current time, us, wrapping uint32 (now - last is taken modulo 2^32)
  * @param period_us refresh period, us, 0..UINT32_MAX (0: due at every call)
  * @return true when it was never sent, when `changed`, or when now_us - last_us >= period_us
  */
-bool lm_txtimer_due(const lm_txtimer *t, bool changed, uint32_t now_us, uint32_t period_us);
+static inline bool lm_txtimer_due(const lm_txtimer *t, bool changed, uint32_t now_us,
+                                  uint32_t period_us)
+{
+    return !t->sent || changed || (uint32_t)(now_us - t->last_us) >= period_us;
+}
 
 /** Record a send the port accepted at `now_us`. */
-void lm_txtimer_sent(lm_txtimer *t, uint32_t now_us);
+static inline void lm_txtimer_sent(lm_txtimer *t, uint32_t now_us)
+{
+    t->last_us = now_us;
+    t->sent = true;
+}
 
 /**
  * Encode `m` (lm_can_encode) and give the frame to `port` (lm_hal_can_send).

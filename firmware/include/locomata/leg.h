@@ -55,7 +55,8 @@ typedef struct {
  * The switches are passed in the order h1, h2, h3 as the hip rotates rearward, so a real
  * hip shows one of four patterns: h1'h2'h3' (at or before the forward limit), h1, h1h2,
  * h1h2h3.  The other four (h2 alone, h3 alone, h1h3, h2h3) are implausible: a switch or its
- * wiring is faulty (LM_FAULT_H3_WITHOUT_H2).
+ * wiring is faulty (LM_FAULT_H3_WITHOUT_H2).  Defined here, inline: the controllers read
+ * them for every leg in every step.  Each takes the leg's feedback (must not be NULL).
  */
 /** @{ */
 
@@ -63,30 +64,35 @@ typedef struct {
  * The h-bit level: how many of h1, h2, h3 are set, 0..3.  For a plausible pattern it is the
  * number of thresholds the hip has passed going rearward (0 at the forward limit, 3 at the
  * normal rearward limit), so it rises during support and falls during transfer.
- * @param fb the leg's feedback (must not be NULL)
  */
-uint8_t lm_leg_hbit_level(const lm_leg_feedback *fb);
+static inline uint8_t lm_leg_hbit_level(const lm_leg_feedback *fb)
+{
+    return (uint8_t)((fb->h1 ? 1u : 0u) + (fb->h2 ? 1u : 0u) + (fb->h3 ? 1u : 0u));
+}
 
 /**
  * True for the four patterns a real hip can show (h2 implies h1 and h3 implies h2); false
  * for the four that LM_FAULT_H3_WITHOUT_H2 reports.
- * @param fb the leg's feedback (must not be NULL)
  */
-bool lm_leg_hbits_plausible(const lm_leg_feedback *fb);
+static inline bool lm_leg_hbits_plausible(const lm_leg_feedback *fb)
+{
+    return (fb->h1 || !fb->h2) && (fb->h2 || !fb->h3); /* h2 => h1 and h3 => h2 */
+}
 
-/**
- * True when the hip reads h1'h2'h3' = 0 0 0: at its forward limit, where a transfer ends
- * (level 0).
- * @param fb the leg's feedback (must not be NULL)
- */
-bool lm_leg_at_forward_limit(const lm_leg_feedback *fb);
+/** True when the hip reads h1'h2'h3' = 0 0 0: at its forward limit, where a transfer ends. */
+static inline bool lm_leg_at_forward_limit(const lm_leg_feedback *fb)
+{
+    return !fb->h1 && !fb->h2 && !fb->h3;
+}
 
 /**
  * The h-bits packed as in LEG_FB byte 0 and the H3_WITHOUT_H2 fault detail: bit 0 h1,
  * bit 1 h2, bit 2 h3; 0..7, the other bits 0.
- * @param fb the leg's feedback (must not be NULL)
  */
-uint8_t lm_leg_hbit_pattern(const lm_leg_feedback *fb);
+static inline uint8_t lm_leg_hbit_pattern(const lm_leg_feedback *fb)
+{
+    return (uint8_t)((fb->h1 ? 1u : 0u) | (fb->h2 ? 2u : 0u) | (fb->h3 ? 4u : 0u));
+}
 
 /** @} */
 

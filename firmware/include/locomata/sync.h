@@ -68,23 +68,54 @@ typedef struct {
 /**
  * Advance a register by `ticks` ticks.  Whole cycles return it to where it was, so only
  * ticks mod tau are played (at most n + 1 moves); every state entered and left between two
- * calls counts as skipped (ticks / tau whole cycles skip n states each).
+ * calls counts as skipped (ticks / tau whole cycles skip n states each).  Inline, like
+ * lm_sync_legs_step(): each controller's step is its one caller, and the step stays as cheap
+ * (cycles and stack) as a private loop.
  * @param t              the tables
  * @param ticks          tick boundaries passed since the previous call (lm_tickgen_step)
  * @param state          the register's state, updated
  * @param ticks_in_state ticks spent in it, updated, < duration[*state] afterwards
  * @param skipped        states passed without a call inside them are added (wraps)
  */
-void lm_sync_advance(const lm_sync_tables *t, uint32_t ticks, uint8_t *state,
-                     uint32_t *ticks_in_state, uint32_t *skipped);
+static inline void lm_sync_advance(const lm_sync_tables *t, uint32_t ticks, uint8_t *state,
+                                   uint32_t *ticks_in_state, uint32_t *skipped)
+{
+    if (ticks >= t->tau_ticks) {
+        /* every state of the cycle was passed (ticks / tau) times */
+        *skipped += (ticks / t->tau_ticks) * t->states;
+        ticks %= t->tau_ticks;
+    }
+    *ticks_in_state += ticks;
+    uint32_t moves = 0u;
+    while (*ticks_in_state >= t->duration[*state]) {
+        *ticks_in_state -= t->duration[*state];
+        *state = t->next[*state];
+        moves++;
+    }
+    if (moves > 1u) {
+        *skipped += moves - 1u;
+    }
+}
 
 /**
  * Step the sequencers of legs 1..`legs` towards output state `row` (bit i-1 = 1: leg i in
  * transfer) and write their commands to out->leg[], OR their faults into out->faults and
  * set out->fault_leg to the lowest-numbered leg that raised one (when it is still 0).
  */
-void lm_sync_legs_step(lm_legseq leg[LM_GAIT_MAX_LEGS], uint8_t legs, lm_row row,
-                       const lm_leg_feedback fb[], uint32_t now_us, lm_ctrl_output *out);
+static inline void lm_sync_legs_step(lm_legseq leg[LM_GAIT_MAX_LEGS], uint8_t legs, lm_row row,
+                                     const lm_leg_feedback fb[], uint32_t now_us,
+                                     lm_ctrl_output *out)
+{
+    for (unsigned i = 0; i < legs; i++) {
+        uint32_t leg_faults = 0u;
+        bool transfer = (((unsigned)row >> i) & 1u) != 0u;
+        out->leg[i] = lm_legseq_step(&leg[i], transfer, &fb[i], now_us, &leg_faults);
+        if (leg_faults != 0u && out->fault_leg == 0u) {
+            out->fault_leg = (uint8_t)(i + 1u);
+        }
+        out->faults |= leg_faults;
+    }
+}
 
 #ifdef __cplusplus
 }
