@@ -171,6 +171,23 @@ static void test_a_table_that_is_not_a_gait_is_refused_with_the_validation_error
     TEST_ASSERT_EQUAL_INT(LM_E_CYCLE_RANGE, lm_comb_init(&c, &ok, test_sync_cycle(7u), &why));
 }
 
+static void test_missing_settings_or_a_zero_timeout_are_refused_and_the_tick_gives_the_cycle(void)
+{
+    lm_gait g = trot();
+    TEST_ASSERT_EQUAL_INT(LM_E_NULL, lm_comb_init(&c, &g, NULL, NULL));
+    lm_sync_config s;
+    lm_sync_default_config(&s, 8000u);
+    s.knee_timeout_us = 0u;
+    TEST_ASSERT_EQUAL_INT(LM_E_ZERO_DURATION, lm_comb_init(&c, &g, &s, NULL));
+    s.knee_timeout_us = 1u;
+    s.transfer_timeout_us = 0u;
+    TEST_ASSERT_EQUAL_INT(LM_E_ZERO_DURATION, lm_comb_init(&c, &g, &s, NULL));
+    /* cycle 0 and 3 ms per tick: this trot's 3 + 5 = 8 ticks make a 24 ms cycle */
+    TEST_ASSERT_EQUAL_INT(LM_OK, lm_comb_init(&c, &g, test_sync_tick(3000u), NULL));
+    TEST_ASSERT_EQUAL_UINT32(24000u, c.timing.ticks.cycle_us);
+    TEST_ASSERT_EQUAL_UINT32(1000000u, c.leg[0].transfer_timeout_us);
+}
+
 /* ---- stepping ------------------------------------------------------------------------ */
 
 static void test_the_trot_alternates_0110_and_1001_at_the_row_durations(void)
@@ -409,6 +426,7 @@ int main(void)
     RUN_TEST(test_every_non_markov_vector_gait_is_refused_with_two_real_predecessors);
     RUN_TEST(test_the_slow_trot_is_refused_with_0000_after_1001_and_0110);
     RUN_TEST(test_a_table_that_is_not_a_gait_is_refused_with_the_validation_error);
+    RUN_TEST(test_missing_settings_or_a_zero_timeout_are_refused_and_the_tick_gives_the_cycle);
     RUN_TEST(test_the_trot_alternates_0110_and_1001_at_the_row_durations);
     RUN_TEST(test_the_trot_changes_state_exactly_at_each_boundary);
     RUN_TEST(test_trot_legs_are_commanded_by_their_bit_of_the_state);

@@ -93,6 +93,27 @@ static void test_init_refuses_a_table_that_is_not_a_gait_with_the_validation_err
     TEST_ASSERT_EQUAL_INT(LM_E_NULL, lm_shiftreg_init(NULL, &z, test_sync_tick(1000u), NULL));
 }
 
+static void test_init_refuses_missing_settings_and_a_zero_timeout_in_them(void)
+{
+    lm_gait g = crawl();
+    TEST_ASSERT_EQUAL_INT(LM_E_NULL, lm_shiftreg_init(&sr, &g, NULL, NULL));
+    lm_sync_config c;
+    lm_sync_default_config(&c, 12000u);
+    c.transfer_timeout_us = 0u;
+    TEST_ASSERT_EQUAL_INT(LM_E_ZERO_DURATION, lm_shiftreg_init(&sr, &g, &c, NULL));
+    c.transfer_timeout_us = 5000u;
+    c.knee_timeout_us = 0u;
+    TEST_ASSERT_EQUAL_INT(LM_E_ZERO_DURATION, lm_shiftreg_init(&sr, &g, &c, NULL));
+    c.knee_timeout_us = 7000u; /* accepted, and every leg gets both */
+    TEST_ASSERT_EQUAL_INT(LM_OK, lm_shiftreg_init(&sr, &g, &c, NULL));
+    TEST_ASSERT_EQUAL_UINT32(5000u, sr.leg[3].transfer_timeout_us);
+    TEST_ASSERT_EQUAL_UINT32(7000u, sr.leg[3].knee.timeout_us);
+    /* the ring's wiring: 0 -> 1 -> ... -> 7 -> 0 for the crawl's 8 rows */
+    for (unsigned r = 0; r < 8u; r++) {
+        TEST_ASSERT_EQUAL_UINT8((r + 1u) % 8u, sr.next_row[r]);
+    }
+}
+
 static void test_init_refuses_a_cycle_shorter_than_one_microsecond_per_tick(void)
 {
     lm_gait g = crawl();
@@ -571,6 +592,7 @@ int main(void)
 {
     UNITY_BEGIN();
     RUN_TEST(test_init_refuses_a_table_that_is_not_a_gait_with_the_validation_error);
+    RUN_TEST(test_init_refuses_missing_settings_and_a_zero_timeout_in_them);
     RUN_TEST(test_init_refuses_a_cycle_shorter_than_one_microsecond_per_tick);
     RUN_TEST(test_init_reports_an_overflowing_cycle);
     RUN_TEST(test_crawl_plays_fig1_rows_and_durations_tick_by_tick_for_five_cycles);

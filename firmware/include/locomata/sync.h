@@ -47,7 +47,8 @@ void lm_sync_default_config(lm_sync_config *c, uint32_t cycle_us);
 /**
  * Start the timing and the legs of a controller whose gait is valid and `tau_ticks` long:
  * the timing generator gets cfg's cycle, every sequencer cfg's timeouts (all
- * LM_GAIT_MAX_LEGS of them, in SUPPORT_LOWERING).  Nothing is changed on an error.
+ * LM_GAIT_MAX_LEGS of them, in SUPPORT_LOWERING).  Nothing is changed on an error.  For the
+ * controllers' init, after their own argument checks: no argument may be NULL.
  * @retval LM_OK
  * @retval LM_E_ZERO_DURATION a timeout in cfg is 0
  * @retval LM_E_CYCLE_RANGE   the cycle (cycle_us, or tau * tick_us) is out of range
