@@ -171,6 +171,8 @@ static void test_a_table_that_is_not_a_gait_is_refused_with_the_validation_error
     TEST_ASSERT_EQUAL_INT(LM_E_CYCLE_RANGE, lm_comb_init(&c, &ok, test_sync_cycle(7u), &why));
 }
 
+/* The settings' checks are lm_sync_start's (test_sync.c, test_shiftreg.c); here: that the
+ * combinational controller goes through them. */
 static void test_missing_settings_or_a_zero_timeout_are_refused_and_the_tick_gives_the_cycle(void)
 {
     lm_gait g = trot();
@@ -178,9 +180,6 @@ static void test_missing_settings_or_a_zero_timeout_are_refused_and_the_tick_giv
     lm_sync_config s;
     lm_sync_default_config(&s, 8000u);
     s.knee_timeout_us = 0u;
-    TEST_ASSERT_EQUAL_INT(LM_E_ZERO_DURATION, lm_comb_init(&c, &g, &s, NULL));
-    s.knee_timeout_us = 1u;
-    s.transfer_timeout_us = 0u;
     TEST_ASSERT_EQUAL_INT(LM_E_ZERO_DURATION, lm_comb_init(&c, &g, &s, NULL));
     /* cycle 0 and 3 ms per tick: this trot's 3 + 5 = 8 ticks make a 24 ms cycle */
     TEST_ASSERT_EQUAL_INT(LM_OK, lm_comb_init(&c, &g, test_sync_tick(3000u), NULL));
