@@ -14,6 +14,49 @@
 #include <stdint.h>
 
 /* ---------------------------------------------------------------------------------------- */
+/* Every enum this file casts to or from a wire byte, against the protocol's values
+ * (can_proto.h, "Wire values"; docs/can_protocol.md).  The range checks below rely on them. */
+
+_Static_assert(LM_JOINT_LOCKED == LM_CAN_JOINT_LOCKED, "lm_joint_cmd LOCKED is wire value 0");
+_Static_assert(LM_JOINT_FORWARD == LM_CAN_JOINT_FORWARD, "lm_joint_cmd FORWARD is wire value 1");
+_Static_assert(LM_JOINT_REARWARD == LM_CAN_JOINT_REARWARD, "lm_joint_cmd REARWARD is wire value 2");
+
+_Static_assert(LM_CTRL_SYNC == LM_CAN_CONTROLLER_SYNC, "lm_ctrl_kind SYNC is wire value 0");
+_Static_assert(LM_CTRL_COMBINATIONAL == LM_CAN_CONTROLLER_COMBINATIONAL,
+               "lm_ctrl_kind COMBINATIONAL is wire value 1");
+_Static_assert(LM_CTRL_ASYNC == LM_CAN_CONTROLLER_ASYNC, "lm_ctrl_kind ASYNC is wire value 2");
+_Static_assert(LM_CTRL_ASYNC_ROBUST == LM_CAN_CONTROLLER_ASYNC_ROBUST,
+               "lm_ctrl_kind ASYNC_ROBUST is wire value 3");
+_Static_assert(LM_CTRL_KIND_COUNT == LM_CAN_CONTROLLER_COUNT,
+               "every controller kind has a wire value, and no more");
+
+_Static_assert(LM_FAULT_NONE == 0, "fault code 0 is no fault (never sent)");
+_Static_assert(LM_FAULT_STOP_COMMANDED == LM_CAN_FAULT_STOP_COMMANDED, "fault code 1");
+_Static_assert(LM_FAULT_FEEDBACK_TIMEOUT == LM_CAN_FAULT_FEEDBACK_TIMEOUT, "fault code 2");
+_Static_assert(LM_FAULT_HEARTBEAT_TIMEOUT == LM_CAN_FAULT_HEARTBEAT_TIMEOUT, "fault code 3");
+_Static_assert(LM_FAULT_H3_WITHOUT_H2 == LM_CAN_FAULT_H3_WITHOUT_H2, "fault code 4");
+_Static_assert(LM_FAULT_HBITS_BACKWARDS == LM_CAN_FAULT_HBITS_BACKWARDS, "fault code 5");
+_Static_assert(LM_FAULT_TRANSFER_TIMEOUT == LM_CAN_FAULT_TRANSFER_TIMEOUT, "fault code 6");
+_Static_assert(LM_FAULT_TRANSFER_TOO_SHORT == LM_CAN_FAULT_TRANSFER_TOO_SHORT, "fault code 7");
+_Static_assert(LM_FAULT_KNEE_TIMEOUT == LM_CAN_FAULT_KNEE_TIMEOUT, "fault code 8");
+_Static_assert(LM_FAULT_SEQUENCE == LM_CAN_FAULT_SEQUENCE, "fault code 9");
+_Static_assert(LM_FAULT_BAD_CONFIG == LM_CAN_FAULT_BAD_CONFIG, "fault code 10");
+_Static_assert(LM_FAULT_COMMAND_TIMEOUT == LM_CAN_FAULT_COMMAND_TIMEOUT, "fault code 11");
+_Static_assert(LM_FAULT_BUS_TX == LM_CAN_FAULT_BUS_TX, "fault code 12");
+_Static_assert(LM_FAULT_COUNT == LM_CAN_FAULT_CODE_COUNT, "every fault code has a wire value");
+_Static_assert(LM_FAULT_COUNT <= 16, "every fault code has its bit in the 16-bit active masks");
+
+/* The protocol's own enums (can_proto.h), written as bytes: the values the DBC tables give. */
+_Static_assert(LM_CAN_CMD_START == 1 && LM_CAN_CMD_STOP == 2 && LM_CAN_CMD_CLEAR_FAULT == 3 &&
+                   LM_CAN_CMD_SELECT == 4 && LM_CAN_CMD_SET_CYCLE == 5,
+               "CTRL_CMD command codes are the contiguous wire values 1..5");
+_Static_assert(LM_CAN_CTRL_IDLE == 0 && LM_CAN_CTRL_RUNNING == 1 && LM_CAN_CTRL_SAFE == 2,
+               "CTRL_STATUS states are the wire values 0..2");
+_Static_assert(LM_CAN_NODE_BOOT == 0 && LM_CAN_NODE_OPERATIONAL == 1 &&
+                   LM_CAN_NODE_STOPPED == 2 && LM_CAN_NODE_SAFE == 3,
+               "node states (HEARTBEAT byte 0, FAULT byte 6) are the wire values 0..3");
+
+/* ---------------------------------------------------------------------------------------- */
 /* Little-endian field access. */
 
 static uint16_t get_u16(const uint8_t *p)
@@ -65,7 +108,7 @@ static bool command_ok(unsigned v)
 
 static bool ctrl_kind_ok(unsigned v)
 {
-    return v <= (unsigned)LM_CTRL_ASYNC_ROBUST;
+    return v < (unsigned)LM_CTRL_KIND_COUNT;
 }
 
 static bool ctrl_state_ok(unsigned v)
@@ -425,15 +468,13 @@ static uint8_t joints_byte(lm_joint_cmd hip, lm_joint_cmd knee)
     return (uint8_t)((unsigned)hip | ((unsigned)knee << 2));
 }
 
-static uint8_t bits_byte(const bool *b, unsigned n)
+uint16_t lm_can_leg_fb_binary(const lm_msg_leg_fb *m)
 {
-    unsigned v = 0u;
-    for (unsigned i = 0u; i < n; i++) {
-        if (b[i]) {
-            v |= 1u << i;
-        }
-    }
-    return (uint8_t)v;
+    const lm_leg_feedback *fb = &m->fb;
+    unsigned b0 = (unsigned)lm_leg_hbit_pattern(fb) | (fb->knee_raised ? 0x08u : 0u) |
+                  (fb->knee_lowered ? 0x10u : 0u) | (fb->contact ? 0x20u : 0u);
+    unsigned b1 = (unsigned)joints_byte(m->hip_state, m->knee_state) | (m->holding ? 0x10u : 0u);
+    return (uint16_t)(b0 | (b1 << 8));
 }
 
 /* Check a message against its kind's rules; true when it may be encoded. */
@@ -498,18 +539,12 @@ lm_err lm_can_encode(const lm_msg *m, lm_can_frame *f)
         put_u16(&d[5], m->ctrl_status.cycle_count);
         d[7] = m->ctrl_status.seq;
         break;
-    case LM_MSG_LEG_FB: {
-        const lm_leg_feedback *fb = &m->leg_fb.fb;
-        const bool b[6] = {fb->h1,          fb->h2,           fb->h3,
-                           fb->knee_raised, fb->knee_lowered, fb->contact};
-        d[0] = bits_byte(b, 6u);
-        d[1] = (uint8_t)(joints_byte(m->leg_fb.hip_state, m->leg_fb.knee_state) |
-                         (m->leg_fb.holding ? 0x10u : 0u));
-        put_u16(&d[2], i16_to_u16(fb->hip_mrad));
-        put_u16(&d[4], i16_to_u16(fb->knee_mrad));
+    case LM_MSG_LEG_FB:
+        put_u16(&d[0], lm_can_leg_fb_binary(&m->leg_fb));
+        put_u16(&d[2], i16_to_u16(m->leg_fb.fb.hip_mrad));
+        put_u16(&d[4], i16_to_u16(m->leg_fb.fb.knee_mrad));
         d[6] = m->leg_fb.seq;
         break;
-    }
     case LM_MSG_ACT_CMD:
         d[0] = joints_byte(m->act_cmd.cmd.hip, m->act_cmd.cmd.knee);
         d[1] = m->act_cmd.seq;

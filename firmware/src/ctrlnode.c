@@ -8,22 +8,43 @@
 
 #include "locomata/gait_catalog.h"
 
+/* CTRL_STATUS's state byte is the supervisor's state, cast (send_status); the CTRL_CMD
+ * commands the supervisor acts on keep their wire values. */
+_Static_assert((int)LM_SAFETY_IDLE == (int)LM_CAN_CTRL_IDLE &&
+                   (int)LM_SAFETY_RUNNING == (int)LM_CAN_CTRL_RUNNING &&
+                   (int)LM_SAFETY_SAFE == (int)LM_CAN_CTRL_SAFE && LM_SAFETY_STATE_COUNT == 3u,
+               "lm_safety_state values are CTRL_STATUS's state wire values");
+_Static_assert((int)LM_SAFETY_CMD_START == (int)LM_CAN_CMD_START &&
+                   (int)LM_SAFETY_CMD_STOP == (int)LM_CAN_CMD_STOP &&
+                   (int)LM_SAFETY_CMD_CLEAR_FAULT == (int)LM_CAN_CMD_CLEAR_FAULT,
+               "lm_safety_cmd values are CTRL_CMD's command wire values");
+
 /* ---- the selected controller, behind one small interface ------------------------------- */
 
-static lm_err ctrl_init(lm_ctrlnode_ctrl *c, lm_ctrl_kind kind, const lm_gait *g, uint32_t cycle_us,
+/* Initialise cn->ctrl as controller `kind` for gait g: the synchronous ones at cycle_us, every
+ * one with the node's one transfer timeout. */
+static lm_err ctrl_init(lm_ctrlnode *cn, lm_ctrl_kind kind, const lm_gait *g, uint32_t cycle_us,
                         uint32_t now_us)
 {
+    lm_ctrlnode_ctrl *c = &cn->ctrl;
     switch (kind) {
     case LM_CTRL_SYNC:
-        return lm_shiftreg_init(&c->sync, g, cycle_us, NULL);
-    case LM_CTRL_COMBINATIONAL:
-        return lm_comb_init(&c->comb, g, cycle_us, NULL);
+    case LM_CTRL_COMBINATIONAL: {
+        lm_sync_config sc;
+        lm_sync_default_config(&sc, cycle_us);
+        sc.transfer_timeout_us = cn->transfer_timeout_us;
+        return kind == LM_CTRL_SYNC ? lm_shiftreg_init(&c->sync, g, &sc, NULL)
+                                    : lm_comb_init(&c->comb, g, &sc, NULL);
+    }
     case LM_CTRL_ASYNC:
     case LM_CTRL_ASYNC_ROBUST: {
         lm_async_config ac;
         lm_async_default_config(&ac, kind);
+        ac.transfer_timeout_us = cn->transfer_timeout_us;
         return lm_async_init(&c->async, g, &ac, now_us, NULL);
     }
+    case LM_CTRL_KIND_COUNT:
+        break;
     }
     return LM_E_CTRLNODE_UNKNOWN_CONTROLLER;
 }
@@ -42,6 +63,8 @@ static void ctrl_step(lm_ctrlnode_ctrl *c, lm_ctrl_kind kind, const lm_leg_feedb
     case LM_CTRL_ASYNC_ROBUST:
         lm_async_step(&c->async, fb, now_us, out);
         return;
+    case LM_CTRL_KIND_COUNT:
+        return;
     }
 }
 
@@ -56,6 +79,8 @@ static lm_err ctrl_set_cycle(lm_ctrlnode_ctrl *c, lm_ctrl_kind kind, uint32_t cy
     case LM_CTRL_ASYNC:
     case LM_CTRL_ASYNC_ROBUST:
         return LM_OK;  /* no clock: the rate is the legs' own */
+    case LM_CTRL_KIND_COUNT:
+        break;
     }
     return LM_E_CTRLNODE_UNKNOWN_CONTROLLER;
 }
@@ -65,7 +90,7 @@ static lm_err ctrl_set_cycle(lm_ctrlnode_ctrl *c, lm_ctrl_kind kind, uint32_t cy
 static lm_err ctrl_check(lm_ctrlnode *cn, lm_ctrl_kind kind, const lm_gait *g, uint32_t cycle_us,
                          uint32_t now_us)
 {
-    return ctrl_init(&cn->ctrl, kind, g, cycle_us, now_us);
+    return ctrl_init(cn, kind, g, cycle_us, now_us);
 }
 
 /* ---- helpers ---------------------------------------------------------------------------- */
@@ -104,21 +129,16 @@ static lm_can_node_state node_state(const lm_ctrlnode *cn)
     return LM_CAN_NODE_SAFE;
 }
 
-/* Encode and send; a refusal is counted and raised as BUS_TX (detail = id). */
-static bool send_msg(lm_ctrlnode *cn, const lm_msg *m)
+/* Send (cantx.h); a refusal is counted and raised as BUS_TX (detail = id). */
+static lm_err send_msg(lm_ctrlnode *cn, const lm_msg *m)
 {
-    lm_can_frame f;
-    lm_err e = lm_can_encode(m, &f);
-    LM_ASSERT(e == LM_OK);
-    if (e != LM_OK) {
-        return false;
+    uint16_t id = 0u;
+    lm_err e = lm_cantx_send(cn->port, m, &id);
+    if (e == LM_E_CAN_TX_REFUSED) {
+        cn->stats.tx_refused++;
+        lm_safety_raise(&cn->safety, LM_FAULT_BUS_TX, 0, id);
     }
-    if (lm_hal_can_send(cn->port, &f)) {
-        return true;
-    }
-    cn->stats.tx_refused++;
-    lm_safety_raise(&cn->safety, LM_FAULT_BUS_TX, 0, f.id);
-    return false;
+    return e;
 }
 
 /* ---- init ------------------------------------------------------------------------------- */
@@ -131,7 +151,9 @@ static lm_err init_common(lm_ctrlnode *cn, const lm_ctrlnode_config *cfg, const 
         return e;
     }
     uint32_t cycle_us = default_cycle_us(g, cfg->cycle_time_ms);
-    e = ctrl_init(&cn->ctrl, cfg->controller, g, cycle_us, now_us);
+    cn->transfer_timeout_us =
+        cfg->transfer_timeout_us != 0u ? cfg->transfer_timeout_us : LM_TRANSFER_TIMEOUT_US;
+    e = ctrl_init(cn, cfg->controller, g, cycle_us, now_us);
     if (e != LM_OK) {
         return e;
     }
@@ -144,6 +166,7 @@ static lm_err init_common(lm_ctrlnode *cn, const lm_ctrlnode_config *cfg, const 
     lm_can_codec_init(&cn->codec);
     lm_safety_config sc;
     lm_safety_default_config(&sc, g->legs);
+    sc.transfer_timeout_us = cn->transfer_timeout_us;
     e = lm_safety_init(&cn->safety, &sc, now_us);
     if (e != LM_OK) {
         return e;
@@ -246,7 +269,7 @@ static void do_start(lm_ctrlnode *cn, uint32_t now_us)
         cn->stats.commands_refused++;
         return;
     }
-    if (ctrl_init(&cn->ctrl, cn->kind, &cn->gait, cn->cycle_us, now_us) != LM_OK) {
+    if (ctrl_init(cn, cn->kind, &cn->gait, cn->cycle_us, now_us) != LM_OK) {
         refuse_config(cn, LM_CTRLNODE_REASON_CONTROLLER, cn->kind, cn->gait_id);
         return;
     }
@@ -365,7 +388,7 @@ static void count_cycles(lm_ctrlnode *cn)
 
 static void send_faults(lm_ctrlnode *cn)
 {
-    lm_safety_report r;
+    lm_fault_report r;
     while (lm_safety_peek_report(&cn->safety, &r)) {
         lm_msg m;
         memset(&m, 0, sizeof m);
@@ -377,30 +400,23 @@ static void send_faults(lm_ctrlnode *cn)
         m.fault.active = lm_safety_active_faults(&cn->safety);
         m.fault.node_state = node_state(cn);
         m.fault.seq = cn->fault_seq;
-        lm_can_frame f;
-        if (lm_can_encode(&m, &f) != LM_OK) {
-            LM_ASSERT(false);
-            lm_safety_pop_report(&cn->safety);
-            continue;
+        lm_err e = send_msg(cn, &m);
+        if (e == LM_E_CAN_TX_REFUSED) {
+            return;  /* counted and raised; this report and the BUS_TX one wait for the next step */
         }
-        if (!lm_hal_can_send(cn->port, &f)) {
-            /* Counted and raised; this report and the BUS_TX one wait for the next step. */
-            cn->stats.tx_refused++;
-            lm_safety_raise(&cn->safety, LM_FAULT_BUS_TX, 0, f.id);
-            return;
+        if (e == LM_OK) {
+            cn->fault_seq++;
         }
-        cn->fault_seq++;
-        lm_safety_pop_report(&cn->safety);
+        lm_safety_pop_report(&cn->safety);  /* sent, or not encodable (asserted): done */
     }
 }
 
 static void send_commands(lm_ctrlnode *cn, uint32_t now_us)
 {
     for (uint8_t i = 0; i < cn->legs; i++) {
-        uint8_t bit = (uint8_t)(1u << i);
-        bool changed = (cn->act_sent_mask & bit) == 0u || cn->cmd[i].hip != cn->act_sent[i].hip ||
+        bool changed = cn->cmd[i].hip != cn->act_sent[i].hip ||
                        cn->cmd[i].knee != cn->act_sent[i].knee;
-        if (!changed && (uint32_t)(now_us - cn->act_tx_us[i]) < LM_CAN_ACT_CMD_PERIOD_US) {
+        if (!lm_txtimer_due(&cn->act_tx[i], changed, now_us, LM_CAN_ACT_CMD_PERIOD_US)) {
             continue;
         }
         lm_msg m;
@@ -409,11 +425,10 @@ static void send_commands(lm_ctrlnode *cn, uint32_t now_us)
         m.node = (uint8_t)(i + 1u);
         m.act_cmd.cmd = cn->cmd[i];
         m.act_cmd.seq = cn->act_seq[i];
-        if (send_msg(cn, &m)) {
+        if (send_msg(cn, &m) == LM_OK) {
             cn->act_seq[i]++;
             cn->act_sent[i] = cn->cmd[i];
-            cn->act_tx_us[i] = now_us;
-            cn->act_sent_mask = (uint8_t)(cn->act_sent_mask | bit);
+            lm_txtimer_sent(&cn->act_tx[i], now_us);
         }
     }
 }
@@ -432,25 +447,24 @@ static void send_status(lm_ctrlnode *cn, uint32_t now_us)
     m.ctrl_status.legs = running ? cn->out.state : 0u;
     m.ctrl_status.cycle_count = cn->cycle_count;
     const lm_msg_ctrl_status *p = &cn->status_sent;
-    bool changed = !cn->status_sent_once || p->state != m.ctrl_status.state ||
+    bool changed = p->state != m.ctrl_status.state ||
                    p->controller != m.ctrl_status.controller ||
                    p->gait_id != m.ctrl_status.gait_id || p->stage != m.ctrl_status.stage ||
                    p->legs != m.ctrl_status.legs;
-    if (!changed && (uint32_t)(now_us - cn->status_tx_us) < LM_CAN_CTRL_STATUS_PERIOD_US) {
+    if (!lm_txtimer_due(&cn->status_tx, changed, now_us, LM_CAN_CTRL_STATUS_PERIOD_US)) {
         return;
     }
     m.ctrl_status.seq = cn->status_seq;
-    if (send_msg(cn, &m)) {
+    if (send_msg(cn, &m) == LM_OK) {
         cn->status_seq++;
         cn->status_sent = m.ctrl_status;
-        cn->status_sent_once = true;
-        cn->status_tx_us = now_us;
+        lm_txtimer_sent(&cn->status_tx, now_us);
     }
 }
 
 static void send_heartbeat(lm_ctrlnode *cn, uint32_t now_us)
 {
-    if (cn->hb_sent_once && (uint32_t)(now_us - cn->hb_tx_us) < LM_CAN_HEARTBEAT_PERIOD_US) {
+    if (!lm_txtimer_due(&cn->hb_tx, false, now_us, LM_CAN_HEARTBEAT_PERIOD_US)) {
         return;
     }
     lm_msg m;
@@ -460,10 +474,9 @@ static void send_heartbeat(lm_ctrlnode *cn, uint32_t now_us)
     m.heartbeat.state = node_state(cn);
     m.heartbeat.seq = cn->hb_seq;
     m.heartbeat.active = lm_safety_active_faults(&cn->safety);
-    if (send_msg(cn, &m)) {
+    if (send_msg(cn, &m) == LM_OK) {
         cn->hb_seq++;
-        cn->hb_sent_once = true;
-        cn->hb_tx_us = now_us;
+        lm_txtimer_sent(&cn->hb_tx, now_us);
     }
 }
 

@@ -47,6 +47,7 @@
 #include <stdint.h>
 
 #include "locomata/can_proto.h"
+#include "locomata/cantx.h"
 #include "locomata/faults.h"
 #include "locomata/gait.h"
 #include "locomata/hal.h"
@@ -71,12 +72,6 @@ typedef enum {
 /** Number of lm_legnode_state values. */
 #define LM_LEGNODE_STATE_COUNT 3u
 
-/** A FAULT frame waiting to be sent. */
-typedef struct {
-    uint8_t code;     /**< lm_fault_code */
-    uint16_t detail;  /**< COMMAND_TIMEOUT: silence, ms; BUS_TX: id of the refused frame */
-} lm_legnode_fault;
-
 /** Counters, for tests, logs and the benchmark. */
 typedef struct {
     uint32_t commands;        /**< valid ACT_CMD frames for this leg */
@@ -95,18 +90,17 @@ typedef struct {
     lm_leg_cmd cmd;                 /**< latest valid ACT_CMD */
     lm_leg_cmd applied;             /**< what the last step returned */
     uint32_t last_cmd_us;           /**< time of the latest ACT_CMD (init time before the first) */
-    uint32_t last_fb_tx_us;         /**< time of the latest LEG_FB sent */
-    uint32_t last_hb_tx_us;         /**< time of the latest HEARTBEAT sent */
-    bool fb_sent;                   /**< at least one LEG_FB went out */
-    bool hb_sent;                   /**< at least one HEARTBEAT went out */
-    uint16_t last_fb_bits;          /**< bytes 0-1 of the latest LEG_FB sent */
+    lm_txtimer fb_tx;               /**< when the latest LEG_FB went out */
+    lm_txtimer hb_tx;               /**< when the latest HEARTBEAT went out */
+    uint16_t last_fb_bits;          /**< bytes 0-1 of the latest LEG_FB sent (lm_can_leg_fb_binary) */
     uint16_t active;                /**< active faults, LM_FAULT_BIT()s */
     uint8_t fb_seq;
     uint8_t hb_seq;
     uint8_t fault_seq;
-    lm_legnode_fault faults[LM_LEGNODE_FAULT_QUEUE];
-    uint8_t fault_head;
-    uint8_t fault_count;
+    lm_fault_report faults[LM_LEGNODE_FAULT_QUEUE]; /**< slots of `fault_ring`; leg = this
+                                                      leg, detail: COMMAND_TIMEOUT silence, ms;
+                                                      BUS_TX id of the refused frame */
+    lm_faultring fault_ring;        /**< FAULT frames waiting to be sent */
     lm_legnode_stats stats;
 } lm_legnode;
 

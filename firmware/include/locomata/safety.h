@@ -47,8 +47,6 @@
 extern "C" {
 #endif
 
-/** Default limit for a hip commanded forward to reach its forward limit, us. */
-#define LM_SAFETY_TRANSFER_TIMEOUT_US 1000000u
 /** FAULT reports that can wait to be sent; more are counted in `reports_dropped`. */
 #define LM_SAFETY_REPORT_QUEUE 16u
 
@@ -74,15 +72,9 @@ typedef struct {
     uint8_t legs;                   /**< legs supervised, numbered 1..legs, 1..LM_GAIT_MAX_LEGS */
     uint32_t feedback_timeout_us;   /**< LEG_FB silence that faults a leg, > 0 */
     uint32_t heartbeat_timeout_us;  /**< HEARTBEAT silence that faults a leg, > 0 */
-    uint32_t transfer_timeout_us;   /**< hip forward without reaching the limit, > 0 */
+    uint32_t transfer_timeout_us;   /**< hip forward without reaching the limit, us, > 0
+                                         (LM_TRANSFER_TIMEOUT_US) */
 } lm_safety_config;
-
-/** One FAULT frame to send (the application adds the bitmask, node state and seq). */
-typedef struct {
-    uint8_t code;     /**< lm_fault_code */
-    uint8_t leg;      /**< 1..8, 0 = the node itself */
-    uint16_t detail;  /**< code-specific, see docs/firmware.md */
-} lm_safety_report;
 
 /** Per-leg supervision data (internal; read it through the functions below). */
 typedef struct {
@@ -105,14 +97,13 @@ typedef struct {
     lm_safety_state state;
     lm_safety_leg leg[LM_GAIT_MAX_LEGS];
     uint16_t active[LM_GAIT_MAX_LEGS + 1u];  /**< active fault bits; index 0 = node, 1..8 = leg */
-    lm_safety_report queue[LM_SAFETY_REPORT_QUEUE];
-    uint8_t queue_head;                      /**< oldest report */
-    uint8_t queue_count;
+    lm_fault_report queue[LM_SAFETY_REPORT_QUEUE]; /**< the slots of `reports` */
+    lm_faultring reports;                    /**< FAULT reports waiting to be sent */
     uint32_t reports_dropped;                /**< reports lost to a full queue */
     uint32_t clears_refused;                 /**< CLEAR_FAULT commands refused */
 } lm_safety;
 
-/** Fill `c` with the timeouts of faults.h and LM_SAFETY_TRANSFER_TIMEOUT_US for `legs` legs. */
+/** Fill `c` with the timeouts of faults.h (LM_TRANSFER_TIMEOUT_US among them) for `legs` legs. */
 void lm_safety_default_config(lm_safety_config *c, uint8_t legs);
 
 /**
@@ -175,16 +166,10 @@ uint16_t lm_safety_active_faults(const lm_safety *s);
 uint16_t lm_safety_leg_faults(const lm_safety *s, uint8_t leg);
 
 /** Oldest unsent report; false when none. */
-bool lm_safety_peek_report(const lm_safety *s, lm_safety_report *r);
+bool lm_safety_peek_report(const lm_safety *s, lm_fault_report *r);
 
 /** Drop the oldest report (after it was sent). */
 void lm_safety_pop_report(lm_safety *s);
-
-/** h-bit level 0..3 for a plausible pattern (number of bits set). */
-uint8_t lm_safety_hbit_level(const lm_leg_feedback *fb);
-
-/** h-bits packed as in LEG_FB byte 0: bit0 h1, bit1 h2, bit2 h3. */
-uint8_t lm_safety_hbit_pattern(const lm_leg_feedback *fb);
 
 /** Constant name of a state ("idle", "running", "safe"). */
 const char *lm_safety_state_name(lm_safety_state st);
