@@ -95,7 +95,7 @@ extern "C" {
     (47u + 8u * (unsigned)(dlc) + (34u + 8u * (unsigned)(dlc) - 1u) / 4u)
 
 /**
- * @name Stated worst-case bus load (docs/can_protocol.md, "Bus load"; scripts/busload.py)
+ * @name Stated worst-case bus load (docs/can_protocol.md, "Bus load"; `locomata busload`)
  * A 4-leg crawl at the controller application's default cycle (12 ticks x 100 ms = 1.2 s):
  * every periodic frame plus every on-change frame, each counted as a separate frame of
  * LM_CAN_FRAME_BITS_WORST bits.  39450 bit/s = 7.89 % of LM_CAN_BITRATE, under the 10 % limit.
