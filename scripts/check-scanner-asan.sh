@@ -1,7 +1,8 @@
 #!/bin/sh
 # make scanner-asan: build the C candump scanner (tools/locomata/_candump.c) with
-# AddressSanitizer and UndefinedBehaviorSanitizer and fuzz it against the numpy scanner
-# (tests/fuzz/candump_scanner.py).  Usage: check-scanner-asan.sh PYTHON OUTDIR CFLAGS...
+# AddressSanitizer and UndefinedBehaviorSanitizer and fuzz it against its numpy oracle
+# (tests/fuzz/candump_scanner.py, tests/fuzz/candump_numpy.py).
+# Usage: check-scanner-asan.sh PYTHON OUTDIR CFLAGS...
 set -eu
 py=$1; out=$2; shift 2
 mkdir -p "$out"

@@ -1,12 +1,13 @@
 #!/usr/bin/env python3
-"""Fuzz the compiled candump scanner against the numpy one (``make scanner-asan``).
+"""Fuzz the compiled candump scanner against its numpy oracle (``make scanner-asan``).
 
 Run by ``scripts/check-scanner-asan.sh`` with the C scanner built under AddressSanitizer and
 UndefinedBehaviorSanitizer and ``PYTHONMALLOC=malloc``, so a read past the end of the text
 or any undefined behaviour aborts the run.  Lines are mutations of strict candump lines
 (any byte replaced, deleted, inserted, or the line cut short: truncated fields at the end of
 the text are the risky case) joined by every line break python-can knows; each text is an
-exact-size copy.  Both scanners must agree on every array the reader uses.
+exact-size copy.  The compiled scanner and the numpy one (``candump_numpy.py``, beside this
+file) must agree on every array the reader uses.
 """
 
 from __future__ import annotations
@@ -15,6 +16,7 @@ import argparse
 import importlib.util
 import random
 import sys
+from pathlib import Path
 
 import numpy as np
 
@@ -30,9 +32,11 @@ def main() -> int:
     mod = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(mod)
     sys.modules["locomata._candump"] = mod
-    from locomata import candump_scan as cs
+    sys.path.insert(0, str(Path(__file__).resolve().parent))
+    import candump_numpy
+    from locomata.readers import candump
 
-    assert cs.ENGINES[0] == "c", cs.ENGINES
+    assert candump.AVAILABLE
     rng = random.Random(args.seed)
     base = [
         b"(1700000000.000000) vcan0 181#2001000000000000 R",
@@ -59,8 +63,8 @@ def main() -> int:
                     del line[k:]
             parts.append(bytes(line) + rng.choice([b"\n", b"\r\n", b"\r", b""]))
         text = np.frombuffer(b"".join(parts), dtype=np.uint8).copy()
-        a = cs.scan(text, wanted, "c")
-        b = cs.scan(text, wanted, "numpy")
+        a = candump.scan_c(text, wanted)
+        b = candump_numpy.scan(text, wanted)
         where = bytes(text[:120])
         assert a.lines == b.lines, where
         assert (a.lineno is None) == (b.lineno is None), where

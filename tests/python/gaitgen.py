@@ -16,7 +16,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import can
-from locomata import logs, theory
+from locomata import dbc, readers, theory
 
 CRAWL = ("0000", "0001", "0000", "0100", "0000", "0010", "0000", "1000")
 CRAWL_T = (2, 1, 2, 1, 2, 1, 2, 1)
@@ -142,7 +142,7 @@ def can_messages(
     change and every 100 ms, ACT_CMD and HEARTBEAT for realism.  ``drop`` lists (leg, from,
     to): LEG_FB frames of that leg in [from, to) are lost (their seq numbers are used up).
     Times are multiples of 1 us from ``t0``."""
-    db = logs.database()
+    db = dbc.database()
     cmd = list(commanded) if commanded is not None else list(trans)
     frames: list[tuple[float, int, bytes]] = []
 
@@ -268,7 +268,7 @@ def _hip_level(mine: Sequence[Transition], initial: int, t: float) -> int:
 
 
 def write_candump(path: str | Path, messages: Sequence[can.Message]) -> None:
-    logs.write_messages(path, messages)
+    readers.write_messages(path, messages)
 
 
 def main() -> int:

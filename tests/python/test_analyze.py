@@ -9,6 +9,8 @@ from pathlib import Path
 
 import pytest
 from locomata import cli, footfall, reconstruct, theory
+from locomata.reconstruct import measure
+from locomata.tracks import track_from_events
 
 sys.path.insert(0, str(Path(__file__).parent))
 import gaitgen
@@ -37,14 +39,14 @@ def test_the_crawl_footfall_table_with_jitter_and_chatter_is_the_crawl(
     assert r["name"] == "crawl"
     assert r["legs"] == 4
     # 2 ms jitter: durations within 3 sigma of 0.2/0.1 s; tau 1.2 s; Fig. 1's formula.
-    assert r["durations"] == pytest.approx([0.2, 0.1] * 4, abs=0.006)
-    assert r["tau"] == pytest.approx(1.2, abs=0.003)
+    assert r["durations_s"] == pytest.approx([0.2, 0.1] * 4, abs=0.006)
+    assert r["tau_s"] == pytest.approx(1.2, abs=0.003)
     assert r["beta"] == pytest.approx([11 / 12] * 4, abs=0.005)
     assert r["phi"] == pytest.approx([0.5, 0.75, 0.25], abs=0.005)
-    assert isinstance(r["tau"], float) and isinstance(r["beta"][0], float)
+    assert isinstance(r["tau_s"], float) and isinstance(r["beta"][0], float)
     assert r["cycles"] == 7
     assert r["stats"]["cycles"] == 7
-    assert 0 < r["stats"]["tau"]["std"] < 0.01
+    assert 0 < r["stats"]["tau_s"]["std"] < 0.01
     assert len(r["stats"]["beta"]) == 4 and len(r["stats"]["phi"]) == 3
     assert r["connected"] and not r["singular"] and not r["markov"]
     assert r["regular"] and r["symmetric"]
@@ -60,7 +62,7 @@ def test_chatter_is_removed_and_the_transition_keeps_the_first_edge() -> None:
     tracks = []
     for leg in range(1, 5):
         evs = [(x.time_s, x.state) for x in noisy if x.leg == leg]
-        tr = reconstruct.track_from_events(leg, evs, -0.05, 3.7)
+        tr = track_from_events(leg, evs, -0.05, 3.7)
         assert tr is not None
         tracks.append(tr)
     a = reconstruct.analyze_tracks(tracks, 4, reconstruct.Options(debounce_s=0.005))
@@ -90,7 +92,7 @@ def test_a_trot_with_jitter_has_its_short_rows_merged_and_is_singular(
     assert r["merge"]["threshold_s"] == pytest.approx(
         0.02 * r["merge"]["median_cycle_s"], abs=1e-6
     )
-    assert r["durations"] == pytest.approx([0.25, 0.25], abs=0.01)
+    assert r["durations_s"] == pytest.approx([0.25, 0.25], abs=0.01)
     status, out, _ = run(capsys, "analyze", str(DATA / "footfall_trot_jitter.csv"))
     assert status == 0
     assert "singular" in out and "merged" in out
@@ -109,8 +111,8 @@ def test_a_gait_change_mid_table_gives_two_segments(
     assert [s["cycles"] for s in segs] == [4, 6]
     assert segs[0]["name"] == "crawl" and segs[1]["name"] == "walk"
     assert segs[0]["end_s"] == segs[1]["start_s"]
-    assert segs[0]["tau"] == pytest.approx(1.2, abs=0.005)
-    assert segs[1]["tau"] == pytest.approx(1.0, abs=0.005)
+    assert segs[0]["tau_s"] == pytest.approx(1.2, abs=0.005)
+    assert segs[1]["tau_s"] == pytest.approx(1.0, abs=0.005)
     # The answer is the gait with the most cycles: the walk.
     assert r["matrix"] == list(gaitgen.WALK) and r["cycles"] == 6
     assert r["markov"] and r["connected"]
@@ -128,7 +130,7 @@ def test_the_candump_crawl_reports_lost_frames_and_the_uncertain_cycle(
 ) -> None:
     r = analyze_json(capsys, str(DATA / "crawl_small.log"))
     assert r["matrix"] == CRAWL and r["name"] == "crawl"
-    assert r["durations"] == pytest.approx([0.2, 0.1] * 4, abs=1e-6)
+    assert r["durations_s"] == pytest.approx([0.2, 0.1] * 4, abs=1e-6)
     assert r["lost_frames"]["3"]["missing"] == 3
     assert r["lost_frames"]["3"]["uncertain"] == [[4.04, 4.2]]
     assert r["lost_frames"]["1"]["missing"] == 0
@@ -145,7 +147,7 @@ def test_the_commanded_rows_are_the_crawl_without_chatter(
     r = analyze_json(capsys, "--source", "command", str(DATA / "crawl_small.log"))
     assert r["source"] == "command"
     assert r["matrix"] == CRAWL
-    assert r["durations"] == pytest.approx([0.2, 0.1] * 4, abs=1e-6)
+    assert r["durations_s"] == pytest.approx([0.2, 0.1] * 4, abs=1e-6)
     assert r["debounce"]["removed"] == {}
     assert r["cycle_counts"]["uncertain"] == 0  # CTRL_STATUS lost nothing
 
@@ -168,7 +170,7 @@ def test_per_cycle_formulas_equal_the_theory_cycle_by_cycle() -> None:
         t
         for leg in range(1, 5)
         if (
-            t := reconstruct.track_from_events(
+            t := track_from_events(
                 leg,
                 [(e.time_s, e.state) for e in tab.events if e.leg == leg],
                 tab.start_s,
@@ -179,12 +181,12 @@ def test_per_cycle_formulas_equal_the_theory_cycle_by_cycle() -> None:
     a = reconstruct.analyze_tracks(tracks, 4, reconstruct.Options())
     g = a.primary
     assert g is not None
-    beta, phi, tau = reconstruct.per_cycle_formulas(
+    beta, phi, tau = measure.per_cycle_formulas(
         g.matrix, [c.durations for c in g.cycles]
     )
     for i, c in enumerate(g.cycles):
         f = theory.Realization.make(
-            list(c.matrix), [reconstruct._us(d) for d in c.durations]
+            list(c.matrix), [measure._us(d) for d in c.durations]
         )
         ft = f.formula()
         assert beta[i].tolist() == pytest.approx([float(x) for x in ft.beta], abs=2e-6)

@@ -76,7 +76,7 @@ def analyze(
 
 
 def units(r: dict[str, Any]) -> list[float]:
-    return [t / (r["tau"] / 12) for t in r["durations"]]
+    return [t / (r["tau_s"] / 12) for t in r["durations_s"]]
 
 
 def test_the_commanded_rows_are_fig1_exactly(
@@ -86,8 +86,8 @@ def test_the_commanded_rows_are_fig1_exactly(
     r = analyze(capsys, "--source", "command", str(log))
     assert r["matrix"] == FIG1
     assert units(r) == pytest.approx(RATIO, abs=1e-4)
-    assert r["tau"] == pytest.approx(summary["cycle_time_s"], abs=1e-6)
-    assert r["durations"] == pytest.approx(summary["commanded_durations_s"], abs=1e-6)
+    assert r["tau_s"] == pytest.approx(summary["cycle_time_s"], abs=1e-6)
+    assert r["durations_s"] == pytest.approx(summary["commanded_durations_s"], abs=1e-6)
 
 
 def test_the_hip_bits_of_the_simulated_crawl_give_fig1(
@@ -122,11 +122,11 @@ def test_the_feet_of_the_simulated_crawl_give_fig1(
     assert "crawl" in r["nearest"]["same_matrix_names"]
     for got, want in zip(units(r), RATIO, strict=True):
         assert abs(got - want) <= TOLERANCE_UNITS, units(r)
-    d = r["durations"]
+    d = r["durations_s"]
     for i in range(0, 8, 2):
-        assert d[i] + d[i + 1] == pytest.approx(r["tau"] / 4, rel=0.02), d
+        assert d[i] + d[i + 1] == pytest.approx(r["tau_s"] / 4, rel=0.02), d
     assert r["phi"] == pytest.approx([0.5, 0.75, 0.25], abs=0.01)
-    assert r["stats"]["tau"]["std"] < 0.05
+    assert r["stats"]["tau_s"]["std"] < 0.05
     assert (
         r["cycles"] >= int(60 / summary["cycle_time_s"]) - 2
     )  # all but the partial ends

@@ -1,4 +1,4 @@
-"""Log readers: the numpy candump path equals python-can + cantools; every format round-trips."""
+"""Log readers: the fast candump reader equals python-can + cantools; every format round-trips."""
 
 from __future__ import annotations
 
@@ -9,19 +9,27 @@ from pathlib import Path
 import can
 import numpy as np
 import pytest
-from locomata import candump_scan, cmd_analyze, logs, reconstruct
+from locomata import pipeline, readers, reconstruct, report
+from locomata.readers import candump, pycan
 
 sys.path.insert(0, str(Path(__file__).parent))
+sys.path.insert(0, str(Path(__file__).parent.parent / "fuzz"))
+import candump_numpy
 import gaitgen
 
 DATA = Path(__file__).resolve().parent.parent / "data"
 
 
-@pytest.fixture(autouse=True, params=candump_scan.ENGINES)
+#: The scanners the fast reader can run on: the compiled one (locomata._candump) and its
+#: numpy oracle (tests/fuzz/candump_numpy.py).
+SCANNERS = {"c": candump.scan_c, "numpy": candump_numpy.scan}
+ENGINES = ("c", "numpy") if candump.AVAILABLE else ("numpy",)
+
+
+@pytest.fixture(autouse=True, params=ENGINES)
 def engine(request: pytest.FixtureRequest, monkeypatch: pytest.MonkeyPatch) -> str:
-    """Every test here runs with each scanner behind the fast reader: the compiled one
-    (locomata._candump) and the numpy one."""
-    monkeypatch.setattr(candump_scan, "ENGINE", request.param)
+    """Every test here runs with each scanner behind the fast reader."""
+    monkeypatch.setattr(candump, "scan", SCANNERS[request.param])
     return str(request.param)
 
 
@@ -29,7 +37,7 @@ LEG_FB = [0x180 + n for n in range(1, 9)]
 ALL = [0x180, *LEG_FB]
 
 
-def assert_same(a: logs.LogData, b: logs.LogData) -> None:
+def assert_same(a: readers.LogData, b: readers.LogData) -> None:
     assert a.frames == b.frames
     assert a.t0_s == b.t0_s
     assert a.span_us == b.span_us
@@ -46,8 +54,8 @@ def assert_same(a: logs.LogData, b: logs.LogData) -> None:
 
 def test_fast_reader_equals_python_can_on_the_crawl_fixture() -> None:
     path = DATA / "crawl_small.log"
-    a = logs.read_candump_fast(path, ALL)
-    b = logs.read_python_can(path, ALL)
+    a = candump.read(path, ALL)
+    b = pycan.read(path, ALL)
     assert a.reader == "fast" and b.reader == "python-can"
     assert a.frames == 1786
     assert len(a.decoded) > 600
@@ -73,8 +81,8 @@ def test_fast_reader_equals_python_can_on_unusual_but_valid_lines(
     ]
     p = tmp_path / "odd.log"
     p.write_text("\n".join(lines) + "\n")
-    a = logs.read_candump_fast(p, LEG_FB)
-    b = logs.read_python_can(p, LEG_FB)
+    a = candump.read(p, LEG_FB)
+    b = pycan.read(p, LEG_FB)
     assert_same(a, b)
     assert a.frames == 10
     assert a.ignored == 2  # the extended-id and the remote frame
@@ -104,8 +112,8 @@ def test_a_bad_line_is_named_with_file_and_line_by_both_readers(
     p = tmp_path / "bad.log"
     p.write_text("(1700000000.000000) vcan0 181#2001000000000000\n" + line + "\n")
     errors = []
-    for read in (logs.read_candump_fast, logs.read_python_can):
-        with pytest.raises(logs.LogError) as exc:
+    for read in (candump.read, pycan.read):
+        with pytest.raises(readers.LogError) as exc:
             read(p, LEG_FB)
         assert exc.value.line == 2
         assert str(p) in str(exc.value)
@@ -113,8 +121,8 @@ def test_a_bad_line_is_named_with_file_and_line_by_both_readers(
         errors.append(str(exc.value))
     assert errors[0] == errors[1]
     # With skip_bad the line is skipped and listed, identically.
-    a = logs.read_candump_fast(p, LEG_FB, skip_bad=True)
-    b = logs.read_python_can(p, LEG_FB, skip_bad=True)
+    a = candump.read(p, LEG_FB, skip_bad=True)
+    b = pycan.read(p, LEG_FB, skip_bad=True)
     assert_same(a, b)
     assert [ln for ln, _ in a.skipped] == [2]
     assert len(a.decoded) == 1
@@ -123,15 +131,15 @@ def test_a_bad_line_is_named_with_file_and_line_by_both_readers(
 def test_a_frame_of_an_undecoded_message_is_not_checked(tmp_path: Path) -> None:
     p = tmp_path / "other.log"
     p.write_text("(1.000000) vcan0 201#FF\n(1.100000) vcan0 181#2001000000000000\n")
-    a = logs.read_candump_fast(p, LEG_FB)
-    assert_same(a, logs.read_python_can(p, LEG_FB))
+    a = candump.read(p, LEG_FB)
+    assert_same(a, pycan.read(p, LEG_FB))
     assert a.frames == 2 and len(a.decoded) == 1 and a.id_counts == {0x181: 1, 0x201: 1}
 
 
 def test_an_empty_log_reads_as_no_frames(tmp_path: Path) -> None:
     p = tmp_path / "empty.log"
     p.write_text("")
-    for read in (logs.read_candump_fast, logs.read_python_can):
+    for read in (candump.read, pycan.read):
         d = read(p, LEG_FB)
         assert d.frames == 0 and len(d.decoded) == 0
 
@@ -166,9 +174,9 @@ def test_fast_and_python_can_readers_agree_on_a_random_log(tmp_path: Path) -> No
             )
         )
     p = tmp_path / "random.log"
-    logs.write_messages(p, msgs)
-    a = logs.read_candump_fast(p, ALL, skip_bad=True)
-    b = logs.read_python_can(p, ALL, skip_bad=True)
+    readers.write_messages(p, msgs)
+    a = candump.read(p, ALL, skip_bad=True)
+    b = pycan.read(p, ALL, skip_bad=True)
     assert_same(a, b)
     assert a.skipped  # some random LEG_FB frames have a bad hip/knee state
 
@@ -190,25 +198,21 @@ def test_every_python_can_format_gives_the_same_gait(
     tmp_path: Path, crawl_messages: list[can.Message], suffix: str
 ) -> None:
     ref_path = tmp_path / "ref.log"
-    logs.write_messages(ref_path, crawl_messages)
+    readers.write_messages(ref_path, crawl_messages)
     p = tmp_path / f"crawl{suffix}"
-    logs.write_messages(p, crawl_messages)
+    readers.write_messages(p, crawl_messages)
     opts = reconstruct.Options()
-    ref = cmd_analyze.report_json(
-        cmd_analyze.load(str(ref_path)),
-        cmd_analyze.run(cmd_analyze.load(str(ref_path)), opts),
-    )
-    inp = cmd_analyze.load(str(p))
-    got = cmd_analyze.report_json(inp, cmd_analyze.run(inp, opts))
+    ref = report.report_json(pipeline.analyze_file(str(ref_path), opts))
+    got = report.report_json(pipeline.analyze_file(str(p), opts))
     assert got["matrix"] == list(gaitgen.CRAWL)
-    assert got["durations"] == pytest.approx([0.2, 0.1] * 4, abs=1e-6)
+    assert got["durations_s"] == pytest.approx([0.2, 0.1] * 4, abs=1e-6)
     assert got["name"] == "crawl"
     for key in (
         "matrix",
-        "durations",
+        "durations_s",
         "beta",
         "phi",
-        "tau",
+        "tau_s",
         "cycles",
         "stats",
         "name",
@@ -230,12 +234,12 @@ def test_a_large_log_gives_the_same_frames_lines_and_errors(tmp_path: Path) -> N
     p = tmp_path / "big.log"
     p.write_text("\n".join(lines) + "\n")
     assert p.stat().st_size > 4_000_000
-    for read in (logs.read_candump_fast, logs.read_python_can):
-        with pytest.raises(logs.LogError) as exc:
+    for read in (candump.read, pycan.read):
+        with pytest.raises(readers.LogError) as exc:
             read(p, LEG_FB)
         assert exc.value.line == 90_002
-    a = logs.read_candump_fast(p, LEG_FB, skip_bad=True)
-    b = logs.read_python_can(p, LEG_FB, skip_bad=True)
+    a = candump.read(p, LEG_FB, skip_bad=True)
+    b = pycan.read(p, LEG_FB, skip_bad=True)
     assert_same(a, b)
     assert a.frames == 119_999 and a.decoded.line[-1] == 120_000
 
@@ -245,7 +249,7 @@ def test_a_bad_line_in_any_text_format_is_named_and_skip_bad_resumes_after_it(
     tmp_path: Path, crawl_messages: list[can.Message], suffix: str
 ) -> None:
     good = tmp_path / f"good{suffix}"
-    logs.write_messages(good, crawl_messages)
+    readers.write_messages(good, crawl_messages)
     lines = good.read_text().splitlines()
     idx = [i for i, ln in enumerate(lines) if "181" in ln][40]
     lines[idx] = (
@@ -255,11 +259,11 @@ def test_a_bad_line_in_any_text_format_is_named_and_skip_bad_resumes_after_it(
     )
     bad = tmp_path / f"bad{suffix}"
     bad.write_text("\n".join(lines) + "\n")
-    with pytest.raises(logs.LogError) as exc:
-        logs.read_python_can(bad, LEG_FB)
+    with pytest.raises(readers.LogError) as exc:
+        pycan.read(bad, LEG_FB)
     assert exc.value.line == idx + 1 and str(bad) in str(exc.value)
-    a = logs.read_python_can(good, LEG_FB)
-    b = logs.read_python_can(bad, LEG_FB, skip_bad=True)
+    a = pycan.read(good, LEG_FB)
+    b = pycan.read(bad, LEG_FB, skip_bad=True)
     assert [ln for ln, _ in b.skipped] == [idx + 1]
     assert b.frames == a.frames - 1
     assert len(b.decoded) == len(a.decoded) - 1
@@ -271,18 +275,18 @@ def test_a_bad_line_in_any_text_format_is_named_and_skip_bad_resumes_after_it(
 GOOD = "(1700000000.000000) vcan0 181#2001000000000000"
 
 
-def both(p: Path, ids: list[int] = LEG_FB) -> tuple[logs.LogData, logs.LogData]:
+def both(p: Path, ids: list[int] = LEG_FB) -> tuple[readers.LogData, readers.LogData]:
     """Both readers with --skip-bad, asserted equal; and without it, the same error (or
     none) from both."""
-    a = logs.read_candump_fast(p, ids, skip_bad=True)
-    b = logs.read_python_can(p, ids, skip_bad=True)
+    a = candump.read(p, ids, skip_bad=True)
+    b = pycan.read(p, ids, skip_bad=True)
     assert_same(a, b)
     errs = []
-    for read in (logs.read_candump_fast, logs.read_python_can):
+    for read in (candump.read, pycan.read):
         try:
             read(p, ids)
             errs.append(None)
-        except logs.LogError as exc:
+        except readers.LogError as exc:
             errs.append((exc.line, str(exc)))
     assert errs[0] == errs[1]
     if a.skipped:
@@ -398,8 +402,8 @@ def test_a_malformed_line_anywhere_is_named_and_skipped_alike(
     a, _ = both(p)
     assert [ln for ln, _ in a.skipped] == [i + 1]
     assert len(a.decoded) == 6
-    with pytest.raises(logs.LogError) as exc:
-        logs.read_candump_fast(p, LEG_FB)
+    with pytest.raises(readers.LogError) as exc:
+        candump.read(p, LEG_FB)
     assert exc.value.line == i + 1 and str(p) in str(exc.value)
 
 
@@ -461,12 +465,12 @@ def test_strict_lines_are_exactly_what_the_scanner_accepts(engine: str) -> None:
     ]
     wanted = np.zeros(4096, dtype=bool)
     wanted[[0x181, 0x7FF, 0x000]] = True
-    sc = candump_scan.scan(np.frombuffer(text, dtype=np.uint8), wanted, engine)
-    expect = [candump_scan.STRICT.fullmatch(ln) is not None for ln in lines]
+    sc = SCANNERS[engine](np.frombuffer(text, dtype=np.uint8), wanted)
+    expect = [candump_numpy.STRICT.fullmatch(ln) is not None for ln in lines]
     assert sc.lines == len(lines) and sc.lineno is None
     assert sc.ok.tolist() == expect
     assert 0 < sum(expect) < len(expect)
-    other = candump_scan.scan(np.frombuffer(text, dtype=np.uint8), wanted, "numpy")
+    other = candump_numpy.scan(np.frombuffer(text, dtype=np.uint8), wanted)
     for k in ("s", "e", "ok", "want", "counts"):
         assert np.array_equal(getattr(sc, k), getattr(other, k)), k
     w = sc.want
@@ -475,7 +479,7 @@ def test_strict_lines_are_exactly_what_the_scanner_accepts(engine: str) -> None:
         assert np.array_equal(getattr(sc, k)[w], getattr(other, k)[w]), k
     # And the values are the line's own.
     for i in np.flatnonzero(w).tolist()[:200]:
-        m = candump_scan.STRICT.fullmatch(lines[i])
+        m = candump_numpy.STRICT.fullmatch(lines[i])
         assert m is not None
         sec, us = lines[i][1:].split(b")")[0].split(b".")
         assert sc.t_us[i] == int(sec) * 1_000_000 + int(us)
@@ -487,9 +491,7 @@ def test_strict_lines_are_exactly_what_the_scanner_accepts(engine: str) -> None:
 
 def test_empty_lines_are_numbered_and_skipped_by_both_scanners(engine: str) -> None:
     text = b"\n(1.000000) c 181#00\r\n\r\r\n(2.000000) c 182#\n\n"
-    sc = candump_scan.scan(
-        np.frombuffer(text, dtype=np.uint8), np.ones(4096, bool), engine
-    )
+    sc = SCANNERS[engine](np.frombuffer(text, dtype=np.uint8), np.ones(4096, bool))
     assert sc.lines == 6  # the last empty line counts, the last line break ends it
     assert sc.lineno is not None and sc.lineno.tolist() == [2, 5]
     assert sc.ok.tolist() == [True, True]
@@ -497,28 +499,36 @@ def test_empty_lines_are_numbered_and_skipped_by_both_scanners(engine: str) -> N
     assert sc.fid.tolist() == [0x181, 0x182]
 
 
-def test_the_compiled_scanner_is_built_and_the_numpy_one_stands_in_without_it() -> None:
-    # make venv builds locomata._candump; without it (LOCOMATA_NO_EXT=1) the numpy scanner
-    # is the default and nothing else changes.
+def test_the_compiled_scanner_is_built_and_python_can_stands_in_without_it(
+    tmp_path: Path,
+) -> None:
+    # make venv builds locomata._candump; without it (LOCOMATA_NO_EXT=1) --reader auto reads
+    # candump logs with python-can (the same answer) and --reader fast says what is missing.
     import os
     import subprocess
 
     if not os.environ.get("LOCOMATA_NO_EXT"):
-        assert candump_scan.ENGINES == ("c", "numpy")
+        assert candump.AVAILABLE
+    log = tmp_path / "one.log"
+    log.write_text(GOOD + "\n")
     code = (
         "import sys; sys.modules['locomata._candump'] = None\n"
-        "import numpy as np\n"
-        "from locomata import candump_scan\n"
-        "print(candump_scan.ENGINES, candump_scan.ENGINE)\n"
+        "from locomata import readers\n"
+        "from locomata.readers import candump\n"
+        f"print(candump.AVAILABLE, readers.read_log({str(log)!r}, [0x181]).reader)\n"
         "try:\n"
-        "    candump_scan.scan(np.zeros(1, np.uint8), np.ones(4096, bool), 'c')\n"
-        "except ValueError as exc:\n"
+        f"    readers.read_log({str(log)!r}, [0x181], reader='fast')\n"
+        "except readers.LogError as exc:\n"
         "    print(exc)\n"
     )
     out = subprocess.run(
         [sys.executable, "-c", code], check=True, capture_output=True, text=True
     ).stdout.splitlines()
-    assert out == ["('numpy',) numpy", "scanner 'c' is not available (have: numpy)"]
+    assert out[0] == "False python-can"
+    assert out[1] == (
+        f"{log}: the fast reader needs the compiled scanner locomata._candump, which was not "
+        "built (LOCOMATA_NO_EXT); use --reader python-can"
+    )
 
 
 def test_fast_and_python_can_readers_agree_on_mutated_lines(tmp_path: Path) -> None:
@@ -545,11 +555,11 @@ def test_fast_and_python_can_readers_agree_on_mutated_lines(tmp_path: Path) -> N
 def read_outcome(p: Path, ids: list[int], **kw: int) -> tuple[object, ...]:
     """Everything the fast reader says about a file: its data with --skip-bad, and the
     first error without it."""
-    a = logs.read_candump_fast(p, ids, skip_bad=True, **kw)
+    a = candump.read(p, ids, skip_bad=True, **kw)
     try:
-        logs.read_candump_fast(p, ids, **kw)
+        candump.read(p, ids, **kw)
         err = None
-    except logs.LogError as exc:
+    except readers.LogError as exc:
         err = (exc.line, str(exc))
     return a, err
 
@@ -583,17 +593,17 @@ def test_chunk_boundaries_change_nothing(tmp_path: Path, chunk: int) -> None:
     p.write_bytes("".join(lines).encode())
     whole, err = read_outcome(p, ALL, chunk_bytes=1 << 30)
     parts, err_parts = read_outcome(p, ALL, chunk_bytes=chunk)
-    assert isinstance(whole, logs.LogData) and isinstance(parts, logs.LogData)
+    assert isinstance(whole, readers.LogData) and isinstance(parts, readers.LogData)
     assert_same(parts, whole)
     assert err_parts == err and err is not None
     assert whole.skipped and len(whole.decoded) > 200
-    b = logs.read_python_can(p, ALL, skip_bad=True)
+    b = pycan.read(p, ALL, skip_bad=True)
     assert_same(whole, b)
 
 
 def test_a_chunk_ends_only_after_a_line_feed() -> None:
     text = np.frombuffer(b"ab\r\ncd\ref\n" + b"x" * 10 + b"\n", dtype=np.uint8)
-    assert logs._chunk_end(text, 0, 3) == 4  # not between the CR and the LF
-    assert logs._chunk_end(text, 0, 9) == 4  # a lone CR is not a chunk end
-    assert logs._chunk_end(text, 4, 2) == 10  # no LF within: the next one
-    assert logs._chunk_end(text, 10, 5) == text.size  # the last line
+    assert candump.chunk_end(text, 0, 3) == 4  # not between the CR and the LF
+    assert candump.chunk_end(text, 0, 9) == 4  # a lone CR is not a chunk end
+    assert candump.chunk_end(text, 4, 2) == 10  # no LF within: the next one
+    assert candump.chunk_end(text, 10, 5) == text.size  # the last line

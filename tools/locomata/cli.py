@@ -2,15 +2,25 @@
 
 Each command group lives in its own module exposing ``register(subparsers)``; the module
 adds its sub-parser and sets ``func`` (a callable taking the parsed namespace and returning
-the process exit status).  Usage errors exit 2 with a message naming the offending value.
+the process exit status).  Command modules import only argparse and the standard library at
+their top level and import what a command needs (numpy, cantools, python-can, matplotlib)
+inside the function that runs it, so that ``locomata --version`` and ``locomata theory ...``
+load none of them.
+
+Usage errors exit 2 with a message naming the offending value (``locomata: error: ...`` on
+stderr).  Under ``--json`` every error -- exit 2 as exit 1 -- also prints one JSON object
+``{"error": "<the same message>", ...}`` on stdout (context keys such as ``"file"`` may be
+added).
 """
 
 from __future__ import annotations
 
 import argparse
 import importlib
+import json
 import sys
 from collections.abc import Sequence
+from typing import Any, NoReturn
 
 from locomata import __version__
 
@@ -24,11 +34,30 @@ COMMAND_MODULES: tuple[str, ...] = (
 
 
 class UsageError(Exception):
-    """Bad input from the user: printed as ``locomata: error: ...`` and exit status 2."""
+    """Bad input from the user: printed as ``locomata: error: ...`` and exit status 2.
+    Keyword arguments are context keys of the ``--json`` error object (e.g. ``file``)."""
+
+    def __init__(self, message: str, **context: Any) -> None:
+        super().__init__(message)
+        self.context = context
+
+
+class _ArgumentError(Exception):
+    """argparse's own usage errors (unknown option, bad choice, ...), raised instead of
+    exiting so that ``main`` can also print them as JSON."""
+
+    def __init__(self, parser: argparse.ArgumentParser, message: str) -> None:
+        super().__init__(message)
+        self.parser = parser
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str) -> NoReturn:
+        raise _ArgumentError(self, message)
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
+    parser = _Parser(
         prog="locomata",
         description="McGhee's finite-state theory of legged locomotion: theory, CAN capture, "
         "gait reconstruction and gait diagrams.",
@@ -41,13 +70,29 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def json_error(message: str, **context: Any) -> None:
+    """Print the ``--json`` error object on stdout."""
+    print(json.dumps({"error": message, **context}, indent=2))
+
+
 def main(argv: Sequence[str] | None = None) -> int:
+    args_list = list(sys.argv[1:] if argv is None else argv)
+    want_json = "--json" in args_list
     parser = build_parser()
-    args = parser.parse_args(argv)
+    try:
+        args = parser.parse_args(args_list)
+    except _ArgumentError as exc:
+        exc.parser.print_usage(sys.stderr)
+        print(f"{exc.parser.prog}: error: {exc}", file=sys.stderr)
+        if want_json:
+            json_error(str(exc))
+        return 2
     try:
         status: int = args.func(args)
     except UsageError as exc:
         print(f"locomata: error: {exc}", file=sys.stderr)
+        if getattr(args, "json", False):
+            json_error(str(exc), **exc.context)
         return 2
     except BrokenPipeError:  # e.g. `locomata ... | head`
         return 0

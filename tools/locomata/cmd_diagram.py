@@ -7,27 +7,28 @@ import json
 import sys
 from typing import Any
 
-from locomata import cmd_analyze, diagram
-from locomata.cli import UsageError
+from locomata import analysis_cli
+from locomata.cli import UsageError, json_error
 
 
 def cmd_diagram(args: argparse.Namespace) -> int:
+    from locomata import diagram, pipeline
+
     if not args.output.lower().endswith(diagram.FORMATS):
         raise UsageError(f"-o {args.output!r}: the picture must be .png or .svg")
     if args.cycles < 1:
         raise UsageError(f"--cycles {args.cycles} must be at least 1")
     try:
-        inp, a = cmd_analyze.load_and_run(args)
-    except cmd_analyze.AnalyzeError as exc:
-        print(f"locomata: {exc}", file=sys.stderr)
-        return 1
+        result = analysis_cli.run(args)
+    except pipeline.AnalyzeError as exc:
+        return _failed(args, str(exc))
+    inp, a = result.observation, result.analysis
     if a.primary is None:
-        print(f"locomata: {inp.path}: no complete gait cycle to draw", file=sys.stderr)
-        return 1
+        return _failed(args, f"{inp.path}: no complete gait cycle to draw")
     try:
         info = diagram.draw(a, args.output, cycles=args.cycles, title=inp.path, source=inp.source)
     except OSError as exc:
-        raise UsageError(f"cannot write {args.output!r}: {exc.strerror}") from None
+        raise UsageError(f"cannot write {args.output!r}: {exc.strerror}", file=args.file) from None
     if args.json:
         print(json.dumps(info, indent=2))
     else:
@@ -41,6 +42,14 @@ def cmd_diagram(args: argparse.Namespace) -> int:
     return 0
 
 
+def _failed(args: argparse.Namespace, message: str) -> int:
+    """Exit status 1: nothing to draw (JSON too under --json)."""
+    print(f"locomata: {message}", file=sys.stderr)
+    if args.json:
+        json_error(message, file=args.file)
+    return 1
+
+
 def register(sub: Any) -> None:
     p = sub.add_parser(
         "diagram",
@@ -50,7 +59,7 @@ def register(sub: Any) -> None:
         "fractions of the cycle, and (quadrupeds) its point on Hildebrand's partition of the "
         "(beta, phi_3) square of regular symmetric gaits.",
     )
-    cmd_analyze.add_common(p)
+    analysis_cli.add_common(p)
     p.add_argument("-o", "--output", required=True, help="picture to write: OUT.png or OUT.svg")
     p.add_argument("--cycles", type=int, default=4, help="cycles to draw (default 4)")
     p.add_argument("--json", action="store_true", help="print what was drawn as JSON")

@@ -8,10 +8,12 @@ import signal
 import sys
 import threading
 from types import FrameType
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-from locomata import record
-from locomata.cli import UsageError
+from locomata.cli import UsageError, json_error
+
+if TYPE_CHECKING:
+    from locomata import record
 
 
 def _bus_option(text: str) -> tuple[str, Any]:
@@ -51,7 +53,17 @@ class _Progress:
             self.stream.flush()
 
 
+def _failed(args: argparse.Namespace, message: str) -> int:
+    """Exit status 1: the bus or the file could not be used (JSON too under --json)."""
+    print(f"locomata: {message}", file=sys.stderr)
+    if args.json:
+        json_error(message, interface=args.interface, channel=args.channel)
+    return 1
+
+
 def cmd_record(args: argparse.Namespace) -> int:
+    from locomata import record
+
     if args.duration is not None and not args.duration > 0:
         raise UsageError(f"--duration {args.duration!r} must be a positive number of seconds")
     if args.count is not None and args.count < 1:
@@ -73,9 +85,8 @@ def cmd_record(args: argparse.Namespace) -> int:
             bus = record.open_bus(args.interface, args.channel, **options)
         except record.RecordError as exc:
             if "unknown interface" in str(exc):
-                raise UsageError(str(exc)) from None
-            print(f"locomata: {exc}", file=sys.stderr)
-            return 1
+                raise UsageError(str(exc), interface=args.interface) from None
+            return _failed(args, str(exc))
         show = args.progress == "always" or (args.progress == "auto" and sys.stderr.isatty())
         prog = _Progress(sys.stderr) if show else None
         try:
@@ -83,8 +94,7 @@ def cmd_record(args: argparse.Namespace) -> int:
                 bus, path, stop=stop, duration_s=args.duration, count=args.count, progress=prog
             )
         except record.RecordError as exc:
-            print(f"locomata: {exc}", file=sys.stderr)
-            return 1
+            return _failed(args, str(exc))
         finally:
             bus.shutdown()
             if prog is not None:

@@ -1,20 +1,11 @@
-"""The scanners of candump ``-l`` text behind :func:`locomata.logs.read_candump_fast`.
+"""The candump -l scanner in numpy: the compiled scanner's test oracle.
 
-:func:`scan` uses the compiled scanner :mod:`locomata._candump` (``tools/locomata/_candump.c``,
-one pass, each line parsed field by field) when it was built, else :func:`scan_numpy`
-(vectorised, described below); both give the same results (tests and ``make scanner-asan``
-compare them).
-
-A *strict* line is exactly::
-
-    "(" SECONDS "." MICROS ")" " " CHANNEL " " ID "#" DATA [" " R|T]
-
-SECONDS 1-10 decimal digits (a 10-digit value starts with 0-3: below 4e9 s python-can's float
-seconds are exact to the microsecond), MICROS 6 digits, CHANNEL 1-16 printable non-blank ASCII
-bytes, ID 3 hex digits, DATA 0-8 bytes as pairs of hex digits, the direction letter in either
-case (python-can's writer adds it).  :data:`STRICT` is that pattern as a regular expression.
-Everything else — blank lines aside — is not strict and is left to python-can's own parser
-by the caller, so the two readers accept and reject the same lines.
+:func:`scan` computes what :func:`locomata.readers.candump.scan_c` (``tools/locomata/
+_candump.c``) computes, by a different method, so that the two can be compared on any text:
+``make scanner-asan`` fuzzes them against each other under ASan/UBSan
+(``tests/fuzz/candump_scanner.py``) and ``tests/python/test_logs.py`` runs the fast reader
+on both.  :data:`STRICT` is the strict line as a regular expression, a third statement of
+the pattern (see :mod:`locomata.readers.candump`).
 
 How (no Python loop over lines, no object per frame):
 
@@ -39,15 +30,7 @@ import re
 from dataclasses import dataclass
 
 import numpy as np
-
-try:
-    from locomata import _candump
-except ImportError:  # not compiled (LOCOMATA_NO_EXT=1, or no C compiler): numpy alone
-    _candump = None  # type: ignore[assignment]
-
-#: The scanners available, and the one :func:`scan` uses unless told.
-ENGINES: tuple[str, ...] = ("c", "numpy") if _candump is not None else ("numpy",)
-ENGINE = ENGINES[0]
+from locomata.readers.candump import Scan
 
 #: The strict line (without its line end).
 STRICT = re.compile(
@@ -61,37 +44,6 @@ MAX_STRICT = 1 + 10 + 1 + 6 + 1 + 1 + 16 + 1 + 3 + 1 + 16 + 2
 _ONES = 0x0101010101010101
 _H = 0x8080808080808080
 _U = np.uint64
-
-
-@dataclass
-class Scan:
-    """Per non-empty line of the text (in file order); positions index the padded buffer.
-
-    ``want`` marks the strict lines of a wanted id; ``fid``, ``nbytes`` and ``word`` (the data
-    bytes, little endian) are filled there, ``t_us`` (absolute microseconds) there and at the
-    first and the last strict line.
-    """
-
-    lines: int
-    #: Line numbers (1-based) of the non-empty lines; None when no line is empty (then a
-    #: line's number is its index + 1: see :meth:`line_numbers`).
-    lineno: np.ndarray | None
-    s: np.ndarray
-    e: np.ndarray
-    ok: np.ndarray
-    want: np.ndarray
-    fid: np.ndarray
-    nbytes: np.ndarray
-    t_us: np.ndarray
-    word: np.ndarray
-    #: Strict lines per id.
-    counts: np.ndarray
-
-    def line_numbers(self, rows: np.ndarray) -> np.ndarray:
-        """The 1-based line numbers of the non-empty lines ``rows``."""
-        if self.lineno is None:
-            return np.asarray(rows, dtype=np.int64) + 1
-        return self.lineno[rows]
 
 
 @dataclass(frozen=True)
@@ -119,7 +71,11 @@ def layout_of(line: bytes) -> Layout | None:
     if m is None:
         return None
     return Layout(
-        len(line), len(m.group(1)), len(m.group(2)), len(m.group(3)) // 2, bool(m.group(4))
+        len(line),
+        len(m.group(1)),
+        len(m.group(2)),
+        len(m.group(3)) // 2,
+        bool(m.group(4)),
     )
 
 
@@ -137,7 +93,9 @@ def _classes(lay: Layout) -> list[tuple[int, int, bool] | None]:
 
     exact("(")
     for k in range(lay.intlen):
-        out.append((0x30, 0x33, False) if (k == 0 and lay.intlen == 10) else (*_DIGIT, False))
+        out.append(
+            (0x30, 0x33, False) if (k == 0 and lay.intlen == 10) else (*_DIGIT, False)
+        )
     exact(".")
     out.extend([(*_DIGIT, False)] * 6)
     exact(")")
@@ -191,7 +149,9 @@ def _word_tests(lay: Layout) -> list[_WordTest]:
                 or2 |= 0x20 << (8 * k)
                 a2 |= (0x80 - 0x61) << (8 * k)
                 b2 |= (0x7F - 0x66) << (8 * k)
-        tests.append(_WordTest(j, _U(a1), _U(b1), hexy, _U(or2), _U(a2), _U(b2), _U(req)))
+        tests.append(
+            _WordTest(j, _U(a1), _U(b1), hexy, _U(or2), _U(a2), _U(b2), _U(req))
+        )
     return tests
 
 
@@ -348,56 +308,10 @@ def _line_bounds(text: np.ndarray) -> tuple[int, np.ndarray, np.ndarray, np.ndar
     return int(starts.size), starts, ends, high
 
 
-def scan(text: np.ndarray, wanted: np.ndarray, engine: str | None = None) -> Scan:
-    """Scan the bytes ``text`` (uint8, e.g. a memory map of the file); ``wanted`` is a
-    boolean table over ids 0x000-0xFFF of the frames whose time and data are wanted.
-
-    ``engine``: ``"c"`` (the compiled scanner :mod:`locomata._candump`, the default when it
-    was built), ``"numpy"`` (:func:`scan_numpy`, the default otherwise).  Both give the same
-    ``ok``, ``want``, line positions and numbers and ``counts``, and the same ``fid``,
-    ``nbytes``, ``t_us`` and ``word`` wherever the reader uses them (the wanted lines, and
-    the times of the first and the last strict line); the C scanner fills these at every
-    strict line."""
-    engine = engine or ENGINE
-    if engine == "numpy":
-        return scan_numpy(text, wanted)
-    if engine != "c" or _candump is None:
-        raise ValueError(f"scanner {engine!r} is not available (have: {', '.join(ENGINES)})")
-    return _scan_c(text, wanted)
-
-
-def _scan_c(text: np.ndarray, wanted: np.ndarray) -> Scan:
-    assert _candump is not None
-    cap = _candump.breaks(text) + 1 if text.size else 0
-    s = np.empty(cap, dtype=np.int64)
-    e = np.empty(cap, dtype=np.int64)
-    ok = np.empty(cap, dtype=bool)
-    want = np.empty(cap, dtype=bool)
-    fid = np.empty(cap, dtype=np.int32)
-    nbytes = np.empty(cap, dtype=np.int16)
-    t_us = np.empty(cap, dtype=np.int64)
-    word = np.empty(cap, dtype=np.uint64)
-    counts = np.zeros(4096, dtype=np.int64)
-    lineno = np.empty(cap, dtype=np.int64)
-    lut = np.ascontiguousarray(wanted, dtype=bool)
-    lines, n = _candump.scan(text, lut, s, e, ok, want, fid, nbytes, t_us, word, counts, lineno)
-    return Scan(
-        lines,
-        None if n == lines else lineno[:n],
-        s[:n],
-        e[:n],
-        ok[:n],
-        want[:n],
-        fid[:n],
-        nbytes[:n],
-        t_us[:n],
-        word[:n],
-        counts,
-    )
-
-
-def scan_numpy(text: np.ndarray, wanted: np.ndarray) -> Scan:
-    """:func:`scan` with numpy alone (no compiled code): see the module docstring."""
+def scan(text: np.ndarray, wanted: np.ndarray) -> Scan:
+    """:func:`locomata.readers.candump.scan_c` in numpy alone: the same ``Scan``, with
+    ``fid``, ``nbytes``, ``t_us`` and ``word`` filled at the wanted lines and the times of
+    the first and the last strict line (all the reader uses)."""
     lines, s, e, high = _line_bounds(text)
     lineno = None
     length = e - s
@@ -408,7 +322,9 @@ def scan_numpy(text: np.ndarray, wanted: np.ndarray) -> Scan:
     n = s.size
     ok = np.zeros(n, dtype=bool)
     want = np.zeros(n, dtype=bool)
-    fid = np.zeros(n, dtype=np.int32)  # 29-bit ids (python-can's, of the other lines) fit
+    fid = np.zeros(
+        n, dtype=np.int32
+    )  # 29-bit ids (python-can's, of the other lines) fit
     nbytes = np.zeros(n, dtype=np.int16)
     t_us = np.zeros(n, dtype=np.int64)
     word = np.zeros(n, dtype=np.uint64)
@@ -442,7 +358,9 @@ def _width(ln: int) -> int:
     return 8 * ((ln + 7) // 8) + 8
 
 
-def _scan_group(buf: np.ndarray, out: Scan, group: np.ndarray, ln: int, wanted: np.ndarray) -> None:
+def _scan_group(
+    buf: np.ndarray, out: Scan, group: np.ndarray, ln: int, wanted: np.ndarray
+) -> None:
     """Check and decode the lines ``group`` (indices of ``out``'s arrays), all ``ln`` long."""
     width = _width(ln)
     # The word rows are ``width`` bytes from each line start: the lines that close to the end
@@ -459,7 +377,12 @@ def _scan_group(buf: np.ndarray, out: Scan, group: np.ndarray, ln: int, wanted: 
 
 
 def _scan_lines(
-    buf: np.ndarray, out: Scan, group: np.ndarray, ln: int, wanted: np.ndarray, base: int
+    buf: np.ndarray,
+    out: Scan,
+    group: np.ndarray,
+    ln: int,
+    wanted: np.ndarray,
+    base: int,
 ) -> None:
     """:func:`_scan_group` of lines that lie in ``buf``, which begins at byte ``base`` of
     the text and holds a word row from each line's start."""

@@ -1,0 +1,67 @@
+"""The analysis pipeline end to end: a file in, an :class:`Result` out (analyze and diagram).
+
+reader (:mod:`locomata.readers`, or :mod:`locomata.footfall` for a footfall table) ->
+per-leg tracks (:mod:`locomata.tracks`) -> reconstruction (:mod:`locomata.reconstruct`);
+:mod:`locomata.report` renders the result as JSON or text.
+
+Errors: malformed input raises :class:`locomata.readers.LogError` or
+:class:`locomata.footfall.FootfallError` (file, line or record, cause); input that cannot be
+analyzed without more information (``--legs``) raises :class:`locomata.tracks.NeedLegsError`;
+input that holds no answer raises :class:`AnalyzeError`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+from locomata import footfall, readers, reconstruct, tracks
+
+
+class AnalyzeError(Exception):
+    """Input that holds no answer (empty, no complete cycle): exit status 1."""
+
+
+@dataclass
+class Result:
+    """What was read and what the reconstruction found."""
+
+    observation: tracks.Observation
+    analysis: reconstruct.Analysis
+
+
+def observe(
+    path: str,
+    *,
+    source: str = "contact",
+    legs: int | None = None,
+    reader: str = "auto",
+    skip_bad: bool = False,
+    refresh_s: float | None = None,
+) -> tracks.Observation:
+    """Read a log or a footfall table into one track per leg.  A ``.csv`` whose first line
+    is a footfall header is a footfall table; any other file is a CAN log."""
+    p = Path(path)
+    if not p.exists():
+        raise FileNotFoundError(f"{path}: no such file")
+    if p.suffix.lower() == ".csv" and footfall.looks_like_footfall(p):
+        return tracks.from_footfall(footfall.read_footfall(p, skip_bad=skip_bad), legs)
+    ids, keep = tracks.frame_ids(source)
+    log = readers.read_log(path, ids, skip_bad=skip_bad, reader=reader, signals=keep)
+    try:
+        return tracks.from_log(log, source=source, legs=legs, refresh_s=refresh_s)
+    except tracks.NoDataError as exc:
+        raise AnalyzeError(str(exc)) from None
+
+
+def reconstruct_gait(obs: tracks.Observation, options: reconstruct.Options) -> Result:
+    """The reconstruction of the observed tracks (AnalyzeError when it finds no cycle)."""
+    try:
+        return Result(obs, reconstruct.analyze_tracks(obs.tracks, obs.legs, options))
+    except reconstruct.NoCycleError as exc:
+        raise AnalyzeError(f"{obs.path}: {exc}") from None
+
+
+def analyze_file(path: str, options: reconstruct.Options, **kw: object) -> Result:
+    """:func:`observe` (keyword arguments as there), then :func:`reconstruct_gait`."""
+    return reconstruct_gait(observe(path, **kw), options)  # type: ignore[arg-type]

@@ -1,0 +1,203 @@
+"""What every log reader shares: the result types, the error, and the checks they all make.
+
+A reader is a function ``read(path, frame_ids, *, skip_bad=False, signals=None) -> LogData``
+(:func:`locomata.readers.pycan.read`, :func:`locomata.readers.candump.read`); both give the
+same :class:`LogData` for the same file, so the command line only chooses one.
+
+Checks, identical in every reader, on every frame whatever its id: a line or record the
+format's parser cannot read, a line that is not UTF-8, a timestamp that is not a finite time
+below :data:`MAX_TIME_S`, a classic data frame whose data length disagrees with its dlc
+(0..8) are each a :class:`LogError` (file, line or record).  Of the wanted ids: a frame with
+the wrong length or a signal outside the DBC's range (reserved bits must be 0) is a LogError
+(file, line, frame id, signal).
+
+Frames of kinds the DBC does not describe -- error, remote, CAN FD, extended-id frames, and
+classic frames with a dlc above 8 -- are never decoded and never fatal: they are counted per
+kind (:data:`KINDS`, ``LogData.undecoded``); those with a wanted id are also counted as
+``ignored``.  The first problem in file order is the one raised; with ``skip_bad`` those
+lines are skipped and listed instead.
+
+Times: every frame's time is python-can's float seconds (for a strict candump line that is
+``t_us / 1e6``, the same double); ``Decoded.t_us`` holds whole microseconds after the log's
+first frame, ``round((t - t0) * 1e6)``, in every reader.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from locomata import dbc
+
+#: Every suffix analyze reads (python-can's formats; ``.gz`` of any of them too).
+SUFFIXES = (".log", ".asc", ".blf", ".csv", ".trc")
+
+#: Kinds of frames no reader decodes, in the order a frame is classified (a frame counts
+#: once, under its first kind): error frames, remote frames, CAN FD frames, extended-id
+#: frames, classic frames with a dlc of 9..15 (8 data bytes; some tools write the raw code).
+KINDS = ("error", "remote", "fd", "extended", "dlc_over_8")
+
+#: Words for the kinds in the text report.
+KIND_NAMES = {
+    "error": "error",
+    "remote": "remote",
+    "fd": "CAN FD",
+    "extended": "extended-id",
+    "dlc_over_8": "dlc > 8",
+}
+
+
+class LogError(ValueError):
+    """A malformed log: the message names the file and the line or record and the cause."""
+
+    def __init__(self, path: str, line: int | None, message: str, *, unit: str = "line") -> None:
+        where = f"{path}, {unit} {line}" if line is not None else path
+        super().__init__(f"{where}: {message}")
+        self.path = path
+        self.line = line
+        self.unit = unit
+        self.reason = message
+
+
+@dataclass
+class Decoded:
+    """Decoded frames, in log order.  ``signals[name][i]`` is frame i's raw value."""
+
+    frame_id: np.ndarray
+    t_us: np.ndarray
+    line: np.ndarray
+    signals: dict[str, np.ndarray]
+
+    def __len__(self) -> int:
+        return int(self.frame_id.size)
+
+    def select(self, frame_id: int, signals: Sequence[str] | None = None) -> Decoded:
+        """The frames of one id, with all signals or only ``signals``."""
+        i = np.flatnonzero(self.frame_id == frame_id)
+        names = self.signals if signals is None else signals
+        return Decoded(
+            self.frame_id[i], self.t_us[i], self.line[i], {k: self.signals[k][i] for k in names}
+        )
+
+    @classmethod
+    def empty(cls, names: Sequence[str]) -> Decoded:
+        return cls(
+            np.zeros(0, np.uint32),
+            np.zeros(0, np.int64),
+            np.zeros(0, np.int64),
+            {nm: np.zeros(0, np.int64) for nm in names},
+        )
+
+
+@dataclass
+class LogData:
+    """What a reader found in one log."""
+
+    path: str
+    reader: str
+    frames: int
+    #: Absolute timestamp (seconds) of the log's first frame; times in ``decoded`` count from it.
+    t0_s: float
+    #: Last frame's time in microseconds after the first.
+    span_us: int
+    decoded: Decoded
+    #: Frames of the wanted ids that were not classic standard-id data frames.
+    ignored: int = 0
+    skipped: list[tuple[int | None, str]] = field(default_factory=list)
+    #: Standard-id classic data frames per id (every id in the log, decoded or not).
+    id_counts: dict[int, int] = field(default_factory=dict)
+    #: Frames of each of :data:`KINDS` (any id), never decoded.
+    undecoded: dict[str, int] = field(default_factory=lambda: dict.fromkeys(KINDS, 0))
+    #: What ``line`` numbers count: "line" (text formats) or "record" (binary formats).
+    unit: str = "line"
+
+
+def suffix_of(path: str) -> str:
+    """The format suffix of a log, lower case; ``x.asc.gz`` is ``.asc``."""
+    p = Path(path)
+    suffixes = [s.lower() for s in p.suffixes]
+    if suffixes and suffixes[-1] == ".gz" and len(suffixes) >= 2:
+        return suffixes[-2]
+    return p.suffix.lower()
+
+
+def kind_of(msg: Any) -> str | None:
+    """The first of :data:`KINDS` a python-can message is, None for a classic standard-id
+    data frame of at most 8 bytes (the only frames the DBC describes)."""
+    if msg.is_error_frame:
+        return "error"
+    if msg.is_remote_frame:
+        return "remote"
+    if msg.is_fd:
+        return "fd"
+    if msg.is_extended_id:
+        return "extended"
+    if msg.dlc > 8:
+        return "dlc_over_8"
+    return None
+
+
+def message_signals(frame_ids: Sequence[int]) -> list[str]:
+    """The union of the wanted messages' signal names, in DBC order."""
+    db = dbc.database()
+    names: list[str] = []
+    for fid in sorted(set(frame_ids)):
+        for sg in db.get_message_by_frame_id(fid).signals:
+            if sg.name not in names:
+                names.append(sg.name)
+    return names
+
+
+def kept_signals(frame_ids: Sequence[int], signals: Sequence[str] | None) -> list[str]:
+    """The signals a reader keeps: ``signals`` (checked to exist) or all of the messages'."""
+    names = message_signals(frame_ids)
+    if signals is None:
+        return names
+    unknown = sorted(set(signals) - set(names))
+    if unknown:
+        raise ValueError(f"no signal(s) {', '.join(unknown)} in messages {list(frame_ids)}")
+    return [n for n in names if n in signals]
+
+
+def frame_problem(fid: int, data: bytes) -> tuple[dict[str, int] | None, str | None]:
+    """Decode one frame through :func:`locomata.dbc.decode_frame` (the C codec's rules:
+    length, range, value tables, valid masks): (signals, None) or (None, why it is bad)."""
+    try:
+        return dbc.decode_frame(fid, data).signals, None
+    except dbc.FrameRejected as exc:
+        info = dbc.frame_info(fid)
+        text = str(exc)
+        if info is not None and info.message not in text:
+            text += f" ({info.message})"
+        return None, text
+
+
+#: Timestamps beyond this many seconds (either sign) are not times: python-can reads
+#: "(1e300)", "(inf)" or "(nan)" as a float; this project rejects the line.
+MAX_TIME_S = 1e12
+
+
+def bad_time(t: float) -> str | None:
+    """Why a frame's timestamp is not usable (None when it is)."""
+    if math.isfinite(t) and abs(t) < MAX_TIME_S:
+        return None
+    return f"malformed line: timestamp {t!r} s is not a time (at most {MAX_TIME_S:g} s)"
+
+
+#: Why a line that is not UTF-8 is malformed (both readers say the same).
+NOT_UTF8 = "not UTF-8 text"
+
+
+def malformed(fid: int, dlc: int, n: int) -> str:
+    return f"frame 0x{fid:03X}: malformed data field ({n} bytes for dlc {dlc})"
+
+
+def relative_us(t_s: np.ndarray, t0_s: float) -> np.ndarray:
+    """Whole microseconds after ``t0_s`` of the float-second times ``t_s`` (round half to
+    even, as Python's round)."""
+    return np.rint((np.asarray(t_s, dtype=np.float64) - t0_s) * 1e6).astype(np.int64)
