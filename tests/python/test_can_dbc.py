@@ -61,6 +61,16 @@ def test_dbc_loads_with_strict_checking_from_package_data() -> None:
     assert [m.frame_id for m in again.messages] == [m.frame_id for m in db.messages]
 
 
+def test_the_dbc_version_is_the_package_version() -> None:
+    import tomllib
+
+    import locomata
+
+    meta = tomllib.loads((ROOT / "tools/pyproject.toml").read_text())["project"]
+    assert meta["version"] == locomata.__version__
+    assert dbc.database().version == f"locomata {locomata.__version__}"
+
+
 def test_dbc_node_list_is_controller_eight_legs_and_the_operator() -> None:
     names = [n.name for n in dbc.database().nodes]
     assert names == ["CONTROLLER"] + [f"LEG_{i}" for i in range(1, 9)] + ["OPERATOR"]

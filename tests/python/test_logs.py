@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import random
 import sys
 from pathlib import Path
@@ -9,7 +10,7 @@ from pathlib import Path
 import can
 import numpy as np
 import pytest
-from locomata import pipeline, readers, reconstruct, report
+from locomata import cli, pipeline, readers, reconstruct, report
 from locomata.readers import candump, pycan
 
 sys.path.insert(0, str(Path(__file__).parent))
@@ -43,6 +44,7 @@ def assert_same(a: readers.LogData, b: readers.LogData) -> None:
     assert a.span_us == b.span_us
     assert a.id_counts == b.id_counts
     assert a.ignored == b.ignored
+    assert a.undecoded == b.undecoded
     assert a.skipped == b.skipped
     assert np.array_equal(a.decoded.frame_id, b.decoded.frame_id)
     assert np.array_equal(a.decoded.t_us, b.decoded.t_us)
@@ -348,6 +350,13 @@ def test_extended_remote_error_and_fd_frames_are_counted_not_decoded(
     assert a.ignored == 5  # extended, 2 remote, 2 CAN FD (the error frame has id 0)
     assert a.decoded.line.tolist() == [1, 8]
     assert a.id_counts == {0x181: 2}
+    assert a.undecoded == {
+        "error": 1,
+        "fd": 2,
+        "remote": 2,
+        "extended": 1,
+        "dlc_over_8": 0,
+    }
 
 
 def test_crlf_lone_cr_and_a_last_line_without_newline(tmp_path: Path) -> None:
@@ -607,3 +616,158 @@ def test_a_chunk_ends_only_after_a_line_feed() -> None:
     assert candump.chunk_end(text, 0, 9) == 4  # a lone CR is not a chunk end
     assert candump.chunk_end(text, 4, 2) == 10  # no LF within: the next one
     assert candump.chunk_end(text, 10, 5) == text.size  # the last line
+
+
+# ---------------------------------------------------------------------------------------------
+# Other devices' frames: counted per kind, never fatal.
+
+PYCAN = DATA / "python-can"
+SAMPLES = sorted(
+    p for p in PYCAN.iterdir() if p.suffix in (".asc", ".blf", ".trc", ".gz")
+)
+
+
+@pytest.mark.parametrize("path", SAMPLES, ids=[p.name for p in SAMPLES])
+def test_python_cans_own_sample_logs_exit_1_saying_what_they_hold(
+    capsys: pytest.CaptureFixture[str], path: Path, engine: str
+) -> None:
+    # python-can's test logs hold CAN FD (dlc 64), remote, error and extended frames and
+    # ids of other devices, and no LEG_FB frame: exit 1 with a message, never 2.
+    assert cli.main(["analyze", str(path)]) == 1
+    err = capsys.readouterr().err
+    assert err.startswith(
+        f"locomata: {path}: no LEG_FB frames (ids 0x181-0x188) in the log"
+    )
+    assert "Traceback" not in err
+    assert cli.main(["analyze", "--json", str(path)]) == 1
+    out = json.loads(capsys.readouterr().out)
+    assert out["error"] == err.removeprefix("locomata: ").strip()
+    assert sum(out["undecoded_frames"].values()) <= out["frames"]
+
+
+def test_the_kinds_of_python_cans_logfile_asc_are_counted_as_vector_wrote_them(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    # Read off the file: 3 CAN and 1 CAN FD ErrorFrame lines; remote frames 100, 200 and
+    # 300 ("r"); CAN FD frames 300, 50005x (extended, but FD first) and 4EE (64 bytes);
+    # 8 frames of 18EBFF00x; 6F9 and 6F8, ids locomata does not use.
+    assert cli.main(["analyze", "--json", str(PYCAN / "logfile.asc")]) == 1
+    out = json.loads(capsys.readouterr().out)
+    assert out["frames"] == 20
+    assert out["undecoded_frames"] == {
+        "error": 4,
+        "fd": 3,
+        "remote": 3,
+        "extended": 8,
+        "dlc_over_8": 0,
+        "unknown_id": 2,
+    }
+    assert (
+        "(it holds 20 frame(s): 4 error, 3 CAN FD, 3 remote, 8 extended-id, 2 of ids "
+        in (out["error"])
+    )
+
+
+@pytest.mark.parametrize("suffix", [".asc", ".blf", ".log"])
+def test_a_gait_log_with_other_devices_frames_is_analyzed_and_they_are_reported(
+    tmp_path: Path,
+    capsys: pytest.CaptureFixture[str],
+    crawl_messages: list[can.Message],
+    suffix: str,
+) -> None:
+    t0 = crawl_messages[0].timestamp
+    std = {"is_extended_id": False}
+    other = [
+        can.Message(
+            timestamp=t0 + 0.5, arbitration_id=0x181, is_fd=True, data=bytes(64), **std
+        ),
+        can.Message(
+            timestamp=t0 + 0.6, arbitration_id=0x123, is_fd=True, data=bytes(12), **std
+        ),
+        can.Message(
+            timestamp=t0 + 0.7, arbitration_id=0x182, is_remote_frame=True, dlc=8, **std
+        ),
+        can.Message(timestamp=t0 + 0.8, arbitration_id=0x18EBFF00, data=bytes(8)),
+        can.Message(timestamp=t0 + 0.9, arbitration_id=0x6F8, data=bytes(8), **std),
+        can.Message(timestamp=t0 + 1.0, arbitration_id=0, is_error_frame=True, **std),
+    ]
+    msgs = sorted([*crawl_messages, *other], key=lambda m: m.timestamp)
+    p = tmp_path / f"mixed{suffix}"
+    readers.write_messages(p, msgs)
+    assert cli.main(["analyze", "--json", str(p)]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["name"] == "crawl"
+    assert out["undecoded_frames"] == {
+        "error": 1,
+        "fd": 2,
+        "remote": 1,
+        "extended": 1,
+        "dlc_over_8": 0,
+        "unknown_id": 1,
+    }
+    assert (
+        out["ignored_frames"] == 2
+    )  # the FD frame of id 0x181, the remote one of 0x182
+    assert cli.main(["analyze", str(p)]) == 0
+    text = capsys.readouterr().out
+    assert (
+        "other     6 frame(s) not decoded (counted, never decoded): 1 error, 2 CAN FD, "
+        "1 remote, 1 extended-id, 1 of ids not in locomata.dbc"
+    ) in text
+
+
+def test_a_classic_frame_with_a_raw_dlc_above_8_is_counted_not_decoded(
+    tmp_path: Path,
+) -> None:
+    # CAN 2.0 allows dlc codes 9..15 for 8 data bytes; python-can's ASC reader gives such a
+    # frame dlc 32 (its FD length of the code D) with 8 bytes.
+    p = PYCAN / "issue_1299.asc"
+    d = pycan.read(p, LEG_FB)
+    assert d.frames == 4 and d.undecoded["dlc_over_8"] == 1 and not d.skipped
+
+
+def test_a_bad_frame_in_a_binary_log_names_its_record(
+    tmp_path: Path, crawl_messages: list[can.Message]
+) -> None:
+    msgs = list(crawl_messages)
+    i = [k for k, m in enumerate(msgs) if m.arbitration_id == 0x181][10]
+    m = msgs[i]
+    msgs[i] = can.Message(
+        timestamp=m.timestamp,
+        arbitration_id=0x181,
+        is_extended_id=False,
+        data=b"\xe0" + m.data[1:],
+    )
+    p = tmp_path / "bad.blf"
+    readers.write_messages(p, msgs)
+    with pytest.raises(readers.LogError) as exc:
+        pycan.read(p, LEG_FB)
+    assert str(exc.value).startswith(f"{p}, record {i + 1}: frame 0x181: ")
+    d = pycan.read(p, LEG_FB, skip_bad=True)
+    assert d.unit == "record" and [r for r, _ in d.skipped] == [i + 1]
+
+
+def test_legs_that_never_change_state_give_no_cycle_and_no_traceback(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    # Standing still: every LEG_FB frame says the same (a controller that never walked).
+    p = tmp_path / "still.log"
+    p.write_text(
+        "".join(
+            f"(1700000000.{i * 40000:06d}) vcan0 18{leg}#200100000000{i:02X}00\n"
+            for i in range(20)
+            for leg in range(1, 5)
+        )
+    )
+    assert cli.main(["analyze", "--json", str(p)]) == 1
+    cap = capsys.readouterr()
+    assert json.loads(cap.out)["cycle_counts"] == {
+        "valid": 0,
+        "invalid": 0,
+        "uncertain": 0,
+        "partial": 1,
+    }
+    assert (
+        cap.err
+        == f"locomata: {p}: no complete gait cycle (0 not gait cycles, 0 uncertain, 1 partial)\n"
+    )

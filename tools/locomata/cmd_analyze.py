@@ -22,7 +22,7 @@ def cmd_analyze(args: argparse.Namespace) -> int:
         result = analysis_cli.run(args)
     except pipeline.AnalyzeError as exc:
         if args.json:
-            json_error(str(exc), file=args.file, matrix=None)
+            json_error(str(exc), file=args.file, matrix=None, **exc.context)
         print(f"locomata: {exc}", file=sys.stderr)
         return 1
     a = result.analysis

@@ -19,7 +19,12 @@ from locomata import footfall, readers, reconstruct, tracks
 
 
 class AnalyzeError(Exception):
-    """Input that holds no answer (empty, no complete cycle): exit status 1."""
+    """Input that holds no answer (empty, no complete cycle): exit status 1.  ``context``:
+    keys for the ``--json`` error object."""
+
+    def __init__(self, message: str, **context: object) -> None:
+        super().__init__(message)
+        self.context = context
 
 
 @dataclass
@@ -39,19 +44,19 @@ def observe(
     skip_bad: bool = False,
     refresh_s: float | None = None,
 ) -> tracks.Observation:
-    """Read a log or a footfall table into one track per leg.  A ``.csv`` whose first line
-    is a footfall header is a footfall table; any other file is a CAN log."""
+    """Read a log or a footfall table into one track per leg.  A ``.csv`` is a footfall
+    table unless its first row is python-can's CSV header; any other file is a CAN log."""
     p = Path(path)
     if not p.exists():
         raise FileNotFoundError(f"{path}: no such file")
-    if p.suffix.lower() == ".csv" and footfall.looks_like_footfall(p):
+    if p.suffix.lower() == ".csv" and not footfall.is_can_csv(p):
         return tracks.from_footfall(footfall.read_footfall(p, skip_bad=skip_bad), legs)
     ids, keep = tracks.frame_ids(source)
     log = readers.read_log(path, ids, skip_bad=skip_bad, reader=reader, signals=keep)
     try:
         return tracks.from_log(log, source=source, legs=legs, refresh_s=refresh_s)
     except tracks.NoDataError as exc:
-        raise AnalyzeError(str(exc)) from None
+        raise AnalyzeError(str(exc), **exc.context) from None
 
 
 def reconstruct_gait(obs: tracks.Observation, options: reconstruct.Options) -> Result:

@@ -11,9 +11,8 @@ from typing import Any
 
 from locomata import reconstruct
 from locomata.pipeline import Result
-from locomata.readers import KIND_NAMES
+from locomata.readers import undecoded_text
 from locomata.sources import SOURCE_HELP
-from locomata.tracks import Observation
 
 
 def _f(x: float) -> float:
@@ -162,9 +161,10 @@ def report_text(result: Result) -> str:
             f"skipped   {len(inp.skipped)} bad {inp.unit}(s) (--skip-bad), first: {inp.unit} "
             f"{inp.skipped[0][0]}: {inp.skipped[0][1]}"
         )
-    other = undecoded_text(inp)
+    other = undecoded_text(inp.undecoded)
     if other:
-        w(f"other     {other}")
+        total = sum(inp.undecoded.values())
+        w(f"other     {total} frame(s) not decoded (counted, never decoded): {other}")
     if inp.losses:
         parts = []
         for k, v in sorted(inp.losses.items()):
@@ -282,15 +282,3 @@ def report_text(result: Result) -> str:
         if pr["singular"] and a.merged_rows:
             w("  singular: rows shorter than the merge threshold were merged (listed above)")
     return "\n".join(lines)
-
-
-def undecoded_text(inp: Observation) -> str:
-    """The frames no reader decodes, by kind, in words ("" when there are none)."""
-    counts = inp.undecoded
-    parts = [f"{counts[k]} {name}" for k, name in KIND_NAMES.items() if counts.get(k)]
-    if counts.get("unknown_id"):
-        parts.append(f"{counts['unknown_id']} of ids not in locomata.dbc")
-    if not parts:
-        return ""
-    total = sum(counts.values())
-    return f"{total} frame(s) not decoded (other devices or kinds): " + ", ".join(parts)

@@ -21,7 +21,7 @@ import numpy as np
 
 from locomata import dbc
 from locomata.footfall import FootfallTable
-from locomata.readers import KINDS, LogData, suffix_of
+from locomata.readers import KINDS, LogData, suffix_of, undecoded_text
 
 #: First LEG_FB identifier (leg n's is LEG_FB_BASE + n) and CTRL_STATUS's.
 LEG_FB_BASE = 0x180
@@ -29,7 +29,12 @@ CTRL_STATUS = 0x180
 
 
 class NoDataError(ValueError):
-    """Input that holds nothing to analyze (no frames of the source): exit status 1."""
+    """Input that holds nothing to analyze (no frames of the source): exit status 1.
+    ``context``: what the log holds (for the ``--json`` error object)."""
+
+    def __init__(self, message: str, **context: object) -> None:
+        super().__init__(message)
+        self.context = context
 
 
 class NeedLegsError(ValueError):
@@ -256,7 +261,7 @@ def leg_count(log: LogData, legs: int | None, source: str) -> int:
             raise NeedLegsError(
                 f"{log.path}: no LEG_FB frames to count the legs from; give --legs K"
             )
-        raise NoDataError(f"{log.path}: no LEG_FB frames (ids 0x181-0x188) in the log")
+        raise _no_data(log, "no LEG_FB frames (ids 0x181-0x188) in the log")
     return max(present)
 
 
@@ -267,7 +272,23 @@ def frame_ids(source: str) -> tuple[list[int], tuple[str, ...]]:
     return [LEG_FB_BASE + n for n in range(1, 9)], ("contact", "h1", "h2", "h3", "seq")
 
 
-def _undecoded(log: LogData) -> dict[str, int]:
+def _no_data(log: LogData, why: str) -> NoDataError:
+    """NoDataError naming what the log holds instead."""
+    counts = undecoded_counts(log)
+    held = undecoded_text(counts)
+    rest = log.frames - sum(counts.values())
+    if held and rest:
+        held += f", {rest} of other locomata messages"
+    return NoDataError(
+        f"{log.path}: {why}" + (f" (it holds {log.frames} frame(s): {held})" if held else ""),
+        frames=log.frames,
+        undecoded_frames=counts,
+    )
+
+
+def undecoded_counts(log: LogData) -> dict[str, int]:
+    """Frames of each undecoded kind, and "unknown_id": standard-id data frames whose id is
+    not in the locomata frame set."""
     known = {f.frame_id for f in dbc.all_frames()}
     out = {k: log.undecoded.get(k, 0) for k in KINDS}
     out["unknown_id"] = sum(n for fid, n in log.id_counts.items() if fid not in known)
@@ -305,14 +326,14 @@ def from_log(
         ignored=log.ignored,
         skipped=list(log.skipped),
         unit=log.unit,
-        undecoded=_undecoded(log),
+        undecoded=undecoded_counts(log),
     )
     if source == "command":
         cyc = db.get_message_by_frame_id(CTRL_STATUS).cycle_time
         obs.refresh_s = refresh_s if refresh_s is not None else (cyc or 100) / 1000
         d = log.decoded.select(CTRL_STATUS)
         if len(d) == 0:
-            raise NoDataError(f"{path}: no CTRL_STATUS frames (id 0x180) in the log")
+            raise _no_data(log, "no CTRL_STATUS frames (id 0x180) in the log")
         t = d.t_us / 1e6
         loss = seq_losses(t, d.signals["seq"], obs.refresh_s)
         obs.losses[0] = loss

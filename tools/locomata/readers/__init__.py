@@ -29,6 +29,7 @@ from locomata.readers.base import (
     LogData,
     LogError,
     suffix_of,
+    undecoded_text,
 )
 
 #: Reader names for ``--reader``: "auto" is the fast reader for candump ``.log`` files when
@@ -84,5 +85,6 @@ __all__ = [
     "LogError",
     "read_log",
     "suffix_of",
+    "undecoded_text",
     "write_messages",
 ]

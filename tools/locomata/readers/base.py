@@ -38,18 +38,28 @@ from locomata import dbc
 SUFFIXES = (".log", ".asc", ".blf", ".csv", ".trc")
 
 #: Kinds of frames no reader decodes, in the order a frame is classified (a frame counts
-#: once, under its first kind): error frames, remote frames, CAN FD frames, extended-id
+#: once, under its first kind): error frames, CAN FD frames, remote frames, extended-id
 #: frames, classic frames with a dlc of 9..15 (8 data bytes; some tools write the raw code).
-KINDS = ("error", "remote", "fd", "extended", "dlc_over_8")
+KINDS = ("error", "fd", "remote", "extended", "dlc_over_8")
 
 #: Words for the kinds in the text report.
 KIND_NAMES = {
     "error": "error",
-    "remote": "remote",
     "fd": "CAN FD",
+    "remote": "remote",
     "extended": "extended-id",
     "dlc_over_8": "dlc > 8",
 }
+
+
+def undecoded_text(counts: dict[str, int]) -> str:
+    """Frames not decoded, by kind, in words: "4 error, 2 CAN FD, 2 of ids not in
+    locomata.dbc" (``counts``: :data:`KINDS` and "unknown_id", standard-id data frames of
+    ids not in the locomata frame set); "" when there are none."""
+    parts = [f"{counts[k]} {name}" for k, name in KIND_NAMES.items() if counts.get(k)]
+    if counts.get("unknown_id"):
+        parts.append(f"{counts['unknown_id']} of ids not in locomata.dbc")
+    return ", ".join(parts)
 
 
 class LogError(ValueError):
@@ -131,10 +141,10 @@ def kind_of(msg: Any) -> str | None:
     data frame of at most 8 bytes (the only frames the DBC describes)."""
     if msg.is_error_frame:
         return "error"
-    if msg.is_remote_frame:
-        return "remote"
     if msg.is_fd:
         return "fd"
+    if msg.is_remote_frame:
+        return "remote"
     if msg.is_extended_id:
         return "extended"
     if msg.dlc > 8:

@@ -33,6 +33,8 @@ def cycles(
     """The cycles between consecutive leg-1 landings of the (time, leg, new state) events
     ``ev`` (numpy over all the events), and the partial stretches before and after them."""
     n_ev = ev.shape[0]
+    if n_ev == 0:  # no leg changed state while all were observed: no cycle, all partial
+        return [], [window]
     ev_t = ev[:, 0]
     ev_leg = ev[:, 1].astype(np.int64)
     ev_st = ev[:, 2].astype(np.int64)
