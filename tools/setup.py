@@ -1,9 +1,10 @@
 """The C part of the locomata package (the metadata is in pyproject.toml).
 
 ``locomata._candump`` is the candump -l line scanner behind ``locomata analyze``'s fast
-reader.  ``make venv`` builds it with the project's C warnings as errors (it passes them in
-``LOCOMATA_CFLAGS``).  With ``LOCOMATA_NO_EXT=1`` it is not built and the package uses the
-numpy scanner (:mod:`locomata.candump_scan`), which gives the same results, more slowly.
+reader (:mod:`locomata.readers.candump`).  ``make venv`` builds it with the project's C
+warnings as errors (it passes them in ``LOCOMATA_CFLAGS``).  With ``LOCOMATA_NO_EXT=1`` it is
+not built and ``analyze`` reads candump logs with python-can (:mod:`locomata.readers.pycan`),
+which gives the same results, about 70x more slowly.
 """
 
 import os

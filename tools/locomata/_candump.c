@@ -1,8 +1,9 @@
 /*
- * locomata._candump — the candump -l line scanner behind locomata.logs.read_candump_fast.
+ * locomata._candump — the candump -l line scanner behind locomata.readers.candump.
  *
  * One pass over the text, every byte read once: each line is parsed against the strict
- * pattern of locomata.candump_scan (STRICT, the same regular expression)
+ * pattern (locomata.readers.candump; STRICT in tests/fuzz/candump_numpy.py is the same as a
+ * regular expression)
  *
  *     "(" SECONDS "." MICROS ")" " " CHANNEL " " ID "#" DATA [" " R|r|T|t]
  *
@@ -13,11 +14,13 @@
  * reject the same lines.  Lines end at LF, CRLF or a lone CR (python-can reads text with
  * universal newlines); empty lines are skipped but counted in the line numbers.
  *
- * The numpy scanner in candump_scan.py computes the same arrays (tests compare the two on
- * mutated and random lines); this one exists because it is about three times faster (on a
- * 1,000,000-line log about 50 ms with its arrays, against about 140 ms).
+ * The numpy scanner tests/fuzz/candump_numpy.py, this one's test oracle, computes the same
+ * arrays (tests and make scanner-asan compare the two on mutated and random lines); this one
+ * is about three times faster (on a 1,000,000-line log about 50 ms with its arrays, against
+ * about 140 ms).
  *
- * Python API (buffers are numpy arrays allocated by the caller, see candump_scan.scan):
+ * Python API (buffers are numpy arrays allocated by the caller, see
+ * locomata.readers.candump.scan_c):
  *     breaks(text) -> int            number of LF and CR bytes (bounds the line count)
  *     scan(text, wanted, s, e, ok, want, fid, nbytes, t_us, word, counts, lineno)
  *         -> (lines, nonempty)
@@ -303,7 +306,7 @@ static PyMethodDef methods[] = {
     {"breaks", py_breaks, METH_VARARGS, "Number of LF and CR bytes of the text."},
     {"scan", py_scan, METH_VARARGS,
      "scan(text, wanted, s, e, ok, want, fid, nbytes, t_us, word, counts, lineno) -> "
-     "(lines, nonempty): parse every candump -l line (see locomata.candump_scan)."},
+     "(lines, nonempty): parse every candump -l line (see locomata.readers.candump)."},
     {NULL, NULL, 0, NULL},
 };
 
