@@ -146,3 +146,35 @@ def test_the_light_modules_agree_with_the_pipeline() -> None:
     assert analysis_cli.READERS == readers.READERS
     assert sources.SOURCES == ("contact", "command", "hbits")
     assert tracks.frame_ids("command")[0] == [tracks.CTRL_STATUS]
+
+
+def test_the_reconstruction_needs_numpy_and_the_theory_only() -> None:
+    # The state functions and the reconstruction (a replay viewer, a sweep) load neither the
+    # DBC's cantools nor python-can; the CAN readers are loaded by who reads CAN.
+    code = (
+        "import sys, locomata.reconstruct, locomata.tracks\n"
+        "print(sorted({m.split('.')[0] for m in sys.modules} & set("
+        + repr(HEAVY)
+        + ")))"
+    )
+    out = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, check=True
+    )
+    assert out.stdout.strip() == "['numpy']"
+
+
+def test_an_exit_1_prints_the_error_as_json_too(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    empty = tmp_path / "empty.log"
+    empty.write_text("")
+    for argv in (
+        ["analyze", "--json", str(empty)],
+        ["diagram", "--json", "-o", str(tmp_path / "d.png"), str(empty)],
+    ):
+        assert cli.main(argv) == 1
+        cap = capsys.readouterr()
+        out = json.loads(cap.out)
+        want = f"{empty}: empty log: no CAN frames"
+        assert out["error"] == want and out["file"] == str(empty)
+        assert cap.err == f"locomata: {want}\n"

@@ -67,6 +67,18 @@ def reconstruct_gait(obs: tracks.Observation, options: reconstruct.Options) -> R
         raise AnalyzeError(f"{obs.path}: {exc}") from None
 
 
-def analyze_file(path: str, options: reconstruct.Options, **kw: object) -> Result:
-    """:func:`observe` (keyword arguments as there), then :func:`reconstruct_gait`."""
-    return reconstruct_gait(observe(path, **kw), options)  # type: ignore[arg-type]
+def analyze_file(
+    path: str,
+    options: reconstruct.Options,
+    *,
+    source: str = "contact",
+    legs: int | None = None,
+    reader: str = "auto",
+    skip_bad: bool = False,
+    refresh_s: float | None = None,
+) -> Result:
+    """:func:`observe` (arguments as there), then :func:`reconstruct_gait`."""
+    obs = observe(
+        path, source=source, legs=legs, reader=reader, skip_bad=skip_bad, refresh_s=refresh_s
+    )
+    return reconstruct_gait(obs, options)

@@ -15,13 +15,15 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Any, NamedTuple
+from typing import TYPE_CHECKING, Any, NamedTuple
 
 import numpy as np
 
-from locomata import dbc
-from locomata.footfall import FootfallTable
-from locomata.readers import KINDS, LogData, suffix_of, undecoded_text
+# The CAN part (from_log) imports the DBC and the readers when it runs: the state functions
+# and the reconstruction built on them need only numpy.
+if TYPE_CHECKING:
+    from locomata.footfall import FootfallTable
+    from locomata.readers.base import LogData
 
 #: First LEG_FB identifier (leg n's is LEG_FB_BASE + n) and CTRL_STATUS's.
 LEG_FB_BASE = 0x180
@@ -274,6 +276,8 @@ def frame_ids(source: str) -> tuple[list[int], tuple[str, ...]]:
 
 def _no_data(log: LogData, why: str) -> NoDataError:
     """NoDataError naming what the log holds instead."""
+    from locomata.readers.base import undecoded_text
+
     counts = undecoded_counts(log)
     held = undecoded_text(counts)
     rest = log.frames - sum(counts.values())
@@ -289,6 +293,9 @@ def _no_data(log: LogData, why: str) -> NoDataError:
 def undecoded_counts(log: LogData) -> dict[str, int]:
     """Frames of each undecoded kind, and "unknown_id": standard-id data frames whose id is
     not in the locomata frame set."""
+    from locomata import dbc
+    from locomata.readers.base import KINDS
+
     known = {f.frame_id for f in dbc.all_frames()}
     out = {k: log.undecoded.get(k, 0) for k in KINDS}
     out["unknown_id"] = sum(n for fid, n in log.id_counts.items() if fid not in known)
@@ -306,13 +313,13 @@ def from_log(
     :func:`frame_ids`): the leg states of ``source``, made uncertain where frames were lost
     for longer than the refresh period (default: the DBC's cycle time of the frames)."""
     from locomata import dbc
+    from locomata.readers.base import suffix_of
 
     path = log.path
     if log.frames == 0:
         raise NoDataError(f"{path}: empty log: no CAN frames")
     k = leg_count(log, legs, source)
     db = dbc.database()
-
     obs = Observation(
         path,
         suffix_of(path),
