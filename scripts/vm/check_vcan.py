@@ -167,8 +167,8 @@ def analyze(dump: Path, source: str) -> Any:
 
 def twelfths(result: Any) -> list[float]:
     """Row durations in units of tau/12 (the crawl's tick: t = 2,1,2,1,2,1,2,1)."""
-    tau = float(result["tau"])
-    return [float(d) / (tau / 12) for d in result["durations"]]
+    tau = float(result["tau_s"])
+    return [float(d) / (tau / 12) for d in result["durations_s"]]
 
 
 #: The one fault allowed before START: leg nodes that ran before the controller (the plant
@@ -260,7 +260,7 @@ def check_crawl(out: str) -> list[str]:
             )
         lines.append(
             f"crawl --source {source}: G = {','.join(got['matrix'])} ({', '.join(names)}), "
-            + f"{got['cycles']} complete cycle(s), tau = {float(got['tau']):.3f} s, rows "
+            + f"{got['cycles']} complete cycle(s), tau = {float(got['tau_s']):.3f} s, rows "
             + ":".join(f"{x:.2f}" for x in units)
             + f" twelfths (Fig. 1 2:1:2:1:2:1:2:1, +-{tolerance}), phases "
             + ", ".join(f"{p:.3f}" for p in phases)

@@ -67,6 +67,26 @@ def test_analyze_loads_what_it_uses() -> None:
     assert got["status"] == 0 and got["heavy"] == ["can", "cantools", "numpy"]
 
 
+def test_python_dash_m_locomata_cli_reports_usage_errors_too() -> None:
+    # (scripts/vm/check_vcan.py and test_record.py run `python -m locomata.cli`.)
+    r = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "locomata.cli",
+            "analyze",
+            "--json",
+            "/nonexistent/x.log",
+        ],
+        capture_output=True,
+        text=True,
+        check=False,
+    )
+    assert r.returncode == 2
+    assert r.stderr == "locomata: error: /nonexistent/x.log: no such file\n"
+    assert json.loads(r.stdout)["error"] == "/nonexistent/x.log: no such file"
+
+
 def test_python_dash_m_locomata_is_the_command_line() -> None:
     r = subprocess.run(
         [sys.executable, "-m", "locomata", "--version"],

@@ -86,8 +86,8 @@ def analysis(
 ) -> dict[str, Any]:
     return {
         "matrix": rows,
-        "durations": durations,
-        "tau": sum(durations),
+        "durations_s": durations,
+        "tau_s": sum(durations),
         "phi": phi,
         "cycles": 2,
         "name": "crawl",

@@ -100,4 +100,8 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    # ``python -m locomata.cli``: run the module's importable copy, whose UsageError is the
+    # one the commands raise (this file runs as __main__, a second copy of the module).
+    from locomata import cli
+
+    sys.exit(cli.main())
