@@ -9,10 +9,13 @@ from __future__ import annotations
 
 import argparse
 import math
-from typing import Any
+from typing import TYPE_CHECKING
 
 from locomata.cli import UsageError
 from locomata.sources import SOURCE_HELP, SOURCES
+
+if TYPE_CHECKING:
+    from locomata import pipeline, reconstruct
 
 #: ``--reader`` choices (locomata.readers.READERS; a test checks they agree).
 READERS = ("auto", "fast", "python-can")
@@ -105,7 +108,7 @@ def add_common(p: argparse.ArgumentParser) -> None:
     )
 
 
-def options_from(args: argparse.Namespace) -> Any:
+def options_from(args: argparse.Namespace) -> reconstruct.Options:
     """The reconstruction's :class:`locomata.reconstruct.Options` from the parsed options
     (UsageError for an out-of-range value)."""
     from locomata import reconstruct
@@ -121,7 +124,7 @@ def options_from(args: argparse.Namespace) -> Any:
     )
 
 
-def run(args: argparse.Namespace) -> Any:
+def run(args: argparse.Namespace) -> pipeline.Result:
     """The pipeline (:func:`locomata.pipeline.analyze_file`) on ``args``: a
     :class:`locomata.pipeline.Result`.  Malformed input becomes UsageError (exit status 2);
     :class:`locomata.pipeline.AnalyzeError` (no answer, exit status 1) passes through."""
@@ -138,7 +141,10 @@ def run(args: argparse.Namespace) -> Any:
             skip_bad=args.skip_bad,
             refresh_s=args.refresh,
         )
-    except (readers.LogError, footfall.FootfallError, tracks.NeedLegsError) as exc:
-        raise UsageError(str(exc), file=args.file) from None
-    except FileNotFoundError as exc:
+    except (
+        readers.LogError,
+        footfall.FootfallError,
+        tracks.NeedLegsError,
+        FileNotFoundError,
+    ) as exc:
         raise UsageError(str(exc), file=args.file) from None
