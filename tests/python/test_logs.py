@@ -771,3 +771,20 @@ def test_legs_that_never_change_state_give_no_cycle_and_no_traceback(
         cap.err
         == f"locomata: {p}: no complete gait cycle (0 not gait cycles, 0 uncertain, 1 partial)\n"
     )
+
+
+def test_candumps_raw_dlc_suffix_is_a_frame_counted_not_a_malformed_line(
+    tmp_path: Path,
+) -> None:
+    # `candump -8 -l` writes a classic frame with a raw dlc of 9..15 as its 8 bytes and
+    # "_" + the dlc code; python-can cannot parse the suffix.  Both readers count the frame.
+    p = tmp_path / "len8.log"
+    p.write_text(
+        "(1700000000.000000) vcan0 123#1122334455667788_F\n"
+        "(1700000000.050000) vcan0 181#2001000000000000_9 R\n"
+        + GOOD.replace("00.000000", "00.100000")
+        + "\n(1700000000.150000) vcan0 181#20010000000000_9\n"  # 7 bytes: malformed
+    )
+    a, _ = both(p)
+    assert a.frames == 3 and a.undecoded["dlc_over_8"] == 2 and a.ignored == 1
+    assert len(a.decoded) == 1 and [ln for ln, _ in a.skipped] == [4]

@@ -76,15 +76,20 @@ def json_error(message: str, **context: Any) -> None:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    args_list = list(sys.argv[1:] if argv is None else argv)
-    want_json = "--json" in args_list
+    try:
+        return _run(list(sys.argv[1:] if argv is None else argv))
+    except BrokenPipeError:  # e.g. `locomata ... | head`: the reader has gone
+        return 0
+
+
+def _run(argv: list[str]) -> int:
     parser = build_parser()
     try:
-        args = parser.parse_args(args_list)
+        args = parser.parse_args(argv)
     except _ArgumentError as exc:
         exc.parser.print_usage(sys.stderr)
         print(f"{exc.parser.prog}: error: {exc}", file=sys.stderr)
-        if want_json:
+        if "--json" in argv:
             json_error(str(exc))
         return 2
     try:
@@ -94,8 +99,6 @@ def main(argv: Sequence[str] | None = None) -> int:
         if getattr(args, "json", False):
             json_error(str(exc), **exc.context)
         return 2
-    except BrokenPipeError:  # e.g. `locomata ... | head`
-        return 0
     return status
 
 

@@ -25,6 +25,7 @@ first frame, ``round((t - t0) * 1e6)``, in every reader.
 from __future__ import annotations
 
 import math
+import re
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -125,6 +126,18 @@ class LogData:
     undecoded: dict[str, int] = field(default_factory=lambda: dict.fromkeys(KINDS, 0))
     #: What ``line`` numbers count: "line" (text formats) or "record" (binary formats).
     unit: str = "line"
+
+
+#: can-utils' candump -l form of a classic frame with a raw dlc of 9..15 (``candump -8``):
+#: eight data bytes, then ``_`` and the dlc code in hex, which python-can does not read.
+_LEN8_DLC = re.compile(r"([^#]*#(?:[0-9A-Fa-f]{2}){8})_([9A-Fa-f])((?:\s.*)?)", re.S)
+
+
+def strip_len8_dlc(line: str) -> str | None:
+    """The candump line without its ``_X`` raw-dlc suffix (X 9..F), None for any other line:
+    the frame is a classic 8-byte frame with a dlc above 8, counted as ``dlc_over_8``."""
+    m = _LEN8_DLC.fullmatch(line)
+    return None if m is None else m.group(1) + m.group(3)
 
 
 def suffix_of(path: str) -> str:

@@ -52,6 +52,7 @@ from locomata.readers.base import (
     kind_of,
     malformed,
     relative_us,
+    strip_len8_dlc,
 )
 
 try:
@@ -234,8 +235,9 @@ def _read_part(
         except UnicodeDecodeError:
             part.problems.append((ln, f"malformed line: {NOT_UTF8}"))
             continue
+        plain = strip_len8_dlc(line_text) if "_" in line_text else None
         try:
-            msg = _slow_line(line_text)
+            msg = _slow_line(line_text if plain is None else plain)
         except (ValueError, IndexError, KeyError, TypeError) as exc:
             part.problems.append((ln, f"malformed line: {exc}"))
             continue
@@ -249,7 +251,7 @@ def _read_part(
         t_s[row] = float(msg.timestamp)
         fid[row] = msg.arbitration_id
         data = bytes(msg.data)
-        kind = kind_of(msg)
+        kind = "dlc_over_8" if plain is not None else kind_of(msg)
         if kind is not None:
             part.undecoded[kind] += 1
             continue

@@ -37,6 +37,7 @@ from locomata.readers.base import (
     kind_of,
     malformed,
     relative_us,
+    strip_len8_dlc,
     suffix_of,
 )
 
@@ -58,15 +59,24 @@ class _Lines:
 
     ``replay`` lines are served first without being counted (the header of a format, replayed
     to a fresh reader after a bad line is skipped).  While ``recording`` every line served is
-    remembered (to learn the header).
+    remembered (to learn the header).  With ``len8`` (candump text) a line holding a classic
+    frame with a raw dlc above 8 is served without its ``_X`` suffix and its number is added
+    to ``len8``.
     """
 
-    def __init__(self, source: Iterator[str], start: int = 0, replay: Sequence[str] = ()) -> None:
+    def __init__(
+        self,
+        source: Iterator[str],
+        start: int = 0,
+        replay: Sequence[str] = (),
+        len8: set[int] | None = None,
+    ) -> None:
         self.source = source
         self._replay = list(replay)
         self.line = start
         self.recording = not replay
         self.seen: list[str] = []
+        self.len8 = len8
 
     def __iter__(self) -> _Lines:
         return self
@@ -81,6 +91,11 @@ class _Lines:
                 text.encode("utf-8")
             except UnicodeEncodeError:  # undecodable bytes, kept as surrogates
                 raise ValueError(NOT_UTF8) from None
+        if self.len8 is not None and "_" in text:
+            plain = strip_len8_dlc(text)
+            if plain is not None:
+                text = plain
+                self.len8.add(self.line)
         if self.recording:
             self.seen.append(text)
         return text
@@ -114,14 +129,16 @@ def _records(path: str) -> Iterator[tuple[int, Any]]:
         raise LogError(path, index + 1, f"malformed record: {exc}", unit="record") from None
 
 
-def _text_messages(path: str, suffix: str, skip_bad: bool) -> Iterator[tuple[int, Any]]:
+def _text_messages(
+    path: str, suffix: str, skip_bad: bool, len8: set[int]
+) -> Iterator[tuple[int, Any]]:
     reader_cls = TEXT_READERS[suffix]
     try:
         f = _open_text(path)
     except OSError as exc:
         raise LogError(path, None, f"cannot open: {exc.strerror}") from None
     with f:
-        lines = _Lines(iter(f))
+        lines = _Lines(iter(f), len8=len8 if suffix == ".log" else None)
         header: list[str] | None = None
         while True:
             try:
@@ -136,17 +153,20 @@ def _text_messages(path: str, suffix: str, skip_bad: bool) -> Iterator[tuple[int
                     raise LogError(path, lines.line, f"malformed line: {exc}") from None
                 yield lines.line, str(exc)
                 replay = header if header is not None else lines.seen[:-1]
-                lines = _Lines(lines.source, lines.line, replay)
+                lines = _Lines(lines.source, lines.line, replay, lines.len8)
 
 
-def messages(path: str, *, skip_bad: bool = False) -> Iterator[tuple[int, Any]]:
+def messages(
+    path: str, *, skip_bad: bool = False, len8: set[int] | None = None
+) -> Iterator[tuple[int, Any]]:
     """(line or record number, ``can.Message``) for every message python-can reads; a bad
-    line raises LogError, or with ``skip_bad`` is yielded as (line, the error's text)."""
+    line raises LogError, or with ``skip_bad`` is yielded as (line, the error's text).  The
+    numbers of candump lines with a raw dlc above 8 are added to ``len8``."""
     suffix = suffix_of(path)
     if suffix in BINARY:
         yield from _records(path)
     elif suffix in TEXT_READERS:
-        yield from _text_messages(path, suffix, skip_bad)
+        yield from _text_messages(path, suffix, skip_bad, set() if len8 is None else len8)
     else:
         raise LogError(path, None, f"unknown log format {suffix!r} (use one of {SUFFIXES})")
 
@@ -181,7 +201,8 @@ def read(
             raise LogError(name, line, why, unit=unit)
         skipped.append((line, why))
 
-    for line, msg in messages(name, skip_bad=skip_bad):
+    len8: set[int] = set()
+    for line, msg in messages(name, skip_bad=skip_bad, len8=len8):
         if isinstance(msg, str):
             skipped.append((line, f"malformed line: {msg}"))
             continue
@@ -194,7 +215,7 @@ def read(
             t_first = float(msg.timestamp)
         t_last = float(msg.timestamp)
         fid = msg.arbitration_id
-        kind = kind_of(msg)
+        kind = "dlc_over_8" if line in len8 else kind_of(msg)
         if kind is not None:
             undecoded[kind] += 1
             ignored += fid in wanted
