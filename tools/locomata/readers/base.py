@@ -205,11 +205,12 @@ def frame_problem(fid: int, data: bytes) -> tuple[dict[str, int] | None, str | N
 MAX_TIME_S = 1e12
 
 
-def bad_time(t: float) -> str | None:
-    """Why a frame's timestamp is not usable (None when it is)."""
+def bad_time(t: float, unit: str = "line") -> str | None:
+    """Why a frame's timestamp is not usable (None when it is); ``unit``: "line" or
+    "record", what holds the frame."""
     if math.isfinite(t) and abs(t) < MAX_TIME_S:
         return None
-    return f"malformed line: timestamp {t!r} s is not a time (at most {MAX_TIME_S:g} s)"
+    return f"malformed {unit}: timestamp {t!r} s is not a time (at most {MAX_TIME_S:g} s)"
 
 
 #: Why a line that is not UTF-8 is malformed (both readers say the same).

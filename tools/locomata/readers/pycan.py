@@ -206,7 +206,7 @@ def read(
         if isinstance(msg, str):
             skipped.append((line, f"malformed line: {msg}"))
             continue
-        when = bad_time(msg.timestamp)
+        when = bad_time(msg.timestamp, unit)
         if when is not None:
             problem(line, when)
             continue
