@@ -2,10 +2,10 @@
 
 Each command group lives in its own module exposing ``register(subparsers)``; the module
 adds its sub-parser and sets ``func`` (a callable taking the parsed namespace and returning
-the process exit status).  Command modules import only argparse and the standard library at
-their top level and import what a command needs (numpy, cantools, python-can, matplotlib)
-inside the function that runs it, so that ``locomata --version`` and ``locomata theory ...``
-load none of them.
+the process exit status).  Command modules import none of numpy, cantools, python-can and
+matplotlib at their top level (argparse, the standard library and light locomata modules
+only) and import what a command needs inside the function that runs it, so that
+``locomata --version`` and ``locomata theory ...`` load none of them.
 
 Usage errors exit 2 with a message naming the offending value (``locomata: error: ...`` on
 stderr).  Under ``--json`` every error -- exit 2 as exit 1 -- also prints one JSON object
