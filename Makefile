@@ -355,7 +355,7 @@ bench-firmware: $(BENCH_DIR)/bench_firmware $(ARM_DIR)/blank.elf $(BENCH_DIR)/be
 # bench-analyze: `locomata analyze` on a generated 1,000,000-frame candump log against merely
 # reading it with python-can's LogReader (docs/tools.md, "Speed").
 bench-analyze: venv ## locomata analyze on a 1,000,000-frame log
-	$(VENV)/bin/python bench/analyze.py --out $(BENCH_DIR)/crawl-1M.log
+	$(VENV)/bin/python -m bench.analyze --out $(BENCH_DIR)/crawl-1M.log
 
 # bench-sim: host_sim's real-time factor, time shares, and accuracy against a 0.5 ms step
 # (docs/simulator.md).

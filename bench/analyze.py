@@ -34,7 +34,11 @@ from pathlib import Path
 
 import can
 import numpy as np
-from locomata import candump_scan, cmd_analyze, dbc, reconstruct
+from locomata import dbc, pipeline, reconstruct, report
+from locomata.readers import candump
+from locomata.reconstruct import measure as measure_mod
+
+from tests.fuzz import candump_numpy
 
 ROOT = Path(__file__).resolve().parent.parent
 CRAWL = ("0000", "0001", "0000", "0100", "0000", "0010", "0000", "1000")
@@ -149,7 +153,7 @@ def measure(fn: Callable[[], object], repeat: int) -> tuple[Timing, object]:
     cpus = []
     out: object = None
     for _ in range(repeat):
-        reconstruct.matrix_properties.cache_clear()
+        measure_mod.matrix_properties.cache_clear()
         t, c = time.perf_counter(), time.process_time()
         out = fn()
         walls.append(time.perf_counter() - t)
@@ -188,9 +192,9 @@ def cli(argv: list[str]) -> tuple[float, float]:
 
 
 def analyze(path: Path, reader: str) -> dict[str, object]:
-    inp = cmd_analyze.load(str(path), reader=reader)
-    a = cmd_analyze.run(inp, reconstruct.Options())
-    return cmd_analyze.report_json(inp, a)
+    return report.report_json(
+        pipeline.analyze_file(str(path), reconstruct.Options(), reader=reader)
+    )
 
 
 def main() -> int:
@@ -230,10 +234,9 @@ def main() -> int:
         reads.wall += tr.wall
         fasts.cpu += tf.cpu
         fasts.wall += tf.wall
-    engine = candump_scan.ENGINE
-    candump_scan.ENGINE = "numpy"
+    candump.scan = candump_numpy.scan
     nump, r_numpy = measure(lambda: analyze(args.out, "fast"), args.repeat)
-    candump_scan.ENGINE = engine
+    candump.scan = candump.scan_c
     slow, r_slow = measure(lambda: analyze(args.out, "python-can"), 1)
     same = r_fast == r_numpy == {**r_slow, "reader": "fast"}  # type: ignore[dict-item]
     t_cli, rss_fast = cli(["analyze", "--json", str(args.out)])
@@ -281,7 +284,7 @@ def main() -> int:
     r = r_fast
     assert isinstance(r, dict)
     print(
-        f"gait: {r['name']} {','.join(r['matrix'])} tau {r['tau']} s over {r['cycles']} cycles"
+        f"gait: {r['name']} {','.join(r['matrix'])} tau {r['tau_s']} s over {r['cycles']} cycles"
     )
     print(
         json.dumps(

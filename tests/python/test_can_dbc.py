@@ -373,8 +373,10 @@ def test_every_candump_example_in_the_docs_is_a_shared_vector() -> None:
     text = (ROOT / "docs" / "can_protocol.md").read_text(encoding="utf-8")
     valid = {(v["id"].upper(), v["data"]) for v in VECTORS["frames"]}
     rejected = {(v["id"].upper(), v["data"]): v["cause"] for v in VECTORS["rejected"]}
+    # Lines of `cantools decode` output (" :: ") are an example's output: test_docs.py checks
+    # them against a real run of cantools on tests/data/crawl_small.log.
     logged = re.findall(
-        r"^\(\d+\.\d+\) vcan0 ([0-9A-F]{3})#([0-9a-f]*)\s", text, re.MULTILINE
+        r"^\(\d+\.\d+\) vcan0 ([0-9A-F]{3})#([0-9a-f]*)\s(?!.*::)", text, re.MULTILINE
     )
     assert len(logged) >= 20
     for frame_id, data in logged:

@@ -130,7 +130,7 @@ def test_python_dash_m_locomata_is_the_command_line() -> None:
         ),
         (
             ["diagram", "--json", "-o", "x.gif", "x.log"],
-            "-o 'x.gif': the picture must be",
+            "-o 'x.gif': unknown picture suffix '.gif'",
         ),
         (["theory", "classify", "--json", "--matrix", "012"], None),
         (["record", "--json", "--interface", "nosuchbus"], None),
