@@ -16,7 +16,6 @@ import argparse
 import importlib.util
 import random
 import sys
-from pathlib import Path
 
 import numpy as np
 
