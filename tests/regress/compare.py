@@ -51,6 +51,9 @@ def norm(obj: Any, renames: dict[str, str]) -> Any:
                 v = v / 100.0
             if k == "file" and isinstance(v, str):
                 v = Path(v).name
+            elif isinstance(v, str):
+                for d in snapshot_dirs:
+                    v = v.replace(d, "SNAPSHOT")
             out[nk] = norm(v, renames)
         return out
     if isinstance(obj, list):
@@ -95,6 +98,7 @@ t0_shifts: set[int] = (
     set()
 )  # shifts of analyze's t0_s (0 for fixtures, the epoch for host_sim logs)
 ignored_columns: set[str] = set()
+snapshot_dirs: list[str] = []  # the two folders' paths, as messages quote them
 
 
 def exact_equal(a: Any, b: Any) -> bool:
@@ -188,6 +192,8 @@ def main() -> int:
     )
     args = ap.parse_args()
     before, after = args.before, args.after
+    snapshot_dirs.extend(str(d.resolve()) for d in (before, after))
+    snapshot_dirs.extend(str(d) for d in (before, after))
     ignored_columns.update(c for c in args.ignore_trace_columns.split(",") if c)
     n = 0
     for a in sorted(before.iterdir()):
