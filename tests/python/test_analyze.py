@@ -50,7 +50,7 @@ def test_the_crawl_footfall_table_with_jitter_and_chatter_is_the_crawl(
     assert r["regular"] and r["symmetric"]
     assert r["debounce"]["threshold_s"] == 0.01
     assert sum(r["debounce"]["removed"].values()) > 0
-    assert r["partial_cycles"] == [[0.549638, 1.549342]]
+    assert r["partial_cycles_s"] == [[0.549638, 1.549342]]
 
 
 def test_chatter_is_removed_and_the_transition_keeps_the_first_edge() -> None:

@@ -219,7 +219,7 @@ def test_every_python_can_format_gives_the_same_gait(
         "legs",
         "segments",
         "cycle_counts",
-        "partial_cycles",
+        "partial_cycles_s",
         "lost_frames",
     ):
         assert got[key] == ref[key], key

@@ -221,19 +221,27 @@ def test_udp_multicast_between_two_processes(tmp_path: Path) -> None:
         stderr=subprocess.PIPE,
         text=True,
     )
-    time.sleep(1.5)  # let the recorder join the group
+    # The recorder joins the group some time after it starts (longer on a loaded machine):
+    # send numbered frames until it has recorded its five and exited, then check that it
+    # kept five consecutive ones, in order.
+    deadline = time.monotonic() + 30
+    sent = 0
     with can.Bus(interface="udp_multicast", channel=group) as bus:
-        for i in range(5):
+        while rec.poll() is None and time.monotonic() < deadline:
             bus.send(
                 can.Message(
-                    arbitration_id=0x180, is_extended_id=False, data=bytes([i] * 8)
+                    arbitration_id=0x180,
+                    is_extended_id=False,
+                    data=bytes([sent % 256] * 8),
                 )
             )
-            time.sleep(0.01)
+            sent += 1
+            time.sleep(0.05)
     _, stderr = rec.communicate(timeout=40)
     assert rec.returncode == 0, stderr
     msgs = count_frames(out)
-    assert [m.data[0] for m in msgs] == [0, 1, 2, 3, 4]
+    first = msgs[0].data[0]
+    assert [m.data[0] for m in msgs] == [(first + i) % 256 for i in range(5)]
 
 
 def test_socketcan_without_kernel_support_fails_clearly(

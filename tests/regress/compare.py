@@ -33,7 +33,11 @@ NOISY = {
     "cpu_loop_over_bare",
 }
 HOST_SIM_RENAMES = {"cycle_time_s": "tau_s", "bus_load_pct": "bus_load"}
-ANALYZE_RENAMES = {"tau": "tau_s", "durations": "durations_s"}
+ANALYZE_RENAMES = {
+    "tau": "tau_s",
+    "durations": "durations_s",
+    "partial_cycles": "partial_cycles_s",
+}
 TS = re.compile(rb"^\((\d+)\.(\d{6})\)(.*)$", re.DOTALL)
 
 problems: list[str] = []

@@ -108,7 +108,7 @@ def cmd_record(args: argparse.Namespace) -> int:
         "file": stats.path,
         "frames": stats.frames,
         "elapsed_s": round(stats.elapsed_s, 3),
-        "rate_fps": round(stats.rate, 1),
+        "frame_rate_hz": round(stats.rate, 1),
         "stopped_by": stats.stopped_by,
         "interface": args.interface,
         "channel": args.channel,

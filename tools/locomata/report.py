@@ -116,7 +116,7 @@ def report_json(result: Result, error: str | None = None) -> dict[str, Any]:
         "uncertain": a.count("uncertain"),
         "partial": len(a.partial),
     }
-    out["partial_cycles"] = [[_f(x), _f(y)] for x, y in a.partial]
+    out["partial_cycles_s"] = [[_f(x), _f(y)] for x, y in a.partial]
     out["rejected_cycles"] = [
         {"start_s": _f(c.start_s), "end_s": _f(c.end_s), "status": c.status, "reason": c.reason}
         for c in a.cycles
