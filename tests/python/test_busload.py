@@ -14,21 +14,13 @@ import pytest
 from locomata import busload as bl
 from locomata import cli, cmd_busload
 
+from tests.python.firmware_defs import CAN_VECTORS, header_defines
+
 ROOT = Path(__file__).resolve().parents[2]
-INCLUDE = ROOT / "firmware" / "include" / "locomata"
 DOC = ROOT / "docs" / "can_protocol.md"
 CRAWL_LOG = ROOT / "tests" / "data" / "crawl_small.log"
 HOST_SIM = ROOT / "host_sim" / "host_sim"
-VECTORS = json.loads(
-    (ROOT / "tests" / "vectors" / "can.json").read_text(encoding="utf-8")
-)
-
-
-def header_defines(name: str) -> dict[str, int]:
-    """Integer #defines of a firmware header (``#define LM_X 0x10u``)."""
-    text = (INCLUDE / name).read_text(encoding="utf-8")
-    pattern = r"^#define\s+(LM_\w+)\s+\(?(0x[0-9A-Fa-f]+|\d+)u?\)?"
-    return {m[1]: int(m[2], 0) for m in re.finditer(pattern, text, re.MULTILINE)}
+VECTORS = CAN_VECTORS
 
 
 def run(capsys: pytest.CaptureFixture[str], *argv: str) -> tuple[int, str, str]:

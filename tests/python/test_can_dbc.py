@@ -18,18 +18,10 @@ import cantools
 import pytest
 from locomata import dbc
 
+from tests.python.firmware_defs import CAN_VECTORS, INCLUDE, header_defines
+
 ROOT = Path(__file__).resolve().parents[2]
-INCLUDE = ROOT / "firmware" / "include" / "locomata"
-VECTORS = json.loads(
-    (ROOT / "tests" / "vectors" / "can.json").read_text(encoding="utf-8")
-)
-
-
-def header_defines(name: str) -> dict[str, int]:
-    """Integer #defines of a firmware header (``#define LM_X 0x10u``)."""
-    text = (INCLUDE / name).read_text(encoding="utf-8")
-    pattern = r"^#define\s+(LM_\w+)\s+\(?(0x[0-9A-Fa-f]+|\d+)u?\)?"
-    return {m[1]: int(m[2], 0) for m in re.finditer(pattern, text, re.MULTILINE)}
+VECTORS = CAN_VECTORS
 
 
 def header_enum(name: str, prefix: str) -> dict[str, int]:
