@@ -38,6 +38,16 @@ typedef struct {
     unsigned head, count, cap;
 } sim_frame_queue;
 
+/** Delayed frames held at once (--inject delay), frames. */
+#define SIM_BUS_DELAY_DEPTH 2048
+
+/** Injected faults of one port (--inject, sim_inject.h); all zero on a healthy bus. */
+typedef struct {
+    bool silent;              /**< frames sent are lost (the sender is told they went) */
+    bool busoff;              /**< sends refused, nothing received */
+    uint32_t delay_us;        /**< frames sent reach the bus this much later */
+} sim_port_fault;
+
 /** A node's attachment to the bus: the firmware's opaque lm_hal_port. */
 struct lm_hal_port {
     sim_bus *bus;
@@ -46,6 +56,7 @@ struct lm_hal_port {
     int fd;                   /**< SocketCAN socket, -1 in-process */
     sim_frame_queue rx;       /**< in-process receive queue (cap SIM_BUS_RX_DEPTH) */
     uint32_t tx_frames, tx_dropped, rx_overruns;
+    sim_port_fault fault;     /**< injected faults (zero: none) */
 };
 
 /** The backend's operations. */
@@ -68,6 +79,19 @@ struct sim_bus {
     int monitor_fd;           /**< SocketCAN monitor socket */
     sim_frame_queue monitor_q;/**< in-process monitor queue */
     uint32_t monitor_overruns;
+    /* injected bus faults (--inject; sim_inject.c sets them, the HAL below applies them) */
+    uint64_t now_us;          /**< simulation time, set by sim_bus_tick */
+    double drop_rate;         /**< probability that a frame put on the bus is lost */
+    double garbage_rate;      /**< probability that a random frame follows a frame */
+    uint64_t rng_drop, rng_garbage; /**< their generators (xorshift64*, seeded) */
+    lm_hal_port *injector;    /**< the port garbage frames come from (NULL: none) */
+    struct {
+        uint64_t due_us;
+        int port;
+        lm_can_frame f;
+    } delayed[SIM_BUS_DELAY_DEPTH];
+    unsigned ndelayed;
+    uint32_t inj_lost, inj_dropped, inj_garbage, inj_delayed, inj_delay_overflow;
 };
 
 /** Open the in-process bus; `iface` is only the name written in logs. */
@@ -85,6 +109,12 @@ lm_hal_port *sim_bus_add_port(sim_bus *bus, const char *name);
 
 /** Take the next frame the monitor saw. */
 bool sim_bus_monitor(sim_bus *bus, lm_can_frame *f);
+
+/** Seed the drop and garbage generators (from --seed). */
+void sim_bus_seed(sim_bus *bus, uint64_t seed);
+
+/** The simulation time is now now_us: delayed frames that are due go onto the bus. */
+void sim_bus_tick(sim_bus *bus, uint64_t now_us);
 
 /** Close the bus and its ports. */
 void sim_bus_close(sim_bus *bus);

@@ -30,6 +30,12 @@
 /** The largest --log-epoch: epoch + any run shorter than 31 years fits candump's ten-digit
  *  seconds field. */
 #define SIM_MAX_LOG_EPOCH_S 9000000000ull
+/** The longest --duration, s (an hour of walking: about 1 GB of log). */
+#define SIM_MAX_DURATION_S 3600.0
+/** The largest --seed (ODE's dRandSetSeed takes an unsigned long; 32 bits everywhere). */
+#define SIM_MAX_SEED 4294967295ull
+/** Most --inject options. */
+#define SIM_MAX_INJECT_OPTS 16
 
 /** Which nodes this process runs. */
 typedef enum {
@@ -62,6 +68,8 @@ typedef struct {
     double step_s;               /**< --step, physics step */
     int iterations;              /**< --iterations: 0 = dWorldStep, else QuickStep iterations */
     double settle_s;             /**< --settle, standing time before START */
+    const char *inject[SIM_MAX_INJECT_OPTS]; /**< --inject SPEC, in order (sim_inject.h) */
+    int ninject;
 } sim_options;
 
 /**

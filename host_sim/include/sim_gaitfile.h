@@ -18,4 +18,13 @@
  */
 int sim_gaitfile_read(const char *path, lm_gait *out, char *err, size_t err_size);
 
+/**
+ * As sim_gaitfile_read(); *ticks_field (if not NULL) names the field that fixes the number of
+ * ticks in a cycle ("durations", "tau", or "beta'/'phi" when tau is absent), for messages.
+ * A repeated key (at any depth) is an error naming it; a file with both forms ('matrix' and
+ * 'beta') must give the same gait in both.
+ */
+int sim_gaitfile_read_ticks(const char *path, lm_gait *out, const char **ticks_field, char *err,
+                            size_t err_size);
+
 #endif /* HOST_SIM_GAITFILE_H */

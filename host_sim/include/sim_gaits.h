@@ -19,9 +19,13 @@ typedef struct {
 
 /**
  * Choose the gait: from `file` if not NULL, else the catalog gait `name`; it must have `legs`
- * legs.  A usage error (unknown name, bad file, wrong leg count) exits 2.
+ * legs, and its cycle of Σt ticks must fit the controller node at cycle time cycle_s (a tick
+ * of at least 1 us; for a custom table, also at the node's boot tick of
+ * LM_CTRLNODE_DEFAULT_TICK_US).  A usage error (unknown name, bad file, wrong leg count, too
+ * many ticks, naming the field) exits 2.
  */
-void sim_gaits_choose(const char *name, const char *file, int legs, sim_gait_choice *out);
+void sim_gaits_choose(const char *name, const char *file, int legs, double cycle_s,
+                      sim_gait_choice *out);
 
 /** Print the catalog (a table, or a JSON array). */
 void sim_gaits_list(bool json);

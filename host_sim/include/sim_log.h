@@ -13,12 +13,13 @@
 #include <stdio.h>
 
 #include "locomata/hal.h"
+#include "sim_out.h"
 
 /** Format one frame at time t_us (epoch included) as a candump -l line (with '\n') into buf
  *  (>= 64 bytes). @return length. */
 int sim_log_format(char *buf, size_t size, uint64_t t_us, const char *iface, const lm_can_frame *f);
 
-/** Write one frame to a log file. */
-void sim_log_write(FILE *fp, uint64_t t_us, const char *iface, const lm_can_frame *f);
+/** Write one frame to a log file.  @return 0, or -1 when the write failed (errno set). */
+int sim_log_write(sim_out *out, uint64_t t_us, const char *iface, const lm_can_frame *f);
 
 #endif /* HOST_SIM_LOG_H */

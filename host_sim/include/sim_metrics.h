@@ -35,6 +35,7 @@ typedef struct {
     double start_s;              /**< walking began (START sent) */
     double start_x, last_x;      /**< CoM x at start / latest */
     double min_margin;
+    double last_margin;          /**< the margin at the latest step */
     double min_margin_t_s;
     lm_row min_margin_row;
     bool fell;

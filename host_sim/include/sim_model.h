@@ -55,6 +55,13 @@ int sim_model_create(const sim_model_config *cfg);
 /** Apply a leg's actuator command (takes effect in the next step). */
 void sim_model_set_cmd(int leg, lm_leg_cmd cmd);
 
+/**
+ * Injected actuator faults (--inject slow, jam): joint 0 = hip, 1 = knee.  `scale` multiplies
+ * the joint's speeds (1 = healthy); `jammed` holds the joint at the angle it had when the jam
+ * began, whatever its command.  Healthy: scale 1, not jammed (the model's state at create).
+ */
+void sim_model_set_joint_fault(int leg, int joint, double scale, bool jammed);
+
 /** Read a leg's sensors as the leg node's hardware would. */
 void sim_model_sense(int leg, lm_leg_feedback *fb);
 

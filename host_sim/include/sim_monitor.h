@@ -19,6 +19,7 @@
 #include "locomata/leg.h"
 #include "sim_bus.h"
 #include "sim_machine.h"
+#include "sim_out.h"
 
 /** FAULT frames kept (all are counted). */
 #define SIM_MAX_FAULTS 64
@@ -35,7 +36,7 @@ typedef struct {
 
 typedef struct {
     sim_bus *bus;
-    FILE *log;                   /**< candump -l log, or NULL */
+    sim_out *log;                /**< candump -l log, or NULL */
     uint64_t log_epoch_us;       /**< added to simulation time in the log's timestamps */
     int legs;                    /**< the machine's legs */
     lm_can_codec codec;          /**< the monitor's own decoder */
@@ -54,13 +55,36 @@ typedef struct {
     double running_since_s;
     sim_fault_rec faults[SIM_MAX_FAULTS];  /**< the first SIM_MAX_FAULTS FAULT frames */
     unsigned nfaults, faults_total, faults_walking;
+    /* for the safe-state test (sim_monitor_safe) */
+    uint64_t status_us;                    /**< when the latest CTRL_STATUS was seen */
+    lm_msg_leg_fb leg_fb[SIM_MAX_LEGS];    /**< latest LEG_FB of leg i+1 */
+    uint64_t leg_fb_us[SIM_MAX_LEGS];      /**< when it was seen */
+    bool log_failed;                       /**< a write to the log failed (log->err) */
 } sim_monitor;
 
+/** A leg's LEG_FB is current when seen within this long (the controller's feedback timeout). */
+#define SIM_MONITOR_FB_CURRENT_US 100000u
+/** The controller counts as silent when no CTRL_STATUS came for this long (heartbeat timeout). */
+#define SIM_MONITOR_CTRL_SILENT_US 250000u
+
 /** Listen on `bus`; `log` (may be NULL) gets every frame, timestamped log_epoch_us + time. */
-void sim_monitor_init(sim_monitor *m, sim_bus *bus, int legs, FILE *log, uint64_t log_epoch_us);
+void sim_monitor_init(sim_monitor *m, sim_bus *bus, int legs, sim_out *log, uint64_t log_epoch_us);
 
 /** Take every frame the bus has seen up to simulation time t_us; `walking`: after START. */
 void sim_monitor_drain(sim_monitor *m, uint64_t t_us, bool walking);
+
+/**
+ * The machine is in its safe state, as far as the frames on the bus say, at t_us:
+ *  1. the controller's latest CTRL_STATUS says SAFE, or (no CTRL_STATUS for
+ *     SIM_MONITOR_CTRL_SILENT_US) every leg's latest LEG_FB has its `holding` bit set; and
+ *  2. every leg is at rest with its foot lowered: a leg whose LEG_FB is current (seen within
+ *     SIM_MONITOR_FB_CURRENT_US) reports hip and knee applied LOCKED and knee_lowered (leg.h:
+ *     "foot lowered"; not `contact`: a foot lowered at the start of its support may still be
+ *     held a few mm up by the plant's foot cam, docs/simulator.md); a leg whose LEG_FB has
+ *     stopped was last sent an ACT_CMD with the hip LOCKED and the knee not FORWARD (its own
+ *     report is missing: the command is what the bus shows).
+ */
+bool sim_monitor_safe(const sim_monitor *m, uint64_t t_us);
 
 /** Bus load: worst-case bits while walking over LM_CAN_BITRATE x walking time, 0..1. */
 double sim_monitor_bus_load(const sim_monitor *m, double walking_s);

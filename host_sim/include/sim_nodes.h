@@ -27,6 +27,10 @@ typedef struct {
     bool have_ctrl;                          /**< the controller node is hosted */
     lm_hal_port *ctrl_port;
     lm_ctrlnode ctrl;
+    /* --inject stuck (sim_inject.h): per leg, bit s (sim_signal) of stuck_mask set = signal s
+     * reads bit s of stuck_value whatever the model senses; zero on a healthy machine */
+    uint8_t stuck_mask[SIM_MAX_LEGS];
+    uint8_t stuck_value[SIM_MAX_LEGS];
 } sim_nodes;
 
 /** Attach one port per leg (nodes 1..legs) to the bus.  @return 0, or -1 (message printed). */
@@ -50,8 +54,8 @@ int sim_nodes_boot_legs(sim_nodes *n, uint32_t now_us);
 int sim_nodes_boot_ctrl(sim_nodes *n, uint32_t now_us, uint8_t gait_id, const lm_gait *custom);
 
 /**
- * Step every leg node at now_us: sensors from the model, lm_legnode_step(), the returned
- * commands to the model's actuators.  cmd_out (legs entries, may be NULL) receives them.
+ * Step every leg node at now_us: sensors from the model (with any stuck signal replaced by
+ * its stuck value), lm_legnode_step(), the returned commands to the model's actuators.  cmd_out (legs entries, may be NULL) receives them.
  */
 void sim_nodes_step_legs(sim_nodes *n, uint32_t now_us, lm_leg_cmd *cmd_out);
 

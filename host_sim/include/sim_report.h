@@ -31,6 +31,21 @@ typedef struct {
     bool replay_reproduces_run;
 } sim_bench_results;
 
+/** One --inject and what followed it (sim_inject.h; docs/simulator.md "Fault injection"). */
+typedef struct {
+    const char *spec;            /**< as given */
+    double t_s;                  /**< when it began (simulation time) */
+    const sim_fault_rec *first_fault; /**< the first FAULT frame at or after t_s, or NULL */
+    double detect_s;             /**< first_fault's time - t_s */
+    bool safe;                   /**< the machine reached its safe state at or after t_s */
+    double safe_s;               /**< when, - t_s */
+    double margin_at_stop_m;     /**< the stability margin when it did */
+    double min_margin_after_m;   /**< the least margin from t_s to the end of the run */
+    bool have_min_margin;        /**< walking after t_s, so min_margin_after_m is measured */
+    bool fell_after;             /**< the machine fell at or after t_s */
+    double fell_after_s;         /**< fell_t_s - t_s */
+} sim_inject_result;
+
 typedef struct {
     /* what was run */
     const char *gait;            /**< catalog name or the --gait-file path */
@@ -82,6 +97,11 @@ typedef struct {
     /* wall time shares, 0..1 */
     double share_ode, share_firmware, share_bus, share_other;
     sim_bench_results bench;
+    /* fault injection */
+    const sim_inject_result *injections;
+    int ninjections;
+    double final_margin_m;       /**< the stability margin at the end of the run (plant) */
+    const char *interrupted;     /**< "SIGINT"/"SIGTERM": the run was stopped early, or NULL */
 } sim_results;
 
 /** The summary as one JSON object (caller cJSON_Delete()s it). */

@@ -17,12 +17,14 @@
 
 #include "locomata/leg.h"
 #include "sim_model.h"
+#include "sim_out.h"
 
-/** Write the header line for a machine of `legs` legs. */
-void sim_trace_header(FILE *fp, int legs);
+/** Write the header line for a machine of `legs` legs.  @return 0, or -1 (write failed). */
+int sim_trace_header(sim_out *out, int legs);
 
-/** Write one row: the model's state, the commands seen on the bus, the controller's stage. */
-void sim_trace_row(FILE *fp, double t_s, const sim_model_obs *obs, const lm_leg_cmd *act_cmd,
+/** Write one row: the model's state, the commands seen on the bus, the controller's stage.
+ *  @return 0, or -1 (write failed). */
+int sim_trace_row(sim_out *out, double t_s, const sim_model_obs *obs, const lm_leg_cmd *act_cmd,
                    unsigned stage);
 
 #endif /* HOST_SIM_TRACE_H */

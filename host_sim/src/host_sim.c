@@ -12,6 +12,8 @@
  *   sim_metrics  distance, stability margin, falls, observed gait (from the model)
  *   sim_trace    --trace CSV (the model and the bus)
  *   sim_report   the results struct rendered as JSON and as text
+ *   sim_inject   --inject: faults put into the sensing, the bus and the actuators
+ *   sim_out      the output files: whole lines, checked writes, temporary file + rename
  *   sim_bus      the bus (in-process or SocketCAN) and the HAL
  *
  * One simulation step (role both), at simulation time t:
@@ -31,6 +33,7 @@
 #define _POSIX_C_SOURCE 200809L
 #include <errno.h>
 #include <math.h>
+#include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -43,6 +46,7 @@
 #include "sim_cli.h"
 #include "sim_err.h"
 #include "sim_gaits.h"
+#include "sim_inject.h"
 #include "sim_log.h"
 #include "sim_machine.h"
 #include "sim_metrics.h"
@@ -50,6 +54,7 @@
 #include "sim_monitor.h"
 #include "sim_nodes.h"
 #include "sim_operator.h"
+#include "sim_out.h"
 #include "sim_plan.h"
 #include "sim_report.h"
 #include "sim_trace.h"
@@ -69,8 +74,14 @@ typedef struct {
     lm_hal_port *op_port;
     sim_operator op;
     sim_monitor mon;
-    FILE *log;
-    FILE *trace;
+    sim_out log_out, trace_out;
+    sim_out *log;              /* &log_out with --log, else NULL */
+    sim_out *trace;            /* &trace_out with --trace, else NULL */
+    /* --inject */
+    sim_injection inj[SIM_MAX_INJECT];
+    int ninj;
+    sim_inject_result inj_res[SIM_MAX_INJECT];
+    int interrupted;           /* the signal that stopped the run, 0: none */
     /* time accounting, wall seconds */
     double w_ode, w_fw, w_bus, w_other;
     /* the walk */
@@ -135,6 +146,84 @@ static void progress(const sim_run *R, const sim_model_obs *obs, bool final)
 }
 
 /* ---- the results ---------------------------------------------------------------------- */
+
+static double round_to(double x, double q);
+
+/* ---- signals: SIGINT/SIGTERM stop the run at the end of a step -------------------------- */
+
+static volatile sig_atomic_t stop_signal;
+
+static void on_signal(int sig)
+{
+    stop_signal = sig;
+}
+
+static void catch_signals(void)
+{
+    struct sigaction sa;
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = on_signal;
+    sigemptyset(&sa.sa_mask);
+    sigaction(SIGINT, &sa, NULL);
+    sigaction(SIGTERM, &sa, NULL);
+    /* past a file-size limit a write fails with EFBIG (reported, exit 1) instead of killing
+     * the process with the temporary files left behind */
+    signal(SIGXFSZ, SIG_IGN);
+}
+
+/* ---- injections: what followed each one (from the bus and the model) --------------------- */
+
+static void inject_begin(sim_run *R)
+{
+    for (int k = 0; k < R->ninj; k++) {
+        sim_inject_result *x = &R->inj_res[k];
+        memset(x, 0, sizeof *x);
+        x->spec = R->inj[k].spec;
+        x->t_s = (double)R->inj[k].t0_us * 1e-6;
+        x->min_margin_after_m = 1e300;
+    }
+}
+
+/* After a step at R->t_us: the safe state (sim_monitor_safe) and the margin since each
+ * injection began. */
+static void inject_track(sim_run *R)
+{
+    for (int k = 0; k < R->ninj; k++) {
+        sim_inject_result *x = &R->inj_res[k];
+        if (R->t_us < R->inj[k].t0_us) {
+            continue;
+        }
+        bool walking = R->have_plant && R->started;
+        if (walking && R->met.last_margin < x->min_margin_after_m) {
+            x->min_margin_after_m = R->met.last_margin;
+            x->have_min_margin = true;
+        }
+        if (!x->safe && sim_monitor_safe(&R->mon, R->t_us)) {
+            x->safe = true;
+            x->safe_s = (double)R->t_us * 1e-6 - x->t_s;
+            x->margin_at_stop_m = walking ? R->met.last_margin : 0.0;
+        }
+    }
+}
+
+static void inject_finish(sim_run *R)
+{
+    for (int k = 0; k < R->ninj; k++) {
+        sim_inject_result *x = &R->inj_res[k];
+        for (unsigned i = 0; i < R->mon.nfaults; i++) {
+            if (R->mon.faults[i].t_s >= x->t_s - 1e-9) {
+                x->first_fault = &R->mon.faults[i];
+                x->detect_s = round_to(x->first_fault->t_s - x->t_s, 1e-6);
+                break;
+            }
+        }
+        x->safe_s = round_to(x->safe_s, 1e-6);
+        if (R->have_plant && R->met.fell && R->met.fell_t_s >= x->t_s - 1e-9) {
+            x->fell_after = true;
+            x->fell_after_s = round_to(R->met.fell_t_s - x->t_s, 1e-6);
+        }
+    }
+}
 
 static double round_to(double x, double q)
 {
@@ -215,6 +304,12 @@ static void collect_results(const sim_run *R, sim_results *r)
     r->started = R->started;
     r->start_s = round_to(R->start_s, 1e-6);
     r->operator_clear_faults = R->op.clear_faults_sent;
+    r->injections = R->inj_res;
+    r->ninjections = R->ninj;
+    r->final_margin_m = R->have_plant && R->started ? M->last_margin : 0.0;
+    r->interrupted = R->interrupted == SIGINT    ? "SIGINT"
+                     : R->interrupted == SIGTERM ? "SIGTERM"
+                                                 : NULL;
     double wsum = R->w_ode + R->w_fw + R->w_bus + R->w_other;
     if (wsum <= 0) {
         wsum = 1;
@@ -262,6 +357,20 @@ static void open_bus(sim_run *R)
             sim_exit(1);
         }
     }
+    /* --inject garbage: the random frames come from a port of their own (added last, so the
+     * other ports are as in a healthy run) */
+    bool garbage = false;
+    for (int k = 0; k < R->ninj; k++) {
+        garbage = garbage || R->inj[k].kind == SIM_INJ_GARBAGE;
+    }
+    if (garbage) {
+        R->bus.injector = sim_bus_add_port(&R->bus, "injector");
+        if (R->bus.injector == NULL) {
+            sim_bus_close(&R->bus);
+            sim_exit(1);
+        }
+    }
+    sim_bus_seed(&R->bus, (uint64_t)o->seed);
 }
 
 /* --bench: ODE alone.  Rebuild the same world (same seed) and step it with the leg commands
@@ -341,8 +450,18 @@ static int run(sim_run *R)
 
     double t0 = wall_now(), last_progress = t0, c0 = cpu_now();
     double wait_deadline = t0 + SIM_WAIT_CONTROLLER_S;
+    inject_begin(R);
     for (;;) {
+        if (stop_signal != 0) {
+            R->interrupted = (int)stop_signal;
+            break;
+        }
         double a = wall_now();
+        /* 0. injected faults active now; delayed frames that are due */
+        if (R->ninj > 0) {
+            sim_bus_tick(&R->bus, R->t_us);
+            sim_inject_apply(R->inj, R->ninj, R->t_us, &R->nodes, &R->bus, legs, R->have_plant);
+        }
         /* 1. leg nodes */
         if (R->have_plant) {
             lm_leg_cmd cmd[SIM_MAX_LEGS];
@@ -380,17 +499,23 @@ static int run(sim_run *R)
         R->w_ode += d - c;
         /* 5. bus monitor */
         sim_monitor_drain(&R->mon, R->t_us, R->started);
+        if (R->mon.log_failed) {
+            break; /* reported by the caller (sim_out_close) */
+        }
         double e = wall_now();
         R->w_bus += e - d;
         /* 6. metrics and trace */
         if (R->have_plant && R->started) {
             sim_model_observe(&obs);
-            if (R->trace != NULL) {
-                sim_trace_row(R->trace, (double)R->t_us * 1e-6, &obs, R->mon.act_cmd,
-                              R->mon.stage);
+            if (R->trace != NULL && sim_trace_row(R->trace, (double)R->t_us * 1e-6, &obs,
+                                                  R->mon.act_cmd, R->mon.stage) != 0) {
+                break; /* reported by the caller (sim_out_close) */
             }
             sim_metrics_step(&R->met, (double)R->t_us * 1e-6, &obs,
                              sim_machine_leg_reach_m(&R->machine));
+        }
+        if (R->ninj > 0) {
+            inject_track(R);
         }
         double f = wall_now();
         R->w_other += f - e;
@@ -430,22 +555,59 @@ static int run(sim_run *R)
             return 1;
         }
     }
-    if (R->log != NULL && fflush(R->log) != 0) {
-        sim_err("--log %s: write failed: %s", o->log_path, strerror(errno));
-        return 1;
-    }
+    inject_finish(R);
+    return 0;
+}
+
+/* The summary, on stdout.  @return 0, or 1 when stdout could not be written. */
+static int print_summary(const sim_run *R)
+{
     sim_results res;
     collect_results(R, &res);
-    if (o->json) {
+    if (R->opt.json) {
         cJSON *j = sim_report_json(&res);
         char *s = cJSON_Print(j);
-        printf("%s\n", s);
+        if (s != NULL) {
+            printf("%s\n", s);
+        }
         free(s);
         cJSON_Delete(j);
     } else {
         sim_report_text(&res, stdout);
     }
+    if (fflush(stdout) != 0 || ferror(stdout)) {
+        sim_err("the summary could not be written to stdout: %s", strerror(errno));
+        return 1;
+    }
     return 0;
+}
+
+/* --inject: each SPEC parsed for this machine and checked against the roles hosted here. */
+static void setup_injections(sim_run *R)
+{
+    const sim_options *o = &R->opt;
+    bool plant = o->role != SIM_ROLE_CONTROLLER, ctrl = o->role != SIM_ROLE_PLANT;
+    char err[512];
+    for (int k = 0; k < o->ninject; k++) {
+        sim_injection *x = &R->inj[k];
+        if (sim_inject_parse(o->inject[k], R->machine.legs, x, err, sizeof err) != 0) {
+            sim_usage_error("%s", err);
+        }
+        bool needs_plant = x->kind == SIM_INJ_STUCK || x->kind == SIM_INJ_SLOW ||
+                           x->kind == SIM_INJ_JAM ||
+                           ((x->kind == SIM_INJ_SILENT || x->kind == SIM_INJ_BUSOFF ||
+                             x->kind == SIM_INJ_DELAY) && x->node != 0);
+        bool needs_ctrl = (x->kind == SIM_INJ_SILENT || x->kind == SIM_INJ_BUSOFF ||
+                           x->kind == SIM_INJ_DELAY) && x->node == 0;
+        if ((needs_plant && !plant) || (needs_ctrl && !ctrl)) {
+            sim_usage_error("--inject '%s': that part is not hosted in --role %s", x->spec,
+                            role_name(o->role));
+        }
+    }
+    R->ninj = o->ninject;
+    if (R->ninj > 0 && o->bench) {
+        sim_usage_error("--bench replays a healthy run: not with --inject");
+    }
 }
 
 /* Everything before the loop: machine, gait, plan, bus, files.  Errors exit. */
@@ -457,7 +619,8 @@ static void setup(sim_run *R)
         sim_fail(2, "--machine %s", err);
     }
     sim_cli_speed_scale(&R->opt, R->machine.legs);
-    sim_gaits_choose(o->gait_name, o->gait_file, R->machine.legs, &R->gait);
+    sim_gaits_choose(o->gait_name, o->gait_file, R->machine.legs, o->cycle_s, &R->gait);
+    setup_injections(R);
     if (sim_plan_make(&R->gait.gait, o->cycle_s, &R->plan) != 0) {
         sim_fail(2, "gait '%s' cannot be planned", R->gait.label);
     }
@@ -479,22 +642,20 @@ static void setup(sim_run *R)
             sim_fail(1, "--bench: out of memory");
         }
     }
+    char msg[1024];
     if (o->log_path != NULL) {
-        R->log = fopen(o->log_path, "w");
-        if (R->log == NULL) {
-            sim_err("--log %s: cannot create: %s", o->log_path, strerror(errno));
+        if (sim_out_open(&R->log_out, "--log", o->log_path, msg, sizeof msg) != 0) {
             sim_bus_close(&R->bus);
-            sim_exit(2);
+            sim_fail(2, "%s", msg);
         }
-        static char logbuf[1 << 16];
-        setvbuf(R->log, logbuf, _IOFBF, sizeof logbuf);
+        R->log = &R->log_out;
     }
     if (o->trace_path != NULL) {
-        R->trace = fopen(o->trace_path, "w");
-        if (R->trace == NULL) {
-            sim_fail(2, "--trace %s: cannot create: %s", o->trace_path, strerror(errno));
+        if (sim_out_open(&R->trace_out, "--trace", o->trace_path, msg, sizeof msg) != 0) {
+            sim_fail(2, "%s", msg);
         }
-        sim_trace_header(R->trace, R->machine.legs);
+        R->trace = &R->trace_out;
+        (void)sim_trace_header(R->trace, R->machine.legs); /* a failure shows at the close */
     }
 }
 
@@ -507,14 +668,28 @@ int main(int argc, char **argv)
         sim_gaits_list(R.opt.json);
         return 0;
     }
+    catch_signals();
     setup(&R);
     int rc = run(&R);
-    if (R.trace != NULL) {
-        fclose(R.trace);
-    }
-    if (R.log != NULL && fclose(R.log) != 0 && rc == 0) {
-        sim_err("--log %s: close failed: %s", R.opt.log_path, strerror(errno));
+    /* the outputs: committed (renamed into place) after a completed or interrupted run,
+     * removed after an error; a failed write or close is an error (exit 1) */
+    char msg[1024];
+    if (R.trace != NULL && sim_out_close(R.trace, rc == 0, msg, sizeof msg) != 0 && rc == 0) {
+        sim_err("%s", msg);
         rc = 1;
+    }
+    if (R.log != NULL && sim_out_close(R.log, rc == 0, msg, sizeof msg) != 0 && rc == 0) {
+        sim_err("%s", msg);
+        rc = 1;
+    }
+    if (rc != 0 && R.trace != NULL) {
+        (void)sim_out_close(R.trace, false, msg, sizeof msg);
+    }
+    if (rc == 0) {
+        rc = print_summary(&R);
+    }
+    if (rc == 0 && R.interrupted != 0) {
+        rc = 128 + R.interrupted;
     }
     if (R.have_plant) {
         sim_metrics_free(&R.met);
@@ -522,5 +697,10 @@ int main(int argc, char **argv)
     }
     free(R.replay);
     sim_bus_close(&R.bus);
+    if (R.interrupted != 0 && rc == 128 + R.interrupted) {
+        /* stopped on request: the summary was printed, no error object follows it */
+        fflush(stdout);
+        exit(rc);
+    }
     sim_exit(rc);
 }

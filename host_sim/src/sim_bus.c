@@ -131,6 +131,85 @@ void sim_bus_close(sim_bus *bus)
     }
 }
 
+/* ---- injected faults (sim_inject.h) ---------------------------------------------------- */
+
+/* xorshift64* (Vigna): a small seeded generator, so a run with --inject repeats exactly. */
+static uint64_t rng_next(uint64_t *s)
+{
+    uint64_t x = *s;
+    x ^= x >> 12;
+    x ^= x << 25;
+    x ^= x >> 27;
+    *s = x;
+    return x * 0x2545F4914F6CDD1DULL;
+}
+
+/* uniform in [0, 1) */
+static double rng_unit(uint64_t *s)
+{
+    return (double)(rng_next(s) >> 11) * (1.0 / 9007199254740992.0);
+}
+
+static uint64_t seed_mix(uint64_t seed, uint64_t k)
+{
+    uint64_t z = seed + 0x9E3779B97F4A7C15ULL * (k + 1u);
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
+    z ^= z >> 31;
+    return z != 0 ? z : 0x853C49E6748FEA9BULL;
+}
+
+void sim_bus_seed(sim_bus *bus, uint64_t seed)
+{
+    bus->rng_drop = seed_mix(seed, 1);
+    bus->rng_garbage = seed_mix(seed, 2);
+}
+
+/* Put a frame on the bus: the backend delivers it, unless an injected drop loses it; an
+ * injected garbage frame may follow it. */
+static bool bus_put(sim_bus *bus, lm_hal_port *port, const lm_can_frame *f)
+{
+    if (bus->drop_rate > 0.0 && rng_unit(&bus->rng_drop) < bus->drop_rate) {
+        bus->inj_dropped++;
+        return true; /* lost on the wire: the sender does not know */
+    }
+    bool ok = bus->api->send(bus, port, f);
+    if (ok && bus->garbage_rate > 0.0 && bus->injector != NULL &&
+        rng_unit(&bus->rng_garbage) < bus->garbage_rate) {
+        lm_can_frame g;
+        memset(&g, 0, sizeof g);
+        uint64_t r = rng_next(&bus->rng_garbage);
+        g.id = (uint16_t)(r & 0x7FFu);
+        g.dlc = (uint8_t)((r >> 11) % (LM_CAN_DLC_MAX + 1u));
+        uint64_t d = rng_next(&bus->rng_garbage);
+        for (unsigned i = 0; i < LM_CAN_DLC_MAX; i++) {
+            g.data[i] = i < g.dlc ? (uint8_t)(d >> (8u * i)) : 0u;
+        }
+        if (bus->api->send(bus, bus->injector, &g)) {
+            bus->inj_garbage++;
+        }
+    }
+    return ok;
+}
+
+void sim_bus_tick(sim_bus *bus, uint64_t now_us)
+{
+    bus->now_us = now_us;
+    if (bus->ndelayed == 0) {
+        return;
+    }
+    /* release the frames that are due, in the order they were sent */
+    unsigned keep = 0;
+    for (unsigned i = 0; i < bus->ndelayed; i++) {
+        if (bus->delayed[i].due_us <= now_us) {
+            (void)bus_put(bus, &bus->port[bus->delayed[i].port], &bus->delayed[i].f);
+        } else {
+            bus->delayed[keep++] = bus->delayed[i];
+        }
+    }
+    bus->ndelayed = keep;
+}
+
 /* ---- the HAL (hal.h) ----------------------------------------------------------------- */
 
 bool lm_hal_can_send(lm_hal_port *port, const lm_can_frame *frame)
@@ -138,7 +217,30 @@ bool lm_hal_can_send(lm_hal_port *port, const lm_can_frame *frame)
     if (port == NULL || frame == NULL) {
         return false;
     }
-    bool ok = port->bus->api->send(port->bus, port, frame);
+    sim_bus *bus = port->bus;
+    if (port->fault.busoff) {
+        port->tx_dropped++;
+        return false; /* a bus-off controller refuses to send */
+    }
+    if (port->fault.silent) {
+        port->tx_frames++;
+        bus->inj_lost++;
+        return true; /* a dead transmitter: the node believes the frame went */
+    }
+    if (port->fault.delay_us > 0) {
+        if (bus->ndelayed >= SIM_BUS_DELAY_DEPTH) {
+            bus->inj_delay_overflow++;
+            return true;
+        }
+        bus->delayed[bus->ndelayed].due_us = bus->now_us + port->fault.delay_us;
+        bus->delayed[bus->ndelayed].port = port->index;
+        bus->delayed[bus->ndelayed].f = *frame;
+        bus->ndelayed++;
+        bus->inj_delayed++;
+        port->tx_frames++;
+        return true;
+    }
+    bool ok = bus_put(bus, port, frame);
     if (ok) {
         port->tx_frames++;
     } else {
@@ -150,6 +252,12 @@ bool lm_hal_can_send(lm_hal_port *port, const lm_can_frame *frame)
 bool lm_hal_can_receive(lm_hal_port *port, lm_can_frame *frame)
 {
     if (port == NULL || frame == NULL) {
+        return false;
+    }
+    if (port->fault.busoff) {
+        /* bus-off: nothing is received; what reached the queue is lost */
+        while (port->bus->api->receive(port->bus, port, frame)) {
+        }
         return false;
     }
     return port->bus->api->receive(port->bus, port, frame);

@@ -1,6 +1,7 @@
 #define _POSIX_C_SOURCE 200809L
 #include "sim_cli.h"
 #include "sim_err.h"
+#include "sim_inject.h"
 
 #include <errno.h>
 #include <math.h>
@@ -29,10 +30,10 @@ static void print_help(void)
     "                         a table not in the catalog is loaded into the controller node\n"
     "                         as its custom gait (lm_ctrlnode_init_gait) and selected over CAN\n"
     "  --controller KIND      sync | combinational | async | async_robust (default %s)\n"
-    "  --cycle-time SECONDS   gait cycle time tau (default %g s); sets the support-phase hip\n"
-    "                         speed and the synchronous controllers' clock\n"
+    "  --cycle-time SECONDS   gait cycle time tau, 0.1..65.535 (default %g s); sets the hip's\n"
+    "                         support-phase speed and the synchronous controllers' clock\n"
     "  --hip-speed-scale S    scale the hip rotation speeds of all legs by S, or per leg:\n"
-    "                         LEG:S[,LEG:S...] e.g. 1:0.7,3:1.3 (default %g)\n"
+    "                         LEG:S[,LEG:S...] e.g. 1:0.7,3:1.3; S in 0.05..20 (default %g)\n"
     "  --list-gaits           list the catalog gaits and exit (with --json: as JSON)\n"
     "\n"
     "machine:\n"
@@ -41,11 +42,12 @@ static void print_help(void)
     "                         (default %s, built in)\n"
     "\n"
     "run:\n"
-    "  --duration SECONDS     simulated walking time after START (default %g s)\n"
-    "  --settle SECONDS       standing time before START is sent (default %g s)\n"
-    "  --seed N               ODE random seed (default %lu); same arguments + seed = same log\n"
-    "  --step SECONDS         physics and control step (default %g s)\n"
-    "  --iterations N         0: ODE's direct solver dWorldStep; N > 0: QuickStep with N\n"
+    "  --duration SECONDS     simulated walking time after START, 0..%g (default %g s)\n"
+    "  --settle SECONDS       standing time before START is sent, 0.2..60 (default %g s)\n"
+    "  --seed N               random seed, 0..%llu, for ODE and --inject (default %lu);\n"
+    "                         same arguments + seed = same log\n"
+    "  --step SECONDS         physics and control step, 0.0001..0.01 (default %g s)\n"
+    "  --iterations N         0: ODE's direct solver dWorldStep; N = 1..1000: QuickStep with N\n"
     "                         iterations (faster, see docs/simulator.md \"Solver\") (default %d)\n"
     "  --realtime             pace the simulation to the wall clock (default off: as fast as\n"
     "                         possible); implied for --role controller|plant\n"
@@ -58,7 +60,8 @@ static void print_help(void)
     "\n",
     sim_machine_default_path, SIM_DEFAULT_GAIT, sim_ctrl_name(SIM_DEFAULT_CONTROLLER),
     SIM_DEFAULT_CYCLE_S, SIM_DEFAULT_SPEED_SCALE, sim_machine_default_path,
-    SIM_DEFAULT_DURATION_S, SIM_DEFAULT_SETTLE_S, SIM_DEFAULT_SEED, SIM_DEFAULT_STEP_S,
+    SIM_MAX_DURATION_S, SIM_DEFAULT_DURATION_S, SIM_DEFAULT_SETTLE_S, SIM_MAX_SEED,
+    SIM_DEFAULT_SEED, SIM_DEFAULT_STEP_S,
     SIM_DEFAULT_ITERATIONS);
     printf(
     "bus:\n"
@@ -75,16 +78,40 @@ static void print_help(void)
     "                         only the machine and its leg nodes (needs --can; start the\n"
     "                         plant first, with the same --gait/--cycle-time) (default both)\n"
     "\n"
+    "fault injection (repeatable; docs/simulator.md \"Fault injection\"):\n"
+    "  --inject SPEC          SPEC = KIND:PARAM,...@T or ...@T1..T2 (simulation seconds,\n"
+    "                         0..%g, the clock of the log and of the faults' t_s; active from\n"
+    "                         T to the end, or from T1 until T2):\n"
+    "      stuck:leg=N,signal=S,value=0|1   a sensed input of leg N stuck; S one of h1 h2 h3\n"
+    "                                       contact knee_raised knee_lowered\n"
+    "      silent:node=legN|controller      the node's frames are lost (it does not know)\n"
+    "      busoff:node=legN|controller      the node is bus-off: sends refused, receives nothing\n"
+    "      drop:rate=R                      each frame lost with probability R (0..1)\n"
+    "      garbage:rate=R                   after each frame, a random frame with probability R\n"
+    "      delay:node=legN|controller,ms=M  the node's frames arrive M ms late (1..%g)\n"
+    "      slow:leg=N,joint=hip|knee,scale=S  that joint's speeds times S (0.01..1)\n"
+    "      jam:leg=N,joint=hip|knee         that joint stops where it is\n"
+    "                         random draws are seeded from --seed: same arguments, same log;\n"
+    "                         the summary lists each injection with its first fault, the delay\n"
+    "                         to it and to the safe state (\"injections\")\n"
+    "\n"
     "output:\n"
     "  --json                 print the summary as one JSON object; an error as\n"
     "                         {\"error\": MESSAGE}\n"
     "  --no-progress          no live progress line (it is shown only when stderr is a TTY)\n"
     "  -h, --help             this help\n"
     "\n"
+    "Files: --log and --trace are written to FILE.tmp.XXXXXX beside FILE and renamed to FILE\n"
+    "when the run ends; after an error FILE is left untouched (an existing FILE that is not\n"
+    "a regular file, e.g. /dev/stdout, is written directly).\n"
+    "\n"
     "Exit status: 0 run completed (even if the machine fell: see the summary), 1 runtime error\n"
-    "(e.g. no SocketCAN), 2 usage error (bad option, unknown gait, bad gait or machine file),\n"
-    "3 firmware assertion.  docs/simulator.md describes the model, the bus and the summary.\n",
-    (unsigned long long)SIM_MAX_LOG_EPOCH_S, (unsigned long long)SIM_DEFAULT_LOG_EPOCH_S);
+    "(e.g. no SocketCAN, a failed write), 2 usage error (bad option, unknown gait, bad gait or\n"
+    "machine file, bad --inject), 3 firmware assertion, 130/143 stopped by SIGINT/SIGTERM\n"
+    "(the log is complete up to the stop, the summary is printed).  docs/simulator.md\n"
+    "describes the model, the bus and the summary.\n",
+    (unsigned long long)SIM_MAX_LOG_EPOCH_S, (unsigned long long)SIM_DEFAULT_LOG_EPOCH_S,
+    SIM_INJECT_MAX_T_S, SIM_INJECT_MAX_DELAY_MS);
 }
 
 void sim_usage_error(const char *fmt, ...)
@@ -166,6 +193,13 @@ void sim_cli_speed_scale(sim_options *o, int legs)
     }
 }
 
+/* A separate value that is an option: "--x" or "-x" (a letter), not a number like "-5". */
+static bool looks_like_option(const char *v)
+{
+    return v[0] == '-' && (v[1] == '-' || (v[1] >= 'a' && v[1] <= 'z') ||
+                           (v[1] >= 'A' && v[1] <= 'Z'));
+}
+
 void sim_cli_parse(int argc, char **argv, sim_options *o)
 {
     memset(o, 0, sizeof *o);
@@ -209,6 +243,11 @@ void sim_cli_parse(int argc, char **argv, sim_options *o)
                 sim_usage_error("%s needs a value", name);                                \
             }                                                                             \
             val = argv[++i];                                                              \
+            if (looks_like_option(val)) {                                                 \
+                sim_usage_error("%s needs a value, got the option '%s' (write %s=VALUE for " \
+                                "a value that starts with '-')",                          \
+                                name, val, name);                                         \
+            }                                                                             \
         }                                                                                 \
     } while (0)
         if (strcmp(name, "-h") == 0 || strcmp(name, "--help") == 0) {
@@ -238,7 +277,7 @@ void sim_cli_parse(int argc, char **argv, sim_options *o)
             }
         } else if (strcmp(name, "--duration") == 0) {
             NEED_VALUE();
-            o->duration_s = parse_seconds(name, val, 0.0, 1e6);
+            o->duration_s = parse_seconds(name, val, 0.0, SIM_MAX_DURATION_S);
         } else if (strcmp(name, "--settle") == 0) {
             NEED_VALUE();
             o->settle_s = parse_seconds(name, val, 0.2, 60.0);
@@ -253,9 +292,12 @@ void sim_cli_parse(int argc, char **argv, sim_options *o)
             NEED_VALUE();
             char *end = NULL;
             errno = 0;
+            /* digits only: strtoull would skip leading spaces and wrap " -5" round */
             unsigned long long s = strtoull(val, &end, 10);
-            if (end == val || *end != '\0' || errno != 0 || val[0] == '-') {
-                sim_usage_error("--seed: '%s' is not a non-negative integer", val);
+            if (!(val[0] >= '0' && val[0] <= '9') || *end != '\0' || errno != 0 ||
+                s > SIM_MAX_SEED) {
+                sim_usage_error("--seed: '%s' is not a whole number 0..%llu", val,
+                                (unsigned long long)SIM_MAX_SEED);
             }
             o->seed = (unsigned long)s;
         } else if (strcmp(name, "--step") == 0) {
@@ -309,6 +351,12 @@ void sim_cli_parse(int argc, char **argv, sim_options *o)
             o->list_gaits = true;
         } else if (strcmp(name, "--bench") == 0 && val == NULL) {
             o->bench = true;
+        } else if (strcmp(name, "--inject") == 0) {
+            NEED_VALUE();
+            if (o->ninject >= SIM_MAX_INJECT_OPTS) {
+                sim_usage_error("--inject: at most %d", SIM_MAX_INJECT_OPTS);
+            }
+            o->inject[o->ninject++] = val; /* parsed once the machine is known (sim_inject.h) */
         } else if (strcmp(name, "--trace") == 0) {
             NEED_VALUE();
             o->trace_path = val;

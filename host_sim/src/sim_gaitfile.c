@@ -245,9 +245,71 @@ static int read_formula(const ctx *c, const cJSON *root, lm_gait *g)
     return 0;
 }
 
+/* cJSON keeps every member of an object, also a repeated name (and GetObjectItem returns the
+ * first): a repeated key is an error naming it, at any depth. */
+static int check_duplicates(const ctx *c, const cJSON *obj)
+{
+    int n = 0;
+    for (const cJSON *a = obj->child; a != NULL; a = a->next) {
+        if (++n > 256) {
+            return fail(c, "more than 256 members in one object: not a gait file");
+        }
+        if (cJSON_IsObject(obj) && a->string != NULL) {
+            for (const cJSON *b = a->next; b != NULL; b = b->next) {
+                if (b->string != NULL && strcmp(a->string, b->string) == 0) {
+                    return fail(c, "key '%s' appears more than once", a->string);
+                }
+            }
+        }
+        if ((cJSON_IsObject(a) || cJSON_IsArray(a)) && check_duplicates(c, a) != 0) {
+            return -1;
+        }
+    }
+    return 0;
+}
+
+static bool same_table(const lm_gait *a, const lm_gait *b)
+{
+    if (a->legs != b->legs || a->rows != b->rows) {
+        return false;
+    }
+    for (unsigned r = 0; r < a->rows; r++) {
+        if (a->row[r] != b->row[r] ||
+            (uint64_t)a->duration[r] * b->duration[0] != (uint64_t)b->duration[r] * a->duration[0]) {
+            return false;
+        }
+    }
+    return true;
+}
+
+/* Both forms given (as `locomata theory convert --json` prints them): they must be the same
+ * gait, else the file contradicts itself. */
+static int check_forms_agree(const ctx *c, const cJSON *root, const lm_gait *from_matrix)
+{
+    lm_gait f, cf, cm;
+    if (read_formula(c, root, &f) != 0) {
+        return -1;
+    }
+    if (lm_gait_canonicalize(from_matrix, &cm) != LM_OK || lm_gait_canonicalize(&f, &cf) != LM_OK ||
+        !same_table(&cm, &cf)) {
+        return fail(c, "fields 'matrix'/'durations' and 'beta'/'phi' describe different gaits "
+                       "(give one form, or both of the same gait)");
+    }
+    return 0;
+}
+
 int sim_gaitfile_read(const char *path, lm_gait *out, char *err, size_t err_size)
 {
+    return sim_gaitfile_read_ticks(path, out, NULL, err, err_size);
+}
+
+int sim_gaitfile_read_ticks(const char *path, lm_gait *out, const char **ticks_field, char *err,
+                            size_t err_size)
+{
     ctx c = {path, err, err_size};
+    if (ticks_field != NULL) {
+        *ticks_field = "durations";
+    }
     FILE *fp = fopen(path, "rb");
     if (fp == NULL) {
         return fail(&c, "cannot open: %s", strerror(errno));
@@ -294,10 +356,19 @@ int sim_gaitfile_read(const char *path, lm_gait *out, char *err, size_t err_size
     int rc;
     if (!cJSON_IsObject(root)) {
         rc = fail(&c, "expected a JSON object with 'matrix'/'durations' or 'beta'/'phi'");
+    } else if (check_duplicates(&c, root) != 0) {
+        rc = -1;
     } else if (cJSON_GetObjectItemCaseSensitive(root, "matrix") != NULL) {
         rc = read_matrix(&c, root, out);
+        if (rc == 0 && cJSON_GetObjectItemCaseSensitive(root, "beta") != NULL) {
+            rc = check_forms_agree(&c, root, out);
+        }
     } else if (cJSON_GetObjectItemCaseSensitive(root, "beta") != NULL) {
         rc = read_formula(&c, root, out);
+        if (ticks_field != NULL) {
+            *ticks_field = cJSON_GetObjectItemCaseSensitive(root, "tau") != NULL ? "tau"
+                                                                                  : "beta'/'phi";
+        }
     } else {
         rc = fail(&c, "no 'matrix' (with 'durations') and no 'beta' (with 'phi') field");
     }

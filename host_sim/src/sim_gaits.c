@@ -6,10 +6,13 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include <math.h>
+
 #include <cjson/cJSON.h>
 
 #include "locomata/ctrlnode.h"
 #include "locomata/gait_catalog.h"
+#include "locomata/tickgen.h"
 #include "sim_err.h"
 #include "sim_gaitfile.h"
 #include "sim_metrics.h"
@@ -29,12 +32,14 @@ static bool same_gait(const lm_gait *a, const lm_gait *b)
     return true;
 }
 
-void sim_gaits_choose(const char *name, const char *file, int legs, sim_gait_choice *out)
+void sim_gaits_choose(const char *name, const char *file, int legs, double cycle_s,
+                      sim_gait_choice *out)
 {
     memset(out, 0, sizeof *out);
+    const char *ticks_field = NULL;
     if (file != NULL) {
         char err[512];
-        if (sim_gaitfile_read(file, &out->gait, err, sizeof err) != 0) {
+        if (sim_gaitfile_read_ticks(file, &out->gait, &ticks_field, err, sizeof err) != 0) {
             sim_fail(2, "--gait-file %s", err);
         }
         out->id = -1;
@@ -61,6 +66,23 @@ void sim_gaits_choose(const char *name, const char *file, int legs, sim_gait_cho
         out->id = id;
         out->gait = lm_gait_catalog_get((uint8_t)id)->gait;
         out->label = lm_gait_catalog_get((uint8_t)id)->name;
+    }
+    uint64_t ticks = 0;
+    for (unsigned r = 0; r < out->gait.rows; r++) {
+        ticks += out->gait.duration[r];
+    }
+    /* the cycle time goes over CAN in whole ms (sim_operator.c): a tick must last >= 1 us */
+    uint64_t cycle_us = (uint64_t)llround(cycle_s * 1000.0) * 1000u;
+    if (file != NULL && (ticks > cycle_us ||
+                         (out->custom && ticks > LM_TICKGEN_CYCLE_MAX_US / LM_CTRLNODE_DEFAULT_TICK_US))) {
+        sim_fail(2, "--gait-file %s: field '%s': a cycle of %llu ticks is too many for the "
+                    "controller node (a tick must last at least 1 us at --cycle-time %g s, and "
+                    "the node boots with %u us ticks: at most %llu ticks)",
+                 file, ticks_field, (unsigned long long)ticks, cycle_s,
+                 (unsigned)LM_CTRLNODE_DEFAULT_TICK_US,
+                 (unsigned long long)(cycle_us < LM_TICKGEN_CYCLE_MAX_US / LM_CTRLNODE_DEFAULT_TICK_US
+                                          ? cycle_us
+                                          : LM_TICKGEN_CYCLE_MAX_US / LM_CTRLNODE_DEFAULT_TICK_US));
     }
     if ((int)out->gait.legs != legs) {
         sim_fail(2, "gait '%s' has %u legs; the simulated machine has %d", out->label,

@@ -16,11 +16,12 @@ int sim_log_format(char *buf, size_t size, uint64_t t_us, const char *iface, con
                     t_us % 1000000u, iface, (unsigned)f->id, data);
 }
 
-void sim_log_write(FILE *fp, uint64_t t_us, const char *iface, const lm_can_frame *f)
+int sim_log_write(sim_out *out, uint64_t t_us, const char *iface, const lm_can_frame *f)
 {
     char line[96];
     int n = sim_log_format(line, sizeof line, t_us, iface, f);
-    if (n > 0) {
-        fwrite(line, 1, (size_t)n, fp);
+    if (n <= 0 || (size_t)n >= sizeof line) {
+        return -1;
     }
+    return sim_out_line(out, line, (size_t)n);
 }

@@ -149,6 +149,7 @@ void sim_metrics_step(sim_metrics *m, double t_s, const sim_model_obs *obs, doub
     }
     m->last_x = obs->com[0];
     double margin = sim_stability_margin(obs);
+    m->last_margin = margin;
     if (margin < m->min_margin) {
         m->min_margin = margin;
         m->min_margin_t_s = t_s;

@@ -34,6 +34,10 @@ typedef struct {
     dJointFeedback fb[MAX_CONTACTS];
     bool contact;           /* debounced */
     double contact_change_s;/* time the raw state has differed from the debounced one */
+    /* injected faults (sim_model_set_joint_fault): [0] hip, [1] knee */
+    double speed_scale[2];  /* 1 = healthy */
+    bool jammed[2];
+    double jam_rad[2];      /* where the jam holds the joint */
 } sim_leg;
 
 static struct {
@@ -190,6 +194,8 @@ int sim_model_create(const sim_model_config *cfg)
         L->hip_hold = cfg->init_hip_rad[i];
         L->knee_hold = 0.0;
         L->contact = false;
+        L->speed_scale[0] = 1.0;
+        L->speed_scale[1] = 1.0;
     }
     M.created = true;
     return 0;
@@ -205,6 +211,26 @@ void sim_model_set_cmd(int leg, lm_leg_cmd cmd)
         L->knee_hold = dJointGetHingeAngle(L->knee);
     }
     L->cmd = cmd;
+}
+
+void sim_model_set_joint_fault(int leg, int joint, double scale, bool jammed)
+{
+    sim_leg *L = &M.leg[leg];
+    dJointID j = joint == 0 ? L->hip : L->knee;
+    if (jammed && !L->jammed[joint]) {
+        L->jam_rad[joint] = dJointGetHingeAngle(j);
+    }
+    L->jammed[joint] = jammed;
+    L->speed_scale[joint] = scale;
+}
+
+/* A jammed joint: held where the jam caught it (the hold loop of "locked", within the
+ * joint's torque limit), whatever it is commanded. */
+static void jam_hold(const sim_leg *L, int joint)
+{
+    dJointID j = joint == 0 ? L->hip : L->knee;
+    dJointSetHingeParam(j, dParamVel,
+                        -M.p->hold_gain_per_s * (dJointGetHingeAngle(j) - L->jam_rad[joint]));
 }
 
 void sim_model_sense(int leg, lm_leg_feedback *fb)
@@ -399,10 +425,11 @@ static void knee_drive(const sim_leg *L)
         v = -p->hold_gain_per_s * (kn - L->knee_hold);
         break;
     case LM_JOINT_FORWARD:
-        v = approach(kn, p->knee_raised_rad, p->knee_speed_rad_s, p->knee_decel_rad_s2);
+        v = approach(kn, p->knee_raised_rad, p->knee_speed_rad_s * L->speed_scale[1],
+                     p->knee_decel_rad_s2);
         break;
     case LM_JOINT_REARWARD:
-        v = approach(kn, 0.0, -p->knee_speed_rad_s, p->knee_decel_rad_s2);
+        v = approach(kn, 0.0, -p->knee_speed_rad_s * L->speed_scale[1], p->knee_decel_rad_s2);
         break;
     }
     dJointSetHingeParam(L->knee, dParamVel, v);
@@ -424,20 +451,26 @@ void sim_model_step(void)
         L->ext_rate = (ext - L->ext) / M.cfg.step_s;
         set_foot(L, ext);
         /* hip FORWARD decreases the angle (foot forward), REARWARD increases it */
-        drive(L->hip, L->cmd.hip, L->hip_hold, -M.cfg.hip_fwd_speed_rad_s[i],
-              M.cfg.hip_rear_speed_rad_s[i], p->hold_gain_per_s);
+        drive(L->hip, L->cmd.hip, L->hip_hold, -M.cfg.hip_fwd_speed_rad_s[i] * L->speed_scale[0],
+              M.cfg.hip_rear_speed_rad_s[i] * L->speed_scale[0], p->hold_gain_per_s);
         if (L->cmd.hip == LM_JOINT_FORWARD) {
             /* the swing: speeds up at no more than hip_accel_rad_s2 (a gentle start), and comes
              * to rest at hip_rest_rad, just past h1, where the leg node locks it
              * (TRANSFER_LOCKED): so every support stroke starts from the same angle whatever
              * the step (the forward stop is a backstop) */
-            double v = approach(th, p->hip_rest_rad, -M.cfg.hip_fwd_speed_rad_s[i],
+            double v = approach(th, p->hip_rest_rad,
+                                -M.cfg.hip_fwd_speed_rad_s[i] * L->speed_scale[0],
                                 p->hip_decel_rad_s2);
             double vmax = fabs(dJointGetHingeAngleRate(L->hip)) + p->hip_accel_rad_s2 * M.cfg.step_s;
             v = v < -vmax ? -vmax : v;
             dJointSetHingeParam(L->hip, dParamVel, v);
         }
         knee_drive(L);
+        for (int j = 0; j < 2; j++) {
+            if (L->jammed[j]) {
+                jam_hold(L, j);
+            }
+        }
         L->nfb = 0;
         L->sensed = false;
     }

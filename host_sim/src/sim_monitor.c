@@ -5,7 +5,7 @@
 
 #include "sim_log.h"
 
-void sim_monitor_init(sim_monitor *m, sim_bus *bus, int legs, FILE *log, uint64_t log_epoch_us)
+void sim_monitor_init(sim_monitor *m, sim_bus *bus, int legs, sim_out *log, uint64_t log_epoch_us)
 {
     memset(m, 0, sizeof *m);
     m->bus = bus;
@@ -47,8 +47,9 @@ void sim_monitor_drain(sim_monitor *m, uint64_t t_us, bool walking)
             m->frames_walking++;
             m->bits_walking += bits;
         }
-        if (m->log != NULL) {
-            sim_log_write(m->log, m->log_epoch_us + t_us, m->bus->iface, &f);
+        if (m->log != NULL && !m->log_failed &&
+            sim_log_write(m->log, m->log_epoch_us + t_us, m->bus->iface, &f) != 0) {
+            m->log_failed = true;
         }
         lm_msg msg;
         if (lm_can_decode(&m->codec, &f, &msg) != LM_OK) {
@@ -62,6 +63,7 @@ void sim_monitor_drain(sim_monitor *m, uint64_t t_us, bool walking)
             m->stage = msg.ctrl_status.stage;
             m->cmd_legs = msg.ctrl_status.legs;
             m->cycle_count = msg.ctrl_status.cycle_count;
+            m->status_us = t_us;
             if (msg.ctrl_status.state == LM_CAN_CTRL_RUNNING && !m->running) {
                 m->running = true;
                 m->running_since_s = (double)t_us * 1e-6;
@@ -73,6 +75,8 @@ void sim_monitor_drain(sim_monitor *m, uint64_t t_us, bool walking)
         case LM_MSG_LEG_FB:
             if (msg.node >= 1 && msg.node <= m->legs) {
                 m->legs_seen[msg.node - 1] = true;
+                m->leg_fb[msg.node - 1] = msg.leg_fb;
+                m->leg_fb_us[msg.node - 1] = t_us;
             }
             break;
         case LM_MSG_ACT_CMD:
@@ -86,6 +90,31 @@ void sim_monitor_drain(sim_monitor *m, uint64_t t_us, bool walking)
             break;
         }
     }
+}
+
+bool sim_monitor_safe(const sim_monitor *m, uint64_t t_us)
+{
+    bool ctrl_safe = m->status_frames > 0 && m->ctrl_state == LM_CAN_CTRL_SAFE &&
+                     t_us - m->status_us <= SIM_MONITOR_CTRL_SILENT_US;
+    bool ctrl_silent = m->status_frames == 0 || t_us - m->status_us > SIM_MONITOR_CTRL_SILENT_US;
+    bool all_holding = true;
+    for (int i = 0; i < m->legs; i++) {
+        if (!m->legs_seen[i]) {
+            return false;
+        }
+        const lm_msg_leg_fb *fb = &m->leg_fb[i];
+        bool current = t_us - m->leg_fb_us[i] <= SIM_MONITOR_FB_CURRENT_US;
+        if (current) {
+            if (fb->hip_state != LM_JOINT_LOCKED || fb->knee_state != LM_JOINT_LOCKED ||
+                !fb->fb.knee_lowered) {
+                return false;
+            }
+        } else if (m->act_cmd[i].hip != LM_JOINT_LOCKED || m->act_cmd[i].knee == LM_JOINT_FORWARD) {
+            return false;
+        }
+        all_holding = all_holding && current && fb->holding;
+    }
+    return ctrl_safe || (ctrl_silent && all_holding);
 }
 
 double sim_monitor_bus_load(const sim_monitor *m, double walking_s)

@@ -56,12 +56,27 @@ int sim_nodes_boot_ctrl(sim_nodes *n, uint32_t now_us, uint8_t gait_id, const lm
     return 0;
 }
 
+/* A stuck switch or a broken wire: the firmware reads the stuck value (bit order: h1 h2 h3
+ * contact knee_raised knee_lowered, sim_inject.h's sim_signal). */
+static void stick(lm_leg_feedback *fb, uint8_t mask, uint8_t value)
+{
+    bool *sig[6] = {&fb->h1, &fb->h2, &fb->h3, &fb->contact, &fb->knee_raised, &fb->knee_lowered};
+    for (unsigned s = 0; s < 6u; s++) {
+        if ((mask >> s) & 1u) {
+            *sig[s] = ((value >> s) & 1u) != 0u;
+        }
+    }
+}
+
 void sim_nodes_step_legs(sim_nodes *n, uint32_t now_us, lm_leg_cmd *cmd_out)
 {
     for (int i = 0; i < n->legs; i++) {
         lm_leg_feedback fb;
         lm_leg_cmd cmd;
         sim_model_sense(i, &fb);
+        if (n->stuck_mask[i] != 0) {
+            stick(&fb, n->stuck_mask[i], n->stuck_value[i]);
+        }
         lm_legnode_step(&n->leg[i], now_us, &fb, &cmd);
         sim_model_set_cmd(i, cmd);
         if (cmd_out != NULL) {

@@ -41,6 +41,51 @@ static cJSON *bench_json(const sim_bench_results *b)
     return o;
 }
 
+static cJSON *fault_json(const sim_fault_rec *f)
+{
+    cJSON *x = cJSON_CreateObject();
+    cJSON_AddNumberToObject(x, "t_s", f->t_s);
+    cJSON_AddNumberToObject(x, "node", f->node);
+    cJSON_AddNumberToObject(x, "code", f->code);
+    cJSON_AddStringToObject(x, "name", lm_fault_name((lm_fault_code)f->code));
+    cJSON_AddNumberToObject(x, "leg", f->leg);
+    cJSON_AddNumberToObject(x, "detail", f->detail);
+    cJSON_AddBoolToObject(x, "walking", f->walking);
+    return x;
+}
+
+static void number_or_null(cJSON *o, const char *key, bool have, double x)
+{
+    if (have) {
+        cJSON_AddNumberToObject(o, key, x);
+    } else {
+        cJSON_AddNullToObject(o, key);
+    }
+}
+
+static cJSON *injection_json(const sim_inject_result *x, bool plant)
+{
+    cJSON *o = cJSON_CreateObject();
+    cJSON_AddStringToObject(o, "spec", x->spec);
+    cJSON_AddNumberToObject(o, "t_s", x->t_s);
+    if (x->first_fault != NULL) {
+        cJSON_AddItemToObject(o, "first_fault", fault_json(x->first_fault));
+    } else {
+        cJSON_AddNullToObject(o, "first_fault");
+    }
+    number_or_null(o, "detect_s", x->first_fault != NULL, x->detect_s);
+    number_or_null(o, "safe_s", x->safe, x->safe_s);
+    number_or_null(o, "margin_at_stop_m", x->safe && plant, x->margin_at_stop_m);
+    number_or_null(o, "min_margin_after_m", x->have_min_margin, x->min_margin_after_m);
+    if (plant) {
+        cJSON_AddBoolToObject(o, "fell", x->fell_after);
+    } else {
+        cJSON_AddNullToObject(o, "fell");
+    }
+    number_or_null(o, "fell_s", x->fell_after, x->fell_after_s);
+    return o;
+}
+
 cJSON *sim_report_json(const sim_results *r)
 {
     cJSON *j = cJSON_CreateObject();
@@ -107,16 +152,7 @@ cJSON *sim_report_json(const sim_results *r)
     cJSON_AddNumberToObject(j, "matching_cycles", r->matching_cycles);
     cJSON *fa = cJSON_CreateArray();
     for (unsigned i = 0; i < r->nfaults; i++) {
-        const sim_fault_rec *f = &r->faults[i];
-        cJSON *x = cJSON_CreateObject();
-        cJSON_AddNumberToObject(x, "t_s", f->t_s);
-        cJSON_AddNumberToObject(x, "node", f->node);
-        cJSON_AddNumberToObject(x, "code", f->code);
-        cJSON_AddStringToObject(x, "name", lm_fault_name((lm_fault_code)f->code));
-        cJSON_AddNumberToObject(x, "leg", f->leg);
-        cJSON_AddNumberToObject(x, "detail", f->detail);
-        cJSON_AddBoolToObject(x, "walking", f->walking);
-        cJSON_AddItemToArray(fa, x);
+        cJSON_AddItemToArray(fa, fault_json(&r->faults[i]));
     }
     cJSON_AddItemToObject(j, "faults", fa);
     cJSON_AddNumberToObject(j, "faults_total", r->faults_total);
@@ -127,6 +163,21 @@ cJSON *sim_report_json(const sim_results *r)
         cJSON_AddNullToObject(j, "start_s");
     }
     cJSON_AddNumberToObject(j, "operator_clear_faults", r->operator_clear_faults);
+    if (r->have_plant && r->started) {
+        cJSON_AddNumberToObject(j, "final_stability_margin_m", r->final_margin_m);
+    } else {
+        cJSON_AddNullToObject(j, "final_stability_margin_m");
+    }
+    cJSON *ia = cJSON_CreateArray();
+    for (int i = 0; i < r->ninjections; i++) {
+        cJSON_AddItemToArray(ia, injection_json(&r->injections[i], r->have_plant));
+    }
+    cJSON_AddItemToObject(j, "injections", ia);
+    if (r->interrupted != NULL) {
+        cJSON_AddStringToObject(j, "interrupted", r->interrupted);
+    } else {
+        cJSON_AddNullToObject(j, "interrupted");
+    }
     cJSON *ts = cJSON_CreateObject();
     cJSON_AddNumberToObject(ts, "ode", r->share_ode);
     cJSON_AddNumberToObject(ts, "firmware", r->share_firmware);
@@ -191,6 +242,45 @@ void sim_report_text(const sim_results *r, FILE *fp)
                 (unsigned)f->detail, f->t_s, f->walking ? "" : " before START");
     }
     fprintf(fp, "%s\n", r->nfaults > 8 ? " ..." : "");
+    if (r->ninjections > 0 && r->have_plant && r->started) {
+        fprintf(fp, "  %-28s %+.4f m\n", "stability margin at the end", r->final_margin_m);
+    }
+    for (int i = 0; i < r->ninjections; i++) {
+        const sim_inject_result *x = &r->injections[i];
+        char label[32];
+        snprintf(label, sizeof label, "injection %d", i + 1);
+        fprintf(fp, "  %-28s %s (from %.3f s): ", label, x->spec, x->t_s);
+        if (x->first_fault != NULL) {
+            fprintf(fp, "first fault %s (node %u, leg %u) after %.3f s",
+                    lm_fault_name((lm_fault_code)x->first_fault->code),
+                    (unsigned)x->first_fault->node, (unsigned)x->first_fault->leg, x->detect_s);
+        } else {
+            fprintf(fp, "no fault");
+        }
+        if (x->safe) {
+            fprintf(fp, "; safe state after %.3f s", x->safe_s);
+            if (r->have_plant) {
+                fprintf(fp, ", margin %+.4f m", x->margin_at_stop_m);
+            }
+        } else {
+            fprintf(fp, "; safe state not reached");
+        }
+        if (x->have_min_margin) {
+            fprintf(fp, "; min margin after %+.4f m", x->min_margin_after_m);
+        }
+        if (r->have_plant) {
+            if (x->fell_after) {
+                fprintf(fp, "; FELL %.3f s after", x->fell_after_s);
+            } else {
+                fprintf(fp, "; did not fall");
+            }
+        }
+        fprintf(fp, "\n");
+    }
+    if (r->interrupted != NULL) {
+        fprintf(fp, "  %-28s by %s at t = %.3f s (the summary covers the run up to there)\n",
+                "interrupted", r->interrupted, r->sim_total_s);
+    }
     fprintf(fp, "  %-28s ODE %.0f %%, firmware %.0f %%, bus %.0f %%, other %.0f %%\n", "time share",
             100 * r->share_ode, 100 * r->share_firmware, 100 * r->share_bus, 100 * r->share_other);
     if (r->bench.present) {

@@ -1,35 +1,68 @@
 /* --trace: the model's state and the bus's commands, one CSV row per step. */
 #include "sim_trace.h"
 
+#include <stdarg.h>
+#include <stdio.h>
+
 #include "sim_metrics.h"
 
-void sim_trace_header(FILE *fp, int legs)
+/* A line built piece by piece, written whole. */
+typedef struct {
+    char s[2048];
+    size_t n;
+    bool overflow;
+} line_buf;
+
+static void add(line_buf *b, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
+static void add(line_buf *b, const char *fmt, ...)
 {
-    fputs("t_s,com_x,com_y,torso_z,contacts", fp);
-    for (int i = 1; i <= legs; i++) {
-        fprintf(fp, ",hip%d_rad,knee%d_rad,cmd%d", i, i, i);
+    va_list ap;
+    va_start(ap, fmt);
+    int k = vsnprintf(b->s + b->n, sizeof b->s - b->n, fmt, ap);
+    va_end(ap);
+    if (k < 0 || (size_t)k >= sizeof b->s - b->n) {
+        b->overflow = true;
+        return;
     }
-    fputs(",margin_m,stage", fp);
-    for (int i = 1; i <= legs; i++) {
-        fprintf(fp, ",f%d_n", i);
-    }
-    fputs(",torso_up_z\n", fp);
+    b->n += (size_t)k;
 }
 
-void sim_trace_row(FILE *fp, double t_s, const sim_model_obs *obs, const lm_leg_cmd *act_cmd,
-                   unsigned stage)
+static int emit(sim_out *out, const line_buf *b)
 {
-    fprintf(fp, "%.3f,%.4f,%.4f,%.4f,", t_s, obs->com[0], obs->com[1], obs->torso_pos[2]);
+    return b->overflow ? -1 : sim_out_line(out, b->s, b->n);
+}
+
+int sim_trace_header(sim_out *out, int legs)
+{
+    line_buf b = {.n = 0, .overflow = false};
+    add(&b, "t_s,com_x,com_y,torso_z,contacts");
+    for (int i = 1; i <= legs; i++) {
+        add(&b, ",hip%d_rad,knee%d_rad,cmd%d", i, i, i);
+    }
+    add(&b, ",margin_m,stage");
+    for (int i = 1; i <= legs; i++) {
+        add(&b, ",f%d_n", i);
+    }
+    add(&b, ",torso_up_z\n");
+    return emit(out, &b);
+}
+
+int sim_trace_row(sim_out *out, double t_s, const sim_model_obs *obs, const lm_leg_cmd *act_cmd,
+                  unsigned stage)
+{
+    line_buf b = {.n = 0, .overflow = false};
+    add(&b, "%.3f,%.4f,%.4f,%.4f,", t_s, obs->com[0], obs->com[1], obs->torso_pos[2]);
     for (int i = 0; i < obs->legs; i++) {
-        fputc(obs->contact[i] ? '1' : '0', fp);
+        add(&b, "%c", obs->contact[i] ? '1' : '0');
     }
     for (int i = 0; i < obs->legs; i++) {
-        fprintf(fp, ",%.3f,%.3f,%d%d", obs->hip_rad[i], obs->knee_rad[i], (int)act_cmd[i].hip,
-                (int)act_cmd[i].knee);
+        add(&b, ",%.3f,%.3f,%d%d", obs->hip_rad[i], obs->knee_rad[i], (int)act_cmd[i].hip,
+            (int)act_cmd[i].knee);
     }
-    fprintf(fp, ",%.4f,%u", sim_stability_margin(obs), stage);
+    add(&b, ",%.4f,%u", sim_stability_margin(obs), stage);
     for (int i = 0; i < obs->legs; i++) {
-        fprintf(fp, ",%.1f", obs->foot_force_n[i]);
+        add(&b, ",%.1f", obs->foot_force_n[i]);
     }
-    fprintf(fp, ",%.4f\n", obs->torso_up_z);
+    add(&b, ",%.4f\n", obs->torso_up_z);
+    return emit(out, &b);
 }
