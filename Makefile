@@ -67,7 +67,7 @@ VENV_STAMP := $(VENV)/.locomata-installed
 # (each one of TEST_SUITES below); the host simulator; benchmarks; cleaning.
 .PHONY: all help test tools deps apt venv unity catalog doc-examples \
         firmware firmware-cross unit unit-m0 firmware-m0 pytest scanner-asan lint e2e test-vcan \
-        sim sim-deps bench bench-firmware bench-analyze bench-sim clean distclean
+        sim sim-deps bench bench-firmware bench-analyze bench-sim fault-sweep clean distclean
 
 all: firmware unit ## the firmware's host build and the Unity tests (the default)
 
@@ -361,6 +361,14 @@ bench-analyze: venv ## locomata analyze on a 1,000,000-frame log
 # (docs/simulator.md).
 bench-sim: sim ## host_sim real-time factor and step accuracy
 	@bench/sim.sh
+
+# fault-sweep: a study, not a test (not in make test; e2e runs a sample): bench/fault_sweep.py
+# runs host_sim --inject for every stuck sensed input x value x leg and the other injection
+# kinds on the crawl under each controller, in parallel processes, and writes the table
+# (docs/simulator.md, "Fault sweep").  About 2 minutes on 2 cores.
+fault-sweep: sim venv ## host_sim --inject over every single fault on the crawl: build/fault-sweep.md, .json
+	$(VENV)/bin/python bench/fault_sweep.py --markdown $(BUILD)/fault-sweep.md \
+	    --json $(BUILD)/fault-sweep.json
 
 # ---------------------------------------------------------------------------
 # The one test command: every suite runs even if an earlier one fails, then a
