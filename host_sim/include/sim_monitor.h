@@ -77,12 +77,14 @@ void sim_monitor_drain(sim_monitor *m, uint64_t t_us, bool walking);
  * The machine is in its safe state, as far as the frames on the bus say, at t_us:
  *  1. the controller's latest CTRL_STATUS says SAFE, or (no CTRL_STATUS for
  *     SIM_MONITOR_CTRL_SILENT_US) every leg's latest LEG_FB has its `holding` bit set; and
- *  2. every leg is at rest with its foot lowered: a leg whose LEG_FB is current (seen within
- *     SIM_MONITOR_FB_CURRENT_US) reports hip and knee applied LOCKED and knee_lowered (leg.h:
- *     "foot lowered"; not `contact`: a foot lowered at the start of its support may still be
- *     held a few mm up by the plant's foot cam, docs/simulator.md); a leg whose LEG_FB has
- *     stopped was last sent an ACT_CMD with the hip LOCKED and the knee not FORWARD (its own
- *     report is missing: the command is what the bus shows).
+ *  2. every leg has its hip locked and its foot down: a leg whose LEG_FB is current (seen
+ *     within SIM_MONITOR_FB_CURRENT_US) reports the hip applied LOCKED, the knee not FORWARD
+ *     (locked, or lowering: the safe command drives a knee rearward until knee_lowered) and
+ *     the foot down by either of its sensors, contact or knee_lowered (a foot lowered at the
+ *     start of its support may be held a few mm up by the plant's foot cam; a loaded knee
+ *     may stay a few mrad short of its lowered switch); a leg whose LEG_FB has stopped was
+ *     last sent an ACT_CMD with the hip LOCKED and the knee not FORWARD (its own report is
+ *     missing: the command is what the bus shows).
  */
 bool sim_monitor_safe(const sim_monitor *m, uint64_t t_us);
 

@@ -17,6 +17,8 @@
  *   sim_bus      the bus (in-process or SocketCAN) and the HAL
  *
  * One simulation step (role both), at simulation time t:
+ *   0. with --inject: the injections active at t are applied (stuck inputs, port and bus
+ *      faults, joint faults) and delayed frames that are due go onto the bus;
  *   1. each leg node: read its sensors from the model, lm_legnode_step(), drive the joints
  *      with what it returns;
  *   2. the controller node steps;
@@ -25,7 +27,9 @@
  *      controller report "running";
  *   4. ODE advances by one step;
  *   5. the bus monitor is drained;
- *   6. metrics (and the trace) are recorded.
+ *   6. metrics (and the trace) are recorded; with --inject, the safe state and the margin
+ *      since each injection.
+ * SIGINT/SIGTERM end the loop after the step in progress (the summary is printed).
  * Nodes learn about each other only through frames: the leg nodes see ACT_CMD, the
  * controller sees LEG_FB and HEARTBEAT.  The metrics read the model directly, but nothing
  * they compute flows back into a node.

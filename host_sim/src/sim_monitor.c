@@ -105,8 +105,8 @@ bool sim_monitor_safe(const sim_monitor *m, uint64_t t_us)
         const lm_msg_leg_fb *fb = &m->leg_fb[i];
         bool current = t_us - m->leg_fb_us[i] <= SIM_MONITOR_FB_CURRENT_US;
         if (current) {
-            if (fb->hip_state != LM_JOINT_LOCKED || fb->knee_state != LM_JOINT_LOCKED ||
-                !fb->fb.knee_lowered) {
+            if (fb->hip_state != LM_JOINT_LOCKED || fb->knee_state == LM_JOINT_FORWARD ||
+                !(fb->fb.contact || fb->fb.knee_lowered)) {
                 return false;
             }
         } else if (m->act_cmd[i].hip != LM_JOINT_LOCKED || m->act_cmd[i].knee == LM_JOINT_FORWARD) {
