@@ -670,6 +670,9 @@ int main(int argc, char **argv)
     sim_cli_parse(argc, argv, &R.opt);
     if (R.opt.list_gaits) {
         sim_gaits_list(R.opt.json);
+        if (fflush(stdout) != 0 || ferror(stdout)) {
+            sim_fail(1, "--list-gaits: stdout could not be written: %s", strerror(errno));
+        }
         return 0;
     }
     catch_signals();

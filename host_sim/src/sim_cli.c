@@ -252,6 +252,10 @@ void sim_cli_parse(int argc, char **argv, sim_options *o)
     } while (0)
         if (strcmp(name, "-h") == 0 || strcmp(name, "--help") == 0) {
             print_help();
+            if (fflush(stdout) != 0 || ferror(stdout)) {
+                sim_err("--help: stdout could not be written: %s", strerror(errno));
+                exit(1);
+            }
             exit(0);
         } else if (strcmp(name, "--gait") == 0) {
             NEED_VALUE();

@@ -102,6 +102,23 @@ def test_a_full_stdout_is_a_runtime_error() -> None:
     assert "the summary could not be written to stdout" in proc.stderr
 
 
+@pytest.mark.parametrize(
+    "args", [["--help"], ["--list-gaits"], ["--list-gaits", "--json"]]
+)
+def test_help_and_the_gait_list_check_their_writes(args: list[str]) -> None:
+    with open("/dev/full", "w") as full:
+        proc = subprocess.run(
+            [str(built()), *args],
+            stdout=full,
+            stderr=subprocess.PIPE,
+            text=True,
+            check=False,
+            timeout=60,
+        )
+    assert proc.returncode == 1
+    assert "stdout could not be written: No space left on device" in proc.stderr
+
+
 def test_a_directory_is_not_a_log(tmp_path: Path) -> None:
     proc = run("--duration", "1", "--log", str(tmp_path))
     assert proc.returncode == 2
@@ -151,8 +168,10 @@ def test_a_signal_stops_the_run_with_a_whole_log_and_the_summary(
     assert text.endswith("\n")
     lines = text.splitlines()
     assert len(lines) == s["frames"]  # every frame the run saw, none lost
-    last = float(lines[-1].split()[0][1:-1]) - 1700000000
-    assert last == pytest.approx(s["sim_total_s"], abs=0.005)
+    sec, usec = lines[-1].split()[0][1:-1].split(".")
+    last = (int(sec) - 1700000000) + int(usec) * 1e-6
+    # the log runs up to the stop (a frame goes out at least every 40 ms)
+    assert s["sim_total_s"] - 0.041 <= last <= s["sim_total_s"] + 1e-9
     # analyze reads it (no half line)
     a = subprocess.run(
         [str(ROOT / ".venv" / "bin" / "locomata"), "analyze", "--json", str(log)],
@@ -166,12 +185,22 @@ def test_a_signal_stops_the_run_with_a_whole_log_and_the_summary(
 
 def test_the_text_summary_says_it_was_interrupted(tmp_path: Path) -> None:
     p = subprocess.Popen(
-        [str(built()), "--no-progress", "--duration", "3600"],
+        [
+            str(built()),
+            "--no-progress",
+            "--duration",
+            "3600",
+            "--log",
+            str(tmp_path / "x.log"),
+        ],
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
     )
-    time.sleep(1.0)
+    # the temporary log exists once host_sim is set up (its handlers are installed before)
+    deadline = time.monotonic() + 60
+    while time.monotonic() < deadline and not list(tmp_path.iterdir()):
+        time.sleep(0.05)
     p.send_signal(signal.SIGTERM)
     out, _ = p.communicate(timeout=60)
     assert p.returncode == 143
