@@ -101,6 +101,8 @@ typedef struct {
     const sim_inject_result *injections;
     int ninjections;
     double final_margin_m;       /**< the stability margin at the end of the run (plant) */
+    /* frames the injected bus faults touched (sim_bus.h) */
+    uint32_t inj_lost, inj_dropped, inj_garbage, inj_delayed, inj_delay_overflow;
     const char *interrupted;     /**< "SIGINT"/"SIGTERM": the run was stopped early, or NULL */
 } sim_results;
 

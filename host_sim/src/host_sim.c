@@ -311,6 +311,11 @@ static void collect_results(const sim_run *R, sim_results *r)
     r->injections = R->inj_res;
     r->ninjections = R->ninj;
     r->final_margin_m = R->have_plant && R->started ? M->last_margin : 0.0;
+    r->inj_lost = R->bus.inj_lost;
+    r->inj_dropped = R->bus.inj_dropped;
+    r->inj_garbage = R->bus.inj_garbage;
+    r->inj_delayed = R->bus.inj_delayed;
+    r->inj_delay_overflow = R->bus.inj_delay_overflow;
     r->interrupted = R->interrupted == SIGINT    ? "SIGINT"
                      : R->interrupted == SIGTERM ? "SIGTERM"
                                                  : NULL;

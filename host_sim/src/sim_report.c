@@ -173,6 +173,13 @@ cJSON *sim_report_json(const sim_results *r)
         cJSON_AddItemToArray(ia, injection_json(&r->injections[i], r->have_plant));
     }
     cJSON_AddItemToObject(j, "injections", ia);
+    cJSON *fr = cJSON_CreateObject();
+    cJSON_AddNumberToObject(fr, "lost", r->inj_lost);
+    cJSON_AddNumberToObject(fr, "dropped", r->inj_dropped);
+    cJSON_AddNumberToObject(fr, "garbage", r->inj_garbage);
+    cJSON_AddNumberToObject(fr, "delayed", r->inj_delayed);
+    cJSON_AddNumberToObject(fr, "delay_overflow", r->inj_delay_overflow);
+    cJSON_AddItemToObject(j, "injected_frames", fr);
     if (r->interrupted != NULL) {
         cJSON_AddStringToObject(j, "interrupted", r->interrupted);
     } else {

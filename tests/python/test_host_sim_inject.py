@@ -136,6 +136,7 @@ def test_a_healthy_run_lists_no_injections() -> None:
     s = summary("--duration", "1")
     assert s["injections"] == []
     assert s["interrupted"] is None
+    assert set(s["injected_frames"].values()) == {0}
     assert isinstance(s["final_stability_margin_m"], float)
 
 
@@ -285,6 +286,23 @@ def test_garbage_puts_random_frames_on_the_bus(tmp_path: Path) -> None:
     # frames after 1 s: about a quarter more (some of the random ids happen to be real ones)
     assert n_b > n_a
     assert len(extra) > 0.1 * (n_b - n_a)
+
+
+def test_the_rates_are_what_was_asked() -> None:
+    s = summary(
+        "--duration",
+        "20",
+        "--inject",
+        "drop:rate=0.1@0",
+        "--inject",
+        "garbage:rate=0.05@0",
+    )
+    n = (
+        s["frames"] - s["injected_frames"]["garbage"]
+    )  # frames the nodes put on the bus...
+    sent = n + s["injected_frames"]["dropped"]  # ...before the drops
+    assert s["injected_frames"]["dropped"] / sent == pytest.approx(0.1, abs=0.01)
+    assert s["injected_frames"]["garbage"] / n == pytest.approx(0.05, abs=0.01)
 
 
 def test_drop_loses_frames(tmp_path: Path) -> None:
