@@ -297,7 +297,7 @@ SIM_CFLAGS := $(CSTD) $(WARN) -O2 -g -Ihost_sim/include $(FW_INC)
 SIM_LIBS   := -lode -lcjson -lm
 
 sim: sim-deps $(BUILD)/host_sim/host_sim ## build host_sim/host_sim
-	@cp $(BUILD)/host_sim/host_sim host_sim/host_sim
+	@cp $(BUILD)/host_sim/host_sim host_sim/host_sim.tmp && mv -f host_sim/host_sim.tmp host_sim/host_sim
 sim-deps: ## the Debian packages host_sim needs
 	@scripts/ensure-apt.sh $(APT_HOST) $(APT_SIM)
 $(BUILD)/host_sim/%.o: host_sim/src/%.c $(SIM_HDRS) $(FW_HDRS)

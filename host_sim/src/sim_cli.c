@@ -269,19 +269,18 @@ void sim_cli_parse(int argc, char **argv, sim_options *o)
             o->gait_file = val;
         } else if (strcmp(name, "--controller") == 0) {
             NEED_VALUE();
-            if (strcmp(val, "sync") == 0) {
-                o->controller = LM_CTRL_SYNC;
-            } else if (strcmp(val, "combinational") == 0) {
-                o->controller = LM_CTRL_COMBINATIONAL;
-            } else if (strcmp(val, "async") == 0) {
-                o->controller = LM_CTRL_ASYNC;
-            } else if (strcmp(val, "async_robust") == 0) {
-                o->controller = LM_CTRL_ASYNC_ROBUST;
-            } else {
+            /* every kind the firmware has, by the name sim_ctrl_name() gives it */
+            unsigned k = 0;
+            while (k < (unsigned)LM_CTRL_KIND_COUNT &&
+                   strcmp(val, sim_ctrl_name((lm_ctrl_kind)k)) != 0) {
+                k++;
+            }
+            if (k == (unsigned)LM_CTRL_KIND_COUNT) {
                 sim_usage_error("--controller: '%s' is not one of sync, combinational, async, "
                                 "async_robust",
                                 val);
             }
+            o->controller = (lm_ctrl_kind)k;
         } else if (strcmp(name, "--duration") == 0) {
             NEED_VALUE();
             o->duration_s = parse_seconds(name, val, 0.0, SIM_MAX_DURATION_S);

@@ -1,5 +1,6 @@
 #define _POSIX_C_SOURCE 200809L
 #include "sim_gaitfile.h"
+#include "sim_jsonfile.h"
 
 #include <errno.h>
 #include <limits.h>
@@ -11,24 +12,10 @@
 
 #include <cjson/cJSON.h>
 
-typedef struct {
-    const char *path;
-    char *err;
-    size_t size;
-} ctx;
+typedef sim_jsonfile_ctx ctx;
 
-static int fail(const ctx *c, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
-static int fail(const ctx *c, const char *fmt, ...)
-{
-    va_list ap;
-    va_start(ap, fmt);
-    int n = snprintf(c->err, c->size, "%s: ", c->path);
-    if (n > 0 && (size_t)n < c->size) {
-        vsnprintf(c->err + n, c->size - (size_t)n, fmt, ap);
-    }
-    va_end(ap);
-    return -1;
-}
+/** Largest gait file read, bytes. */
+#define SIM_GAITFILE_MAX_FILE (1u << 24)
 
 static uint64_t gcd(uint64_t a, uint64_t b)
 {
@@ -47,7 +34,7 @@ static int get_frac(const ctx *c, const cJSON *v, const char *field, int idx, ui
     if (cJSON_IsNumber(v)) {
         double d = v->valuedouble;
         if (d < 0 || d > 1e9 || floor(d) != d) {
-            return fail(c, "field '%s'[%d]: %g is not a whole number >= 0 (write fractions as "
+            return sim_jsonfile_fail(c, "field '%s'[%d]: %g is not a whole number >= 0 (write fractions as "
                            "\"p/q\" strings)",
                         field, idx, d);
         }
@@ -56,33 +43,33 @@ static int get_frac(const ctx *c, const cJSON *v, const char *field, int idx, ui
         return 0;
     }
     if (!cJSON_IsString(v)) {
-        return fail(c, "field '%s'[%d]: expected a number or a \"p/q\" string", field, idx);
+        return sim_jsonfile_fail(c, "field '%s'[%d]: expected a number or a \"p/q\" string", field, idx);
     }
     const char *s = v->valuestring;
     char *end = NULL;
     errno = 0;
     if (s[0] == '-' || s[0] == '+' || s[0] == ' ') {
-        return fail(c, "field '%s'[%d]: '%s' is not a fraction p/q with p, q >= 0", field, idx, s);
+        return sim_jsonfile_fail(c, "field '%s'[%d]: '%s' is not a fraction p/q with p, q >= 0", field, idx, s);
     }
     unsigned long long p = strtoull(s, &end, 10), q = 1;
     if (end == s || errno != 0 || p > 1000000000ull) {
-        return fail(c, "field '%s'[%d]: '%s' is not a fraction p/q", field, idx, s);
+        return sim_jsonfile_fail(c, "field '%s'[%d]: '%s' is not a fraction p/q", field, idx, s);
     }
     if (*end == '/') {
         const char *qs = end + 1;
         if (*qs == '-' || *qs == '+' || *qs == ' ') {
-            return fail(c, "field '%s'[%d]: '%s' is not a fraction p/q", field, idx, s);
+            return sim_jsonfile_fail(c, "field '%s'[%d]: '%s' is not a fraction p/q", field, idx, s);
         }
         q = strtoull(qs, &end, 10);
         if (end == qs || errno != 0 || q > 1000000000ull) {
-            return fail(c, "field '%s'[%d]: '%s' is not a fraction p/q", field, idx, s);
+            return sim_jsonfile_fail(c, "field '%s'[%d]: '%s' is not a fraction p/q", field, idx, s);
         }
         if (q == 0) {
-            return fail(c, "field '%s'[%d]: '%s' has a zero denominator", field, idx, s);
+            return sim_jsonfile_fail(c, "field '%s'[%d]: '%s' has a zero denominator", field, idx, s);
         }
     }
     if (*end != '\0') {
-        return fail(c, "field '%s'[%d]: '%s' is not a fraction p/q", field, idx, s);
+        return sim_jsonfile_fail(c, "field '%s'[%d]: '%s' is not a fraction p/q", field, idx, s);
     }
     uint64_t g = gcd(p, q);
     *num = p / (g ? g : 1);
@@ -90,32 +77,23 @@ static int get_frac(const ctx *c, const cJSON *v, const char *field, int idx, ui
     return 0;
 }
 
-static int line_of(const char *text, const char *at)
-{
-    int line = 1;
-    for (const char *p = text; p < at && *p; p++) {
-        line += *p == '\n';
-    }
-    return line;
-}
-
 static int read_matrix(const ctx *c, const cJSON *root, lm_gait *g)
 {
     const cJSON *m = cJSON_GetObjectItemCaseSensitive(root, "matrix");
     const cJSON *d = cJSON_GetObjectItemCaseSensitive(root, "durations");
     if (!cJSON_IsArray(m)) {
-        return fail(c, "field 'matrix': expected a list of row strings like \"0001\"");
+        return sim_jsonfile_fail(c, "field 'matrix': expected a list of row strings like \"0001\"");
     }
     if (!cJSON_IsArray(d)) {
-        return fail(c, "field 'durations': missing or not a list (one duration per row of "
+        return sim_jsonfile_fail(c, "field 'durations': missing or not a list (one duration per row of "
                        "'matrix')");
     }
     int rows = cJSON_GetArraySize(m);
     if (rows < 1 || rows > (int)LM_GAIT_MAX_ROWS) {
-        return fail(c, "field 'matrix': %d rows (a gait has 1..%u rows)", rows, LM_GAIT_MAX_ROWS);
+        return sim_jsonfile_fail(c, "field 'matrix': %d rows (a gait has 1..%u rows)", rows, LM_GAIT_MAX_ROWS);
     }
     if (cJSON_GetArraySize(d) != rows) {
-        return fail(c, "field 'durations': %d entries for %d rows of 'matrix'",
+        return sim_jsonfile_fail(c, "field 'durations': %d entries for %d rows of 'matrix'",
                     cJSON_GetArraySize(d), rows);
     }
     memset(g, 0, sizeof *g);
@@ -123,24 +101,24 @@ static int read_matrix(const ctx *c, const cJSON *root, lm_gait *g)
     for (int r = 0; r < rows; r++) {
         const cJSON *row = cJSON_GetArrayItem(m, r);
         if (!cJSON_IsString(row)) {
-            return fail(c, "field 'matrix'[%d]: expected a string of '0'/'1'", r);
+            return sim_jsonfile_fail(c, "field 'matrix'[%d]: expected a string of '0'/'1'", r);
         }
         size_t n = strlen(row->valuestring);
         if (r == 0) {
             legs = n;
             if (legs < 1 || legs > LM_GAIT_MAX_LEGS) {
-                return fail(c, "field 'matrix'[0]: '%s' has %zu legs (1..%u)", row->valuestring,
+                return sim_jsonfile_fail(c, "field 'matrix'[0]: '%s' has %zu legs (1..%u)", row->valuestring,
                             n, LM_GAIT_MAX_LEGS);
             }
         } else if (n != legs) {
-            return fail(c, "field 'matrix'[%d]: '%s' has %zu characters, row 0 has %zu", r,
+            return sim_jsonfile_fail(c, "field 'matrix'[%d]: '%s' has %zu characters, row 0 has %zu", r,
                         row->valuestring, n, legs);
         }
         lm_row bits = 0;
         for (size_t i = 0; i < n; i++) {
             char ch = row->valuestring[i];
             if (ch != '0' && ch != '1') {
-                return fail(c, "field 'matrix'[%d]: '%s': character %zu is '%c', not '0' or '1'",
+                return sim_jsonfile_fail(c, "field 'matrix'[%d]: '%s': character %zu is '%c', not '0' or '1'",
                             r, row->valuestring, i + 1, ch);
             }
             if (ch == '1') {
@@ -158,17 +136,17 @@ static int read_matrix(const ctx *c, const cJSON *root, lm_gait *g)
             return -1;
         }
         if (num[r] == 0) {
-            return fail(c, "field 'durations'[%d]: a duration must be > 0 (Definition 5)", r);
+            return sim_jsonfile_fail(c, "field 'durations'[%d]: a duration must be > 0 (Definition 5)", r);
         }
         lcm = lcm / gcd(lcm, den[r]) * den[r];
         if (lcm > 1000000u) {
-            return fail(c, "field 'durations': denominators too large to express in ticks");
+            return sim_jsonfile_fail(c, "field 'durations': denominators too large to express in ticks");
         }
     }
     for (int r = 0; r < rows; r++) {
         uint64_t t = num[r] * (lcm / den[r]);
         if (t > UINT32_MAX / LM_GAIT_MAX_ROWS) {
-            return fail(c, "field 'durations'[%d]: too large", r);
+            return sim_jsonfile_fail(c, "field 'durations'[%d]: too large", r);
         }
         g->duration[r] = (uint32_t)t;
     }
@@ -181,14 +159,14 @@ static int read_formula(const ctx *c, const cJSON *root, lm_gait *g)
     const cJSON *p = cJSON_GetObjectItemCaseSensitive(root, "phi");
     const cJSON *t = cJSON_GetObjectItemCaseSensitive(root, "tau");
     if (!cJSON_IsArray(b)) {
-        return fail(c, "field 'beta': expected a list of duty factors like \"11/12\"");
+        return sim_jsonfile_fail(c, "field 'beta': expected a list of duty factors like \"11/12\"");
     }
     int k = cJSON_GetArraySize(b);
     if (k < 1 || k > (int)LM_GAIT_MAX_LEGS) {
-        return fail(c, "field 'beta': %d legs (1..%u)", k, LM_GAIT_MAX_LEGS);
+        return sim_jsonfile_fail(c, "field 'beta': %d legs (1..%u)", k, LM_GAIT_MAX_LEGS);
     }
     if (!cJSON_IsArray(p) || cJSON_GetArraySize(p) != k - 1) {
-        return fail(c, "field 'phi': expected a list of %d phases (phi_2..phi_%d)", k - 1, k);
+        return sim_jsonfile_fail(c, "field 'phi': expected a list of %d phases (phi_2..phi_%d)", k - 1, k);
     }
     lm_formula f;
     memset(&f, 0, sizeof f);
@@ -203,11 +181,11 @@ static int read_formula(const ctx *c, const cJSON *root, lm_gait *g)
             return -1;
         }
         if (is_beta && (n == 0 || n >= d)) {
-            return fail(c, "field 'beta'[%d]: %llu/%llu is outside (0, 1)", idx,
+            return sim_jsonfile_fail(c, "field 'beta'[%d]: %llu/%llu is outside (0, 1)", idx,
                         (unsigned long long)n, (unsigned long long)d);
         }
         if (!is_beta && n >= d) {
-            return fail(c, "field 'phi'[%d]: %llu/%llu is outside [0, 1)", idx,
+            return sim_jsonfile_fail(c, "field 'phi'[%d]: %llu/%llu is outside [0, 1)", idx,
                         (unsigned long long)n, (unsigned long long)d);
         }
         lm_frac fr = {(uint32_t)n, (uint32_t)d};
@@ -218,7 +196,7 @@ static int read_formula(const ctx *c, const cJSON *root, lm_gait *g)
         }
         lcm = lcm / gcd(lcm, d) * d;
         if (lcm > 1000000u) {
-            return fail(c, "fields 'beta'/'phi': denominators too large to express in ticks");
+            return sim_jsonfile_fail(c, "fields 'beta'/'phi': denominators too large to express in ticks");
         }
     }
     f.phi[0].num = 0;
@@ -230,7 +208,7 @@ static int read_formula(const ctx *c, const cJSON *root, lm_gait *g)
             return -1;
         }
         if (n == 0) {
-            return fail(c, "field 'tau': must be > 0");
+            return sim_jsonfile_fail(c, "field 'tau': must be > 0");
         }
         /* tau in the file fixes the tick count when it is whole and every beta*tau, phi*tau is
          * whole; the cycle time in seconds is --cycle-time's */
@@ -240,30 +218,7 @@ static int read_formula(const ctx *c, const cJSON *root, lm_gait *g)
     }
     lm_err e = lm_gait_from_formula(&f, (uint32_t)tau, g);
     if (e != LM_OK) {
-        return fail(c, "fields 'beta'/'phi'/'tau': not a gait formula: %s", lm_err_name(e));
-    }
-    return 0;
-}
-
-/* cJSON keeps every member of an object, also a repeated name (and GetObjectItem returns the
- * first): a repeated key is an error naming it, at any depth. */
-static int check_duplicates(const ctx *c, const cJSON *obj)
-{
-    int n = 0;
-    for (const cJSON *a = obj->child; a != NULL; a = a->next) {
-        if (++n > 256) {
-            return fail(c, "more than 256 members in one object: not a gait file");
-        }
-        if (cJSON_IsObject(obj) && a->string != NULL) {
-            for (const cJSON *b = a->next; b != NULL; b = b->next) {
-                if (b->string != NULL && strcmp(a->string, b->string) == 0) {
-                    return fail(c, "key '%s' appears more than once", a->string);
-                }
-            }
-        }
-        if ((cJSON_IsObject(a) || cJSON_IsArray(a)) && check_duplicates(c, a) != 0) {
-            return -1;
-        }
+        return sim_jsonfile_fail(c, "fields 'beta'/'phi'/'tau': not a gait formula: %s", lm_err_name(e));
     }
     return 0;
 }
@@ -292,7 +247,7 @@ static int check_forms_agree(const ctx *c, const cJSON *root, const lm_gait *fro
     }
     if (lm_gait_canonicalize(from_matrix, &cm) != LM_OK || lm_gait_canonicalize(&f, &cf) != LM_OK ||
         !same_table(&cm, &cf)) {
-        return fail(c, "fields 'matrix'/'durations' and 'beta'/'phi' describe different gaits "
+        return sim_jsonfile_fail(c, "fields 'matrix'/'durations' and 'beta'/'phi' describe different gaits "
                        "(give one form, or both of the same gait)");
     }
     return 0;
@@ -310,55 +265,19 @@ int sim_gaitfile_read_ticks(const char *path, lm_gait *out, const char **ticks_f
     if (ticks_field != NULL) {
         *ticks_field = "durations";
     }
-    FILE *fp = fopen(path, "rb");
-    if (fp == NULL) {
-        return fail(&c, "cannot open: %s", strerror(errno));
-    }
     char *text = NULL;
-    size_t len = 0, cap = 0;
-    for (;;) {
-        if (len + 4096 + 1 > cap) {
-            cap = cap ? 2 * cap : 8192;
-            if (cap > (1u << 24)) {
-                fclose(fp);
-                free(text);
-                return fail(&c, "file too large for a gait");
-            }
-            char *t = realloc(text, cap);
-            if (t == NULL) {
-                fclose(fp);
-                free(text);
-                return fail(&c, "out of memory");
-            }
-            text = t;
-        }
-        size_t n = fread(text + len, 1, 4096, fp);
-        len += n;
-        if (n < 4096) {
-            break;
-        }
+    if (sim_jsonfile_read(&c, SIM_GAITFILE_MAX_FILE, "a gait file", &text) != 0) {
+        return -1;
     }
-    int rd_err = ferror(fp);
-    fclose(fp);
-    if (rd_err) {
+    cJSON *root = NULL;
+    if (sim_jsonfile_parse(&c, text, 256,
+                           "expected a JSON object with 'matrix'/'durations' or 'beta'/'phi'",
+                           &root) != 0) {
         free(text);
-        return fail(&c, "read error");
-    }
-    text[len] = '\0';
-    const char *end = NULL;
-    cJSON *root = cJSON_ParseWithOpts(text, &end, 1);
-    if (root == NULL) {
-        const char *at = cJSON_GetErrorPtr();
-        int line = at ? line_of(text, at) : 1;
-        free(text);
-        return fail(&c, "line %d: not valid JSON", line);
+        return -1;
     }
     int rc;
-    if (!cJSON_IsObject(root)) {
-        rc = fail(&c, "expected a JSON object with 'matrix'/'durations' or 'beta'/'phi'");
-    } else if (check_duplicates(&c, root) != 0) {
-        rc = -1;
-    } else if (cJSON_GetObjectItemCaseSensitive(root, "matrix") != NULL) {
+    if (cJSON_GetObjectItemCaseSensitive(root, "matrix") != NULL) {
         rc = read_matrix(&c, root, out);
         if (rc == 0 && cJSON_GetObjectItemCaseSensitive(root, "beta") != NULL) {
             rc = check_forms_agree(&c, root, out);
@@ -370,7 +289,7 @@ int sim_gaitfile_read_ticks(const char *path, lm_gait *out, const char **ticks_f
                                                                                   : "beta'/'phi";
         }
     } else {
-        rc = fail(&c, "no 'matrix' (with 'durations') and no 'beta' (with 'phi') field");
+        rc = sim_jsonfile_fail(&c, "no 'matrix' (with 'durations') and no 'beta' (with 'phi') field");
     }
     cJSON_Delete(root);
     free(text);
@@ -381,15 +300,15 @@ int sim_gaitfile_read_ticks(const char *path, lm_gait *out, const char **ticks_f
     lm_err e = lm_gait_validate(out, &w);
     if (e != LM_OK) {
         if (w.leg != 0) {
-            return fail(&c, "not a gait (Definition 3): %s (row %u, leg %u)", lm_err_name(e),
+            return sim_jsonfile_fail(&c, "not a gait (Definition 3): %s (row %u, leg %u)", lm_err_name(e),
                         (unsigned)w.row, (unsigned)w.leg);
         }
-        return fail(&c, "not a gait (Definition 3): %s (row %u)", lm_err_name(e), (unsigned)w.row);
+        return sim_jsonfile_fail(&c, "not a gait (Definition 3): %s (row %u)", lm_err_name(e), (unsigned)w.row);
     }
     lm_gait canon;
     e = lm_gait_canonicalize(out, &canon);
     if (e != LM_OK) {
-        return fail(&c, "cannot put in canonical form: %s", lm_err_name(e));
+        return sim_jsonfile_fail(&c, "cannot put in canonical form: %s", lm_err_name(e));
     }
     *out = canon;
     return 0;

@@ -1,6 +1,7 @@
 /* The machine description: JSON (cJSON) -> sim_machine, every field checked and named. */
 #define _POSIX_C_SOURCE 200809L
 #include "sim_machine.h"
+#include "sim_jsonfile.h"
 
 #include <errno.h>
 #include <math.h>
@@ -21,24 +22,7 @@ const char sim_machine_default_path[] = "machines/quadruped.json";
 /** Largest machine description file read, bytes. */
 #define SIM_MACHINE_MAX_FILE (1u << 20)
 
-typedef struct {
-    const char *path;
-    char *err;
-    size_t size;
-} ctx;
-
-static int fail(const ctx *c, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
-static int fail(const ctx *c, const char *fmt, ...)
-{
-    va_list ap;
-    va_start(ap, fmt);
-    int n = snprintf(c->err, c->size, "%s: ", c->path);
-    if (n > 0 && (size_t)n < c->size) {
-        vsnprintf(c->err + n, c->size - (size_t)n, fmt, ap);
-    }
-    va_end(ap);
-    return -1;
-}
+typedef sim_jsonfile_ctx ctx;
 
 /* How a number is bounded. */
 typedef enum {
@@ -104,29 +88,20 @@ static const field fields[] = {
 static const char *const groups[] = {"torso", "thigh", "shank", "foot", "cam", "hip", "knee"};
 #define NGROUPS (sizeof groups / sizeof groups[0])
 
-static int line_of(const char *text, const char *at)
-{
-    int line = 1;
-    for (const char *p = text; p < at && *p != '\0'; p++) {
-        line += *p == '\n';
-    }
-    return line;
-}
-
 static int get_number(const ctx *c, const cJSON *v, const char *name, bound b, double *out)
 {
     if (v == NULL) {
-        return fail(c, "field '%s': missing", name);
+        return sim_jsonfile_fail(c, "field '%s': missing", name);
     }
     if (!cJSON_IsNumber(v) || !isfinite(v->valuedouble)) {
-        return fail(c, "field '%s': expected a number", name);
+        return sim_jsonfile_fail(c, "field '%s': expected a number", name);
     }
     double x = v->valuedouble;
     if (b == POS && !(x > 0.0)) {
-        return fail(c, "field '%s': %g must be > 0", name, x);
+        return sim_jsonfile_fail(c, "field '%s': %g must be > 0", name, x);
     }
     if (b == NONNEG && !(x >= 0.0)) {
-        return fail(c, "field '%s': %g must be >= 0", name, x);
+        return sim_jsonfile_fail(c, "field '%s': %g must be >= 0", name, x);
     }
     *out = x;
     return 0;
@@ -164,32 +139,32 @@ static bool known_in_group(const char *g, const char *k)
 static int read_legs(const ctx *c, const cJSON *legs, sim_machine *m)
 {
     if (legs == NULL) {
-        return fail(c, "field 'legs': missing");
+        return sim_jsonfile_fail(c, "field 'legs': missing");
     }
     if (!cJSON_IsArray(legs)) {
-        return fail(c, "field 'legs': expected an array of {\"name\", \"hip_x_m\", \"hip_y_m\"}");
+        return sim_jsonfile_fail(c, "field 'legs': expected an array of {\"name\", \"hip_x_m\", \"hip_y_m\"}");
     }
     int n = cJSON_GetArraySize(legs);
     if (n < 1 || n > SIM_MAX_LEGS) {
-        return fail(c, "field 'legs': %d legs; a machine has 1..%d", n, SIM_MAX_LEGS);
+        return sim_jsonfile_fail(c, "field 'legs': %d legs; a machine has 1..%d", n, SIM_MAX_LEGS);
     }
     m->legs = n;
     for (int i = 0; i < n; i++) {
         const cJSON *l = cJSON_GetArrayItem(legs, i);
         char name[40];
         if (!cJSON_IsObject(l)) {
-            return fail(c, "field 'legs[%d]': expected an object", i);
+            return sim_jsonfile_fail(c, "field 'legs[%d]': expected an object", i);
         }
         for (const cJSON *k = l->child; k != NULL; k = k->next) {
             if (strcmp(k->string, "name") != 0 && strcmp(k->string, "hip_x_m") != 0 &&
                 strcmp(k->string, "hip_y_m") != 0) {
-                return fail(c, "field 'legs[%d].%s': unknown field", i, k->string);
+                return sim_jsonfile_fail(c, "field 'legs[%d].%s': unknown field", i, k->string);
             }
         }
         const cJSON *nm = cJSON_GetObjectItemCaseSensitive(l, "name");
         if (!cJSON_IsString(nm) || nm->valuestring[0] == '\0' ||
             strlen(nm->valuestring) >= sizeof m->leg[i].name) {
-            return fail(c, "field 'legs[%d].name': expected a name of 1..%zu characters", i,
+            return sim_jsonfile_fail(c, "field 'legs[%d].name': expected a name of 1..%zu characters", i,
                         sizeof m->leg[i].name - 1);
         }
         snprintf(m->leg[i].name, sizeof m->leg[i].name, "%s", nm->valuestring);
@@ -212,25 +187,25 @@ static int check_relations(const ctx *c, const sim_machine *m)
 {
     if (!(m->hip_fwd_limit_rad < m->hip_rest_rad && m->hip_rest_rad < m->hip_h1_rad &&
           m->hip_h1_rad < m->hip_h3_rad && m->hip_h3_rad < m->hip_rear_limit_rad)) {
-        return fail(c, "field 'hip': the angles must increase forward_limit_rad < swing_rest_rad "
+        return sim_jsonfile_fail(c, "field 'hip': the angles must increase forward_limit_rad < swing_rest_rad "
                        "< h1_rad < h3_rad < rear_limit_rad (got %g, %g, %g, %g, %g)",
                     m->hip_fwd_limit_rad, m->hip_rest_rad, m->hip_h1_rad, m->hip_h3_rad,
                     m->hip_rear_limit_rad);
     }
     if (!(m->hip_h3_rad - m->hip_h1_rad > 0.04)) {
-        return fail(c, "field 'hip': h3_rad - h1_rad must exceed 0.04 rad (h2 is kept 0.02 rad "
+        return sim_jsonfile_fail(c, "field 'hip': h3_rad - h1_rad must exceed 0.04 rad (h2 is kept 0.02 rad "
                        "inside them)");
     }
     if (!(m->hip_h1_rad > -1.5 && m->hip_h3_rad < 1.5)) {
-        return fail(c, "field 'hip': h1_rad and h3_rad must lie within (-1.5, 1.5) rad (the "
+        return sim_jsonfile_fail(c, "field 'hip': h1_rad and h3_rad must lie within (-1.5, 1.5) rad (the "
                        "foot cam divides by cos theta)");
     }
     if (!(m->cam_dead_rad < m->cam_knee_rad)) {
-        return fail(c, "field 'cam': dead_knee_rad (%g) must be below disengaged_knee_rad (%g)",
+        return sim_jsonfile_fail(c, "field 'cam': dead_knee_rad (%g) must be below disengaged_knee_rad (%g)",
                     m->cam_dead_rad, m->cam_knee_rad);
     }
     if (!(m->knee_switch_rad < m->knee_raised_rad)) {
-        return fail(c, "field 'knee': raised_switch_rad (%g) must be below raised_rad (%g)",
+        return sim_jsonfile_fail(c, "field 'knee': raised_switch_rad (%g) must be below raised_rad (%g)",
                     m->knee_switch_rad, m->knee_raised_rad);
     }
     return 0;
@@ -241,36 +216,31 @@ int sim_machine_parse(const char *path, const char *text, sim_machine *m, char *
 {
     ctx c = {path, err, err_size};
     memset(m, 0, sizeof *m);
-    const char *end = NULL;
-    cJSON *root = cJSON_ParseWithOpts(text, &end, 1);
-    if (root == NULL) {
-        const char *at = cJSON_GetErrorPtr();
-        return fail(&c, "line %d: not valid JSON", at ? line_of(text, at) : 1);
+    cJSON *root = NULL;
+    if (sim_jsonfile_parse(&c, text, 256, "expected a JSON object (a machine description)",
+                           &root) != 0) {
+        return -1;
     }
     int rc = -1;
-    if (!cJSON_IsObject(root)) {
-        fail(&c, "expected a JSON object (a machine description)");
-        goto out;
-    }
     for (const cJSON *k = root->child; k != NULL; k = k->next) {
         if (!known_top(k->string)) {
-            fail(&c, "unknown field '%s'", k->string);
+            sim_jsonfile_fail(&c, "unknown field '%s'", k->string);
             goto out;
         }
     }
     for (size_t g = 0; g < NGROUPS; g++) {
         const cJSON *o = cJSON_GetObjectItemCaseSensitive(root, groups[g]);
         if (o == NULL) {
-            fail(&c, "field '%s': missing", groups[g]);
+            sim_jsonfile_fail(&c, "field '%s': missing", groups[g]);
             goto out;
         }
         if (!cJSON_IsObject(o)) {
-            fail(&c, "field '%s': expected an object", groups[g]);
+            sim_jsonfile_fail(&c, "field '%s': expected an object", groups[g]);
             goto out;
         }
         for (const cJSON *k = o->child; k != NULL; k = k->next) {
             if (!known_in_group(groups[g], k->string)) {
-                fail(&c, "field '%s.%s': unknown field", groups[g], k->string);
+                sim_jsonfile_fail(&c, "field '%s.%s': unknown field", groups[g], k->string);
                 goto out;
             }
         }
@@ -278,13 +248,13 @@ int sim_machine_parse(const char *path, const char *text, sim_machine *m, char *
     const cJSON *nm = cJSON_GetObjectItemCaseSensitive(root, "name");
     if (!cJSON_IsString(nm) || nm->valuestring[0] == '\0' ||
         strlen(nm->valuestring) >= sizeof m->name) {
-        fail(&c, "field 'name': expected a name of 1..%zu characters", sizeof m->name - 1);
+        sim_jsonfile_fail(&c, "field 'name': expected a name of 1..%zu characters", sizeof m->name - 1);
         goto out;
     }
     snprintf(m->name, sizeof m->name, "%s", nm->valuestring);
     const cJSON *desc = cJSON_GetObjectItemCaseSensitive(root, "description");
     if (desc != NULL && !cJSON_IsString(desc)) {
-        fail(&c, "field 'description': expected a string");
+        sim_jsonfile_fail(&c, "field 'description': expected a string");
         goto out;
     }
     if (read_legs(&c, cJSON_GetObjectItemCaseSensitive(root, "legs"), m) != 0) {
@@ -322,29 +292,11 @@ int sim_machine_load(const char *path, sim_machine *m, char *err, size_t err_siz
         return rc;
     }
     ctx c = {path, err, err_size};
-    FILE *fp = fopen(path, "rb");
-    if (fp == NULL) {
-        return fail(&c, "cannot open: %s", strerror(errno));
+    char *text = NULL;
+    if (sim_jsonfile_read(&c, SIM_MACHINE_MAX_FILE, "a machine description", &text) != 0) {
+        return -1;
     }
-    char *text = malloc(SIM_MACHINE_MAX_FILE + 1);
-    if (text == NULL) {
-        fclose(fp);
-        return fail(&c, "out of memory");
-    }
-    size_t n = fread(text, 1, SIM_MACHINE_MAX_FILE + 1, fp);
-    int rd_err = ferror(fp);
-    fclose(fp);
-    int rc;
-    if (rd_err) {
-        rc = fail(&c, "read error");
-    } else if (n > SIM_MACHINE_MAX_FILE) {
-        rc = fail(&c, "larger than %u bytes: not a machine description", SIM_MACHINE_MAX_FILE);
-    } else if (memchr(text, '\0', n) != NULL) {
-        rc = fail(&c, "contains a NUL byte: not a JSON text");
-    } else {
-        text[n] = '\0';
-        rc = sim_machine_parse(path, text, m, err, err_size);
-    }
+    int rc = sim_machine_parse(path, text, m, err, err_size);
     free(text);
     return rc;
 }

@@ -266,6 +266,30 @@ def test_invalid_json_and_a_missing_file_are_named(tmp_path: Path) -> None:
     assert "--machine /nonexistent/robot.json: cannot open" in proc.stderr
 
 
+def test_a_repeated_key_a_nul_byte_and_a_huge_file_are_named(tmp_path: Path) -> None:
+    # The same reader as gait files (sim_jsonfile.c): cJSON would keep both members of a
+    # repeated key and use the first, silently.
+    text = (ROOT / "machines" / "quadruped.json").read_text()
+    p = tmp_path / "twice.json"
+    p.write_text(
+        text.replace('"torque_nm": 6.0', '"torque_nm": 6.0, "torque_nm": 1.0', 1)
+    )
+    proc = run("--machine", str(p))
+    assert proc.returncode == 2
+    assert f"--machine {p}: key 'torque_nm' appears more than once" in proc.stderr
+    p.write_bytes(b'{"name": "x\x00"}')
+    proc = run("--machine", str(p))
+    assert proc.returncode == 2
+    assert f"--machine {p}: contains a NUL byte" in proc.stderr
+    p.write_bytes(b" " * (1 << 20) + b"{}")
+    proc = run("--machine", str(p))
+    assert proc.returncode == 2
+    assert (
+        f"--machine {p}: larger than 1048576 bytes: not a machine description"
+        in proc.stderr
+    )
+
+
 def test_a_machine_error_under_json_is_a_json_error_object(tmp_path: Path) -> None:
     p = write(tmp_path, _without(quadruped(), "knee", "torque_nm"))
     proc = run("--json", "--machine", str(p))
