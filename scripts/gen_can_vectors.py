@@ -48,7 +48,7 @@ SIGNALS: dict[str, dict[str, tuple[str, str, int, int]]] = {
         "reserved": ("", "res", 0, 0),
     },
     "FAULT": {
-        "code": ("code", "lm_fault_code", 1, 12),
+        "code": ("code", "lm_fault_code", 1, 15),
         "leg": ("leg", "uint8_t", 0, 8),
         "detail": ("detail", "uint16_t", 0, 65535),
         "active_faults": ("active", "uint16_t", 0, 65535),

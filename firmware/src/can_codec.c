@@ -43,6 +43,9 @@ _Static_assert(LM_FAULT_SEQUENCE == LM_CAN_FAULT_SEQUENCE, "fault code 9");
 _Static_assert(LM_FAULT_BAD_CONFIG == LM_CAN_FAULT_BAD_CONFIG, "fault code 10");
 _Static_assert(LM_FAULT_COMMAND_TIMEOUT == LM_CAN_FAULT_COMMAND_TIMEOUT, "fault code 11");
 _Static_assert(LM_FAULT_BUS_TX == LM_CAN_FAULT_BUS_TX, "fault code 12");
+_Static_assert(LM_FAULT_KNEE_IMPLAUSIBLE == LM_CAN_FAULT_KNEE_IMPLAUSIBLE, "fault code 13");
+_Static_assert(LM_FAULT_CONTACT == LM_CAN_FAULT_CONTACT, "fault code 14");
+_Static_assert(LM_FAULT_HIP_ANGLE == LM_CAN_FAULT_HIP_ANGLE, "fault code 15");
 _Static_assert(LM_FAULT_COUNT == LM_CAN_FAULT_CODE_COUNT, "every fault code has a wire value");
 _Static_assert(LM_FAULT_COUNT <= 16, "every fault code has its bit in the 16-bit active masks");
 

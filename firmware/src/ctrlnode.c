@@ -369,11 +369,12 @@ static void raise_controller_faults(lm_ctrlnode *cn)
     }
 }
 
-static void choose_commands(lm_ctrlnode *cn)
+static void choose_commands(lm_ctrlnode *cn, uint32_t now_us)
 {
     bool running = lm_safety_get_state(&cn->safety) == LM_SAFETY_RUNNING;
     for (uint8_t i = 0; i < cn->legs; i++) {
-        cn->cmd[i] = running ? cn->out.leg[i] : lm_safety_safe_cmd(&cn->fb[i]);
+        cn->cmd[i] = running ? cn->out.leg[i]
+                             : lm_safety_leg_safe_cmd(&cn->safety, (uint8_t)(i + 1u), now_us);
     }
 }
 
@@ -494,9 +495,9 @@ void lm_ctrlnode_step(lm_ctrlnode *cn, uint32_t now_us)
         raise_controller_faults(cn);
         count_cycles(cn);
     }
-    choose_commands(cn);
+    choose_commands(cn, now_us);
     lm_safety_step(&cn->safety, now_us, cn->cmd);
-    choose_commands(cn);  /* a watchdog may have just made the node safe */
+    choose_commands(cn, now_us);  /* a watchdog may have just made the node safe */
 
     send_faults(cn);
     send_commands(cn, now_us);

@@ -35,6 +35,12 @@ const char *lm_fault_name(lm_fault_code code)
         return "command_timeout";
     case LM_FAULT_BUS_TX:
         return "bus_tx";
+    case LM_FAULT_KNEE_IMPLAUSIBLE:
+        return "knee_implausible";
+    case LM_FAULT_CONTACT:
+        return "contact";
+    case LM_FAULT_HIP_ANGLE:
+        return "hip_angle";
     case LM_FAULT_COUNT:
         break;
     }

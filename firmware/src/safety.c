@@ -19,7 +19,9 @@
  *   SAFE     CLEAR_FAULT, a cause persists       SAFE     refused; persisting causes re-reported
  *
  * "Causes gone": every leg has been heard from (LEG_FB and HEARTBEAT) within its timeout and
- * its latest h-bits are a possible pattern.  Event-like faults (backwards h-bits, transfer
+ * its latest h-bits and knee limits are a possible pattern.  The cross-checks of safety.h
+ * (contact, knee, hip angle) run only while RUNNING; their timers restart on every change
+ * of state.  Event-like faults (backwards h-bits, transfer
  * timeout, controller faults, bad configuration, bus refusals) are history once the node is
  * safe, so the operator's CLEAR is their only condition.
  */
@@ -29,6 +31,7 @@
 #include <string.h>
 
 #include "locomata/hal.h"
+#include "locomata/knee.h"
 
 static const char *const state_names[LM_SAFETY_STATE_COUNT] = {
     [LM_SAFETY_IDLE] = "idle",
@@ -51,6 +54,22 @@ void lm_safety_default_config(lm_safety_config *c, uint8_t legs)
     c->feedback_timeout_us = LM_FEEDBACK_TIMEOUT_US;
     c->heartbeat_timeout_us = LM_HEARTBEAT_TIMEOUT_US;
     c->transfer_timeout_us = LM_TRANSFER_TIMEOUT_US;
+    c->raised_contact_us = LM_RAISED_CONTACT_US;
+    c->support_contact_us = LM_SUPPORT_CONTACT_US;
+    c->support_knee_us = LM_SUPPORT_KNEE_US;
+    c->support_knee_mrad = LM_SUPPORT_KNEE_MRAD;
+    c->stall_us = LM_HIP_STALL_US;
+    c->stall_mrad = LM_HIP_STALL_MRAD;
+    c->hbit_margin_mrad = LM_HBIT_ANGLE_MARGIN_MRAD;
+    c->knee_travel_us = LM_KNEE_TIMEOUT_US;
+}
+
+static void forget_motion_timers(lm_safety_leg *l)
+{
+    l->raised_contact = false;
+    l->no_contact = false;
+    l->knee_up = false;
+    l->pushing = false;
 }
 
 static void forget_motion(lm_safety_leg *l)
@@ -59,6 +78,8 @@ static void forget_motion(lm_safety_leg *l)
     l->has_max_level = false;
     l->max_level = 0;
     l->reached_forward = false;
+    l->has_prev_pattern = false;
+    forget_motion_timers(l);
 }
 
 static void enter(lm_safety *s, lm_safety_state next)
@@ -67,6 +88,9 @@ static void enter(lm_safety *s, lm_safety_state next)
     switch (next) {
     case LM_SAFETY_IDLE:
         memset(s->active, 0, sizeof s->active);
+        for (uint8_t i = 0; i < s->cfg.legs; i++) {
+            s->leg[i].knee_distrusted = false;
+        }
         break;
     case LM_SAFETY_RUNNING:
         for (uint8_t i = 0; i < s->cfg.legs; i++) {
@@ -74,6 +98,10 @@ static void enter(lm_safety *s, lm_safety_state next)
         }
         break;
     case LM_SAFETY_SAFE:
+        s->safe_since_us = s->now_us;
+        for (uint8_t i = 0; i < s->cfg.legs; i++) {
+            forget_motion_timers(&s->leg[i]);  /* the cross-checks run only while RUNNING */
+        }
         break;
     }
 }
@@ -96,11 +124,14 @@ lm_err lm_safety_init(lm_safety *s, const lm_safety_config *c, uint32_t now_us)
         return LM_E_LEGS_RANGE;
     }
     if (c->feedback_timeout_us == 0u || c->heartbeat_timeout_us == 0u ||
-        c->transfer_timeout_us == 0u) {
+        c->transfer_timeout_us == 0u || c->raised_contact_us == 0u ||
+        c->support_contact_us == 0u || c->support_knee_us == 0u || c->stall_us == 0u ||
+        c->knee_travel_us == 0u || c->stall_mrad <= 0 || c->support_knee_mrad <= 0 || c->hbit_margin_mrad <= 0) {
         return LM_E_ZERO_DURATION;
     }
     memset(s, 0, sizeof *s);
     s->cfg = *c;
+    s->now_us = now_us;
     lm_faultring_init(&s->reports, LM_SAFETY_REPORT_QUEUE);
     for (uint8_t i = 0; i < c->legs; i++) {
         s->leg[i].last_fb_us = now_us;
@@ -139,11 +170,19 @@ void lm_safety_raise(lm_safety *s, lm_fault_code code, uint8_t leg, uint16_t det
     }
 }
 
+/* LEG_FB byte 0: h1 h2 h3 knee_raised knee_lowered contact in bits 0..5 (the detail of
+ * LM_FAULT_KNEE_IMPLAUSIBLE). */
+static uint16_t fb_bits(const lm_leg_feedback *fb)
+{
+    return (uint16_t)(lm_leg_hbit_pattern(fb) | (fb->knee_raised ? 0x08u : 0u) |
+                      (fb->knee_lowered ? 0x10u : 0u) | (fb->contact ? 0x20u : 0u));
+}
+
 static bool causes_gone(const lm_safety *s)
 {
     for (uint8_t i = 0; i < s->cfg.legs; i++) {
         const lm_safety_leg *l = &s->leg[i];
-        if (l->fb_stale || l->hb_stale || l->implausible) {
+        if (l->fb_stale || l->hb_stale || l->implausible || l->knee_implausible) {
             return false;
         }
     }
@@ -164,6 +203,9 @@ static void rereport_causes(lm_safety *s, uint32_t now_us)
         if (l->implausible) {
             queue_report(s, LM_FAULT_H3_WITHOUT_H2, leg, lm_leg_hbit_pattern(&l->fb));
         }
+        if (l->knee_implausible) {
+            queue_report(s, LM_FAULT_KNEE_IMPLAUSIBLE, leg, fb_bits(&l->fb));
+        }
     }
 }
 
@@ -173,6 +215,7 @@ bool lm_safety_command(lm_safety *s, lm_safety_cmd cmd, uint32_t now_us)
     if (s == NULL) {
         return false;
     }
+    s->now_us = now_us;
     switch (cmd) {
     case LM_SAFETY_CMD_STOP:
         lm_safety_raise(s, LM_FAULT_STOP_COMMANDED, 0, (uint16_t)s->state);
@@ -220,6 +263,47 @@ static lm_safety_leg *leg_of(lm_safety *s, uint8_t leg)
     return &s->leg[leg - 1u];
 }
 
+/* The hip angle against the h-bits (a plausible pattern, every LEG_FB): learn each bit's
+ * switching angle at its rising edge while pushing; then a bit that stays 0 well past that
+ * angle, or 1 well short of it, is stuck. */
+static void check_hbit_angles(lm_safety *s, lm_safety_leg *l, uint8_t leg,
+                              const lm_leg_feedback *fb, lm_joint_cmd applied_hip)
+{
+    uint8_t pattern = lm_leg_hbit_pattern(fb);
+    bool running = s->state == LM_SAFETY_RUNNING;
+    if (running && l->has_prev_pattern && l->hip_cmd == LM_JOINT_REARWARD &&
+        applied_hip == LM_JOINT_REARWARD) {
+        uint8_t rose = (uint8_t)(pattern & (uint8_t)~l->prev_pattern);
+        for (unsigned b = 0; b < 3u; b++) {
+            if ((rose & (1u << b)) != 0u) {
+                l->edge_mrad[b] = fb->hip_mrad;
+                l->edges_valid = (uint8_t)(l->edges_valid | (1u << b));
+            }
+        }
+    }
+    l->prev_pattern = pattern;
+    l->has_prev_pattern = true;
+    if (!running) {
+        return;
+    }
+    int32_t margin = s->cfg.hbit_margin_mrad;
+    for (unsigned b = 0; b < 3u; b++) {
+        if ((l->edges_valid & (1u << b)) == 0u) {
+            continue;
+        }
+        int32_t past = (int32_t)fb->hip_mrad - (int32_t)l->edge_mrad[b];
+        bool set = (pattern & (1u << b)) != 0u;
+        int32_t excess = set ? -past - margin : past - margin;
+        if (excess > 0) {
+            unsigned kind = set ? 2u : 1u;
+            unsigned ex = excess > 255 ? 255u : (unsigned)excess;
+            lm_safety_raise(s, LM_FAULT_HIP_ANGLE, leg,
+                            (uint16_t)((kind << 12) | ((b + 1u) << 8) | ex));
+            return;
+        }
+    }
+}
+
 void lm_safety_feedback(lm_safety *s, uint8_t leg, const lm_leg_feedback *fb,
                         lm_joint_cmd applied_hip, uint32_t now_us)
 {
@@ -228,16 +312,28 @@ void lm_safety_feedback(lm_safety *s, uint8_t leg, const lm_leg_feedback *fb,
     if (l == NULL || fb == NULL) {
         return;
     }
+    s->now_us = now_us;
     l->fb = *fb;
     l->last_fb_us = now_us;
     l->fb_stale = false;
+    l->applied_hip = applied_hip;
 
+    l->knee_implausible = fb->knee_raised && fb->knee_lowered;
+    if (l->knee_implausible) {
+        if (!l->knee_distrusted) {
+            l->knee_distrusted = true;
+            l->knee_distrust_us = now_us;
+        }
+        lm_safety_raise(s, LM_FAULT_KNEE_IMPLAUSIBLE, leg, fb_bits(fb));
+    }
     l->implausible = !lm_leg_hbits_plausible(fb);
     if (l->implausible) {
         lm_safety_raise(s, LM_FAULT_H3_WITHOUT_H2, leg, lm_leg_hbit_pattern(fb));
         l->has_max_level = false;
+        l->has_prev_pattern = false;
         return;
     }
+    check_hbit_angles(s, l, leg, fb, applied_hip);
     uint8_t level = lm_leg_hbit_level(fb);
     if (level == 0u && l->hip_cmd == LM_JOINT_FORWARD) {
         l->reached_forward = true;
@@ -266,12 +362,82 @@ void lm_safety_heartbeat(lm_safety *s, uint8_t leg, uint32_t now_us)
     l->hb_stale = false;
 }
 
+/* True when `cond` has held without a break for more than `limit_us` (the timer starts at
+ * the first step it holds); *age_us receives how long it has held. */
+static bool held_too_long(bool cond, bool *running, uint32_t *since_us, uint32_t now_us,
+                          uint32_t limit_us, uint32_t *age_us)
+{
+    if (!cond) {
+        *running = false;
+        return false;
+    }
+    if (!*running) {
+        *running = true;
+        *since_us = now_us;
+    }
+    *age_us = now_us - *since_us;
+    return *age_us > limit_us;
+}
+
+/* kind << 12 | duration in ms (up to 4095): the detail of the timed cross-checks. */
+static uint16_t detail_kind_ms(unsigned kind, uint32_t us)
+{
+    unsigned ms = lm_fault_detail_ms(us);
+    return (uint16_t)((kind << 12) | (ms > 0xFFFu ? 0xFFFu : ms));
+}
+
+/* The periodic cross-checks of one leg (safety.h): contact against the knee, the knee
+ * against the push, the pushing hip against its own motion.  Only while RUNNING and while
+ * the leg is heard from; otherwise every timer stops. */
+static void cross_check(lm_safety *s, lm_safety_leg *l, uint8_t leg, uint32_t now_us)
+{
+    if (s->state != LM_SAFETY_RUNNING || l->fb_stale) {
+        forget_motion_timers(l);
+        return;
+    }
+    const lm_leg_feedback *fb = &l->fb;
+    bool pushing = l->hip_cmd == LM_JOINT_REARWARD && l->applied_hip == LM_JOINT_REARWARD;
+    uint32_t age = 0;
+    if (held_too_long(fb->knee_raised && fb->contact, &l->raised_contact,
+                      &l->raised_contact_since_us, now_us, s->cfg.raised_contact_us, &age)) {
+        lm_safety_raise(s, LM_FAULT_CONTACT, leg, detail_kind_ms(1u, age));
+        return;
+    }
+    if (held_too_long(pushing && !fb->contact, &l->no_contact,
+                      &l->no_contact_since_us, now_us, s->cfg.support_contact_us, &age)) {
+        lm_safety_raise(s, LM_FAULT_CONTACT, leg, detail_kind_ms(2u, age));
+        return;
+    }
+    if (held_too_long(pushing && fb->knee_mrad > s->cfg.support_knee_mrad, &l->knee_up, &l->knee_up_since_us, now_us,
+                      s->cfg.support_knee_us, &age)) {
+        lm_safety_raise(s, LM_FAULT_KNEE_TIMEOUT, leg, lm_fault_detail_ms(age));
+        return;
+    }
+    if (!pushing || fb->h3) {
+        /* at h3 the hip is at its normal rearward limit: an asynchronous controller keeps
+         * it pushing against its stop until its turn to lift comes */
+        l->pushing = false;
+        return;
+    }
+    if (!l->pushing || (int32_t)fb->hip_mrad - (int32_t)l->stall_ref_mrad >= s->cfg.stall_mrad) {
+        l->pushing = true;
+        l->stall_ref_mrad = fb->hip_mrad;
+        l->stall_ref_us = now_us;
+        return;
+    }
+    age = now_us - l->stall_ref_us;
+    if (age > s->cfg.stall_us) {
+        lm_safety_raise(s, LM_FAULT_HIP_ANGLE, leg, detail_kind_ms(3u, age));
+    }
+}
+
 void lm_safety_step(lm_safety *s, uint32_t now_us, const lm_leg_cmd cmd[LM_GAIT_MAX_LEGS])
 {
     LM_ASSERT(s != NULL && cmd != NULL);
     if (s == NULL || cmd == NULL) {
         return;
     }
+    s->now_us = now_us;
     for (uint8_t i = 0; i < s->cfg.legs; i++) {
         lm_safety_leg *l = &s->leg[i];
         uint8_t leg = (uint8_t)(i + 1u);
@@ -302,6 +468,7 @@ void lm_safety_step(lm_safety *s, uint32_t now_us, const lm_leg_cmd cmd[LM_GAIT_
                 l->reached_forward = true;  /* reported; do not repeat for this command */
             }
         }
+        cross_check(s, l, leg, now_us);
     }
 }
 
@@ -309,6 +476,28 @@ lm_leg_cmd lm_safety_safe_cmd(const lm_leg_feedback *fb)
 {
     lm_leg_cmd c = {.hip = LM_JOINT_LOCKED, .knee = LM_JOINT_REARWARD};
     if (fb != NULL && fb->knee_lowered) {
+        c.knee = LM_JOINT_LOCKED;
+    }
+    return c;
+}
+
+lm_leg_cmd lm_safety_leg_safe_cmd(const lm_safety *s, uint8_t leg, uint32_t now_us)
+{
+    LM_ASSERT(s != NULL && leg >= 1u && leg <= s->cfg.legs);
+    if (s == NULL || leg < 1u || leg > s->cfg.legs) {
+        return lm_safety_safe_cmd(NULL);
+    }
+    const lm_safety_leg *l = &s->leg[leg - 1u];
+    if (!l->knee_distrusted) {
+        return lm_safety_safe_cmd(&l->fb);
+    }
+    /* Its knee_lowered cannot be believed: drive the knee down for the knee's travel time
+     * from the later of SAFE's entry and the first implausible reading, then hold it. */
+    uint32_t since_safe = now_us - s->safe_since_us;
+    uint32_t since_seen = now_us - l->knee_distrust_us;
+    uint32_t since = since_safe < since_seen ? since_safe : since_seen;
+    lm_leg_cmd c = {.hip = LM_JOINT_LOCKED, .knee = LM_JOINT_REARWARD};
+    if (since > s->cfg.knee_travel_us) {
         c.knee = LM_JOINT_LOCKED;
     }
     return c;

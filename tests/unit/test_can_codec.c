@@ -585,7 +585,7 @@ static void test_cycle_time_0_means_keep_in_select_but_is_refused_in_set_cycle(v
     TEST_ASSERT_EQUAL_UINT16(1u, decode_ok(&f_set1).ctrl_cmd.cycle_time_ms);
 }
 
-static void test_fault_masks_accept_exactly_the_bits_of_codes_1_to_12(void)
+static void test_fault_masks_accept_exactly_the_bits_of_codes_1_to_15(void)
 {
     for (unsigned bitno = 0u; bitno < 16u; bitno++) {
         const uint16_t mask = (uint16_t)(1u << bitno);
@@ -593,7 +593,7 @@ static void test_fault_masks_accept_exactly_the_bits_of_codes_1_to_12(void)
         const uint8_t fa[8] = {0x02, 0x01, 0x00, 0x00, hb[2], hb[3], 0x03, 0x00};
         const lm_can_frame f_hb = frame_of(0x705u, 4u, hb);
         const lm_can_frame f_fa = frame_of(0x085u, 8u, fa);
-        if (bitno >= 1u && bitno <= 12u) {
+        if (bitno >= 1u && bitno <= 15u) {
             TEST_ASSERT_EQUAL_HEX16(mask, decode_ok(&f_hb).heartbeat.active);
             TEST_ASSERT_EQUAL_HEX16(mask, decode_ok(&f_fa).fault.active);
         } else {
@@ -601,7 +601,7 @@ static void test_fault_masks_accept_exactly_the_bits_of_codes_1_to_12(void)
             assert_rejected(&f_fa, LM_CAN_REJECT_RANGE, "fault mask bit");
         }
     }
-    TEST_ASSERT_EQUAL_HEX16(0x1FFEu, LM_CAN_FAULT_MASK_VALID);
+    TEST_ASSERT_EQUAL_HEX16(0xFFFEu, LM_CAN_FAULT_MASK_VALID);
 }
 
 static void test_fault_leg_accepts_0_to_8_and_node_state_0_to_3(void)
@@ -730,8 +730,8 @@ static void test_encode_refuses_every_out_of_range_field(void)
     m.heartbeat.state = (lm_can_node_state)4;
     assert_encode_refused(&m, LM_E_CAN_RANGE, "heartbeat state 4");
     m = valid_msg(LM_MSG_HEARTBEAT);
-    m.heartbeat.active = 0x2000u;
-    assert_encode_refused(&m, LM_E_CAN_RANGE, "heartbeat active bit 13");
+    m.heartbeat.active = 0x0001u;
+    assert_encode_refused(&m, LM_E_CAN_RANGE, "heartbeat active bit 0");
 }
 
 static void test_a_typical_act_cmd_encodes_to_the_documented_bytes(void)
@@ -877,7 +877,7 @@ int main(void)
     RUN_TEST(test_every_leg_fb_byte1_accepts_joint_states_0_to_2_and_holding_only);
     RUN_TEST(test_every_ctrl_cmd_command_byte_is_accepted_iff_it_is_1_to_5);
     RUN_TEST(test_cycle_time_0_means_keep_in_select_but_is_refused_in_set_cycle);
-    RUN_TEST(test_fault_masks_accept_exactly_the_bits_of_codes_1_to_12);
+    RUN_TEST(test_fault_masks_accept_exactly_the_bits_of_codes_1_to_15);
     RUN_TEST(test_fault_leg_accepts_0_to_8_and_node_state_0_to_3);
     RUN_TEST(test_encode_refuses_an_unknown_kind);
     RUN_TEST(test_encode_refuses_a_node_the_message_does_not_have);

@@ -703,6 +703,13 @@ typedef struct {
     uint8_t first_fault_leg;
     lm_msg_ctrl_status status;   /* latest CTRL_STATUS */
     uint32_t holds_seen;         /* LEG_FB frames with holding set */
+    uint32_t now_us;             /* time of the step being watched */
+    uint32_t first_fault_us;     /* when the first FAULT frame was sent */
+    uint16_t first_fault_detail;
+    uint8_t stuck_leg;           /* 1..4: this leg's sensor `stuck_signal` reads stuck_value */
+    uint8_t stuck_signal;        /* 0 h1, 1 h2, 2 h3, 3 contact, 4 knee_raised, 5 knee_lowered */
+    bool stuck_value;
+    uint32_t stuck_from_us;      /* from this time on */
 } world;
 
 static world w;
@@ -731,6 +738,8 @@ static void world_watch(void)
             if (w.faults_seen == 0u) {
                 w.first_fault_code = (uint8_t)m.fault.code;
                 w.first_fault_leg = m.fault.leg;
+                w.first_fault_us = w.now_us;
+                w.first_fault_detail = m.fault.detail;
             }
             w.faults_seen = (uint16_t)(w.faults_seen | LM_FAULT_BIT(m.fault.code));
         } else if (m.kind == LM_MSG_CTRL_STATUS) {
@@ -765,10 +774,16 @@ static void world_run(uint32_t from, uint32_t to)
             lm_leg_feedback fb;
             lm_leg_cmd act;
             leg_model_feedback(&w.model, leg, &fb);
+            if (leg == w.stuck_leg && (int32_t)(t - w.stuck_from_us) >= 0) {
+                bool *sig[6] = {&fb.h1, &fb.h2, &fb.h3, &fb.contact, &fb.knee_raised,
+                                &fb.knee_lowered};
+                *sig[w.stuck_signal] = w.stuck_value;
+            }
             lm_legnode_step(&w.node[leg - 1u], t, &fb, &act);
             leg_model_command(&w.model, leg, act);
         }
         (void)hal_fake_deliver();
+        w.now_us = t;
         world_watch();
         leg_model_step(&w.model, MS);
         if (lm_ctrlnode_get_state(&app) == LM_SAFETY_RUNNING) {
@@ -906,16 +921,28 @@ static void test_closed_loop_stalled_transfer_times_out(void)
     TEST_ASSERT_EQUAL_HEX8(0x00, leg_model_contact_row(&w.model));  /* the foot was lowered */
 }
 
-static void test_closed_loop_a_leg_stalled_in_support_times_out_the_async_diagram(void)
+static void test_closed_loop_a_leg_jammed_in_support_is_a_stalled_hip_within_half_a_second(void)
 {
+    /* Before issue 10 only the asynchronous diagram's 10 s state timeout caught this (the
+     * diagram waits for leg 1's h3 that never comes); now the supervisor sees the pushing
+     * hip's angle not move: LM_HIP_STALL_MRAD (10 mrad) not made in LM_HIP_STALL_US
+     * (500 ms).  Leg 1 starts pushing at START (t = 50 ms), so the window that began there
+     * expires just after 550 ms; the FAULT frame goes out in that step. */
     world_init(&crawl, LM_CTRL_ASYNC);
     leg_model_set_hip_scales(&w.model, 1, 0.0, 1.0);  /* leg 1 cannot push rearward */
     world_run(T0, T0 + 50u * MS);
     operator_command(LM_CAN_CMD_START);
-    world_run(T0 + 50u * MS, T0 + 12000u * MS);
+    world_run(T0 + 50u * MS, T0 + 1000u * MS);
     TEST_ASSERT_EQUAL(LM_SAFETY_SAFE, lm_ctrlnode_get_state(&app));
-    TEST_ASSERT_EQUAL(LM_FAULT_SEQUENCE, w.first_fault_code);
-    TEST_ASSERT_EQUAL_UINT8(1, w.first_fault_leg);  /* the leg the diagram waited for */
+    TEST_ASSERT_EQUAL(LM_FAULT_HIP_ANGLE, w.first_fault_code);
+    TEST_ASSERT_EQUAL_UINT8(1, w.first_fault_leg);
+    TEST_ASSERT_EQUAL_HEX16(0x3000u, w.first_fault_detail & 0xF000u); /* kind 3: stalled */
+    uint32_t after_start_ms = (w.first_fault_us - (T0 + 50u * MS)) / MS;
+    TEST_ASSERT_TRUE_MESSAGE(after_start_ms > 500u && after_start_ms <= 560u,
+                             "detected just after the 500 ms stall window");
+    for (uint8_t leg = 1; leg <= LEGS; leg++) {
+        TEST_ASSERT_EQUAL(LM_JOINT_LOCKED, w.model.leg[leg - 1u].cmd.hip);
+    }
 }
 
 static void test_closed_loop_slow_transfer_under_the_shift_register_is_too_short(void)
@@ -1002,7 +1029,7 @@ int main(void)
     RUN_TEST(test_closed_loop_stop_lowers_every_foot_and_clear_start_walks_again);
     RUN_TEST(test_closed_loop_a_silent_leg_node_makes_the_controller_safe);
     RUN_TEST(test_closed_loop_stalled_transfer_times_out);
-    RUN_TEST(test_closed_loop_a_leg_stalled_in_support_times_out_the_async_diagram);
+    RUN_TEST(test_closed_loop_a_leg_jammed_in_support_is_a_stalled_hip_within_half_a_second);
     RUN_TEST(test_closed_loop_slow_transfer_under_the_shift_register_is_too_short);
     RUN_TEST(test_closed_loop_legs_hold_when_the_controller_stops_talking);
     return UNITY_END();

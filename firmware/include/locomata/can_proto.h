@@ -138,7 +138,10 @@ extern "C" {
 #define LM_CAN_FAULT_BAD_CONFIG 10u        /**< code 10 */
 #define LM_CAN_FAULT_COMMAND_TIMEOUT 11u   /**< code 11 */
 #define LM_CAN_FAULT_BUS_TX 12u            /**< code 12 */
-#define LM_CAN_FAULT_CODE_COUNT 13u        /**< codes are 1..12; 0 and 13..255 rejected */
+#define LM_CAN_FAULT_KNEE_IMPLAUSIBLE 13u  /**< code 13 */
+#define LM_CAN_FAULT_CONTACT 14u           /**< code 14 */
+#define LM_CAN_FAULT_HIP_ANGLE 15u         /**< code 15 */
+#define LM_CAN_FAULT_CODE_COUNT 16u        /**< codes are 1..15; 0 and 16..255 rejected */
 /** @} */
 
 /* ---------------------------------------------------------------------------------------- */

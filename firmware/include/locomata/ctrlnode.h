@@ -16,7 +16,7 @@
  *  2. when RUNNING, steps the selected controller with every leg's latest feedback and
  *     passes each fault it reports to the supervisor (detail = controller stage);
  *  3. chooses the commands: the controller's when RUNNING, otherwise the safe command
- *     (lm_safety_safe_cmd: hips locked, feet lowered) and runs the supervisor's periodic
+ *     (lm_safety_leg_safe_cmd: hips locked, feet lowered) and runs the supervisor's periodic
  *     checks with them; a watchdog fault found there replaces them with safe commands at
  *     once;
  *  4. sends: pending FAULT frames, ACT_CMD to each leg on change or LM_CAN_ACT_CMD_PERIOD_US

@@ -33,7 +33,12 @@ typedef enum {
     LM_FAULT_BAD_CONFIG = 10,         /**< the selected gait/controller cannot run (e.g. not Markov) */
     LM_FAULT_COMMAND_TIMEOUT = 11,    /**< leg node: no ACT_CMD for longer than LM_COMMAND_TIMEOUT_US */
     LM_FAULT_BUS_TX = 12,             /**< a frame could not be queued for transmission */
-    LM_FAULT_COUNT = 13               /**< number of codes; not a fault */
+    LM_FAULT_KNEE_IMPLAUSIBLE = 13,   /**< both knee limit switches set at once (docs/safety.md) */
+    LM_FAULT_CONTACT = 14,            /**< contact disagrees with the knee: a raised foot touches, or
+                                           a pushing foot with its knee lowered does not */
+    LM_FAULT_HIP_ANGLE = 15,          /**< an h-bit disagrees with the hip angle, or a hip driven
+                                           rearward does not turn */
+    LM_FAULT_COUNT = 16               /**< number of codes; not a fault (16: the masks are full) */
 } lm_fault_code;
 
 /**
@@ -59,6 +64,35 @@ const char *lm_fault_name(lm_fault_code code);
  * controller node gives all three the same value (lm_ctrlnode_config.transfer_timeout_us).
  */
 #define LM_TRANSFER_TIMEOUT_US 1000000u
+
+/**
+ * @name The safety supervisor's cross-checks (safety.h, docs/safety.md)
+ * Each bound is stated in docs/safety.md with the worst case measured in healthy host_sim
+ * walks and the margin over it.
+ */
+/** @{ */
+/** A raised foot (knee_raised) may report contact this long before LM_FAULT_CONTACT, us. */
+#define LM_RAISED_CONTACT_US 40000u
+/** A hip pushing (rearward) may lack contact this long, us (LM_FAULT_CONTACT). */
+#define LM_SUPPORT_CONTACT_US 500000u
+/**
+ * A hip pushing (rearward) may do so with its knee flexed more than LM_SUPPORT_KNEE_MRAD
+ * this long, us (LM_FAULT_KNEE_TIMEOUT).
+ */
+#define LM_SUPPORT_KNEE_US 250000u
+/** Knee angle, mrad, above which a pushing leg's foot is not down. */
+#define LM_SUPPORT_KNEE_MRAD 150
+/** A hip driven rearward must turn at least LM_HIP_STALL_MRAD within this, us (LM_FAULT_HIP_ANGLE). */
+#define LM_HIP_STALL_US 500000u
+/** The progress, mrad, a pushing hip must make within LM_HIP_STALL_US. */
+#define LM_HIP_STALL_MRAD 10
+/**
+ * How far, mrad, the hip angle may pass the angle at which an h-bit was last seen to rise
+ * (while the hip turned rearward) with that bit still 0, or fall short of it with the bit
+ * still 1, before LM_FAULT_HIP_ANGLE.
+ */
+#define LM_HBIT_ANGLE_MARGIN_MRAD 40
+/** @} */
 
 /**
  * A duration as the 16-bit `detail` of a FAULT frame (the timeouts' "silence, ms", "time,

@@ -29,6 +29,30 @@
  *  - LM_FAULT_TRANSFER_TIMEOUT: a hip commanded forward (transfer) for more than
  *    transfer_timeout_us without reaching the forward limit (h1 = h2 = h3 = 0).
  *
+ * Cross-checks (issue 10: no single stuck sensor bit or jammed joint may make the machine
+ * fall; docs/safety.md states each bound and its margin over the healthy walks).  "Pushing"
+ * means: while RUNNING, the hip commanded REARWARD by the last lm_safety_step() and reported
+ * by the leg as applying REARWARD.  Checked in lm_safety_step() on the latest feedback of a
+ * leg that is not silent:
+ *  - LM_FAULT_KNEE_IMPLAUSIBLE: knee_raised and knee_lowered both set (any state; it is a
+ *    persisting cause that a CLEAR_FAULT waits for).  Until the node leaves SAFE, that leg's
+ *    safe command drives its knee REARWARD for knee_travel_us and then locks it (its
+ *    knee_lowered switch cannot be believed);
+ *  - LM_FAULT_CONTACT: a foot at its raised limit reports contact for more than
+ *    raised_contact_us (detail 1 << 12 | ms); or a pushing leg reports no contact for more
+ *    than support_contact_us (detail 2 << 12 | ms);
+ *  - LM_FAULT_KNEE_TIMEOUT: a pushing leg's knee angle (LEG_FB knee_mrad) stays more than
+ *    support_knee_mrad flexed for more than support_knee_us (a foot that never came down;
+ *    knee_lowered itself is not used: a loaded knee flexes past its 5 mrad switch);
+ *  - LM_FAULT_HIP_ANGLE: the hip angle (LEG_FB hip_mrad) against the h-bits: each h-bit's
+ *    switching angle is learned at its latest rising edge while pushing; a bit still 0 with
+ *    the angle more than hbit_margin_mrad past that edge, or still 1 with the angle more than
+ *    hbit_margin_mrad short of it, is a stuck bit (detail = kind << 12 | bit << 8 | excess
+ *    mrad up to 255, kind 1 = stuck at 0, 2 = stuck at 1, bit 1..3); and a pushing hip that
+ *    has not reached h3 and turns less than stall_mrad in stall_us is jammed, or at its stop
+ *    with h3 stuck at 0 (detail = 3 << 12 | time ms up to 4095).  (A hip at h3 may rest
+ *    against its stop: an asynchronous controller keeps it pushing until its turn to lift.)
+ *
  * All times are microseconds of the caller's clock, compared with wrapping uint32_t
  * arithmetic; a silence longer than 2^31 us is caught because a timed-out leg stays "stale"
  * until a new frame from it arrives.
@@ -74,6 +98,16 @@ typedef struct {
     uint32_t heartbeat_timeout_us;  /**< HEARTBEAT silence that faults a leg, > 0 */
     uint32_t transfer_timeout_us;   /**< hip forward without reaching the limit, us, > 0
                                          (LM_TRANSFER_TIMEOUT_US) */
+    uint32_t raised_contact_us;     /**< raised foot with contact, us, > 0 (LM_RAISED_CONTACT_US) */
+    uint32_t support_contact_us;    /**< pushing, knee lowered, no contact, us, > 0
+                                         (LM_SUPPORT_CONTACT_US) */
+    uint32_t support_knee_us;       /**< pushing with the knee flexed, us, > 0 (LM_SUPPORT_KNEE_US) */
+    int16_t support_knee_mrad;      /**< "flexed": knee_mrad above this, > 0 (LM_SUPPORT_KNEE_MRAD) */
+    uint32_t stall_us;              /**< pushing hip turning < stall_mrad, us, > 0 (LM_HIP_STALL_US) */
+    int16_t stall_mrad;             /**< progress required within stall_us, mrad, > 0 */
+    int16_t hbit_margin_mrad;       /**< angle past a learned h-bit edge, mrad, > 0 */
+    uint32_t knee_travel_us;        /**< safe state: how long a knee whose switches are
+                                         implausible is driven down, us, > 0 (LM_KNEE_TIMEOUT_US) */
 } lm_safety_config;
 
 /** Per-leg supervision data (internal; read it through the functions below). */
@@ -89,6 +123,23 @@ typedef struct {
     bool fb_stale;              /**< feedback timed out and nothing arrived since */
     bool hb_stale;              /**< heartbeat timed out and nothing arrived since */
     bool implausible;           /**< latest h-bits are an impossible pattern */
+    lm_joint_cmd applied_hip;   /**< hip state the leg reported applying (LEG_FB byte 1) */
+    bool knee_implausible;      /**< latest knee limits are both set */
+    bool knee_distrusted;       /**< knee limits were implausible since the last IDLE */
+    uint32_t knee_distrust_us;  /**< when they were first seen implausible */
+    uint8_t prev_pattern;       /**< h-bit pattern of the previous LEG_FB */
+    bool has_prev_pattern;      /**< prev_pattern is valid */
+    int16_t edge_mrad[3];       /**< hip angle at the latest rising edge of h1, h2, h3 while pushing */
+    uint8_t edges_valid;        /**< bit b: edge_mrad[b] is valid */
+    bool raised_contact;        /**< raised foot with contact: timer running */
+    uint32_t raised_contact_since_us;
+    bool no_contact;            /**< pushing, knee lowered, no contact: timer running */
+    uint32_t no_contact_since_us;
+    bool knee_up;               /**< pushing with knee not lowered: timer running */
+    uint32_t knee_up_since_us;
+    bool pushing;               /**< pushing at the previous step: stall window open */
+    int16_t stall_ref_mrad;     /**< hip angle at the start of the stall window */
+    uint32_t stall_ref_us;      /**< start of the stall window */
 } lm_safety_leg;
 
 /** The supervisor.  Caller-owned; initialise with lm_safety_init(). */
@@ -101,6 +152,9 @@ typedef struct {
     lm_faultring reports;                    /**< FAULT reports waiting to be sent */
     uint32_t reports_dropped;                /**< reports lost to a full queue */
     uint32_t clears_refused;                 /**< CLEAR_FAULT commands refused */
+    uint32_t safe_since_us;                  /**< when SAFE was entered (the latest step or
+                                                  feedback time seen then) */
+    uint32_t now_us;                         /**< latest time the supervisor was given */
 } lm_safety;
 
 /** Fill `c` with the timeouts of faults.h (LM_TRANSFER_TIMEOUT_US among them) for `legs` legs. */
@@ -152,6 +206,14 @@ void lm_safety_step(lm_safety *s, uint32_t now_us, const lm_leg_cmd cmd[LM_GAIT_
 
 /** Safe-state command for a leg: hip locked; knee lowering until knee_lowered, then locked. */
 lm_leg_cmd lm_safety_safe_cmd(const lm_leg_feedback *fb);
+
+/**
+ * The safe-state command the supervisor gives leg `leg` (1..legs) at `now_us`: as
+ * lm_safety_safe_cmd() on its latest feedback, except for a leg whose knee limits were
+ * implausible since SAFE was entered (LM_FAULT_KNEE_IMPLAUSIBLE): its knee is driven REARWARD
+ * (down) for knee_travel_us after SAFE was entered, then locked, whatever knee_lowered says.
+ */
+lm_leg_cmd lm_safety_leg_safe_cmd(const lm_safety *s, uint8_t leg, uint32_t now_us);
 
 /** Latest feedback of leg `leg` (1..legs), all zero before the first. */
 const lm_leg_feedback *lm_safety_leg_feedback(const lm_safety *s, uint8_t leg);
