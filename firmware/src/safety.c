@@ -101,6 +101,7 @@ static void enter(lm_safety *s, lm_safety_state next)
         s->safe_since_us = s->now_us;
         for (uint8_t i = 0; i < s->cfg.legs; i++) {
             forget_motion_timers(&s->leg[i]);  /* the cross-checks run only while RUNNING */
+            s->leg[i].knee_down_seen = s->leg[i].fb.knee_lowered;
         }
         break;
     }
@@ -132,6 +133,7 @@ lm_err lm_safety_init(lm_safety *s, const lm_safety_config *c, uint32_t now_us)
     memset(s, 0, sizeof *s);
     s->cfg = *c;
     s->now_us = now_us;
+    s->worst.hbit_past_mrad = INT32_MIN;
     lm_faultring_init(&s->reports, LM_SAFETY_REPORT_QUEUE);
     for (uint8_t i = 0; i < c->legs; i++) {
         s->leg[i].last_fb_us = now_us;
@@ -263,22 +265,43 @@ static lm_safety_leg *leg_of(lm_safety *s, uint8_t leg)
     return &s->leg[leg - 1u];
 }
 
+static void raise_hip_angle(lm_safety *s, uint8_t leg, unsigned kind, unsigned b, int32_t excess)
+{
+    unsigned ex = excess > 255 ? 255u : (unsigned)excess;
+    lm_safety_raise(s, LM_FAULT_HIP_ANGLE, leg, (uint16_t)((kind << 12) | ((b + 1u) << 8) | ex));
+}
+
 /* The hip angle against the h-bits (a plausible pattern, every LEG_FB): learn each bit's
- * switching angle at its rising edge while pushing; then a bit that stays 0 well past that
- * angle, or 1 well short of it, is stuck. */
+ * switching angle at its rising edge while pushing; a later rising edge more than the
+ * margin away from the learned angle is a bit that changed on its own (kind 2 if early,
+ * 1 if late); otherwise it refreshes the learned angle.  Then a bit that stays 0 more than
+ * the margin past its angle, or 1 more than the margin short of it, is stuck. */
 static void check_hbit_angles(lm_safety *s, lm_safety_leg *l, uint8_t leg,
                               const lm_leg_feedback *fb, lm_joint_cmd applied_hip)
 {
     uint8_t pattern = lm_leg_hbit_pattern(fb);
     bool running = s->state == LM_SAFETY_RUNNING;
+    int32_t margin = s->cfg.hbit_margin_mrad;
     if (running && l->has_prev_pattern && l->hip_cmd == LM_JOINT_REARWARD &&
         applied_hip == LM_JOINT_REARWARD) {
         uint8_t rose = (uint8_t)(pattern & (uint8_t)~l->prev_pattern);
         for (unsigned b = 0; b < 3u; b++) {
-            if ((rose & (1u << b)) != 0u) {
-                l->edge_mrad[b] = fb->hip_mrad;
-                l->edges_valid = (uint8_t)(l->edges_valid | (1u << b));
+            if ((rose & (1u << b)) == 0u) {
+                continue;
             }
+            if ((l->edges_valid & (1u << b)) != 0u) {
+                int32_t off = (int32_t)fb->hip_mrad - (int32_t)l->edge_mrad[b];
+                int32_t aoff = off < 0 ? -off : off;
+                if (aoff > s->worst.edge_off_mrad) {
+                    s->worst.edge_off_mrad = aoff;
+                }
+                if (off < -margin || off > margin) {
+                    raise_hip_angle(s, leg, off < 0 ? 2u : 1u, b, (off < 0 ? -off : off) - margin);
+                    return;
+                }
+            }
+            l->edge_mrad[b] = fb->hip_mrad;
+            l->edges_valid = (uint8_t)(l->edges_valid | (1u << b));
         }
     }
     l->prev_pattern = pattern;
@@ -286,19 +309,19 @@ static void check_hbit_angles(lm_safety *s, lm_safety_leg *l, uint8_t leg,
     if (!running) {
         return;
     }
-    int32_t margin = s->cfg.hbit_margin_mrad;
     for (unsigned b = 0; b < 3u; b++) {
         if ((l->edges_valid & (1u << b)) == 0u) {
             continue;
         }
         int32_t past = (int32_t)fb->hip_mrad - (int32_t)l->edge_mrad[b];
         bool set = (pattern & (1u << b)) != 0u;
-        int32_t excess = set ? -past - margin : past - margin;
+        int32_t beyond = set ? -past : past;
+        if (beyond > s->worst.hbit_past_mrad) {
+            s->worst.hbit_past_mrad = beyond;
+        }
+        int32_t excess = beyond - margin;
         if (excess > 0) {
-            unsigned kind = set ? 2u : 1u;
-            unsigned ex = excess > 255 ? 255u : (unsigned)excess;
-            lm_safety_raise(s, LM_FAULT_HIP_ANGLE, leg,
-                            (uint16_t)((kind << 12) | ((b + 1u) << 8) | ex));
+            raise_hip_angle(s, leg, set ? 2u : 1u, b, excess);
             return;
         }
     }
@@ -317,6 +340,9 @@ void lm_safety_feedback(lm_safety *s, uint8_t leg, const lm_leg_feedback *fb,
     l->last_fb_us = now_us;
     l->fb_stale = false;
     l->applied_hip = applied_hip;
+    if (s->state == LM_SAFETY_SAFE && fb->knee_lowered) {
+        l->knee_down_seen = true;
+    }
 
     l->knee_implausible = fb->knee_raised && fb->knee_lowered;
     if (l->knee_implausible) {
@@ -363,9 +389,10 @@ void lm_safety_heartbeat(lm_safety *s, uint8_t leg, uint32_t now_us)
 }
 
 /* True when `cond` has held without a break for more than `limit_us` (the timer starts at
- * the first step it holds); *age_us receives how long it has held. */
+ * the first step it holds); *age_us receives how long it has held, *worst_us the longest
+ * hold that did not trip. */
 static bool held_too_long(bool cond, bool *running, uint32_t *since_us, uint32_t now_us,
-                          uint32_t limit_us, uint32_t *age_us)
+                          uint32_t limit_us, uint32_t *age_us, uint32_t *worst_us)
 {
     if (!cond) {
         *running = false;
@@ -376,7 +403,13 @@ static bool held_too_long(bool cond, bool *running, uint32_t *since_us, uint32_t
         *since_us = now_us;
     }
     *age_us = now_us - *since_us;
-    return *age_us > limit_us;
+    if (*age_us > limit_us) {
+        return true;
+    }
+    if (*age_us > *worst_us) {
+        *worst_us = *age_us;
+    }
+    return false;
 }
 
 /* kind << 12 | duration in ms (up to 4095): the detail of the timed cross-checks. */
@@ -399,17 +432,19 @@ static void cross_check(lm_safety *s, lm_safety_leg *l, uint8_t leg, uint32_t no
     bool pushing = l->hip_cmd == LM_JOINT_REARWARD && l->applied_hip == LM_JOINT_REARWARD;
     uint32_t age = 0;
     if (held_too_long(fb->knee_raised && fb->contact, &l->raised_contact,
-                      &l->raised_contact_since_us, now_us, s->cfg.raised_contact_us, &age)) {
+                      &l->raised_contact_since_us, now_us, s->cfg.raised_contact_us, &age,
+                      &s->worst.raised_contact_us)) {
         lm_safety_raise(s, LM_FAULT_CONTACT, leg, detail_kind_ms(1u, age));
         return;
     }
     if (held_too_long(pushing && !fb->contact, &l->no_contact,
-                      &l->no_contact_since_us, now_us, s->cfg.support_contact_us, &age)) {
+                      &l->no_contact_since_us, now_us, s->cfg.support_contact_us, &age,
+                      &s->worst.no_contact_us)) {
         lm_safety_raise(s, LM_FAULT_CONTACT, leg, detail_kind_ms(2u, age));
         return;
     }
     if (held_too_long(pushing && fb->knee_mrad > s->cfg.support_knee_mrad, &l->knee_up, &l->knee_up_since_us, now_us,
-                      s->cfg.support_knee_us, &age)) {
+                      s->cfg.support_knee_us, &age, &s->worst.knee_up_us)) {
         lm_safety_raise(s, LM_FAULT_KNEE_TIMEOUT, leg, lm_fault_detail_ms(age));
         return;
     }
@@ -420,6 +455,9 @@ static void cross_check(lm_safety *s, lm_safety_leg *l, uint8_t leg, uint32_t no
         return;
     }
     if (!l->pushing || (int32_t)fb->hip_mrad - (int32_t)l->stall_ref_mrad >= s->cfg.stall_mrad) {
+        if (l->pushing && now_us - l->stall_ref_us > s->worst.stall_us) {
+            s->worst.stall_us = now_us - l->stall_ref_us;
+        }
         l->pushing = true;
         l->stall_ref_mrad = fb->hip_mrad;
         l->stall_ref_us = now_us;
@@ -488,8 +526,17 @@ lm_leg_cmd lm_safety_leg_safe_cmd(const lm_safety *s, uint8_t leg, uint32_t now_
         return lm_safety_safe_cmd(NULL);
     }
     const lm_safety_leg *l = &s->leg[leg - 1u];
+    if (s->state != LM_SAFETY_SAFE) {
+        return lm_safety_safe_cmd(&l->fb);  /* IDLE: standing, as it always was */
+    }
     if (!l->knee_distrusted) {
-        return lm_safety_safe_cmd(&l->fb);
+        /* SAFE: lower until knee_lowered has been seen once (a loaded knee may flex past its
+         * switch again) or the knee's travel time has passed (a switch stuck at 0) */
+        lm_leg_cmd c = lm_safety_safe_cmd(&l->fb);
+        if (l->knee_down_seen || (uint32_t)(now_us - s->safe_since_us) > s->cfg.knee_travel_us) {
+            c.knee = LM_JOINT_LOCKED;
+        }
+        return c;
     }
     /* Its knee_lowered cannot be believed: drive the knee down for the knee's travel time
      * from the later of SAFE's entry and the first implausible reading, then hold it. */

@@ -91,7 +91,7 @@ const char *lm_fault_name(lm_fault_code code);
  * (while the hip turned rearward) with that bit still 0, or fall short of it with the bit
  * still 1, before LM_FAULT_HIP_ANGLE.
  */
-#define LM_HBIT_ANGLE_MARGIN_MRAD 40
+#define LM_HBIT_ANGLE_MARGIN_MRAD 20
 /** @} */
 
 /**

@@ -45,7 +45,8 @@
  *    support_knee_mrad flexed for more than support_knee_us (a foot that never came down;
  *    knee_lowered itself is not used: a loaded knee flexes past its 5 mrad switch);
  *  - LM_FAULT_HIP_ANGLE: the hip angle (LEG_FB hip_mrad) against the h-bits: each h-bit's
- *    switching angle is learned at its latest rising edge while pushing; a bit still 0 with
+ *    switching angle is learned at its first rising edge while pushing and refreshed by every
+ *    later one within hbit_margin_mrad of it (a later edge further away is a fault); a bit still 0 with
  *    the angle more than hbit_margin_mrad past that edge, or still 1 with the angle more than
  *    hbit_margin_mrad short of it, is a stuck bit (detail = kind << 12 | bit << 8 | excess
  *    mrad up to 255, kind 1 = stuck at 0, 2 = stuck at 1, bit 1..3); and a pushing hip that
@@ -127,6 +128,7 @@ typedef struct {
     bool knee_implausible;      /**< latest knee limits are both set */
     bool knee_distrusted;       /**< knee limits were implausible since the last IDLE */
     uint32_t knee_distrust_us;  /**< when they were first seen implausible */
+    bool knee_down_seen;        /**< knee_lowered read since SAFE was entered */
     uint8_t prev_pattern;       /**< h-bit pattern of the previous LEG_FB */
     bool has_prev_pattern;      /**< prev_pattern is valid */
     int16_t edge_mrad[3];       /**< hip angle at the latest rising edge of h1, h2, h3 while pushing */
@@ -142,6 +144,21 @@ typedef struct {
     uint32_t stall_ref_us;      /**< start of the stall window */
 } lm_safety_leg;
 
+/**
+ * The worst case each cross-check has seen while RUNNING without tripping (over every leg,
+ * since init): how close a walk came to each bound.  docs/safety.md states the bounds as
+ * margins over these values measured in healthy host_sim walks.
+ */
+typedef struct {
+    uint32_t raised_contact_us;  /**< longest raised foot with contact */
+    uint32_t no_contact_us;      /**< longest push without contact */
+    uint32_t knee_up_us;         /**< longest push with the knee flexed */
+    uint32_t stall_us;           /**< longest a pushing hip below h3 took to turn stall_mrad */
+    int32_t edge_off_mrad;       /**< largest |rising edge - learned edge angle| */
+    int32_t hbit_past_mrad;      /**< largest angle by which a bit read 0 past (or 1 short of)
+                                      its learned edge (may be negative: never reached) */
+} lm_safety_worst;
+
 /** The supervisor.  Caller-owned; initialise with lm_safety_init(). */
 typedef struct {
     lm_safety_config cfg;
@@ -155,6 +172,7 @@ typedef struct {
     uint32_t safe_since_us;                  /**< when SAFE was entered (the latest step or
                                                   feedback time seen then) */
     uint32_t now_us;                         /**< latest time the supervisor was given */
+    lm_safety_worst worst;                   /**< the cross-checks' worst cases so far */
 } lm_safety;
 
 /** Fill `c` with the timeouts of faults.h (LM_TRANSFER_TIMEOUT_US among them) for `legs` legs. */
@@ -208,10 +226,14 @@ void lm_safety_step(lm_safety *s, uint32_t now_us, const lm_leg_cmd cmd[LM_GAIT_
 lm_leg_cmd lm_safety_safe_cmd(const lm_leg_feedback *fb);
 
 /**
- * The safe-state command the supervisor gives leg `leg` (1..legs) at `now_us`: as
- * lm_safety_safe_cmd() on its latest feedback, except for a leg whose knee limits were
- * implausible since SAFE was entered (LM_FAULT_KNEE_IMPLAUSIBLE): its knee is driven REARWARD
- * (down) for knee_travel_us after SAFE was entered, then locked, whatever knee_lowered says.
+ * The command the supervisor gives leg `leg` (1..legs) at `now_us` when not RUNNING: hip
+ * locked and
+ *  - in IDLE: as lm_safety_safe_cmd() on its latest feedback;
+ *  - in SAFE: knee REARWARD (down) until knee_lowered has been read once since SAFE was
+ *    entered, or for at most knee_travel_us, then locked (a loaded knee may flex past its
+ *    switch; a switch stuck at 0 must not keep the knee driven); for a leg whose knee limits
+ *    were implausible (LM_FAULT_KNEE_IMPLAUSIBLE) knee_lowered is not believed: REARWARD for
+ *    knee_travel_us from the later of SAFE's entry and the first implausible reading.
  */
 lm_leg_cmd lm_safety_leg_safe_cmd(const lm_safety *s, uint8_t leg, uint32_t now_us);
 
