@@ -101,7 +101,6 @@ static void enter(lm_safety *s, lm_safety_state next)
         s->safe_since_us = s->now_us;
         for (uint8_t i = 0; i < s->cfg.legs; i++) {
             forget_motion_timers(&s->leg[i]);  /* the cross-checks run only while RUNNING */
-            s->leg[i].knee_down_seen = s->leg[i].fb.knee_lowered;
         }
         break;
     }
@@ -340,9 +339,6 @@ void lm_safety_feedback(lm_safety *s, uint8_t leg, const lm_leg_feedback *fb,
     l->last_fb_us = now_us;
     l->fb_stale = false;
     l->applied_hip = applied_hip;
-    if (s->state == LM_SAFETY_SAFE && fb->knee_lowered) {
-        l->knee_down_seen = true;
-    }
 
     l->knee_implausible = fb->knee_raised && fb->knee_lowered;
     if (l->knee_implausible) {
@@ -526,17 +522,8 @@ lm_leg_cmd lm_safety_leg_safe_cmd(const lm_safety *s, uint8_t leg, uint32_t now_
         return lm_safety_safe_cmd(NULL);
     }
     const lm_safety_leg *l = &s->leg[leg - 1u];
-    if (s->state != LM_SAFETY_SAFE) {
-        return lm_safety_safe_cmd(&l->fb);  /* IDLE: standing, as it always was */
-    }
     if (!l->knee_distrusted) {
-        /* SAFE: lower until knee_lowered has been seen once (a loaded knee may flex past its
-         * switch again) or the knee's travel time has passed (a switch stuck at 0) */
-        lm_leg_cmd c = lm_safety_safe_cmd(&l->fb);
-        if (l->knee_down_seen || (uint32_t)(now_us - s->safe_since_us) > s->cfg.knee_travel_us) {
-            c.knee = LM_JOINT_LOCKED;
-        }
-        return c;
+        return lm_safety_safe_cmd(&l->fb);
     }
     /* Its knee_lowered cannot be believed: drive the knee down for the knee's travel time
      * from the later of SAFE's entry and the first implausible reading, then hold it. */

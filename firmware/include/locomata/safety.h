@@ -128,7 +128,6 @@ typedef struct {
     bool knee_implausible;      /**< latest knee limits are both set */
     bool knee_distrusted;       /**< knee limits were implausible since the last IDLE */
     uint32_t knee_distrust_us;  /**< when they were first seen implausible */
-    bool knee_down_seen;        /**< knee_lowered read since SAFE was entered */
     uint8_t prev_pattern;       /**< h-bit pattern of the previous LEG_FB */
     bool has_prev_pattern;      /**< prev_pattern is valid */
     int16_t edge_mrad[3];       /**< hip angle at the latest rising edge of h1, h2, h3 while pushing */
@@ -226,14 +225,12 @@ void lm_safety_step(lm_safety *s, uint32_t now_us, const lm_leg_cmd cmd[LM_GAIT_
 lm_leg_cmd lm_safety_safe_cmd(const lm_leg_feedback *fb);
 
 /**
- * The command the supervisor gives leg `leg` (1..legs) at `now_us` when not RUNNING: hip
- * locked and
- *  - in IDLE: as lm_safety_safe_cmd() on its latest feedback;
- *  - in SAFE: knee REARWARD (down) until knee_lowered has been read once since SAFE was
- *    entered, or for at most knee_travel_us, then locked (a loaded knee may flex past its
- *    switch; a switch stuck at 0 must not keep the knee driven); for a leg whose knee limits
- *    were implausible (LM_FAULT_KNEE_IMPLAUSIBLE) knee_lowered is not believed: REARWARD for
- *    knee_travel_us from the later of SAFE's entry and the first implausible reading.
+ * The command the supervisor gives leg `leg` (1..legs) at `now_us` when not RUNNING:
+ * lm_safety_safe_cmd() on its latest feedback (hip locked, knee REARWARD while knee_lowered
+ * reads 0), except for a leg whose knee limits were implausible since the last IDLE
+ * (LM_FAULT_KNEE_IMPLAUSIBLE): its knee_lowered is not believed, so its knee is driven
+ * REARWARD for knee_travel_us from the later of SAFE's entry and the first implausible
+ * reading, then locked.
  */
 lm_leg_cmd lm_safety_leg_safe_cmd(const lm_safety *s, uint8_t leg, uint32_t now_us);
 

@@ -1,0 +1,486 @@
+/* Tests of the safety supervisor's cross-checks (safety.h, "Cross-checks"; docs/safety.md):
+ * knee limits against each other, contact against the knee and the push, the knee angle
+ * during a push, the pushing hip against its own motion, the h-bits against the hip angle,
+ * and the safe-state knee commands.  Every bound is tested on both sides of its boundary;
+ * the values come from faults.h's constants and the detail layouts safety.h documents. */
+#include <string.h>
+
+#include "hal_fake.h"
+#include "locomata/safety.h"
+#include "test_build.h"
+#include "unity.h"
+
+#define LEGS 4u
+#define T0 1000000u
+#define MS 1000u
+
+static lm_safety s;
+static lm_leg_cmd cmds[LM_GAIT_MAX_LEGS];
+static lm_leg_feedback fb[LM_GAIT_MAX_LEGS];      /* what each leg reports */
+static lm_joint_cmd applied[LM_GAIT_MAX_LEGS];    /* the hip state each leg reports */
+
+static lm_fault_report pop(void)
+{
+    lm_fault_report r = {0, 0, 0};
+    TEST_ASSERT_TRUE_MESSAGE(lm_safety_peek_report(&s, &r), "a report is queued");
+    lm_safety_pop_report(&s);
+    return r;
+}
+
+/* A supporting leg's feedback (knee lowered, contact) at h-bit level `level`, hip angle. */
+static lm_leg_feedback at(unsigned level, int16_t hip_mrad)
+{
+    lm_leg_feedback f = test_fb_level(level);
+    f.hip_mrad = hip_mrad;
+    return f;
+}
+
+/* Every leg reports fb[i] with applied[i] and a heartbeat at t, then the supervisor steps
+ * with cmds at t. */
+static void tick(uint32_t t)
+{
+    for (uint8_t leg = 1; leg <= LEGS; leg++) {
+        lm_safety_feedback(&s, leg, &fb[leg - 1u], applied[leg - 1u], t);
+        lm_safety_heartbeat(&s, leg, t);
+    }
+    lm_safety_step(&s, t, cmds);
+}
+
+/* tick() every 10 ms from `from` to `to` inclusive. */
+static void run(uint32_t from, uint32_t to)
+{
+    for (uint32_t t = from; t <= to; t += 10u * MS) {
+        tick(t);
+    }
+}
+
+/* Leg `leg`'s hip commanded `hip` and reported applying it. */
+static void hip_of(uint8_t leg, lm_joint_cmd hip)
+{
+    cmds[leg - 1u].hip = hip;
+    applied[leg - 1u] = hip;
+}
+
+void setUp(void)
+{
+    hal_fake_reset();
+    lm_safety_config c;
+    lm_safety_default_config(&c, LEGS);
+    TEST_ASSERT_EQUAL(LM_OK, lm_safety_init(&s, &c, T0));
+    for (unsigned i = 0; i < LM_GAIT_MAX_LEGS; i++) {
+        cmds[i].hip = LM_JOINT_LOCKED;
+        cmds[i].knee = LM_JOINT_LOCKED;
+        applied[i] = LM_JOINT_LOCKED;
+        fb[i] = at(1, -300);
+    }
+}
+
+void tearDown(void)
+{
+}
+
+static void start(void)
+{
+    TEST_ASSERT_TRUE(lm_safety_command(&s, LM_SAFETY_CMD_START, T0));
+    tick(T0);
+}
+
+/* ---- configuration ---------------------------------------------------------------------- */
+
+static void test_default_config_has_the_cross_check_bounds_of_faults_h(void)
+{
+    lm_safety_config c;
+    lm_safety_default_config(&c, 4);
+    TEST_ASSERT_EQUAL_UINT32(40000u, c.raised_contact_us);
+    TEST_ASSERT_EQUAL_UINT32(500000u, c.support_contact_us);
+    TEST_ASSERT_EQUAL_UINT32(250000u, c.support_knee_us);
+    TEST_ASSERT_EQUAL_INT16(150, c.support_knee_mrad);
+    TEST_ASSERT_EQUAL_UINT32(500000u, c.stall_us);
+    TEST_ASSERT_EQUAL_INT16(10, c.stall_mrad);
+    TEST_ASSERT_EQUAL_INT16(20, c.hbit_margin_mrad);
+    TEST_ASSERT_EQUAL_UINT32(250000u, c.knee_travel_us);
+}
+
+static void test_init_rejects_a_zero_cross_check_bound(void)
+{
+    for (unsigned which = 0; which < 8u; which++) {
+        lm_safety_config c;
+        lm_safety_default_config(&c, 4);
+        switch (which) {
+        case 0: c.raised_contact_us = 0u; break;
+        case 1: c.support_contact_us = 0u; break;
+        case 2: c.support_knee_us = 0u; break;
+        case 3: c.support_knee_mrad = 0; break;
+        case 4: c.stall_us = 0u; break;
+        case 5: c.stall_mrad = 0; break;
+        case 6: c.hbit_margin_mrad = -1; break;
+        default: c.knee_travel_us = 0u; break;
+        }
+        lm_safety t;
+        TEST_ASSERT_EQUAL(LM_E_ZERO_DURATION, lm_safety_init(&t, &c, T0));
+    }
+}
+
+static void test_new_fault_codes_have_their_wire_values_and_names(void)
+{
+    TEST_ASSERT_EQUAL(13, LM_FAULT_KNEE_IMPLAUSIBLE);
+    TEST_ASSERT_EQUAL(14, LM_FAULT_CONTACT);
+    TEST_ASSERT_EQUAL(15, LM_FAULT_HIP_ANGLE);
+    TEST_ASSERT_EQUAL(16, LM_FAULT_COUNT);
+    TEST_ASSERT_EQUAL_STRING("knee_implausible", lm_fault_name(LM_FAULT_KNEE_IMPLAUSIBLE));
+    TEST_ASSERT_EQUAL_STRING("contact", lm_fault_name(LM_FAULT_CONTACT));
+    TEST_ASSERT_EQUAL_STRING("hip_angle", lm_fault_name(LM_FAULT_HIP_ANGLE));
+}
+
+/* ---- knee limits ------------------------------------------------------------------------ */
+
+static void test_both_knee_limits_set_is_implausible_even_when_idle(void)
+{
+    lm_leg_feedback f = at(1, -300);
+    f.knee_raised = true;  /* and knee_lowered, contact: byte 0 = h1 | 0x08 | 0x10 | 0x20 */
+    lm_safety_feedback(&s, 3, &f, LM_JOINT_LOCKED, T0);
+    TEST_ASSERT_EQUAL(LM_SAFETY_SAFE, lm_safety_get_state(&s));
+    lm_fault_report r = pop();
+    TEST_ASSERT_EQUAL_UINT8(LM_FAULT_KNEE_IMPLAUSIBLE, r.code);
+    TEST_ASSERT_EQUAL_UINT8(3, r.leg);
+    TEST_ASSERT_EQUAL_HEX16(0x39, r.detail);
+}
+
+static void test_clear_waits_for_the_knee_limits_to_be_plausible_again(void)
+{
+    fb[1].knee_raised = true;
+    tick(T0);
+    pop();
+    TEST_ASSERT_FALSE(lm_safety_command(&s, LM_SAFETY_CMD_CLEAR_FAULT, T0));
+    TEST_ASSERT_EQUAL_UINT8(LM_FAULT_KNEE_IMPLAUSIBLE, pop().code);  /* re-reported */
+    fb[1].knee_raised = false;
+    tick(T0 + MS);
+    TEST_ASSERT_TRUE(lm_safety_command(&s, LM_SAFETY_CMD_CLEAR_FAULT, T0 + MS));
+    TEST_ASSERT_EQUAL(LM_SAFETY_IDLE, lm_safety_get_state(&s));
+}
+
+static void test_a_knee_with_implausible_limits_is_driven_down_for_its_travel_time(void)
+{
+    start();
+    fb[0].knee_raised = true;  /* knee_lowered stuck at 1 seen while the foot is raised */
+    tick(T0 + 10u * MS);
+    TEST_ASSERT_EQUAL(LM_SAFETY_SAFE, lm_safety_get_state(&s));
+    /* knee_lowered reads 1, yet the knee is driven down: 250 ms from the fault */
+    lm_leg_cmd c = lm_safety_leg_safe_cmd(&s, 1, T0 + 10u * MS + 250000u);
+    TEST_ASSERT_EQUAL(LM_JOINT_LOCKED, c.hip);
+    TEST_ASSERT_EQUAL(LM_JOINT_REARWARD, c.knee);
+    c = lm_safety_leg_safe_cmd(&s, 1, T0 + 10u * MS + 250001u);
+    TEST_ASSERT_EQUAL(LM_JOINT_LOCKED, c.knee);
+    /* the other legs: knee_lowered believed, locked at once */
+    TEST_ASSERT_EQUAL(LM_JOINT_LOCKED, lm_safety_leg_safe_cmd(&s, 2, T0 + 10u * MS).knee);
+}
+
+/* ---- the safe-state knee ---------------------------------------------------------------- */
+
+static void test_a_trusted_safe_knee_follows_its_switch(void)
+{
+    start();
+    fb[1].knee_lowered = false;  /* leg 2's foot up (or its loaded knee past the switch) */
+    fb[1].contact = false;
+    tick(T0 + 5u * MS);
+    lm_safety_command(&s, LM_SAFETY_CMD_STOP, T0 + 10u * MS);
+    tick(T0 + 20u * MS);
+    TEST_ASSERT_EQUAL(LM_JOINT_REARWARD, lm_safety_leg_safe_cmd(&s, 2, T0 + 1000000u).knee);
+    fb[1].knee_lowered = true;
+    tick(T0 + 30u * MS);
+    TEST_ASSERT_EQUAL(LM_JOINT_LOCKED, lm_safety_leg_safe_cmd(&s, 2, T0 + 30u * MS).knee);
+    TEST_ASSERT_EQUAL(LM_JOINT_LOCKED, lm_safety_leg_safe_cmd(&s, 2, T0 + 30u * MS).hip);
+}
+
+static void test_idle_knee_follows_the_switch_as_before(void)
+{
+    fb[0].knee_lowered = false;
+    tick(T0);
+    TEST_ASSERT_EQUAL(LM_SAFETY_IDLE, lm_safety_get_state(&s));
+    TEST_ASSERT_EQUAL(LM_JOINT_REARWARD, lm_safety_leg_safe_cmd(&s, 1, T0 + 1000000u).knee);
+    fb[0].knee_lowered = true;
+    tick(T0 + MS);
+    TEST_ASSERT_EQUAL(LM_JOINT_LOCKED, lm_safety_leg_safe_cmd(&s, 1, T0 + MS).knee);
+}
+
+/* ---- contact ---------------------------------------------------------------------------- */
+
+static void test_a_raised_foot_with_contact_faults_just_after_40_ms(void)
+{
+    start();
+    hip_of(4, LM_JOINT_FORWARD);
+    fb[3].knee_lowered = false;
+    fb[3].knee_raised = true;  /* foot up; contact stays 1 (stuck) */
+    tick(T0 + 10u * MS);       /* the timer starts here */
+    tick(T0 + 50u * MS);       /* 40 ms: not more than the bound */
+    TEST_ASSERT_EQUAL(LM_SAFETY_RUNNING, lm_safety_get_state(&s));
+    tick(T0 + 50u * MS + 1u);
+    TEST_ASSERT_EQUAL(LM_SAFETY_SAFE, lm_safety_get_state(&s));
+    lm_fault_report r = pop();
+    TEST_ASSERT_EQUAL_UINT8(LM_FAULT_CONTACT, r.code);
+    TEST_ASSERT_EQUAL_UINT8(4, r.leg);
+    TEST_ASSERT_EQUAL_HEX16(0x1000u | 40u, r.detail);
+}
+
+static void test_a_pushing_leg_without_contact_faults_just_after_500_ms(void)
+{
+    start();
+    hip_of(2, LM_JOINT_REARWARD);
+    fb[1].contact = false;  /* contact stuck at 0; the hip turns (no stall) */
+    uint32_t t0 = T0 + 10u * MS;
+    for (uint32_t k = 0; k <= 50u; k++) {
+        fb[1].hip_mrad = (int16_t)(-300 + (int)k * 2);  /* 200 mrad/s: 20 mrad per 100 ms */
+        tick(t0 + k * 10u * MS);
+    }
+    TEST_ASSERT_EQUAL(LM_SAFETY_RUNNING, lm_safety_get_state(&s)); /* exactly 500 ms */
+    tick(t0 + 500u * MS + 1u);
+    TEST_ASSERT_EQUAL(LM_SAFETY_SAFE, lm_safety_get_state(&s));
+    lm_fault_report r = pop();
+    TEST_ASSERT_EQUAL_UINT8(LM_FAULT_CONTACT, r.code);
+    TEST_ASSERT_EQUAL_UINT8(2, r.leg);
+    TEST_ASSERT_EQUAL_HEX16(0x2000u | 500u, r.detail);
+}
+
+static void test_no_contact_is_normal_for_a_leg_that_is_not_pushing(void)
+{
+    start();
+    hip_of(2, LM_JOINT_FORWARD);  /* transfer: the foot is up */
+    fb[1].contact = false;
+    fb[1].knee_lowered = false;
+    run(T0 + 10u * MS, T0 + 900u * MS);
+    /* commanded rearward, but the leg still applies forward (it has not obeyed yet) */
+    cmds[1].hip = LM_JOINT_REARWARD;
+    fb[1] = at(0, -300);
+    fb[1].contact = false;
+    run(T0 + 910u * MS, T0 + 1000u * MS);
+    TEST_ASSERT_EQUAL(LM_SAFETY_RUNNING, lm_safety_get_state(&s));
+    TEST_ASSERT_EQUAL_UINT32(0u, s.worst.no_contact_us);
+}
+
+static void test_the_cross_checks_do_not_run_outside_running(void)
+{
+    hip_of(1, LM_JOINT_REARWARD);
+    fb[0].contact = false;
+    fb[0].knee_mrad = 400;
+    run(T0, T0 + 2000u * MS);  /* IDLE: pushing, no contact, knee flexed, hip not turning */
+    TEST_ASSERT_EQUAL(LM_SAFETY_IDLE, lm_safety_get_state(&s));
+}
+
+/* ---- the knee during a push ------------------------------------------------------------- */
+
+static void test_a_push_with_the_knee_flexed_is_a_knee_timeout_just_after_250_ms(void)
+{
+    start();
+    hip_of(3, LM_JOINT_REARWARD);
+    fb[2].knee_lowered = false;
+    fb[2].knee_mrad = 151;  /* > 150 mrad: the foot is not down (contact stuck at 1) */
+    uint32_t t0 = T0 + 10u * MS;
+    for (uint32_t k = 0; k <= 25u; k++) {
+        fb[2].hip_mrad = (int16_t)(-300 + (int)k * 2);
+        tick(t0 + k * 10u * MS);
+    }
+    TEST_ASSERT_EQUAL(LM_SAFETY_RUNNING, lm_safety_get_state(&s));
+    tick(t0 + 250u * MS + 1u);
+    lm_fault_report r = pop();
+    TEST_ASSERT_EQUAL_UINT8(LM_FAULT_KNEE_TIMEOUT, r.code);
+    TEST_ASSERT_EQUAL_UINT8(3, r.leg);
+    TEST_ASSERT_EQUAL_UINT16(250u, r.detail);
+}
+
+static void test_a_loaded_knee_at_150_mrad_is_not_flexed(void)
+{
+    start();
+    hip_of(3, LM_JOINT_REARWARD);
+    fb[2].knee_lowered = false;  /* the switch opens under load: not used */
+    fb[2].knee_mrad = 150;
+    for (uint32_t k = 0; k <= 100u; k++) {
+        fb[2].hip_mrad = (int16_t)(-300 + (int)k * 2);
+        tick(T0 + 10u * MS + k * 10u * MS);
+    }
+    TEST_ASSERT_EQUAL(LM_SAFETY_RUNNING, lm_safety_get_state(&s));
+}
+
+/* ---- the pushing hip's motion ----------------------------------------------------------- */
+
+static void test_a_pushing_hip_that_does_not_turn_stalls_just_after_500_ms(void)
+{
+    start();
+    hip_of(1, LM_JOINT_REARWARD);
+    uint32_t t0 = T0 + 10u * MS;
+    tick(t0);  /* the window opens at -300 mrad */
+    fb[0].hip_mrad = -291;  /* 9 mrad: less than the 10 required */
+    tick(t0 + 500u * MS);
+    TEST_ASSERT_EQUAL(LM_SAFETY_RUNNING, lm_safety_get_state(&s));
+    tick(t0 + 500u * MS + 1u);
+    TEST_ASSERT_EQUAL(LM_SAFETY_SAFE, lm_safety_get_state(&s));
+    lm_fault_report r = pop();
+    TEST_ASSERT_EQUAL_UINT8(LM_FAULT_HIP_ANGLE, r.code);
+    TEST_ASSERT_EQUAL_UINT8(1, r.leg);
+    TEST_ASSERT_EQUAL_HEX16(0x3000u | 500u, r.detail);
+}
+
+static void test_ten_mrad_of_progress_restarts_the_stall_window(void)
+{
+    start();
+    hip_of(1, LM_JOINT_REARWARD);
+    uint32_t t0 = T0 + 10u * MS;
+    tick(t0);
+    fb[0].hip_mrad = -290;  /* 10 mrad after 400 ms: window restarts at t0 + 400 ms */
+    tick(t0 + 400u * MS);
+    tick(t0 + 900u * MS);
+    TEST_ASSERT_EQUAL(LM_SAFETY_RUNNING, lm_safety_get_state(&s));
+    TEST_ASSERT_EQUAL_UINT32(400000u, s.worst.stall_us);
+    tick(t0 + 900u * MS + 1u);
+    TEST_ASSERT_EQUAL(LM_SAFETY_SAFE, lm_safety_get_state(&s));
+}
+
+static void test_a_hip_at_h3_may_rest_against_its_stop(void)
+{
+    start();
+    hip_of(4, LM_JOINT_REARWARD);
+    fb[3] = at(3, 450);  /* at h3: an asynchronous controller keeps it pushing */
+    run(T0 + 10u * MS, T0 + 2000u * MS);
+    TEST_ASSERT_EQUAL(LM_SAFETY_RUNNING, lm_safety_get_state(&s));
+}
+
+/* ---- the h-bits against the hip angle --------------------------------------------------- */
+
+/* Leg 2 pushes from -300 mrad; h1 rises at -280, h2 at -160, h3 at 400 (learned edges). */
+static void learn_edges_of_leg_2(void)
+{
+    start();
+    hip_of(2, LM_JOINT_REARWARD);
+    fb[1] = at(0, -300);
+    tick(T0 + 10u * MS);
+    fb[1] = at(1, -280);
+    tick(T0 + 20u * MS);
+    fb[1] = at(2, -160);
+    tick(T0 + 30u * MS);
+    fb[1] = at(3, 400);
+    tick(T0 + 40u * MS);
+    TEST_ASSERT_EQUAL(LM_SAFETY_RUNNING, lm_safety_get_state(&s));
+    TEST_ASSERT_EQUAL_HEX8(0x07, s.leg[1].edges_valid);
+    TEST_ASSERT_EQUAL_INT16(-280, s.leg[1].edge_mrad[0]);
+    TEST_ASSERT_EQUAL_INT16(-160, s.leg[1].edge_mrad[1]);
+    TEST_ASSERT_EQUAL_INT16(400, s.leg[1].edge_mrad[2]);
+    /* swing forward to the limit, then a new support */
+    hip_of(2, LM_JOINT_FORWARD);
+    fb[1] = at(0, -300);
+    tick(T0 + 50u * MS);
+    hip_of(2, LM_JOINT_REARWARD);
+    tick(T0 + 60u * MS);
+}
+
+/* The second support up to h2, each bit rising at its learned angle. */
+static void push_leg_2_to_h2(void)
+{
+    fb[1] = at(1, -280);
+    tick(T0 + 70u * MS);
+    fb[1] = at(2, -160);
+    tick(T0 + 80u * MS);
+}
+
+static void test_a_bit_still_0_more_than_20_mrad_past_its_edge_is_stuck_at_0(void)
+{
+    learn_edges_of_leg_2();
+    push_leg_2_to_h2();
+    fb[1] = at(2, 420);  /* h3 not set at 400 + 20: the margin, not yet a fault */
+    tick(T0 + 90u * MS);
+    TEST_ASSERT_EQUAL(LM_SAFETY_RUNNING, lm_safety_get_state(&s));
+    fb[1] = at(2, 421);
+    tick(T0 + 100u * MS);
+    TEST_ASSERT_EQUAL(LM_SAFETY_SAFE, lm_safety_get_state(&s));
+    lm_fault_report r = pop();
+    TEST_ASSERT_EQUAL_UINT8(LM_FAULT_HIP_ANGLE, r.code);
+    TEST_ASSERT_EQUAL_UINT8(2, r.leg);
+    TEST_ASSERT_EQUAL_HEX16(0x1301u, r.detail);  /* kind 1 (stuck at 0), h3, 1 mrad over */
+}
+
+static void test_a_bit_still_1_more_than_20_mrad_short_of_its_edge_is_stuck_at_1(void)
+{
+    learn_edges_of_leg_2();
+    push_leg_2_to_h2();
+    fb[1] = at(2, -100);
+    tick(T0 + 90u * MS);
+    hip_of(2, LM_JOINT_FORWARD);  /* swinging forward: h2 must fall at -160 */
+    fb[1] = at(2, -180);
+    tick(T0 + 100u * MS);
+    TEST_ASSERT_EQUAL(LM_SAFETY_RUNNING, lm_safety_get_state(&s));
+    fb[1] = at(2, -185);
+    tick(T0 + 110u * MS);
+    lm_fault_report r = pop();
+    TEST_ASSERT_EQUAL_UINT8(LM_FAULT_HIP_ANGLE, r.code);
+    TEST_ASSERT_EQUAL_HEX16(0x2205u, r.detail);  /* kind 2 (stuck at 1), h2, 5 mrad over */
+}
+
+static void test_a_rising_edge_far_from_the_learned_one_is_a_fault(void)
+{
+    learn_edges_of_leg_2();
+    fb[1] = at(1, -280);
+    tick(T0 + 70u * MS);
+    fb[1] = at(1, -200);
+    tick(T0 + 80u * MS);
+    fb[1] = at(2, -180);  /* h2 rises 20 mrad early: within the margin, refreshes the edge */
+    tick(T0 + 90u * MS);
+    TEST_ASSERT_EQUAL(LM_SAFETY_RUNNING, lm_safety_get_state(&s));
+    TEST_ASSERT_EQUAL_INT16(-180, s.leg[1].edge_mrad[1]);
+    fb[1] = at(3, 22);  /* h3 rises at 22 mrad, 378 short of 400 */
+    tick(T0 + 100u * MS);
+    lm_fault_report r = pop();
+    TEST_ASSERT_EQUAL_UINT8(LM_FAULT_HIP_ANGLE, r.code);
+    TEST_ASSERT_EQUAL_HEX16(0x23FFu, r.detail);  /* kind 2 (early), h3, 358 clamped to 255 */
+}
+
+static void test_edges_are_learned_only_from_a_leg_applying_rearward_rotation(void)
+{
+    start();
+    cmds[1].hip = LM_JOINT_REARWARD;
+    applied[1] = LM_JOINT_FORWARD;  /* not obeying yet */
+    fb[1] = at(0, -300);
+    tick(T0 + 10u * MS);
+    fb[1] = at(1, -250);
+    tick(T0 + 20u * MS);
+    TEST_ASSERT_EQUAL_HEX8(0x00, s.leg[1].edges_valid);
+}
+
+static void test_healthy_worst_cases_are_recorded(void)
+{
+    learn_edges_of_leg_2();
+    TEST_ASSERT_EQUAL_INT32(0, s.worst.edge_off_mrad);  /* only first edges so far */
+    fb[1] = at(1, -282);  /* h1 rises 2 mrad before its learned edge */
+    tick(T0 + 70u * MS);
+    TEST_ASSERT_EQUAL_INT32(2, s.worst.edge_off_mrad);
+    TEST_ASSERT_EQUAL_INT16(-282, s.leg[1].edge_mrad[0]);  /* refreshed to where it rose */
+    fb[1] = at(1, -150);  /* h2 still 0 at 10 mrad past -160 */
+    tick(T0 + 80u * MS);
+    TEST_ASSERT_EQUAL_INT32(10, s.worst.hbit_past_mrad);
+    TEST_ASSERT_EQUAL(LM_SAFETY_RUNNING, lm_safety_get_state(&s));
+}
+
+int main(void)
+{
+    UNITY_BEGIN();
+    RUN_TEST(test_default_config_has_the_cross_check_bounds_of_faults_h);
+    RUN_TEST(test_init_rejects_a_zero_cross_check_bound);
+    RUN_TEST(test_new_fault_codes_have_their_wire_values_and_names);
+    RUN_TEST(test_both_knee_limits_set_is_implausible_even_when_idle);
+    RUN_TEST(test_clear_waits_for_the_knee_limits_to_be_plausible_again);
+    RUN_TEST(test_a_knee_with_implausible_limits_is_driven_down_for_its_travel_time);
+    RUN_TEST(test_a_trusted_safe_knee_follows_its_switch);
+    RUN_TEST(test_idle_knee_follows_the_switch_as_before);
+    RUN_TEST(test_a_raised_foot_with_contact_faults_just_after_40_ms);
+    RUN_TEST(test_a_pushing_leg_without_contact_faults_just_after_500_ms);
+    RUN_TEST(test_no_contact_is_normal_for_a_leg_that_is_not_pushing);
+    RUN_TEST(test_the_cross_checks_do_not_run_outside_running);
+    RUN_TEST(test_a_push_with_the_knee_flexed_is_a_knee_timeout_just_after_250_ms);
+    RUN_TEST(test_a_loaded_knee_at_150_mrad_is_not_flexed);
+    RUN_TEST(test_a_pushing_hip_that_does_not_turn_stalls_just_after_500_ms);
+    RUN_TEST(test_ten_mrad_of_progress_restarts_the_stall_window);
+    RUN_TEST(test_a_hip_at_h3_may_rest_against_its_stop);
+    RUN_TEST(test_a_bit_still_0_more_than_20_mrad_past_its_edge_is_stuck_at_0);
+    RUN_TEST(test_a_bit_still_1_more_than_20_mrad_short_of_its_edge_is_stuck_at_1);
+    RUN_TEST(test_a_rising_edge_far_from_the_learned_one_is_a_fault);
+    RUN_TEST(test_edges_are_learned_only_from_a_leg_applying_rearward_rotation);
+    RUN_TEST(test_healthy_worst_cases_are_recorded);
+    return UNITY_END();
+}
