@@ -945,6 +945,66 @@ static void test_closed_loop_a_leg_jammed_in_support_is_a_stalled_hip_within_hal
     }
 }
 
+/* One sensor bit of one leg stuck from 1.5 s (every edge has been seen once by then: the
+ * crawl's cycle is 1.2 s in the leg model), then walk on until 6 s. */
+static void walk_with_stuck(lm_ctrl_kind kind, uint8_t leg, uint8_t signal, bool value)
+{
+    world_init(&crawl, kind);
+    w.stuck_leg = leg;
+    w.stuck_signal = signal;
+    w.stuck_value = value;
+    w.stuck_from_us = T0 + 1500u * MS;
+    world_run(T0, T0 + 50u * MS);
+    operator_command(LM_CAN_CMD_START);
+    world_run(T0 + 50u * MS, T0 + 6000u * MS);
+    TEST_ASSERT_EQUAL(LM_SAFETY_SAFE, lm_ctrlnode_get_state(&app));
+    TEST_ASSERT_EQUAL_UINT8(leg, w.first_fault_leg);
+    TEST_ASSERT_TRUE(w.first_fault_us >= w.stuck_from_us);
+    for (uint8_t i = 1; i <= LEGS; i++) {
+        TEST_ASSERT_EQUAL(LM_JOINT_LOCKED, w.model.leg[i - 1u].cmd.hip);
+    }
+}
+
+static void test_closed_loop_async_h3_stuck_at_0_is_the_hip_angle_past_its_h3_edge(void)
+{
+    /* the diagram waits for leg 4's h3 forever; the supervisor sees leg 4's hip pass its
+     * learned h3 angle (250 mrad) by more than 20 mrad with h3 still 0, before the rear
+     * stop (300 mrad) */
+    walk_with_stuck(LM_CTRL_ASYNC, 4, 2, false);
+    TEST_ASSERT_EQUAL(LM_FAULT_HIP_ANGLE, w.first_fault_code);
+    TEST_ASSERT_EQUAL_HEX16(0x1300u, w.first_fault_detail & 0xFF00u); /* stuck at 0, h3 */
+    TEST_ASSERT_EQUAL_HEX8(0x00, leg_model_contact_row(&w.model));    /* feet down */
+}
+
+static void test_closed_loop_async_contact_stuck_at_0_is_a_push_without_contact(void)
+{
+    walk_with_stuck(LM_CTRL_ASYNC_ROBUST, 2, 3, false);
+    TEST_ASSERT_EQUAL(LM_FAULT_CONTACT, w.first_fault_code);
+    TEST_ASSERT_EQUAL_HEX16(0x2000u, w.first_fault_detail & 0xF000u); /* kind 2 */
+    /* the node steps every 1 ms: the first step with more than 500 ms is at 501 ms */
+    TEST_ASSERT_EQUAL_UINT16(0x2000u | 501u, w.first_fault_detail);
+}
+
+static void test_closed_loop_async_contact_stuck_at_1_is_a_raised_foot_touching(void)
+{
+    walk_with_stuck(LM_CTRL_ASYNC, 3, 3, true);
+    TEST_ASSERT_EQUAL(LM_FAULT_CONTACT, w.first_fault_code);
+    TEST_ASSERT_EQUAL_HEX16(0x1000u, w.first_fault_detail & 0xF000u); /* kind 1 */
+    TEST_ASSERT_EQUAL_HEX8(0x00, leg_model_contact_row(&w.model));
+}
+
+static void test_closed_loop_sync_knee_lowered_stuck_at_1_is_implausible_and_the_foot_comes_down(void)
+{
+    /* the knee machine would stop lowering at once and leave the foot up for the support;
+     * the supervisor sees both limits set when the knee reaches raised, and its safe command
+     * drives that knee down although knee_lowered reads 1 */
+    walk_with_stuck(LM_CTRL_SYNC, 1, 5, true);
+    TEST_ASSERT_EQUAL(LM_FAULT_KNEE_IMPLAUSIBLE, w.first_fault_code);
+    TEST_ASSERT_EQUAL_HEX16(0x18u, w.first_fault_detail & 0x18u);  /* raised and lowered */
+    TEST_ASSERT_EQUAL_HEX8(0x00, leg_model_contact_row(&w.model)); /* every foot down */
+    TEST_ASSERT_EQUAL(LM_JOINT_LOCKED, w.model.leg[0].cmd.knee);   /* and held */
+}
+
 static void test_closed_loop_slow_transfer_under_the_shift_register_is_too_short(void)
 {
     world_init(&crawl, LM_CTRL_SYNC);
@@ -1031,6 +1091,10 @@ int main(void)
     RUN_TEST(test_closed_loop_stalled_transfer_times_out);
     RUN_TEST(test_closed_loop_a_leg_jammed_in_support_is_a_stalled_hip_within_half_a_second);
     RUN_TEST(test_closed_loop_slow_transfer_under_the_shift_register_is_too_short);
+    RUN_TEST(test_closed_loop_async_h3_stuck_at_0_is_the_hip_angle_past_its_h3_edge);
+    RUN_TEST(test_closed_loop_async_contact_stuck_at_0_is_a_push_without_contact);
+    RUN_TEST(test_closed_loop_async_contact_stuck_at_1_is_a_raised_foot_touching);
+    RUN_TEST(test_closed_loop_sync_knee_lowered_stuck_at_1_is_implausible_and_the_foot_comes_down);
     RUN_TEST(test_closed_loop_legs_hold_when_the_controller_stops_talking);
     return UNITY_END();
 }
