@@ -78,7 +78,6 @@ static void forget_motion(lm_safety_leg *l)
     l->has_max_level = false;
     l->max_level = 0;
     l->reached_forward = false;
-    l->has_prev_pattern = false;
     forget_motion_timers(l);
 }
 
@@ -264,64 +263,45 @@ static lm_safety_leg *leg_of(lm_safety *s, uint8_t leg)
     return &s->leg[leg - 1u];
 }
 
-static void raise_hip_angle(lm_safety *s, uint8_t leg, unsigned kind, unsigned b, int32_t excess)
-{
-    unsigned ex = excess > 255 ? 255u : (unsigned)excess;
-    lm_safety_raise(s, LM_FAULT_HIP_ANGLE, leg, (uint16_t)((kind << 12) | ((b + 1u) << 8) | ex));
-}
-
-/* The hip angle against the h-bits (a plausible pattern, every LEG_FB): learn each bit's
- * switching angle at its rising edge while pushing; a later rising edge more than the
- * margin away from the learned angle is a bit that changed on its own (kind 2 if early,
- * 1 if late); otherwise it refreshes the learned angle.  Then a bit that stays 0 more than
- * the margin past its angle, or 1 more than the margin short of it, is stuck. */
+/* The hip angle against the h-bits (a plausible pattern, every LEG_FB while RUNNING).  A
+ * switch closes at one angle, so every angle at which bit b read 0 lies below every angle
+ * at which it read 1.  Each leg keeps, per bit, the largest angle read with the bit 0
+ * (max0) and the smallest read with it 1 (min1); a bit that reads 1 more than the margin
+ * below max0 is stuck at 1 (kind 2), one that reads 0 more than the margin above min1 is
+ * stuck at 0 (kind 1); a reading within the bounds widens them. */
 static void check_hbit_angles(lm_safety *s, lm_safety_leg *l, uint8_t leg,
-                              const lm_leg_feedback *fb, lm_joint_cmd applied_hip)
+                              const lm_leg_feedback *fb)
 {
-    uint8_t pattern = lm_leg_hbit_pattern(fb);
-    bool running = s->state == LM_SAFETY_RUNNING;
-    int32_t margin = s->cfg.hbit_margin_mrad;
-    if (running && l->has_prev_pattern && l->hip_cmd == LM_JOINT_REARWARD &&
-        applied_hip == LM_JOINT_REARWARD) {
-        uint8_t rose = (uint8_t)(pattern & (uint8_t)~l->prev_pattern);
-        for (unsigned b = 0; b < 3u; b++) {
-            if ((rose & (1u << b)) == 0u) {
-                continue;
-            }
-            if ((l->edges_valid & (1u << b)) != 0u) {
-                int32_t off = (int32_t)fb->hip_mrad - (int32_t)l->edge_mrad[b];
-                int32_t aoff = off < 0 ? -off : off;
-                if (aoff > s->worst.edge_off_mrad) {
-                    s->worst.edge_off_mrad = aoff;
-                }
-                if (off < -margin || off > margin) {
-                    raise_hip_angle(s, leg, off < 0 ? 2u : 1u, b, (off < 0 ? -off : off) - margin);
-                    return;
-                }
-            }
-            l->edge_mrad[b] = fb->hip_mrad;
-            l->edges_valid = (uint8_t)(l->edges_valid | (1u << b));
-        }
-    }
-    l->prev_pattern = pattern;
-    l->has_prev_pattern = true;
-    if (!running) {
+    if (s->state != LM_SAFETY_RUNNING) {
         return;
     }
+    uint8_t pattern = lm_leg_hbit_pattern(fb);
+    int32_t margin = s->cfg.hbit_margin_mrad;
+    int32_t a = fb->hip_mrad;
     for (unsigned b = 0; b < 3u; b++) {
-        if ((l->edges_valid & (1u << b)) == 0u) {
-            continue;
+        uint8_t bit = (uint8_t)(1u << b);
+        bool set = (pattern & bit) != 0u;
+        bool bound_valid = set ? (l->max0_valid & bit) != 0u : (l->min1_valid & bit) != 0u;
+        int32_t beyond = 0;
+        if (bound_valid) {
+            beyond = set ? (int32_t)l->max0_mrad[b] - a : a - (int32_t)l->min1_mrad[b];
+            if (beyond > s->worst.hbit_past_mrad) {
+                s->worst.hbit_past_mrad = beyond;
+            }
+            if (beyond > margin) {
+                unsigned ex = (beyond - margin) > 255 ? 255u : (unsigned)(beyond - margin);
+                lm_safety_raise(s, LM_FAULT_HIP_ANGLE, leg,
+                                (uint16_t)(((set ? 2u : 1u) << 12) | ((b + 1u) << 8) | ex));
+                return;
+            }
         }
-        int32_t past = (int32_t)fb->hip_mrad - (int32_t)l->edge_mrad[b];
-        bool set = (pattern & (1u << b)) != 0u;
-        int32_t beyond = set ? -past : past;
-        if (beyond > s->worst.hbit_past_mrad) {
-            s->worst.hbit_past_mrad = beyond;
+        if (set && ((l->min1_valid & bit) == 0u || a < l->min1_mrad[b])) {
+            l->min1_mrad[b] = fb->hip_mrad;
+            l->min1_valid = (uint8_t)(l->min1_valid | bit);
         }
-        int32_t excess = beyond - margin;
-        if (excess > 0) {
-            raise_hip_angle(s, leg, set ? 2u : 1u, b, excess);
-            return;
+        if (!set && ((l->max0_valid & bit) == 0u || a > l->max0_mrad[b])) {
+            l->max0_mrad[b] = fb->hip_mrad;
+            l->max0_valid = (uint8_t)(l->max0_valid | bit);
         }
     }
 }
@@ -352,10 +332,9 @@ void lm_safety_feedback(lm_safety *s, uint8_t leg, const lm_leg_feedback *fb,
     if (l->implausible) {
         lm_safety_raise(s, LM_FAULT_H3_WITHOUT_H2, leg, lm_leg_hbit_pattern(fb));
         l->has_max_level = false;
-        l->has_prev_pattern = false;
         return;
     }
-    check_hbit_angles(s, l, leg, fb, applied_hip);
+    check_hbit_angles(s, l, leg, fb);
     uint8_t level = lm_leg_hbit_level(fb);
     if (level == 0u && l->hip_cmd == LM_JOINT_FORWARD) {
         l->reached_forward = true;

@@ -345,50 +345,58 @@ static void test_a_hip_at_h3_may_rest_against_its_stop(void)
 
 /* ---- the h-bits against the hip angle --------------------------------------------------- */
 
-/* Leg 2 pushes from -300 mrad; h1 rises at -280, h2 at -160, h3 at 400 (learned edges). */
-static void learn_edges_of_leg_2(void)
+/* Leg 2 pushes from -300 mrad, read every 10 ms: h1 rises at -280, h2 at -160, h3 at 400;
+ * the bounds then are: h1 0 up to -281, 1 from -280; h2 0 up to -161, 1 from -160; h3 0 up
+ * to 399, 1 from 400.  Then the hip swings forward to -300 and a new support begins. */
+static void learn_bounds_of_leg_2(void)
 {
+    static const struct {
+        unsigned level;
+        int16_t mrad;
+    } walk[] = {{0, -300}, {0, -281}, {1, -280}, {1, -161}, {2, -160}, {2, 399}, {3, 400}};
+    fb[1] = at(0, -300);
     start();
     hip_of(2, LM_JOINT_REARWARD);
-    fb[1] = at(0, -300);
-    tick(T0 + 10u * MS);
-    fb[1] = at(1, -280);
-    tick(T0 + 20u * MS);
-    fb[1] = at(2, -160);
-    tick(T0 + 30u * MS);
-    fb[1] = at(3, 400);
-    tick(T0 + 40u * MS);
+    uint32_t t = T0;
+    for (unsigned i = 0; i < sizeof walk / sizeof walk[0]; i++) {
+        t += 10u * MS;
+        fb[1] = at(walk[i].level, walk[i].mrad);
+        tick(t);
+    }
     TEST_ASSERT_EQUAL(LM_SAFETY_RUNNING, lm_safety_get_state(&s));
-    TEST_ASSERT_EQUAL_HEX8(0x07, s.leg[1].edges_valid);
-    TEST_ASSERT_EQUAL_INT16(-280, s.leg[1].edge_mrad[0]);
-    TEST_ASSERT_EQUAL_INT16(-160, s.leg[1].edge_mrad[1]);
-    TEST_ASSERT_EQUAL_INT16(400, s.leg[1].edge_mrad[2]);
-    /* swing forward to the limit, then a new support */
+    TEST_ASSERT_EQUAL_HEX8(0x07, s.leg[1].max0_valid);
+    TEST_ASSERT_EQUAL_HEX8(0x07, s.leg[1].min1_valid);
+    TEST_ASSERT_EQUAL_INT16(-281, s.leg[1].max0_mrad[0]);
+    TEST_ASSERT_EQUAL_INT16(-280, s.leg[1].min1_mrad[0]);
+    TEST_ASSERT_EQUAL_INT16(-161, s.leg[1].max0_mrad[1]);
+    TEST_ASSERT_EQUAL_INT16(-160, s.leg[1].min1_mrad[1]);
+    TEST_ASSERT_EQUAL_INT16(399, s.leg[1].max0_mrad[2]);
+    TEST_ASSERT_EQUAL_INT16(400, s.leg[1].min1_mrad[2]);
     hip_of(2, LM_JOINT_FORWARD);
     fb[1] = at(0, -300);
-    tick(T0 + 50u * MS);
+    tick(T0 + 80u * MS);
     hip_of(2, LM_JOINT_REARWARD);
-    tick(T0 + 60u * MS);
+    tick(T0 + 90u * MS);
 }
 
-/* The second support up to h2, each bit rising at its learned angle. */
+/* The second support up to h2. */
 static void push_leg_2_to_h2(void)
 {
     fb[1] = at(1, -280);
-    tick(T0 + 70u * MS);
+    tick(T0 + 100u * MS);
     fb[1] = at(2, -160);
-    tick(T0 + 80u * MS);
+    tick(T0 + 110u * MS);
 }
 
-static void test_a_bit_still_0_more_than_20_mrad_past_its_edge_is_stuck_at_0(void)
+static void test_a_bit_read_0_more_than_20_mrad_above_where_it_read_1_is_stuck_at_0(void)
 {
-    learn_edges_of_leg_2();
+    learn_bounds_of_leg_2();
     push_leg_2_to_h2();
-    fb[1] = at(2, 420);  /* h3 not set at 400 + 20: the margin, not yet a fault */
-    tick(T0 + 90u * MS);
+    fb[1] = at(2, 420);  /* h3 0 at 400 + 20: the margin, not yet a fault */
+    tick(T0 + 120u * MS);
     TEST_ASSERT_EQUAL(LM_SAFETY_RUNNING, lm_safety_get_state(&s));
     fb[1] = at(2, 421);
-    tick(T0 + 100u * MS);
+    tick(T0 + 130u * MS);
     TEST_ASSERT_EQUAL(LM_SAFETY_SAFE, lm_safety_get_state(&s));
     lm_fault_report r = pop();
     TEST_ASSERT_EQUAL_UINT8(LM_FAULT_HIP_ANGLE, r.code);
@@ -396,65 +404,62 @@ static void test_a_bit_still_0_more_than_20_mrad_past_its_edge_is_stuck_at_0(voi
     TEST_ASSERT_EQUAL_HEX16(0x1301u, r.detail);  /* kind 1 (stuck at 0), h3, 1 mrad over */
 }
 
-static void test_a_bit_still_1_more_than_20_mrad_short_of_its_edge_is_stuck_at_1(void)
+static void test_a_bit_read_1_more_than_20_mrad_below_where_it_read_0_is_stuck_at_1(void)
 {
-    learn_edges_of_leg_2();
+    learn_bounds_of_leg_2();
     push_leg_2_to_h2();
     fb[1] = at(2, -100);
-    tick(T0 + 90u * MS);
-    hip_of(2, LM_JOINT_FORWARD);  /* swinging forward: h2 must fall at -160 */
-    fb[1] = at(2, -180);
-    tick(T0 + 100u * MS);
+    tick(T0 + 120u * MS);
+    hip_of(2, LM_JOINT_FORWARD);  /* swinging forward: h2 must fall near -160 */
+    fb[1] = at(2, -181);          /* 20 mrad below -161, where h2 read 0 */
+    tick(T0 + 130u * MS);
     TEST_ASSERT_EQUAL(LM_SAFETY_RUNNING, lm_safety_get_state(&s));
     fb[1] = at(2, -185);
-    tick(T0 + 110u * MS);
+    tick(T0 + 140u * MS);
     lm_fault_report r = pop();
     TEST_ASSERT_EQUAL_UINT8(LM_FAULT_HIP_ANGLE, r.code);
-    TEST_ASSERT_EQUAL_HEX16(0x2205u, r.detail);  /* kind 2 (stuck at 1), h2, 5 mrad over */
+    TEST_ASSERT_EQUAL_HEX16(0x2204u, r.detail);  /* kind 2 (stuck at 1), h2, 4 mrad over */
 }
 
-static void test_a_rising_edge_far_from_the_learned_one_is_a_fault(void)
+static void test_a_bit_rising_far_below_where_it_read_0_is_stuck_at_1(void)
 {
-    learn_edges_of_leg_2();
-    fb[1] = at(1, -280);
-    tick(T0 + 70u * MS);
-    fb[1] = at(1, -200);
-    tick(T0 + 80u * MS);
-    fb[1] = at(2, -180);  /* h2 rises 20 mrad early: within the margin, refreshes the edge */
-    tick(T0 + 90u * MS);
-    TEST_ASSERT_EQUAL(LM_SAFETY_RUNNING, lm_safety_get_state(&s));
-    TEST_ASSERT_EQUAL_INT16(-180, s.leg[1].edge_mrad[1]);
-    fb[1] = at(3, 22);  /* h3 rises at 22 mrad, 378 short of 400 */
+    /* under the shift register a hip may never reach h3 (the clock ends the stroke first):
+     * h3 then has only its 0 bound, and that is enough to see h3 rise at 22 mrad */
+    learn_bounds_of_leg_2();
+    push_leg_2_to_h2();
+    fb[1] = at(2, -100);
+    tick(T0 + 120u * MS);
+    fb[1] = at(3, 22);  /* 377 below 399 */
+    tick(T0 + 130u * MS);
+    lm_fault_report r = pop();
+    TEST_ASSERT_EQUAL_UINT8(LM_FAULT_HIP_ANGLE, r.code);
+    TEST_ASSERT_EQUAL_HEX16(0x23FFu, r.detail);  /* kind 2, h3, 357 clamped to 255 */
+}
+
+static void test_readings_within_the_margin_widen_the_bounds(void)
+{
+    learn_bounds_of_leg_2();
+    fb[1] = at(1, -290);  /* h1 set 10 mrad below -281 */
     tick(T0 + 100u * MS);
-    lm_fault_report r = pop();
-    TEST_ASSERT_EQUAL_UINT8(LM_FAULT_HIP_ANGLE, r.code);
-    TEST_ASSERT_EQUAL_HEX16(0x23FFu, r.detail);  /* kind 2 (early), h3, 358 clamped to 255 */
-}
-
-static void test_edges_are_learned_only_from_a_leg_applying_rearward_rotation(void)
-{
-    start();
-    cmds[1].hip = LM_JOINT_REARWARD;
-    applied[1] = LM_JOINT_FORWARD;  /* not obeying yet */
-    fb[1] = at(0, -300);
-    tick(T0 + 10u * MS);
-    fb[1] = at(1, -250);
-    tick(T0 + 20u * MS);
-    TEST_ASSERT_EQUAL_HEX8(0x00, s.leg[1].edges_valid);
-}
-
-static void test_healthy_worst_cases_are_recorded(void)
-{
-    learn_edges_of_leg_2();
-    TEST_ASSERT_EQUAL_INT32(0, s.worst.edge_off_mrad);  /* only first edges so far */
-    fb[1] = at(1, -282);  /* h1 rises 2 mrad before its learned edge */
-    tick(T0 + 70u * MS);
-    TEST_ASSERT_EQUAL_INT32(2, s.worst.edge_off_mrad);
-    TEST_ASSERT_EQUAL_INT16(-282, s.leg[1].edge_mrad[0]);  /* refreshed to where it rose */
-    fb[1] = at(1, -150);  /* h2 still 0 at 10 mrad past -160 */
-    tick(T0 + 80u * MS);
+    TEST_ASSERT_EQUAL(LM_SAFETY_RUNNING, lm_safety_get_state(&s));
+    TEST_ASSERT_EQUAL_INT16(-290, s.leg[1].min1_mrad[0]);
+    TEST_ASSERT_EQUAL_INT32(9, s.worst.hbit_past_mrad);  /* -281 - (-290) */
+    fb[1] = at(1, -150);  /* h2 0 at 10 mrad above -160 */
+    tick(T0 + 110u * MS);
+    TEST_ASSERT_EQUAL_INT16(-150, s.leg[1].max0_mrad[1]);
     TEST_ASSERT_EQUAL_INT32(10, s.worst.hbit_past_mrad);
     TEST_ASSERT_EQUAL(LM_SAFETY_RUNNING, lm_safety_get_state(&s));
+}
+
+static void test_bounds_are_not_learned_outside_running(void)
+{
+    fb[1] = at(3, 22);  /* IDLE: a stuck h3 must not become a bound */
+    tick(T0);
+    fb[1] = at(0, -300);
+    tick(T0 + 10u * MS);
+    TEST_ASSERT_EQUAL_HEX8(0x00, s.leg[1].max0_valid);
+    TEST_ASSERT_EQUAL_HEX8(0x00, s.leg[1].min1_valid);
+    TEST_ASSERT_EQUAL(LM_SAFETY_IDLE, lm_safety_get_state(&s));
 }
 
 int main(void)
@@ -477,10 +482,10 @@ int main(void)
     RUN_TEST(test_a_pushing_hip_that_does_not_turn_stalls_just_after_500_ms);
     RUN_TEST(test_ten_mrad_of_progress_restarts_the_stall_window);
     RUN_TEST(test_a_hip_at_h3_may_rest_against_its_stop);
-    RUN_TEST(test_a_bit_still_0_more_than_20_mrad_past_its_edge_is_stuck_at_0);
-    RUN_TEST(test_a_bit_still_1_more_than_20_mrad_short_of_its_edge_is_stuck_at_1);
-    RUN_TEST(test_a_rising_edge_far_from_the_learned_one_is_a_fault);
-    RUN_TEST(test_edges_are_learned_only_from_a_leg_applying_rearward_rotation);
-    RUN_TEST(test_healthy_worst_cases_are_recorded);
+    RUN_TEST(test_a_bit_read_0_more_than_20_mrad_above_where_it_read_1_is_stuck_at_0);
+    RUN_TEST(test_a_bit_read_1_more_than_20_mrad_below_where_it_read_0_is_stuck_at_1);
+    RUN_TEST(test_a_bit_rising_far_below_where_it_read_0_is_stuck_at_1);
+    RUN_TEST(test_readings_within_the_margin_widen_the_bounds);
+    RUN_TEST(test_bounds_are_not_learned_outside_running);
     return UNITY_END();
 }

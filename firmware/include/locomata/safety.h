@@ -44,12 +44,14 @@
  *  - LM_FAULT_KNEE_TIMEOUT: a pushing leg's knee angle (LEG_FB knee_mrad) stays more than
  *    support_knee_mrad flexed for more than support_knee_us (a foot that never came down;
  *    knee_lowered itself is not used: a loaded knee flexes past its 5 mrad switch);
- *  - LM_FAULT_HIP_ANGLE: the hip angle (LEG_FB hip_mrad) against the h-bits: each h-bit's
- *    switching angle is learned at its first rising edge while pushing and refreshed by every
- *    later one within hbit_margin_mrad of it (a later edge further away is a fault); a bit still 0 with
- *    the angle more than hbit_margin_mrad past that edge, or still 1 with the angle more than
- *    hbit_margin_mrad short of it, is a stuck bit (detail = kind << 12 | bit << 8 | excess
- *    mrad up to 255, kind 1 = stuck at 0, 2 = stuck at 1, bit 1..3); and a pushing hip that
+ *  - LM_FAULT_HIP_ANGLE: the hip angle (LEG_FB hip_mrad, read in the same frame) against the
+ *    h-bits: a switch closes at one angle, so every angle read with a bit 0 lies below every
+ *    angle read with it 1.  While RUNNING each leg keeps per bit the largest angle read with
+ *    the bit 0 and the smallest read with it 1; a bit read 1 more than hbit_margin_mrad below
+ *    the first, or 0 more than hbit_margin_mrad above the second, is stuck (detail = kind <<
+ *    12 | bit << 8 | excess mrad up to 255, kind 1 = stuck at 0, 2 = stuck at 1, bit 1..3);
+ *    the bounds are learned from the walk itself (nothing about the plant is configured), so
+ *    a bit is checked once it has been read both ways; and a pushing hip that
  *    has not reached h3 and turns less than stall_mrad in stall_us is jammed, or at its stop
  *    with h3 stuck at 0 (detail = 3 << 12 | time ms up to 4095).  (A hip at h3 may rest
  *    against its stop: an asynchronous controller keeps it pushing until its turn to lift.)
@@ -128,10 +130,10 @@ typedef struct {
     bool knee_implausible;      /**< latest knee limits are both set */
     bool knee_distrusted;       /**< knee limits were implausible since the last IDLE */
     uint32_t knee_distrust_us;  /**< when they were first seen implausible */
-    uint8_t prev_pattern;       /**< h-bit pattern of the previous LEG_FB */
-    bool has_prev_pattern;      /**< prev_pattern is valid */
-    int16_t edge_mrad[3];       /**< hip angle at the latest rising edge of h1, h2, h3 while pushing */
-    uint8_t edges_valid;        /**< bit b: edge_mrad[b] is valid */
+    int16_t max0_mrad[3];       /**< largest hip angle read with h1, h2, h3 = 0 (RUNNING) */
+    int16_t min1_mrad[3];       /**< smallest hip angle read with h1, h2, h3 = 1 (RUNNING) */
+    uint8_t max0_valid;         /**< bit b: max0_mrad[b] is valid */
+    uint8_t min1_valid;         /**< bit b: min1_mrad[b] is valid */
     bool raised_contact;        /**< raised foot with contact: timer running */
     uint32_t raised_contact_since_us;
     bool no_contact;            /**< pushing, knee lowered, no contact: timer running */
@@ -153,9 +155,9 @@ typedef struct {
     uint32_t no_contact_us;      /**< longest push without contact */
     uint32_t knee_up_us;         /**< longest push with the knee flexed */
     uint32_t stall_us;           /**< longest a pushing hip below h3 took to turn stall_mrad */
-    int32_t edge_off_mrad;       /**< largest |rising edge - learned edge angle| */
-    int32_t hbit_past_mrad;      /**< largest angle by which a bit read 0 past (or 1 short of)
-                                      its learned edge (may be negative: never reached) */
+    int32_t hbit_past_mrad;      /**< largest angle by which a bit read 0 above the smallest
+                                      angle it read 1 at (or 1 below the largest it read 0
+                                      at); negative: the bounds were never crossed */
 } lm_safety_worst;
 
 /** The supervisor.  Caller-owned; initialise with lm_safety_init(). */
