@@ -60,6 +60,7 @@ void lm_safety_default_config(lm_safety_config *c, uint8_t legs)
     c->support_knee_mrad = LM_SUPPORT_KNEE_MRAD;
     c->stall_us = LM_HIP_STALL_US;
     c->stall_mrad = LM_HIP_STALL_MRAD;
+    c->at_h3_us = LM_HIP_AT_H3_US;
     c->hbit_margin_mrad = LM_HBIT_ANGLE_MARGIN_MRAD;
     c->knee_travel_us = LM_KNEE_TIMEOUT_US;
 }
@@ -69,6 +70,7 @@ static void forget_motion_timers(lm_safety_leg *l)
     l->raised_contact = false;
     l->no_contact = false;
     l->knee_up = false;
+    l->at_h3 = false;
     l->pushing = false;
 }
 
@@ -124,7 +126,7 @@ lm_err lm_safety_init(lm_safety *s, const lm_safety_config *c, uint32_t now_us)
     }
     if (c->feedback_timeout_us == 0u || c->heartbeat_timeout_us == 0u ||
         c->transfer_timeout_us == 0u || c->raised_contact_us == 0u ||
-        c->support_contact_us == 0u || c->support_knee_us == 0u || c->stall_us == 0u ||
+        c->support_contact_us == 0u || c->support_knee_us == 0u || c->stall_us == 0u || c->at_h3_us == 0u ||
         c->knee_travel_us == 0u || c->stall_mrad <= 0 || c->support_knee_mrad <= 0 || c->hbit_margin_mrad <= 0) {
         return LM_E_ZERO_DURATION;
     }
@@ -423,9 +425,14 @@ static void cross_check(lm_safety *s, lm_safety_leg *l, uint8_t leg, uint32_t no
         lm_safety_raise(s, LM_FAULT_KNEE_TIMEOUT, leg, lm_fault_detail_ms(age));
         return;
     }
+    if (held_too_long(pushing && fb->h3, &l->at_h3, &l->at_h3_since_us, now_us,
+                      s->cfg.at_h3_us, &age, &s->worst.at_h3_us)) {
+        lm_safety_raise(s, LM_FAULT_HIP_ANGLE, leg, detail_kind_ms(4u, age));
+        return;
+    }
     if (!pushing || fb->h3) {
         /* at h3 the hip is at its normal rearward limit: an asynchronous controller keeps
-         * it pushing against its stop until its turn to lift comes */
+         * it pushing against its stop until its turn to lift comes (bounded above) */
         l->pushing = false;
         return;
     }

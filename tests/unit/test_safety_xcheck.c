@@ -96,6 +96,7 @@ static void test_default_config_has_the_cross_check_bounds_of_faults_h(void)
     TEST_ASSERT_EQUAL_UINT32(250000u, c.support_knee_us);
     TEST_ASSERT_EQUAL_INT16(150, c.support_knee_mrad);
     TEST_ASSERT_EQUAL_UINT32(500000u, c.stall_us);
+    TEST_ASSERT_EQUAL_UINT32(1000000u, c.at_h3_us);
     TEST_ASSERT_EQUAL_INT16(10, c.stall_mrad);
     TEST_ASSERT_EQUAL_INT16(20, c.hbit_margin_mrad);
     TEST_ASSERT_EQUAL_UINT32(250000u, c.knee_travel_us);
@@ -103,7 +104,7 @@ static void test_default_config_has_the_cross_check_bounds_of_faults_h(void)
 
 static void test_init_rejects_a_zero_cross_check_bound(void)
 {
-    for (unsigned which = 0; which < 8u; which++) {
+    for (unsigned which = 0; which < 9u; which++) {
         lm_safety_config c;
         lm_safety_default_config(&c, 4);
         switch (which) {
@@ -114,6 +115,7 @@ static void test_init_rejects_a_zero_cross_check_bound(void)
         case 4: c.stall_us = 0u; break;
         case 5: c.stall_mrad = 0; break;
         case 6: c.hbit_margin_mrad = -1; break;
+        case 7: c.at_h3_us = 0u; break;
         default: c.knee_travel_us = 0u; break;
         }
         lm_safety t;
@@ -334,13 +336,21 @@ static void test_ten_mrad_of_progress_restarts_the_stall_window(void)
     TEST_ASSERT_EQUAL(LM_SAFETY_SAFE, lm_safety_get_state(&s));
 }
 
-static void test_a_hip_at_h3_may_rest_against_its_stop(void)
+static void test_a_hip_at_h3_may_rest_against_its_stop_for_1_s(void)
 {
     start();
     hip_of(4, LM_JOINT_REARWARD);
-    fb[3] = at(3, 450);  /* at h3: an asynchronous controller keeps it pushing */
-    run(T0 + 10u * MS, T0 + 2000u * MS);
+    fb[3] = at(3, 450);  /* at h3: an asynchronous controller keeps it pushing; no stall */
+    uint32_t t0 = T0 + 10u * MS;
+    run(t0, t0 + 1000u * MS);
     TEST_ASSERT_EQUAL(LM_SAFETY_RUNNING, lm_safety_get_state(&s));
+    TEST_ASSERT_EQUAL_UINT32(1000000u, s.worst.at_h3_us);
+    tick(t0 + 1000u * MS + 1u);  /* longer: another leg is too slow, this foot is dragged */
+    TEST_ASSERT_EQUAL(LM_SAFETY_SAFE, lm_safety_get_state(&s));
+    lm_fault_report r = pop();
+    TEST_ASSERT_EQUAL_UINT8(LM_FAULT_HIP_ANGLE, r.code);
+    TEST_ASSERT_EQUAL_UINT8(4, r.leg);
+    TEST_ASSERT_EQUAL_HEX16(0x4000u | 1000u, r.detail);
 }
 
 /* ---- the h-bits against the hip angle --------------------------------------------------- */
@@ -481,7 +491,7 @@ int main(void)
     RUN_TEST(test_a_loaded_knee_at_150_mrad_is_not_flexed);
     RUN_TEST(test_a_pushing_hip_that_does_not_turn_stalls_just_after_500_ms);
     RUN_TEST(test_ten_mrad_of_progress_restarts_the_stall_window);
-    RUN_TEST(test_a_hip_at_h3_may_rest_against_its_stop);
+    RUN_TEST(test_a_hip_at_h3_may_rest_against_its_stop_for_1_s);
     RUN_TEST(test_a_bit_read_0_more_than_20_mrad_above_where_it_read_1_is_stuck_at_0);
     RUN_TEST(test_a_bit_read_1_more_than_20_mrad_below_where_it_read_0_is_stuck_at_1);
     RUN_TEST(test_a_bit_rising_far_below_where_it_read_0_is_stuck_at_1);

@@ -84,6 +84,8 @@ const char *lm_fault_name(lm_fault_code code);
 #define LM_SUPPORT_KNEE_MRAD 150
 /** A hip driven rearward must turn at least LM_HIP_STALL_MRAD within this, us (LM_FAULT_HIP_ANGLE). */
 #define LM_HIP_STALL_US 500000u
+/** A hip may push with h3 set (resting against its rear stop) this long, us (LM_FAULT_HIP_ANGLE). */
+#define LM_HIP_AT_H3_US 1000000u
 /** The progress, mrad, a pushing hip must make within LM_HIP_STALL_US. */
 #define LM_HIP_STALL_MRAD 10
 /**

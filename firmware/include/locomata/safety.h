@@ -53,8 +53,10 @@
  *    the bounds are learned from the walk itself (nothing about the plant is configured), so
  *    a bit is checked once it has been read both ways; and a pushing hip that
  *    has not reached h3 and turns less than stall_mrad in stall_us is jammed, or at its stop
- *    with h3 stuck at 0 (detail = 3 << 12 | time ms up to 4095).  (A hip at h3 may rest
- *    against its stop: an asynchronous controller keeps it pushing until its turn to lift.)
+ *    with h3 stuck at 0 (detail = 3 << 12 | time ms up to 4095).  A hip at h3 may rest
+ *    against its stop (an asynchronous controller keeps it pushing until its turn to lift),
+ *    but for at most at_h3_us (detail = 4 << 12 | ms): longer means another leg is too slow
+ *    and the machine is being dragged over its resting feet.
  *
  * All times are microseconds of the caller's clock, compared with wrapping uint32_t
  * arithmetic; a silence longer than 2^31 us is caught because a timed-out leg stays "stale"
@@ -108,6 +110,8 @@ typedef struct {
     int16_t support_knee_mrad;      /**< "flexed": knee_mrad above this, > 0 (LM_SUPPORT_KNEE_MRAD) */
     uint32_t stall_us;              /**< pushing hip turning < stall_mrad, us, > 0 (LM_HIP_STALL_US) */
     int16_t stall_mrad;             /**< progress required within stall_us, mrad, > 0 */
+    uint32_t at_h3_us;              /**< pushing with h3 set (at the rear stop), us, > 0
+                                         (LM_HIP_AT_H3_US) */
     int16_t hbit_margin_mrad;       /**< angle past a learned h-bit edge, mrad, > 0 */
     uint32_t knee_travel_us;        /**< safe state: how long a knee whose switches are
                                          implausible is driven down, us, > 0 (LM_KNEE_TIMEOUT_US) */
@@ -140,6 +144,8 @@ typedef struct {
     uint32_t no_contact_since_us;
     bool knee_up;               /**< pushing with knee not lowered: timer running */
     uint32_t knee_up_since_us;
+    bool at_h3;                 /**< pushing with h3 set: timer running */
+    uint32_t at_h3_since_us;
     bool pushing;               /**< pushing at the previous step: stall window open */
     int16_t stall_ref_mrad;     /**< hip angle at the start of the stall window */
     uint32_t stall_ref_us;      /**< start of the stall window */
@@ -155,6 +161,7 @@ typedef struct {
     uint32_t no_contact_us;      /**< longest push without contact */
     uint32_t knee_up_us;         /**< longest push with the knee flexed */
     uint32_t stall_us;           /**< longest a pushing hip below h3 took to turn stall_mrad */
+    uint32_t at_h3_us;           /**< longest push with h3 set */
     int32_t hbit_past_mrad;      /**< largest angle by which a bit read 0 above the smallest
                                       angle it read 1 at (or 1 below the largest it read 0
                                       at); negative: the bounds were never crossed */
