@@ -17,6 +17,8 @@
  *   sim_bus      the bus (in-process or SocketCAN) and the HAL
  *
  * One simulation step (role both), at simulation time t:
+ *   0. with --inject: the injections active at t are applied (stuck inputs, port and bus
+ *      faults, joint faults) and delayed frames that are due go onto the bus;
  *   1. each leg node: read its sensors from the model, lm_legnode_step(), drive the joints
  *      with what it returns;
  *   2. the controller node steps;
@@ -25,7 +27,9 @@
  *      controller report "running";
  *   4. ODE advances by one step;
  *   5. the bus monitor is drained;
- *   6. metrics (and the trace) are recorded.
+ *   6. metrics (and the trace) are recorded; with --inject, the safe state and the margin
+ *      since each injection.
+ * SIGINT/SIGTERM end the loop after the step in progress (the summary is printed).
  * Nodes learn about each other only through frames: the leg nodes see ACT_CMD, the
  * controller sees LEG_FB and HEARTBEAT.  The metrics read the model directly, but nothing
  * they compute flows back into a node.
@@ -307,6 +311,11 @@ static void collect_results(const sim_run *R, sim_results *r)
     r->injections = R->inj_res;
     r->ninjections = R->ninj;
     r->final_margin_m = R->have_plant && R->started ? M->last_margin : 0.0;
+    r->inj_lost = R->bus.inj_lost;
+    r->inj_dropped = R->bus.inj_dropped;
+    r->inj_garbage = R->bus.inj_garbage;
+    r->inj_delayed = R->bus.inj_delayed;
+    r->inj_delay_overflow = R->bus.inj_delay_overflow;
     r->interrupted = R->interrupted == SIGINT    ? "SIGINT"
                      : R->interrupted == SIGTERM ? "SIGTERM"
                                                  : NULL;
@@ -666,6 +675,9 @@ int main(int argc, char **argv)
     sim_cli_parse(argc, argv, &R.opt);
     if (R.opt.list_gaits) {
         sim_gaits_list(R.opt.json);
+        if (fflush(stdout) != 0 || ferror(stdout)) {
+            sim_fail(1, "--list-gaits: stdout could not be written: %s", strerror(errno));
+        }
         return 0;
     }
     catch_signals();

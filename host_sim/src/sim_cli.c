@@ -53,7 +53,8 @@ static void print_help(void)
     "                         possible); implied for --role controller|plant\n"
     "  --bench                after the run, rebuild the same ODE world and replay the\n"
     "                         recorded leg commands with no firmware and no bus (bare ODE),\n"
-    "                         and report both wall times (make bench uses it)\n"
+    "                         and report both wall times (make bench uses it; not with\n"
+    "                         --inject)\n"
     "  --trace FILE           write the model state every step as CSV (hip/knee angles,\n"
     "                         contacts, foot forces, margin) with the ACT_CMD commands seen\n"
     "                         on the bus, for debugging\n"
@@ -254,6 +255,10 @@ void sim_cli_parse(int argc, char **argv, sim_options *o)
     } while (0)
         if (strcmp(name, "-h") == 0 || strcmp(name, "--help") == 0) {
             print_help();
+            if (fflush(stdout) != 0 || ferror(stdout)) {
+                sim_err("--help: stdout could not be written: %s", strerror(errno));
+                exit(1);
+            }
             exit(0);
         } else if (strcmp(name, "--gait") == 0) {
             NEED_VALUE();
