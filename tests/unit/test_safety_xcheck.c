@@ -177,6 +177,19 @@ static void test_a_knee_with_implausible_limits_is_driven_down_for_its_travel_ti
     TEST_ASSERT_EQUAL(LM_JOINT_LOCKED, lm_safety_leg_safe_cmd(&s, 2, T0 + 10u * MS).knee);
 }
 
+static void test_a_clear_believes_the_knee_switch_again(void)
+{
+    fb[2].knee_raised = true;  /* leg 3: both limits */
+    tick(T0);
+    TEST_ASSERT_EQUAL(LM_JOINT_REARWARD, lm_safety_leg_safe_cmd(&s, 3, T0 + 10u * MS).knee);
+    fb[2].knee_raised = false;
+    tick(T0 + 100u * MS);
+    TEST_ASSERT_TRUE(lm_safety_command(&s, LM_SAFETY_CMD_CLEAR_FAULT, T0 + 100u * MS));
+    /* IDLE, within what would have been the 250 ms drive: knee_lowered reads 1 and is
+     * believed again, so the knee is locked at once */
+    TEST_ASSERT_EQUAL(LM_JOINT_LOCKED, lm_safety_leg_safe_cmd(&s, 3, T0 + 100u * MS).knee);
+}
+
 /* ---- the safe-state knee ---------------------------------------------------------------- */
 
 static void test_a_trusted_safe_knee_follows_its_switch(void)
@@ -481,6 +494,7 @@ int main(void)
     RUN_TEST(test_both_knee_limits_set_is_implausible_even_when_idle);
     RUN_TEST(test_clear_waits_for_the_knee_limits_to_be_plausible_again);
     RUN_TEST(test_a_knee_with_implausible_limits_is_driven_down_for_its_travel_time);
+    RUN_TEST(test_a_clear_believes_the_knee_switch_again);
     RUN_TEST(test_a_trusted_safe_knee_follows_its_switch);
     RUN_TEST(test_idle_knee_follows_the_switch_as_before);
     RUN_TEST(test_a_raised_foot_with_contact_faults_just_after_40_ms);
