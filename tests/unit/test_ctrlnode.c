@@ -703,6 +703,13 @@ typedef struct {
     uint8_t first_fault_leg;
     lm_msg_ctrl_status status;   /* latest CTRL_STATUS */
     uint32_t holds_seen;         /* LEG_FB frames with holding set */
+    uint32_t now_us;             /* time of the step being watched */
+    uint32_t first_fault_us;     /* when the first FAULT frame was sent */
+    uint16_t first_fault_detail;
+    uint8_t stuck_leg;           /* 1..4: this leg's sensor `stuck_signal` reads stuck_value */
+    uint8_t stuck_signal;        /* 0 h1, 1 h2, 2 h3, 3 contact, 4 knee_raised, 5 knee_lowered */
+    bool stuck_value;
+    uint32_t stuck_from_us;      /* from this time on */
 } world;
 
 static world w;
@@ -731,6 +738,8 @@ static void world_watch(void)
             if (w.faults_seen == 0u) {
                 w.first_fault_code = (uint8_t)m.fault.code;
                 w.first_fault_leg = m.fault.leg;
+                w.first_fault_us = w.now_us;
+                w.first_fault_detail = m.fault.detail;
             }
             w.faults_seen = (uint16_t)(w.faults_seen | LM_FAULT_BIT(m.fault.code));
         } else if (m.kind == LM_MSG_CTRL_STATUS) {
@@ -765,10 +774,16 @@ static void world_run(uint32_t from, uint32_t to)
             lm_leg_feedback fb;
             lm_leg_cmd act;
             leg_model_feedback(&w.model, leg, &fb);
+            if (leg == w.stuck_leg && (int32_t)(t - w.stuck_from_us) >= 0) {
+                bool *sig[6] = {&fb.h1, &fb.h2, &fb.h3, &fb.contact, &fb.knee_raised,
+                                &fb.knee_lowered};
+                *sig[w.stuck_signal] = w.stuck_value;
+            }
             lm_legnode_step(&w.node[leg - 1u], t, &fb, &act);
             leg_model_command(&w.model, leg, act);
         }
         (void)hal_fake_deliver();
+        w.now_us = t;
         world_watch();
         leg_model_step(&w.model, MS);
         if (lm_ctrlnode_get_state(&app) == LM_SAFETY_RUNNING) {
@@ -906,16 +921,88 @@ static void test_closed_loop_stalled_transfer_times_out(void)
     TEST_ASSERT_EQUAL_HEX8(0x00, leg_model_contact_row(&w.model));  /* the foot was lowered */
 }
 
-static void test_closed_loop_a_leg_stalled_in_support_times_out_the_async_diagram(void)
+static void test_closed_loop_a_leg_jammed_in_support_is_a_stalled_hip_within_half_a_second(void)
 {
+    /* Before issue 10 only the asynchronous diagram's 10 s state timeout caught this (the
+     * diagram waits for leg 1's h3 that never comes); now the supervisor sees the pushing
+     * hip's angle not move: LM_HIP_STALL_MRAD (10 mrad) not made in LM_HIP_STALL_US
+     * (500 ms).  Leg 1 starts pushing at START (t = 50 ms), so the window that began there
+     * expires just after 550 ms; the FAULT frame goes out in that step. */
     world_init(&crawl, LM_CTRL_ASYNC);
     leg_model_set_hip_scales(&w.model, 1, 0.0, 1.0);  /* leg 1 cannot push rearward */
     world_run(T0, T0 + 50u * MS);
     operator_command(LM_CAN_CMD_START);
-    world_run(T0 + 50u * MS, T0 + 12000u * MS);
+    world_run(T0 + 50u * MS, T0 + 1000u * MS);
     TEST_ASSERT_EQUAL(LM_SAFETY_SAFE, lm_ctrlnode_get_state(&app));
-    TEST_ASSERT_EQUAL(LM_FAULT_SEQUENCE, w.first_fault_code);
-    TEST_ASSERT_EQUAL_UINT8(1, w.first_fault_leg);  /* the leg the diagram waited for */
+    TEST_ASSERT_EQUAL(LM_FAULT_HIP_ANGLE, w.first_fault_code);
+    TEST_ASSERT_EQUAL_UINT8(1, w.first_fault_leg);
+    TEST_ASSERT_EQUAL_HEX16(0x3000u, w.first_fault_detail & 0xF000u); /* kind 3: stalled */
+    uint32_t after_start_ms = (w.first_fault_us - (T0 + 50u * MS)) / MS;
+    TEST_ASSERT_TRUE_MESSAGE(after_start_ms > 500u && after_start_ms <= 560u,
+                             "detected just after the 500 ms stall window");
+    for (uint8_t leg = 1; leg <= LEGS; leg++) {
+        TEST_ASSERT_EQUAL(LM_JOINT_LOCKED, w.model.leg[leg - 1u].cmd.hip);
+    }
+}
+
+/* One sensor bit of one leg stuck from 1.5 s (every edge has been seen once by then: the
+ * crawl's cycle is 1.2 s in the leg model), then walk on until 6 s. */
+static void walk_with_stuck(lm_ctrl_kind kind, uint8_t leg, uint8_t signal, bool value)
+{
+    world_init(&crawl, kind);
+    w.stuck_leg = leg;
+    w.stuck_signal = signal;
+    w.stuck_value = value;
+    w.stuck_from_us = T0 + 1500u * MS;
+    world_run(T0, T0 + 50u * MS);
+    operator_command(LM_CAN_CMD_START);
+    world_run(T0 + 50u * MS, T0 + 6000u * MS);
+    TEST_ASSERT_EQUAL(LM_SAFETY_SAFE, lm_ctrlnode_get_state(&app));
+    TEST_ASSERT_EQUAL_UINT8(leg, w.first_fault_leg);
+    TEST_ASSERT_TRUE(w.first_fault_us >= w.stuck_from_us);
+    for (uint8_t i = 1; i <= LEGS; i++) {
+        TEST_ASSERT_EQUAL(LM_JOINT_LOCKED, w.model.leg[i - 1u].cmd.hip);
+    }
+}
+
+static void test_closed_loop_async_h3_stuck_at_0_is_the_hip_angle_past_its_h3_edge(void)
+{
+    /* the diagram waits for leg 4's h3 forever; the supervisor sees leg 4's hip pass its
+     * learned h3 angle (250 mrad) by more than 20 mrad with h3 still 0, before the rear
+     * stop (300 mrad) */
+    walk_with_stuck(LM_CTRL_ASYNC, 4, 2, false);
+    TEST_ASSERT_EQUAL(LM_FAULT_HIP_ANGLE, w.first_fault_code);
+    TEST_ASSERT_EQUAL_HEX16(0x1300u, w.first_fault_detail & 0xFF00u); /* stuck at 0, h3 */
+    TEST_ASSERT_EQUAL_HEX8(0x00, leg_model_contact_row(&w.model));    /* feet down */
+}
+
+static void test_closed_loop_async_contact_stuck_at_0_is_a_push_without_contact(void)
+{
+    walk_with_stuck(LM_CTRL_ASYNC_ROBUST, 2, 3, false);
+    TEST_ASSERT_EQUAL(LM_FAULT_CONTACT, w.first_fault_code);
+    TEST_ASSERT_EQUAL_HEX16(0x2000u, w.first_fault_detail & 0xF000u); /* kind 2 */
+    /* the node steps every 1 ms: the first step with more than 500 ms is at 501 ms */
+    TEST_ASSERT_EQUAL_UINT16(0x2000u | 501u, w.first_fault_detail);
+}
+
+static void test_closed_loop_async_contact_stuck_at_1_is_a_raised_foot_touching(void)
+{
+    walk_with_stuck(LM_CTRL_ASYNC, 3, 3, true);
+    TEST_ASSERT_EQUAL(LM_FAULT_CONTACT, w.first_fault_code);
+    TEST_ASSERT_EQUAL_HEX16(0x1000u, w.first_fault_detail & 0xF000u); /* kind 1 */
+    TEST_ASSERT_EQUAL_HEX8(0x00, leg_model_contact_row(&w.model));
+}
+
+static void test_closed_loop_sync_knee_lowered_stuck_at_1_is_implausible_and_the_foot_comes_down(void)
+{
+    /* the knee machine would stop lowering at once and leave the foot up for the support;
+     * the supervisor sees both limits set when the knee reaches raised, and its safe command
+     * drives that knee down although knee_lowered reads 1 */
+    walk_with_stuck(LM_CTRL_SYNC, 1, 5, true);
+    TEST_ASSERT_EQUAL(LM_FAULT_KNEE_IMPLAUSIBLE, w.first_fault_code);
+    TEST_ASSERT_EQUAL_HEX16(0x18u, w.first_fault_detail & 0x18u);  /* raised and lowered */
+    TEST_ASSERT_EQUAL_HEX8(0x00, leg_model_contact_row(&w.model)); /* every foot down */
+    TEST_ASSERT_EQUAL(LM_JOINT_LOCKED, w.model.leg[0].cmd.knee);   /* and held */
 }
 
 static void test_closed_loop_slow_transfer_under_the_shift_register_is_too_short(void)
@@ -1002,8 +1089,12 @@ int main(void)
     RUN_TEST(test_closed_loop_stop_lowers_every_foot_and_clear_start_walks_again);
     RUN_TEST(test_closed_loop_a_silent_leg_node_makes_the_controller_safe);
     RUN_TEST(test_closed_loop_stalled_transfer_times_out);
-    RUN_TEST(test_closed_loop_a_leg_stalled_in_support_times_out_the_async_diagram);
+    RUN_TEST(test_closed_loop_a_leg_jammed_in_support_is_a_stalled_hip_within_half_a_second);
     RUN_TEST(test_closed_loop_slow_transfer_under_the_shift_register_is_too_short);
+    RUN_TEST(test_closed_loop_async_h3_stuck_at_0_is_the_hip_angle_past_its_h3_edge);
+    RUN_TEST(test_closed_loop_async_contact_stuck_at_0_is_a_push_without_contact);
+    RUN_TEST(test_closed_loop_async_contact_stuck_at_1_is_a_raised_foot_touching);
+    RUN_TEST(test_closed_loop_sync_knee_lowered_stuck_at_1_is_implausible_and_the_foot_comes_down);
     RUN_TEST(test_closed_loop_legs_hold_when_the_controller_stops_talking);
     return UNITY_END();
 }

@@ -29,6 +29,35 @@
  *  - LM_FAULT_TRANSFER_TIMEOUT: a hip commanded forward (transfer) for more than
  *    transfer_timeout_us without reaching the forward limit (h1 = h2 = h3 = 0).
  *
+ * Cross-checks (issue 10: no single stuck sensor bit or jammed joint may make the machine
+ * fall; docs/safety.md states each bound and its margin over the healthy walks).  "Pushing"
+ * means: while RUNNING, the hip commanded REARWARD by the last lm_safety_step() and reported
+ * by the leg as applying REARWARD.  Checked in lm_safety_step() on the latest feedback of a
+ * leg that is not silent:
+ *  - LM_FAULT_KNEE_IMPLAUSIBLE: knee_raised and knee_lowered both set (any state; it is a
+ *    persisting cause that a CLEAR_FAULT waits for).  Until the node leaves SAFE, that leg's
+ *    safe command drives its knee REARWARD for knee_travel_us and then locks it (its
+ *    knee_lowered switch cannot be believed);
+ *  - LM_FAULT_CONTACT: a foot at its raised limit reports contact for more than
+ *    raised_contact_us (detail 1 << 12 | ms); or a pushing leg reports no contact for more
+ *    than support_contact_us (detail 2 << 12 | ms);
+ *  - LM_FAULT_KNEE_TIMEOUT: a pushing leg's knee angle (LEG_FB knee_mrad) stays more than
+ *    support_knee_mrad flexed for more than support_knee_us (a foot that never came down;
+ *    knee_lowered itself is not used: a loaded knee flexes past its 5 mrad switch);
+ *  - LM_FAULT_HIP_ANGLE: the hip angle (LEG_FB hip_mrad, read in the same frame) against the
+ *    h-bits: a switch closes at one angle, so every angle read with a bit 0 lies below every
+ *    angle read with it 1.  While RUNNING each leg keeps per bit the largest angle read with
+ *    the bit 0 and the smallest read with it 1; a bit read 1 more than hbit_margin_mrad below
+ *    the first, or 0 more than hbit_margin_mrad above the second, is stuck (detail = kind <<
+ *    12 | bit << 8 | excess mrad up to 255, kind 1 = stuck at 0, 2 = stuck at 1, bit 1..3);
+ *    the bounds are learned from the walk itself (nothing about the plant is configured), so
+ *    a bit is checked once it has been read both ways; and a pushing hip that
+ *    has not reached h3 and turns less than stall_mrad in stall_us is jammed, or at its stop
+ *    with h3 stuck at 0 (detail = 3 << 12 | time ms up to 4095).  A hip at h3 may rest
+ *    against its stop (an asynchronous controller keeps it pushing until its turn to lift),
+ *    but for at most at_h3_us (detail = 4 << 12 | ms): longer means another leg is too slow
+ *    and the machine is being dragged over its resting feet.
+ *
  * All times are microseconds of the caller's clock, compared with wrapping uint32_t
  * arithmetic; a silence longer than 2^31 us is caught because a timed-out leg stays "stale"
  * until a new frame from it arrives.
@@ -74,6 +103,18 @@ typedef struct {
     uint32_t heartbeat_timeout_us;  /**< HEARTBEAT silence that faults a leg, > 0 */
     uint32_t transfer_timeout_us;   /**< hip forward without reaching the limit, us, > 0
                                          (LM_TRANSFER_TIMEOUT_US) */
+    uint32_t raised_contact_us;     /**< raised foot with contact, us, > 0 (LM_RAISED_CONTACT_US) */
+    uint32_t support_contact_us;    /**< pushing, knee lowered, no contact, us, > 0
+                                         (LM_SUPPORT_CONTACT_US) */
+    uint32_t support_knee_us;       /**< pushing with the knee flexed, us, > 0 (LM_SUPPORT_KNEE_US) */
+    int16_t support_knee_mrad;      /**< "flexed": knee_mrad above this, > 0 (LM_SUPPORT_KNEE_MRAD) */
+    uint32_t stall_us;              /**< pushing hip turning < stall_mrad, us, > 0 (LM_HIP_STALL_US) */
+    int16_t stall_mrad;             /**< progress required within stall_us, mrad, > 0 */
+    uint32_t at_h3_us;              /**< pushing with h3 set (at the rear stop), us, > 0
+                                         (LM_HIP_AT_H3_US) */
+    int16_t hbit_margin_mrad;       /**< angle past a learned h-bit edge, mrad, > 0 */
+    uint32_t knee_travel_us;        /**< safe state: how long a knee whose switches are
+                                         implausible is driven down, us, > 0 (LM_KNEE_TIMEOUT_US) */
 } lm_safety_config;
 
 /** Per-leg supervision data (internal; read it through the functions below). */
@@ -89,7 +130,42 @@ typedef struct {
     bool fb_stale;              /**< feedback timed out and nothing arrived since */
     bool hb_stale;              /**< heartbeat timed out and nothing arrived since */
     bool implausible;           /**< latest h-bits are an impossible pattern */
+    lm_joint_cmd applied_hip;   /**< hip state the leg reported applying (LEG_FB byte 1) */
+    bool knee_implausible;      /**< latest knee limits are both set */
+    bool knee_distrusted;       /**< knee limits were implausible since the last IDLE */
+    uint32_t knee_distrust_us;  /**< when they were first seen implausible */
+    int16_t max0_mrad[3];       /**< largest hip angle read with h1, h2, h3 = 0 (RUNNING) */
+    int16_t min1_mrad[3];       /**< smallest hip angle read with h1, h2, h3 = 1 (RUNNING) */
+    uint8_t max0_valid;         /**< bit b: max0_mrad[b] is valid */
+    uint8_t min1_valid;         /**< bit b: min1_mrad[b] is valid */
+    bool raised_contact;        /**< raised foot with contact: timer running */
+    uint32_t raised_contact_since_us;
+    bool no_contact;            /**< pushing, knee lowered, no contact: timer running */
+    uint32_t no_contact_since_us;
+    bool knee_up;               /**< pushing with knee not lowered: timer running */
+    uint32_t knee_up_since_us;
+    bool at_h3;                 /**< pushing with h3 set: timer running */
+    uint32_t at_h3_since_us;
+    bool pushing;               /**< pushing at the previous step: stall window open */
+    int16_t stall_ref_mrad;     /**< hip angle at the start of the stall window */
+    uint32_t stall_ref_us;      /**< start of the stall window */
 } lm_safety_leg;
+
+/**
+ * The worst case each cross-check has seen while RUNNING without tripping (over every leg,
+ * since init): how close a walk came to each bound.  docs/safety.md states the bounds as
+ * margins over these values measured in healthy host_sim walks.
+ */
+typedef struct {
+    uint32_t raised_contact_us;  /**< longest raised foot with contact */
+    uint32_t no_contact_us;      /**< longest push without contact */
+    uint32_t knee_up_us;         /**< longest push with the knee flexed */
+    uint32_t stall_us;           /**< longest a pushing hip below h3 took to turn stall_mrad */
+    uint32_t at_h3_us;           /**< longest push with h3 set */
+    int32_t hbit_past_mrad;      /**< largest angle by which a bit read 0 above the smallest
+                                      angle it read 1 at (or 1 below the largest it read 0
+                                      at); negative: the bounds were never crossed */
+} lm_safety_worst;
 
 /** The supervisor.  Caller-owned; initialise with lm_safety_init(). */
 typedef struct {
@@ -101,6 +177,10 @@ typedef struct {
     lm_faultring reports;                    /**< FAULT reports waiting to be sent */
     uint32_t reports_dropped;                /**< reports lost to a full queue */
     uint32_t clears_refused;                 /**< CLEAR_FAULT commands refused */
+    uint32_t safe_since_us;                  /**< when SAFE was entered (the latest step or
+                                                  feedback time seen then) */
+    uint32_t now_us;                         /**< latest time the supervisor was given */
+    lm_safety_worst worst;                   /**< the cross-checks' worst cases so far */
 } lm_safety;
 
 /** Fill `c` with the timeouts of faults.h (LM_TRANSFER_TIMEOUT_US among them) for `legs` legs. */
@@ -152,6 +232,16 @@ void lm_safety_step(lm_safety *s, uint32_t now_us, const lm_leg_cmd cmd[LM_GAIT_
 
 /** Safe-state command for a leg: hip locked; knee lowering until knee_lowered, then locked. */
 lm_leg_cmd lm_safety_safe_cmd(const lm_leg_feedback *fb);
+
+/**
+ * The command the supervisor gives leg `leg` (1..legs) at `now_us` when not RUNNING:
+ * lm_safety_safe_cmd() on its latest feedback (hip locked, knee REARWARD while knee_lowered
+ * reads 0), except for a leg whose knee limits were implausible since the last IDLE
+ * (LM_FAULT_KNEE_IMPLAUSIBLE): its knee_lowered is not believed, so its knee is driven
+ * REARWARD for knee_travel_us from the later of SAFE's entry and the first implausible
+ * reading, then locked.
+ */
+lm_leg_cmd lm_safety_leg_safe_cmd(const lm_safety *s, uint8_t leg, uint32_t now_us);
 
 /** Latest feedback of leg `leg` (1..legs), all zero before the first. */
 const lm_leg_feedback *lm_safety_leg_feedback(const lm_safety *s, uint8_t leg);
