@@ -22,7 +22,8 @@ APT_HOST  := gcc make python3-venv python3-dev valgrind
 APT_CROSS := gcc-arm-none-eabi libnewlib-arm-none-eabi
 APT_SIM   := libode-dev libcjson-dev pkg-config
 APT_CAN   := can-utils qemu-system-x86 busybox-static kmod cpio
-APT_ALL   := $(APT_HOST) $(APT_CROSS) $(APT_SIM) $(APT_CAN)
+APT_FUZZ  := clang libclang-rt-14-dev
+APT_ALL   := $(APT_HOST) $(APT_CROSS) $(APT_SIM) $(APT_CAN) $(APT_FUZZ)
 
 # ---------------------------------------------------------------------------
 # Warnings: Unity's example set plus the stricter ones from docs/building.md.
@@ -67,7 +68,8 @@ VENV_STAMP := $(VENV)/.locomata-installed
 # (each one of TEST_SUITES below); the host simulator; benchmarks; cleaning.
 .PHONY: all help test tools deps apt venv unity catalog doc-examples \
         firmware firmware-cross unit unit-m0 firmware-m0 pytest scanner-asan lint e2e test-vcan \
-        sim sim-deps bench bench-firmware bench-analyze bench-sim clean distclean
+        sim sim-deps bench bench-firmware bench-analyze bench-sim fuzz fuzz-short fuzz-build \
+        fuzz-deps clean distclean
 
 all: firmware unit ## the firmware's host build and the Unity tests (the default)
 
@@ -337,6 +339,95 @@ e2e: sim venv ## suite: host_sim walks, end to end
 test-vcan: venv sim ## suite: real SocketCAN in a qemu VM (about 1.5 min)
 	@scripts/ensure-apt.sh $(APT_CAN)
 	@VMDIR=$(BUILD)/vm tests/vcan/host/test-vcan.sh
+
+# ---------------------------------------------------------------------------
+# Fuzzing (docs/fuzzing.md): libFuzzer harnesses tests/fuzz/c/fuzz_NAME.c, built with Debian's
+# clang under ASan + UBSan (every report aborts), the firmware, host_sim's gait-file reader
+# and the candump scanner compiled into them with coverage instrumentation.  Seed corpora in
+# tests/fuzz/corpus/NAME/ (scripts/gen_fuzz_seeds.py), crash reproducers kept as regression
+# inputs in tests/fuzz/regress/NAME/.  `make fuzz` runs each harness FUZZ_SECONDS (default 60)
+# on a working copy of its corpus under $(BUILD)/fuzz/; suite fuzz-short replays the seeds and
+# the regression inputs and makes a fixed number of runs of each (FUZZ_SHORT_RUNS_NAME).
+FUZZ_CC      := clang
+FUZZ_DIR     := $(BUILD)/fuzz
+FUZZ_SAN     := -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
+FUZZ_CFLAGS  := $(CSTD) $(WARN) -Wfloat-equal -O1 -g $(FUZZ_SAN) -fsanitize=fuzzer-no-link \
+                $(FW_INC) -Itests/fuzz/c -Itests/support
+# The two node harnesses are built without comparison tracing (trace-cmp): it made a node step
+# four times slower, and their inputs are decoded field by field anyway, so the fuzzer needs
+# no help guessing compared values.  Edge coverage, ASan and UBSan are the same.
+FUZZ_NOCMP   := -fno-sanitize-coverage=trace-cmp
+FUZZ_LDFLAGS := $(FUZZ_SAN) -fsanitize=fuzzer
+FUZZ_NAMES   := can_codec ctrlnode legnode gaitfile candump
+FUZZ_BINS    := $(patsubst %,$(FUZZ_DIR)/fuzz_%,$(FUZZ_NAMES))
+FUZZ_SECONDS ?= 60
+# The interpreter that embeds the candump scanner: the one .venv is made from.
+PY_CONFIG    ?= $(PYTHON)-config
+
+fuzz-deps: ## the Debian packages the fuzzers need (clang, libFuzzer)
+	@scripts/ensure-apt.sh $(APT_HOST) $(APT_SIM) $(APT_FUZZ)
+
+# $(FUZZ_DIR)/cmp/...: with comparison tracing; $(FUZZ_DIR)/nocmp/...: without.
+define FUZZ_OBJ_RULES
+$(FUZZ_DIR)/$(1)/fw/%.o: firmware/src/%.c $(FW_HDRS) | fuzz-deps
+	@mkdir -p $$(@D)
+	@echo "  FUZZ-CC $$< ($(1))"
+	$(Q)$(FUZZ_CC) $(FUZZ_CFLAGS) $(2) -c $$< -o $$@
+$(FUZZ_DIR)/$(1)/support/%.o: tests/fuzz/c/%.c tests/fuzz/c/fuzz_support.h $(FW_HDRS) | fuzz-deps
+	@mkdir -p $$(@D)
+	@echo "  FUZZ-CC $$< ($(1))"
+	$(Q)$(FUZZ_CC) $(FUZZ_CFLAGS) $(2) -c $$< -o $$@
+endef
+$(eval $(call FUZZ_OBJ_RULES,cmp,))
+$(eval $(call FUZZ_OBJ_RULES,nocmp,$(FUZZ_NOCMP)))
+$(FUZZ_DIR)/nocmp/leg_model.o: tests/support/leg_model.c tests/support/leg_model.h $(FW_HDRS) | fuzz-deps
+	@mkdir -p $(@D)
+	@echo "  FUZZ-CC $<"
+	$(Q)$(FUZZ_CC) $(FUZZ_CFLAGS) $(FUZZ_NOCMP) -c $< -o $@
+$(FUZZ_DIR)/cmp/sim_gaitfile.o: host_sim/src/sim_gaitfile.c $(SIM_HDRS) $(FW_HDRS) | fuzz-deps
+	@mkdir -p $(@D)
+	@echo "  FUZZ-CC $<"
+	$(Q)$(FUZZ_CC) $(FUZZ_CFLAGS) -Ihost_sim/include -c $< -o $@
+
+FUZZ_CMP   := $(FUZZ_DIR)/cmp/support/fuzz_support.o \
+              $(patsubst firmware/src/%.c,$(FUZZ_DIR)/cmp/fw/%.o,$(FW_SRCS))
+FUZZ_NOCMP_OBJS := $(FUZZ_DIR)/nocmp/support/fuzz_support.o \
+              $(patsubst firmware/src/%.c,$(FUZZ_DIR)/nocmp/fw/%.o,$(FW_SRCS))
+
+$(FUZZ_DIR)/fuzz_can_codec: tests/fuzz/c/fuzz_can_codec.c $(FUZZ_CMP)
+	@echo "  FUZZ-LD $@"
+	$(Q)$(FUZZ_CC) $(FUZZ_CFLAGS) $< $(FUZZ_CMP) $(FUZZ_LDFLAGS) -o $@
+
+$(FUZZ_DIR)/fuzz_ctrlnode: tests/fuzz/c/fuzz_ctrlnode.c $(FUZZ_NOCMP_OBJS) $(FUZZ_DIR)/nocmp/leg_model.o
+	@echo "  FUZZ-LD $@"
+	$(Q)$(FUZZ_CC) $(FUZZ_CFLAGS) $(FUZZ_NOCMP) $< $(FUZZ_NOCMP_OBJS) $(FUZZ_DIR)/nocmp/leg_model.o \
+	    $(FUZZ_LDFLAGS) -lm -o $@
+
+$(FUZZ_DIR)/fuzz_legnode: tests/fuzz/c/fuzz_legnode.c $(FUZZ_NOCMP_OBJS)
+	@echo "  FUZZ-LD $@"
+	$(Q)$(FUZZ_CC) $(FUZZ_CFLAGS) $(FUZZ_NOCMP) $< $(FUZZ_NOCMP_OBJS) $(FUZZ_LDFLAGS) -o $@
+
+$(FUZZ_DIR)/fuzz_gaitfile: tests/fuzz/c/fuzz_gaitfile.c $(FUZZ_CMP) $(FUZZ_DIR)/cmp/sim_gaitfile.o
+	@echo "  FUZZ-LD $@"
+	$(Q)$(FUZZ_CC) $(FUZZ_CFLAGS) -Ihost_sim/include $< $(FUZZ_CMP) \
+	    $(FUZZ_DIR)/cmp/sim_gaitfile.o $(FUZZ_LDFLAGS) -lcjson -lm -o $@
+
+# The scanner's own source is compiled into the harness (#include), unchanged, and driven
+# through an embedded interpreter exactly as locomata.candump_scan calls it.
+$(FUZZ_DIR)/fuzz_candump: tests/fuzz/c/fuzz_candump.c tools/locomata/_candump.c $(FUZZ_DIR)/cmp/support/fuzz_support.o
+	@echo "  FUZZ-LD $@"
+	$(Q)$(FUZZ_CC) $(FUZZ_CFLAGS) -Itools/locomata \
+	    $(patsubst -I%,-isystem %,$(shell $(PY_CONFIG) --includes)) $< \
+	    $(FUZZ_DIR)/cmp/support/fuzz_support.o $(FUZZ_LDFLAGS) \
+	    $(shell $(PY_CONFIG) --embed --ldflags) -o $@
+
+fuzz-build: $(FUZZ_BINS) ## build the libFuzzer harnesses (tests/fuzz/c/)
+
+fuzz: fuzz-build ## run each fuzzer FUZZ_SECONDS s (default 60; FUZZ=NAME for one): execs, exec/s, coverage
+	@FUZZ_SECONDS=$(FUZZ_SECONDS) scripts/run-fuzz.sh long $(FUZZ_DIR) $(or $(FUZZ),$(FUZZ_NAMES))
+
+fuzz-short: fuzz-build ## suite: each fuzzer replays its seeds and regression inputs, then a fixed number of runs
+	@scripts/run-fuzz.sh short $(FUZZ_DIR) $(FUZZ_NAMES)
 
 # ---------------------------------------------------------------------------
 # Benchmarks (bench/; measurements, not tests: nothing fails on a slow machine).
