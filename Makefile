@@ -457,7 +457,8 @@ bench-sim: sim ## host_sim real-time factor and step accuracy
 # The one test command: every suite runs even if an earlier one fails, then a
 # summary; the exit status is non-zero if any suite failed.
 # (docs/building.md, "Test suites", says what each checks and how long it takes.)
-TEST_SUITES := firmware firmware-cross firmware-m0 unit unit-m0 pytest scanner-asan lint test-vcan e2e \
+TEST_SUITES := firmware firmware-cross firmware-m0 unit unit-m0 pytest scanner-asan fuzz-short lint \
+               test-vcan e2e \
                doc-examples
 
 test: deps ## every suite of TEST_SUITES, then a summary (docs/building.md)

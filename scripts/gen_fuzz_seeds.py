@@ -53,7 +53,9 @@ def codec_seeds() -> list[bytes]:
 
 
 # ---- controller node scripts (fuzz_ctrlnode.c) -------------------------------------------
-OP_RAW, OP_MSG, OP_CMD, OP_STEP, OP_WALK, OP_REFUSE, OP_MUTE, OP_STUCK, OP_SLOW = range(9)
+OP_RAW, OP_MSG, OP_CMD, OP_STEP, OP_WALK, OP_REFUSE, OP_MUTE, OP_STUCK, OP_SLOW = range(
+    9
+)
 START, STOP, CLEAR, SELECT, SET_CYCLE = range(5)  # command byte % 5 + 1
 
 
@@ -64,35 +66,79 @@ def walk(n_ops: int, steps: int = 63, dt_ms: int = 10) -> bytes:
 def ctrlnode_seeds() -> list[bytes]:
     boot = {kind: bytes([kind, 0]) + struct.pack("<I", 1_000_000) for kind in range(3)}
     out = []
-    for kind, b in boot.items():
+    for b in boot.values():
         out.append(b + bytes([OP_CMD, START]) + walk(14))  # about 8.8 s: 7 crawl cycles
         # walking, then a leg goes silent, then recover: CLEAR_FAULT, START
         out.append(
-            b + bytes([OP_CMD, START]) + walk(4) + bytes([OP_MUTE, 0x02]) + walk(1)
-            + bytes([OP_MUTE, 0x00]) + walk(1) + bytes([OP_CMD, CLEAR, OP_CMD, START]) + walk(3)
+            b
+            + bytes([OP_CMD, START])
+            + walk(4)
+            + bytes([OP_MUTE, 0x02])
+            + walk(1)
+            + bytes([OP_MUTE, 0x00])
+            + walk(1)
+            + bytes([OP_CMD, CLEAR, OP_CMD, START])
+            + walk(3)
         )
         # a stuck h3 (leg 1 bit 2 at 0), then a jammed hip (leg 2)
-        out.append(b + bytes([OP_CMD, START]) + walk(2) + bytes([OP_STUCK, 0x08]) + walk(8))
-        out.append(b + bytes([OP_CMD, START]) + walk(2) + bytes([OP_SLOW, 0x01]) + walk(8))
+        out.append(
+            b + bytes([OP_CMD, START]) + walk(2) + bytes([OP_STUCK, 0x08]) + walk(8)
+        )
+        out.append(
+            b + bytes([OP_CMD, START]) + walk(2) + bytes([OP_SLOW, 0x01]) + walk(8)
+        )
         # the bus refuses sends for a while
-        out.append(b + bytes([OP_CMD, START]) + walk(2) + bytes([OP_REFUSE, 1]) + walk(1)
-                   + bytes([OP_REFUSE, 0]) + walk(2))
+        out.append(
+            b
+            + bytes([OP_CMD, START])
+            + walk(2)
+            + bytes([OP_REFUSE, 1])
+            + walk(1)
+            + bytes([OP_REFUSE, 0])
+            + walk(2)
+        )
         # STOP, SELECT trot under the combinational controller, START
-        out.append(b + bytes([OP_CMD, STOP]) + walk(1) + bytes([OP_CMD, CLEAR])
-                   + bytes([OP_CMD, SELECT, 1, 1, 0]) + bytes([OP_CMD, START]) + walk(6))
-        out.append(b + bytes([OP_CMD, START]) + walk(2)
-                   + bytes([OP_CMD, SET_CYCLE, 0, 0, 1]) + struct.pack("<H", 2400) + walk(4))
+        out.append(
+            b
+            + bytes([OP_CMD, STOP])
+            + walk(1)
+            + bytes([OP_CMD, CLEAR])
+            + bytes([OP_CMD, SELECT, 1, 1, 0])
+            + bytes([OP_CMD, START])
+            + walk(6)
+        )
+        out.append(
+            b
+            + bytes([OP_CMD, START])
+            + walk(2)
+            + bytes([OP_CMD, SET_CYCLE, 0, 0, 1])
+            + struct.pack("<H", 2400)
+            + walk(4)
+        )
     # the crawl log's frames replayed into an idle and a running node
-    raw = b"".join(bytes([OP_RAW]) + frame_bytes(i, len(d), d) + bytes([OP_STEP, 1, 10])
-                   for i, d in log_frames())
+    raw = b"".join(
+        bytes([OP_RAW]) + frame_bytes(i, len(d), d) + bytes([OP_STEP, 1, 10])
+        for i, d in log_frames()
+    )
     out.append(boot[0] + raw)
     out.append(boot[1] + bytes([OP_CMD, START]) + raw)
     # every CAN vector, each followed by a step
-    out.append(boot[0] + b"".join(bytes([OP_RAW]) + frame_bytes(i, d, data) + bytes([OP_STEP, 0])
-                                  for i, d, data in vector_frames()))
+    out.append(
+        boot[0]
+        + b"".join(
+            bytes([OP_RAW]) + frame_bytes(i, d, data) + bytes([OP_STEP, 0])
+            for i, d, data in vector_frames()
+        )
+    )
     # a clock jump across the wrap
-    out.append(boot[2] + bytes([OP_CMD, START]) + walk(2) + bytes([OP_STEP, 3])
-               + struct.pack("<I", 0xFFFF0000) + walk(2))
+    out.append(
+        boot[2]
+        + bytes([OP_CMD, START])
+        + walk(2)
+        + bytes([OP_STEP, 3])
+        + struct.pack("<I", 0xFFFF0000)
+        + walk(2)
+    )
     return out
 
 
@@ -104,19 +150,42 @@ def legnode_seeds() -> list[bytes]:
     out = []
     for leg in (0, 3, 7):
         b = bytes([leg]) + struct.pack("<I", 5_000_000)
-        follow = bytes([L_BURST, 63, 9, 0x09]) * 3  # hip rearward... (0x09: hip 1, knee 2)
-        out.append(b + follow + bytes([L_STEP, 1, 150, 0x21]) + follow)  # silence -> hold
-        out.append(b + bytes([L_ACT, 0x06, L_STEP, 1, 5, 0x31]) + bytes([L_STEP, 2]) +
-                   struct.pack("<H", 60000) + bytes([0x01]) + bytes([L_ACT, 0x0F, L_STEP, 0, 0]))
-        out.append(b + follow + bytes([L_REFUSE, 1]) + bytes([L_BURST, 10, 9, 0x05])
-                   + bytes([L_REFUSE, 0]) + follow)
-        out.append(b + bytes([L_ACT, 0xC0 | 0x10, 0x01, L_STEP, 1, 20, 0x7F]) +
-                   struct.pack("<hh", 250, 400) + bytes([L_MSG, 0x33, L_STEP, 3]) +
-                   struct.pack("<I", 0xFFFFFF00) + bytes([0]))
+        # ACT_CMD hip forward, knee rearward (0x09) refreshed every 10 ms; then silence: hold
+        follow = bytes([L_BURST, 63, 9, 0x09]) * 3
+        out.append(b + follow + bytes([L_STEP, 1, 150, 0x21]) + follow)
+        out.append(
+            b
+            + bytes([L_ACT, 0x06, L_STEP, 1, 5, 0x31])
+            + bytes([L_STEP, 2])
+            + struct.pack("<H", 60000)
+            + bytes([0x01])
+            + bytes([L_ACT, 0x0F, L_STEP, 0, 0])
+        )
+        out.append(
+            b
+            + follow
+            + bytes([L_REFUSE, 1])
+            + bytes([L_BURST, 10, 9, 0x05])
+            + bytes([L_REFUSE, 0])
+            + follow
+        )
+        out.append(
+            b
+            + bytes([L_ACT, 0xC0 | 0x10, 0x01, L_STEP, 1, 20, 0x7F])
+            + struct.pack("<hh", 250, 400)
+            + bytes([L_MSG, 0x33, L_STEP, 3])
+            + struct.pack("<I", 0xFFFFFF00)
+            + bytes([0])
+        )
     # the crawl log's frames, each followed by a step
-    out.append(bytes([0]) + struct.pack("<I", 0) + b"".join(
-        bytes([L_RAW]) + frame_bytes(i, len(d), d) + bytes([L_STEP, 1, 10, 0x31])
-        for i, d in log_frames()))
+    out.append(
+        bytes([0])
+        + struct.pack("<I", 0)
+        + b"".join(
+            bytes([L_RAW]) + frame_bytes(i, len(d), d) + bytes([L_STEP, 1, 10, 0x31])
+            for i, d in log_frames()
+        )
+    )
     return out
 
 
@@ -125,12 +194,19 @@ def gaitfile_seeds() -> list[bytes]:
     cat = json.loads((ROOT / "tools/locomata/data/catalog.json").read_text())
     out = []
     for g in cat["gaits"]:
-        out.append(json.dumps({"matrix": g["matrix"], "durations": g["durations"]}).encode())
-        out.append(json.dumps({"beta": g["beta"], "phi": g["phi"], "tau": g["tau"]},
-                              indent=2).encode())
+        out.append(
+            json.dumps({"matrix": g["matrix"], "durations": g["durations"]}).encode()
+        )
+        out.append(
+            json.dumps(
+                {"beta": g["beta"], "phi": g["phi"], "tau": g["tau"]}, indent=2
+            ).encode()
+        )
     out += [
-        b'{"beta": ["11/12", "11/12", "11/12", "11/12", "11/12", "11/12"],'
-        b' "phi": ["1/2", "1/6", "2/3", "1/3", "5/6"]}',
+        (
+            b'{"beta": ["11/12", "11/12", "11/12", "11/12", "11/12", "11/12"],'
+            b' "phi": ["1/2", "1/6", "2/3", "1/3", "5/6"]}'
+        ),
         b'{"matrix": ["0001", "0000"], "durations": ["1/2", 3]}',
         b'{"matrix": ["01", "10"], "durations": [1, 0]}',
         b'{"beta": ["1/2"], "phi": [], "tau": "7/3"}',
