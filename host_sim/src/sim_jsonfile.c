@@ -97,9 +97,32 @@ static int check_members(const sim_jsonfile_ctx *c, const cJSON *obj, int max_me
     return 0;
 }
 
+/* cJSON turns the escape \u0000 into a NUL inside its C string, which then ends the string
+ * early: "1\u00000" would read as "1", a silently different value.  Backslashes appear only
+ * inside JSON strings, each starting one escape; refuse the NUL escape by its line. */
+static int check_no_nul_escape(const sim_jsonfile_ctx *c, const char *text)
+{
+    for (const char *p = text; *p != '\0'; p++) {
+        if (*p != '\\') {
+            continue;
+        }
+        if (p[1] == 'u' && p[2] == '0' && p[3] == '0' && p[4] == '0' && p[5] == '0') {
+            return sim_jsonfile_fail(c, "line %d: a string holds \\u0000 (NUL)", line_of(text, p));
+        }
+        if (p[1] != '\0') {
+            p++; /* the escaped character, e.g. the second backslash of "\\\\" */
+        }
+    }
+    return 0;
+}
+
 int sim_jsonfile_parse(const sim_jsonfile_ctx *c, const char *text, int max_members,
                        const char *not_object, cJSON **root)
 {
+    *root = NULL;
+    if (check_no_nul_escape(c, text) != 0) {
+        return -1;
+    }
     const char *end = NULL;
     *root = cJSON_ParseWithOpts(text, &end, 1);
     if (*root == NULL) {

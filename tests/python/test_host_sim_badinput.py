@@ -279,6 +279,23 @@ def test_a_repeated_key_is_named(tmp_path: Path) -> None:
     )
 
 
+def test_a_nul_escape_in_a_string_is_refused_not_cut_short(tmp_path: Path) -> None:
+    # cJSON turns \u0000 into a NUL that ends its C string: "1\u00000" would read as "1"
+    # and the file would be accepted as another gait (found by fuzzing, docs/fuzzing.md).
+    f = gait_file(
+        tmp_path, '{"matrix": ["1\\u00000", "0\\u00001"],\n "durations": [1, 1]}'
+    )
+    proc = run("--gait-file", str(f))
+    assert proc.returncode == 2
+    assert f"--gait-file {f}: line 1: a string holds \\u0000 (NUL)" in proc.stderr
+    # An escaped backslash before "u0000" is no NUL: the text is the six characters \u0000.
+    d = json.dumps(CRAWL)
+    ok = gait_file(
+        tmp_path, f'{{"matrix": {d}, "durations": [2,1,2,1,2,1,2,1], "n": "\\\\u0000"}}'
+    )
+    assert run("--gait-file", str(ok), "--duration", "1").returncode == 0
+
+
 def test_a_repeated_key_deeper_down_is_named(tmp_path: Path) -> None:
     d = json.dumps(CRAWL)
     f = gait_file(
