@@ -47,8 +47,7 @@ def observe(
     """Read a log or a footfall table into one track per leg.  A ``.csv`` is a footfall
     table unless its first row is python-can's CSV header; any other file is a CAN log."""
     p = Path(path)
-    if not p.exists():
-        raise FileNotFoundError(f"{path}: no such file")
+    readers.check_file(path)
     if p.suffix.lower() == ".csv" and not footfall.is_can_csv(p):
         return tracks.from_footfall(footfall.read_footfall(p, skip_bad=skip_bad), legs)
     ids, keep = tracks.frame_ids(source)

@@ -28,6 +28,7 @@ from locomata.readers.base import (
     Decoded,
     LogData,
     LogError,
+    check_file,
     suffix_of,
     undecoded_text,
 )
@@ -49,6 +50,7 @@ def read_log(
     name = str(path)
     if reader not in READERS:
         raise ValueError(f"unknown reader {reader!r}")
+    check_file(name)
     is_log = suffix_of(name) == ".log" and not name.lower().endswith(".gz")
     if reader == candump.NAME:
         if not is_log:
@@ -83,6 +85,7 @@ __all__ = [
     "Decoded",
     "LogData",
     "LogError",
+    "check_file",
     "read_log",
     "suffix_of",
     "undecoded_text",

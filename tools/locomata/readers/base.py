@@ -25,6 +25,7 @@ first frame, ``round((t - t0) * 1e6)``, in every reader.
 from __future__ import annotations
 
 import math
+import os
 import re
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -215,6 +216,55 @@ def bad_time(t: float, unit: str = "line") -> str | None:
 
 #: Why a line that is not UTF-8 is malformed (both readers say the same).
 NOT_UTF8 = "not UTF-8 text"
+
+
+#: The most data bytes any CAN frame carries (CAN FD); a longer data field is malformed.
+MAX_DATA_BYTES = 64
+
+#: The longest line (bytes, line end excluded) a text reader accepts: far above any real
+#: log line (a CAN FD candump line is under 200 bytes), so that a corrupt file with no line
+#: ends is refused naming its line instead of being read into memory whole.
+MAX_LINE_BYTES = 1 << 20
+
+
+def too_much_data(n: int) -> str:
+    """Why a frame with a data field of ``n`` bytes (more than :data:`MAX_DATA_BYTES`) is
+    malformed."""
+    return f"data field of {n} bytes (a CAN frame carries at most {MAX_DATA_BYTES})"
+
+
+def too_long(n: int | None = None) -> str:
+    """Why a line of ``n`` bytes (None: more than :data:`MAX_LINE_BYTES`, not counted) is
+    malformed."""
+    size = f"more than {MAX_LINE_BYTES}" if n is None else str(n)
+    return f"line of {size} bytes is too long (at most {MAX_LINE_BYTES})"
+
+
+def check_file(path: str) -> None:
+    """LogError unless ``path`` is a regular file (a directory, a FIFO, a device or a socket
+    is refused by name; a missing file is FileNotFoundError)."""
+    import stat
+
+    try:
+        mode = os.stat(path).st_mode
+    except FileNotFoundError:
+        raise FileNotFoundError(f"{path}: no such file") from None
+    except OSError as exc:
+        raise LogError(path, None, f"cannot open: {exc.strerror}") from None
+    if stat.S_ISREG(mode):
+        return
+    if stat.S_ISDIR(mode):
+        raise LogError(path, None, "is a directory, not a log file")
+    what = (
+        "a FIFO (named pipe)"
+        if stat.S_ISFIFO(mode)
+        else "a socket"
+        if stat.S_ISSOCK(mode)
+        else "a device"
+    )
+    raise LogError(
+        path, None, f"is {what}, not a regular file: save the stream to a file and analyze that"
+    )
 
 
 def malformed(fid: int, dlc: int, n: int) -> str:

@@ -42,6 +42,8 @@ import numpy as np
 from locomata.readers import dbclayout
 from locomata.readers.base import (
     KINDS,
+    MAX_DATA_BYTES,
+    MAX_LINE_BYTES,
     NOT_UTF8,
     Decoded,
     LogData,
@@ -53,6 +55,8 @@ from locomata.readers.base import (
     malformed,
     relative_us,
     strip_len8_dlc,
+    too_long,
+    too_much_data,
 )
 
 try:
@@ -230,6 +234,10 @@ def _read_part(
     slow_rows = np.flatnonzero(~ok).tolist()
     for row in slow_rows:  # lines outside the strict pattern: python-can parses them
         ln = line0 + (row + 1 if sc.lineno is None else int(sc.lineno[row]))
+        size = int(e[row] - s[row])
+        if size > MAX_LINE_BYTES:  # never copied out of the memory map
+            part.problems.append((ln, f"malformed line: {too_long(size)}"))
+            continue
         try:
             line_text = bytes(text[s[row] : e[row]]).decode("utf-8")
         except UnicodeDecodeError:
@@ -246,6 +254,9 @@ def _read_part(
         when = bad_time(msg.timestamp)
         if when is not None:
             part.problems.append((ln, when))
+            continue
+        if len(msg.data) > MAX_DATA_BYTES:
+            part.problems.append((ln, too_much_data(len(msg.data))))
             continue
         is_frame[row] = True
         t_s[row] = float(msg.timestamp)

@@ -17,6 +17,7 @@ python-can cannot parse ends the log (a binary reader cannot be resumed past it)
 from __future__ import annotations
 
 import gzip
+import zlib
 from collections.abc import Iterator, Sequence
 from pathlib import Path
 from typing import Any, TextIO
@@ -26,6 +27,8 @@ import numpy as np
 
 from locomata.readers.base import (
     KINDS,
+    MAX_DATA_BYTES,
+    MAX_LINE_BYTES,
     NOT_UTF8,
     SUFFIXES,
     Decoded,
@@ -39,6 +42,8 @@ from locomata.readers.base import (
     relative_us,
     strip_len8_dlc,
     suffix_of,
+    too_long,
+    too_much_data,
 )
 
 NAME = "python-can"
@@ -66,11 +71,13 @@ class _Lines:
 
     def __init__(
         self,
+        path: str,
         source: Iterator[str],
         start: int = 0,
         replay: Sequence[str] = (),
         len8: set[int] | None = None,
     ) -> None:
+        self.path = path
         self.source = source
         self._replay = list(replay)
         self.line = start
@@ -84,8 +91,18 @@ class _Lines:
     def __next__(self) -> str:
         if self._replay:
             return self._replay.pop(0)
-        text = next(self.source)
+        try:
+            text = next(self.source)
+        except (OSError, EOFError, zlib.error) as exc:  # a corrupt or truncated .gz
+            what = "a corrupt" if not isinstance(exc, EOFError) else "a truncated"
+            raise LogError(
+                self.path,
+                None,
+                f"{what} compressed file: {exc} (after line {self.line}; {self.line} line(s) read)",
+            ) from None
         self.line += 1
+        if text is _TOO_LONG:
+            raise ValueError(too_long())
         if not text.isascii():
             try:
                 text.encode("utf-8")
@@ -108,6 +125,26 @@ class _Lines:
 
     def close(self) -> None:
         pass
+
+
+#: What :func:`_bounded_lines` yields for a line longer than MAX_LINE_BYTES characters.
+_TOO_LONG = "\n" + "too long"
+
+
+def _bounded_lines(f: TextIO) -> Iterator[str]:
+    """The lines of ``f`` (as iterating it gives them), each read with a length limit: a
+    line longer than :data:`MAX_LINE_BYTES` is passed over without being held whole and
+    :data:`_TOO_LONG` is yielded in its place."""
+    while True:
+        text = f.readline(MAX_LINE_BYTES + 1)
+        if not text:
+            return
+        if len(text) > MAX_LINE_BYTES and not text.endswith(("\n", "\r")):
+            while text and not text.endswith(("\n", "\r")):
+                text = f.readline(MAX_LINE_BYTES + 1)
+            yield _TOO_LONG
+            continue
+        yield text
 
 
 def _open_text(path: str) -> TextIO:
@@ -138,7 +175,7 @@ def _text_messages(
     except OSError as exc:
         raise LogError(path, None, f"cannot open: {exc.strerror}") from None
     with f:
-        lines = _Lines(iter(f), len8=len8 if suffix == ".log" else None)
+        lines = _Lines(path, _bounded_lines(f), len8=len8 if suffix == ".log" else None)
         header: list[str] | None = None
         while True:
             try:
@@ -148,12 +185,14 @@ def _text_messages(
                         lines.recording = False
                     yield lines.line, msg
                 return
+            except LogError:
+                raise
             except (ValueError, IndexError, KeyError, TypeError, UnicodeDecodeError) as exc:
                 if not skip_bad:
                     raise LogError(path, lines.line, f"malformed line: {exc}") from None
                 yield lines.line, str(exc)
                 replay = header if header is not None else lines.seen[:-1]
-                lines = _Lines(lines.source, lines.line, replay, lines.len8)
+                lines = _Lines(path, lines.source, lines.line, replay, lines.len8)
 
 
 def messages(
@@ -209,6 +248,9 @@ def read(
         when = bad_time(msg.timestamp, unit)
         if when is not None:
             problem(line, when)
+            continue
+        if len(msg.data) > MAX_DATA_BYTES:
+            problem(line, too_much_data(len(msg.data)))
             continue
         frames += 1
         if t_first is None:

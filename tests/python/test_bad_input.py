@@ -1,0 +1,185 @@
+"""Bad input to analyze, diagram and theory (issue 10): a clear message naming the file, line
+or record, frame id or field, exit status 2 (1 for no answer), never a traceback and never a
+silent wrong answer."""
+
+from __future__ import annotations
+
+import gzip
+import json
+import os
+from pathlib import Path
+
+import pytest
+from locomata import cli
+from locomata.readers import base, candump, pycan
+
+DATA = Path(__file__).resolve().parent.parent / "data"
+CRAWL = DATA / "crawl_small.log"
+READERS = ("fast", "python-can") if candump.AVAILABLE else ("python-can",)
+
+
+def run(capsys: pytest.CaptureFixture[str], *argv: str) -> tuple[int, str, str]:
+    status = cli.main(list(argv))
+    out, err = capsys.readouterr()
+    return status, out, err
+
+
+def crawl_lines() -> list[str]:
+    return CRAWL.read_text().splitlines(keepends=True)
+
+
+# --- 1. data fields and lines too long ---------------------------------------------------------
+
+
+@pytest.mark.parametrize("reader", READERS)
+@pytest.mark.parametrize("nbytes", [65, 40000])
+def test_a_data_field_longer_than_64_bytes_is_named_with_its_line(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], reader: str, nbytes: int
+) -> None:
+    lines = crawl_lines()
+    lines.insert(5, "(1700000000.010000) vcan0 123#" + "00" * nbytes + "\n")
+    log = tmp_path / "long.log"
+    log.write_text("".join(lines))
+    status, _, err = run(capsys, "analyze", str(log), "--reader", reader)
+    assert status == 2
+    assert (
+        f"long.log, line 6: data field of {nbytes} bytes (a CAN frame carries at most 64)"
+        in (err)
+    )
+    assert "Traceback" not in err
+    # skippable, and the rest of the log is the crawl as before
+    status, out, err = run(
+        capsys, "analyze", str(log), "--reader", reader, "--skip-bad", "--json"
+    )
+    assert status == 0, err
+    rep = json.loads(out)
+    assert rep["skipped"] == [
+        {
+            "line": 6,
+            "reason": f"data field of {nbytes} bytes (a CAN frame carries at most 64)",
+        }
+    ]
+    status, clean, _ = run(capsys, "analyze", str(CRAWL), "--reader", reader, "--json")
+    want = json.loads(clean)
+    assert rep["matrix"] == want["matrix"] and rep["durations_s"] == want["durations_s"]
+    assert rep["frames"] == want["frames"]
+
+
+def test_diagram_names_a_long_data_field_too(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    log = tmp_path / "long.log"
+    log.write_text("(1700000000.010000) vcan0 123#" + "00" * 32768 + "\n")
+    for extra in ((), ("--skip-bad",)):
+        status, _, err = run(
+            capsys, "diagram", str(log), "-o", str(tmp_path / "d.png"), *extra
+        )
+        assert status in (1, 2) and "Traceback" not in err
+    status, _, err = run(capsys, "diagram", str(log), "-o", str(tmp_path / "d.png"))
+    assert status == 2
+    assert "line 1: data field of 32768 bytes" in err
+
+
+@pytest.mark.parametrize("reader", READERS)
+def test_an_over_long_line_is_refused_naming_it_without_reading_it_whole(
+    tmp_path: Path,
+    capsys: pytest.CaptureFixture[str],
+    monkeypatch: pytest.MonkeyPatch,
+    reader: str,
+) -> None:
+    monkeypatch.setattr(base, "MAX_LINE_BYTES", 1000)
+    monkeypatch.setattr(candump, "MAX_LINE_BYTES", 1000)
+    monkeypatch.setattr(pycan, "MAX_LINE_BYTES", 1000)
+    lines = crawl_lines()
+    lines.insert(3, "x" * 5000 + "\n")
+    log = tmp_path / "wide.log"
+    log.write_text("".join(lines))
+    status, _, err = run(capsys, "analyze", str(log), "--reader", reader)
+    assert status == 2
+    assert "wide.log, line 4: malformed line: line of " in err
+    assert "bytes is too long (at most 1000)" in err
+    status, out, err = run(
+        capsys, "analyze", str(log), "--reader", reader, "--skip-bad", "--json"
+    )
+    assert status == 0, err
+    assert [s["line"] for s in json.loads(out)["skipped"]] == [4]
+
+
+def test_the_fast_reader_never_copies_an_over_long_line(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """A line longer than a chunk (here 4 KiB chunks, a 1 MiB line) is refused from its
+    positions alone: python-can's line parser is never handed it."""
+    if not candump.AVAILABLE:
+        pytest.skip("compiled scanner not built")
+    monkeypatch.setattr(candump, "MAX_LINE_BYTES", 1 << 16)
+    seen: list[int] = []
+    real = candump._slow_line
+    monkeypatch.setattr(candump, "_slow_line", lambda t: seen.append(len(t)) or real(t))
+    log = tmp_path / "one.log"
+    log.write_bytes(b"(1700000000.000000) vcan0 123#00\n" + b"y" * (1 << 20))
+    with pytest.raises(
+        base.LogError, match=r"line 2: malformed line: line of 1048576 bytes"
+    ):
+        candump.read(log, [0x181], chunk_bytes=4096)
+    assert all(n <= 1 << 16 for n in seen)
+
+
+# --- 2. compressed logs --------------------------------------------------------------------
+
+
+def test_a_truncated_gz_log_is_named_with_how_far_it_got(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    whole = gzip.compress(CRAWL.read_bytes())
+    log = tmp_path / "cut.log.gz"
+    log.write_bytes(whole[: len(whole) // 2])
+    status, out, err = run(capsys, "analyze", str(log), "--json")
+    assert status == 2
+    assert "Traceback" not in err
+    assert "cut.log.gz: a truncated compressed file: " in err
+    assert "line(s) read)" in err
+    assert json.loads(out)["file"] == str(log)
+
+
+@pytest.mark.parametrize("suffix", [".log.gz", ".asc.gz", ".trc.gz"])
+def test_a_corrupt_gz_log_is_named(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], suffix: str
+) -> None:
+    log = tmp_path / ("bad" + suffix)
+    log.write_bytes(b"this is not gzip data at all\n")
+    status, _, err = run(capsys, "analyze", str(log))
+    assert status == 2
+    assert f"bad{suffix}: a corrupt compressed file: " in err
+    assert "after line 0" in err
+    whole = bytearray(gzip.compress(CRAWL.read_bytes()))
+    whole[len(whole) // 2] ^= 0xFF  # a flipped byte in the deflate stream
+    log.write_bytes(bytes(whole))
+    status, _, err = run(capsys, "analyze", str(log), "--skip-bad")
+    assert status == 2 and "Traceback" not in err
+    assert f"bad{suffix}: " in err
+
+
+# --- 5. not a regular file ----------------------------------------------------------------
+
+
+def test_a_directory_is_named_as_one(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    d = tmp_path / "logs.log"
+    d.mkdir()
+    for cmd in (
+        ("analyze", str(d)),
+        ("diagram", str(d), "-o", str(tmp_path / "x.png")),
+    ):
+        status, _, err = run(capsys, *cmd)
+        assert status == 2
+        assert f"{d}: is a directory, not a log file" in err
+
+
+def test_a_fifo_is_refused(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    fifo = tmp_path / "live.log"
+    os.mkfifo(fifo)
+    status, _, err = run(capsys, "analyze", str(fifo))
+    assert status == 2
+    assert f"{fifo}: is a FIFO (named pipe), not a regular file" in err
