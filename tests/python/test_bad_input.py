@@ -183,3 +183,83 @@ def test_a_fifo_is_refused(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -
     status, _, err = run(capsys, "analyze", str(fifo))
     assert status == 2
     assert f"{fifo}: is a FIFO (named pipe), not a regular file" in err
+
+
+# --- 3. numbers with too many digits ------------------------------------------------------
+
+MANY = "1" * 5000
+
+
+@pytest.mark.parametrize(
+    ("argv", "named"),
+    [
+        (
+            ("convert", "--matrix", "0,1", "--durations", f"1,{MANY}"),
+            "--durations: duration t_2",
+        ),
+        (
+            ("convert", "--matrix", "0,1", "--durations", f"1/{MANY},1"),
+            "--durations: duration t_1",
+        ),
+        (
+            ("convert", "--matrix", "0,1", "--durations", f".{MANY},1"),
+            "--durations: duration t_1",
+        ),
+        (
+            ("convert", "--beta", f"1/2,1/2,1/{MANY},1/2", "--phi", "1/2,0,1/2"),
+            "--beta: beta_3",
+        ),
+        (
+            ("convert", "--beta", "1/2,1/2,1/2,1/2", "--phi", f"1/2,0,{MANY}/2"),
+            "--phi: phi_4",
+        ),
+        (
+            ("classify", "--matrix", "0,1", "--durations", f"{MANY},1"),
+            "--durations: duration t_1",
+        ),
+    ],
+)
+@pytest.mark.parametrize("as_json", [False, True])
+def test_a_number_of_too_many_digits_is_named_with_its_option(
+    capsys: pytest.CaptureFixture[str], argv: tuple[str, ...], named: str, as_json: bool
+) -> None:
+    extra = ("--json",) if as_json else ()
+    status, out, err = run(capsys, "theory", *argv, *extra)
+    assert status == 2
+    assert "Traceback" not in err
+    assert f"locomata: error: {named} " in err
+    assert "too many digits (5000; at most 4300 in a numerator or denominator)" in err
+    assert len(err) < 400  # the number is not echoed whole
+    if as_json:
+        assert "too many digits" in json.loads(out)["error"]
+
+
+def test_4300_digits_are_still_read_and_a_too_long_result_is_an_error(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    status, out, _ = run(
+        capsys,
+        "theory",
+        "convert",
+        "--matrix",
+        "0,1",
+        "--durations",
+        f"{'1' * 4300},1",
+        "--json",
+    )
+    assert status == 0
+    assert json.loads(out)["durations"] == [int("1" * 4300), 1]
+    d, e = "3" * 3000, "7" * 2999 + "1"  # the sum's denominator has about 6000 digits
+    status, out, err = run(
+        capsys,
+        "theory",
+        "classify",
+        "--matrix",
+        "0,1",
+        "--durations",
+        f"1/{d},1/{e}",
+        "--json",
+    )
+    assert status == 2 and "Traceback" not in err
+    assert "an exact result has more than 4300 digits, too many to print" in err
+    assert "too many to print" in json.loads(out)["error"]

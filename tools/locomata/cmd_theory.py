@@ -24,6 +24,7 @@ from locomata.theory.core import (
     exact_json,
     exact_list_json,
     frac_str,
+    max_digits,
     parse_fraction,
 )
 from locomata.theory.properties import is_connected, markov
@@ -85,6 +86,13 @@ def _guard(fn: Callable[[argparse.Namespace], int]) -> Callable[[argparse.Namesp
             return fn(args)
         except GaitError as exc:
             raise UsageError(str(exc)) from exc
+        except ValueError as exc:  # an exact result too long for Python's int-to-string limit
+            if "digits" not in str(exc):
+                raise
+            raise UsageError(
+                f"an exact result has more than {max_digits()} digits, too many to print "
+                "(Python's integer-string limit); give numbers with fewer digits"
+            ) from exc
 
     return run
 

@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import math
 import re
+import sys
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 from fractions import Fraction
@@ -49,6 +50,14 @@ class GaitError(ValueError):
         self.leg = leg
 
 
+def max_digits() -> int:
+    """The most digits :func:`parse_fraction` reads in one integer (a numerator, a
+    denominator, or a decimal's digits): Python's integer-string limit
+    (``sys.get_int_max_str_digits()``, 4300 by default; 0 = no limit)."""
+    get = getattr(sys, "get_int_max_str_digits", None)
+    return int(get()) if get is not None else 0
+
+
 def parse_fraction(text: str, what: str = "number") -> Fraction:
     """Parse ``p/q``, an integer or a finite decimal (``0.75``) exactly.
 
@@ -60,6 +69,15 @@ def parse_fraction(text: str, what: str = "number") -> Fraction:
         raise GaitError(
             "bad_number",
             f"{what} {text!r} is not a number (use p/q, an integer or a decimal such as 1.2)",
+        )
+    digits = max(len(re.sub(r"\D", "", part)) for part in s.split("/"))
+    limit = max_digits()
+    if limit and digits > limit:
+        shown = text if len(text) <= 24 else text[:20] + "..."
+        raise GaitError(
+            "bad_number",
+            f"{what} {shown!r}: too many digits ({digits}; at most {limit} in a numerator "
+            "or denominator)",
         )
     try:
         return Fraction(s)
