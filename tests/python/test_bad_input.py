@@ -263,3 +263,141 @@ def test_4300_digits_are_still_read_and_a_too_long_result_is_an_error(
     assert status == 2 and "Traceback" not in err
     assert "an exact result has more than 4300 digits, too many to print" in err
     assert "too many to print" in json.loads(out)["error"]
+
+
+# --- 4. order, duplicates, missing legs, TRC garbage ----------------------------------------
+
+
+def crawl_json(capsys: pytest.CaptureFixture[str], *extra: str) -> dict:  # type: ignore[type-arg]
+    status, out, err = run(capsys, "analyze", str(CRAWL), "--json", *extra)
+    assert status == 0, err
+    return json.loads(out)  # type: ignore[no-any-return]
+
+
+@pytest.mark.parametrize("reader", READERS)
+def test_timestamps_going_back_are_named_and_sort_reorders_them(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], reader: str
+) -> None:
+    lines = crawl_lines()
+    half = len(lines) // 2
+    log = tmp_path / "rev.log"
+    log.write_text("".join(lines[:half] + lines[half:][::-1]))
+    status, out, err = run(capsys, "analyze", str(log), "--reader", reader, "--json")
+    assert status == 2
+    # the first LEG_FB frame of the reversed half (line 894 holds the last frame of the
+    # log, a LEG_FB_4 at 6.300 s; line 900 the LEG_FB_4 of 6.280 s)
+    msg = (
+        "rev.log, line 900: timestamp goes backwards: frame 0x184 at 1700000006.280000 s is "
+        "0.020000 s before the frame at line 894 (1700000006.300000 s); the frames are out "
+        "of order (--sort reorders them by time)"
+    )
+    assert msg in err and msg in json.loads(out)["error"]
+    status, out, err = run(
+        capsys, "analyze", str(log), "--reader", reader, "--json", "--sort"
+    )
+    assert status == 0, err
+    got, want = json.loads(out), crawl_json(capsys, "--reader", reader)
+    for key in ("matrix", "durations_s", "tau_s", "beta", "phi", "t0_s", "lost_frames"):
+        assert got[key] == want[key], key
+    # --sort changes nothing on a log in order
+    assert crawl_json(capsys, "--reader", reader, "--sort") == want
+
+
+def test_duplicated_frames_are_reported_in_text_and_json(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    log = tmp_path / "dup.log"
+    log.write_text("".join(x + x for x in crawl_lines()))
+    status, out, err = run(capsys, "analyze", str(log))
+    assert status == 0, err
+    frames = next(x for x in out.splitlines() if x.startswith("frames "))
+    assert (
+        "leg 1: 0 lost in 0 gap(s), 193 repeated (duplicate sequence number)" in frames
+    )
+    status, out, _ = run(capsys, "analyze", str(log), "--json")
+    lost = json.loads(out)["lost_frames"]
+    assert [lost[k]["repeated"] for k in "1234"] == [193, 193, 196, 193]
+    assert [lost[k]["frames"] for k in "1234"] == [386, 386, 392, 386]
+    status, out, _ = run(capsys, "analyze", str(CRAWL))
+    assert "repeated" not in out
+
+
+def test_missing_legs_are_named(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    log = tmp_path / "legs12.log"
+    log.write_text(
+        "".join(x for x in crawl_lines() if x.split()[2][:3] not in ("183", "184"))
+    )
+    status, out, err = run(capsys, "analyze", str(log), "--json")
+    assert status == 2
+    msg = (
+        "legs12.log: no LEG_FB frames of leg(s) 3, 4, though the log holds other frames of "
+        "legs up to 4 (FAULT, ACT_CMD or HEARTBEAT); give --legs 2 to analyze legs 1..2 alone"
+    )
+    assert msg in err and msg in json.loads(out)["error"]
+    status, out, err = run(capsys, "analyze", str(log), "--legs", "2", "--json")
+    assert status == 0, err
+    assert json.loads(out)["legs_missing"] == []
+    status, out, err = run(capsys, "analyze", str(log), "--legs", "4")
+    assert status == 1
+    assert "no observations of legs 3, 4" in err
+    # a leg in the middle: legs_missing in the JSON and a line in the text
+    mid = tmp_path / "no3.log"
+    mid.write_text("".join(x for x in crawl_lines() if x.split()[2][:3] != "183"))
+    status, out, err = run(capsys, "analyze", str(mid), "--json")
+    assert status == 1 and "no3.log: no observations of leg 3" in err
+    assert json.loads(out)["legs_missing"] == [3]
+    assert crawl_json(capsys)["legs_missing"] == []
+
+
+def test_the_missing_legs_line_of_the_text_report() -> None:
+    from locomata import pipeline, reconstruct, report
+
+    obs = pipeline.observe(str(CRAWL))
+    obs.legs_missing = [3]
+    result = pipeline.reconstruct_gait(obs, reconstruct.Options())
+    text = report.report_text(result)
+    assert (
+        "missing   no LEG_FB frames of leg(s) 3 (legs 1..4; their tracks are absent)"
+        in text
+    )
+    assert "missing" not in report.report_text(
+        pipeline.analyze_file(str(CRAWL), reconstruct.Options())
+    )
+
+
+TRC = DATA / "python-can" / "test_CanMessage_V2_1.trc"
+
+
+@pytest.mark.parametrize(
+    ("garbage", "why"),
+    [
+        ("garbage", "not a TRC message line (no message number): 'garbage'"),
+        (
+            "hello there this is no trc line",
+            "not a TRC message line (no message number)",
+        ),
+        (
+            "     14 1.0",
+            "not a TRC message line (too few columns for TRC V2_1): '14 1.0'",
+        ),
+    ],
+)
+def test_a_garbage_line_in_a_trc_file_exits_2(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], garbage: str, why: str
+) -> None:
+    lines = TRC.read_text().splitlines(keepends=True)
+    lines.insert(22, garbage + "\n")
+    log = tmp_path / "g.trc"
+    log.write_text("".join(lines))
+    status, _, err = run(capsys, "analyze", str(log))
+    assert status == 2
+    assert f"g.trc, line 23: malformed line: {why}" in err
+    status, _, err = run(capsys, "analyze", str(log), "--skip-bad", "--json")
+    assert (
+        status == 1
+    )  # the fixture holds no LEG_FB frames: the same answer as without it
+    assert "it holds 11 frame(s)" in err
+    status, _, clean = run(capsys, "analyze", str(TRC))
+    assert status == 1 and "it holds 11 frame(s)" in clean

@@ -106,6 +106,13 @@ def add_common(p: argparse.ArgumentParser) -> None:
         help="skip malformed lines/rows and bad frames (counted and listed) instead "
         "of stopping with exit status 2",
     )
+    p.add_argument(
+        "--sort",
+        action="store_true",
+        help="sort a log's frames by timestamp (stable) before the analysis; without it a "
+        "frame of the source whose timestamp goes back is an error (exit status 2) naming "
+        "its line",
+    )
 
 
 def options_from(args: argparse.Namespace) -> reconstruct.Options:
@@ -140,6 +147,7 @@ def run(args: argparse.Namespace) -> pipeline.Result:
             reader=args.reader,
             skip_bad=args.skip_bad,
             refresh_s=args.refresh,
+            sort=args.sort,
         )
     except (
         readers.LogError,

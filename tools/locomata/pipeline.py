@@ -43,15 +43,19 @@ def observe(
     reader: str = "auto",
     skip_bad: bool = False,
     refresh_s: float | None = None,
+    sort: bool = False,
 ) -> tracks.Observation:
     """Read a log or a footfall table into one track per leg.  A ``.csv`` is a footfall
-    table unless its first row is python-can's CSV header; any other file is a CAN log."""
+    table unless its first row is python-can's CSV header; any other file is a CAN log.
+    A log whose frames of the source go back in time is a LogError, unless ``sort``
+    (:func:`locomata.readers.in_time_order`)."""
     p = Path(path)
     readers.check_file(path)
     if p.suffix.lower() == ".csv" and not footfall.is_can_csv(p):
         return tracks.from_footfall(footfall.read_footfall(p, skip_bad=skip_bad), legs)
     ids, keep = tracks.frame_ids(source)
     log = readers.read_log(path, ids, skip_bad=skip_bad, reader=reader, signals=keep)
+    log = readers.in_time_order(log, sort=sort)
     try:
         return tracks.from_log(log, source=source, legs=legs, refresh_s=refresh_s)
     except tracks.NoDataError as exc:
@@ -63,7 +67,8 @@ def reconstruct_gait(obs: tracks.Observation, options: reconstruct.Options) -> R
     try:
         return Result(obs, reconstruct.analyze_tracks(obs.tracks, obs.legs, options))
     except reconstruct.NoCycleError as exc:
-        raise AnalyzeError(f"{obs.path}: {exc}") from None
+        context = {"legs_missing": obs.legs_missing} if obs.legs_missing else {}
+        raise AnalyzeError(f"{obs.path}: {exc}", **context) from None
 
 
 def analyze_file(
@@ -75,9 +80,16 @@ def analyze_file(
     reader: str = "auto",
     skip_bad: bool = False,
     refresh_s: float | None = None,
+    sort: bool = False,
 ) -> Result:
     """:func:`observe` (arguments as there), then :func:`reconstruct_gait`."""
     obs = observe(
-        path, source=source, legs=legs, reader=reader, skip_bad=skip_bad, refresh_s=refresh_s
+        path,
+        source=source,
+        legs=legs,
+        reader=reader,
+        skip_bad=skip_bad,
+        refresh_s=refresh_s,
+        sort=sort,
     )
     return reconstruct_gait(obs, options)

@@ -64,6 +64,7 @@ def report_json(result: Result, error: str | None = None) -> dict[str, Any]:
         out["ignored_frames"] = inp.ignored
         out["undecoded_frames"] = dict(inp.undecoded)
         out["refresh_s"] = inp.refresh_s
+        out["legs_missing"] = list(inp.legs_missing)
         out["lost_frames"] = {
             ("ctrl_status" if k == 0 else str(k)): {
                 "frames": v.frames,
@@ -156,6 +157,12 @@ def report_text(result: Result) -> str:
             f"{inp.reader} reader; times from the first frame)"
         )
         w(f"source    {inp.source}: {SOURCE_HELP[inp.source]}; legs 1..{inp.legs}")
+    if inp.legs_missing:
+        w(
+            "missing   no LEG_FB frames of leg(s) "
+            + ", ".join(str(n) for n in inp.legs_missing)
+            + f" (legs 1..{inp.legs}; their tracks are absent)"
+        )
     if inp.skipped:
         w(
             f"skipped   {len(inp.skipped)} bad {inp.unit}(s) (--skip-bad), first: {inp.unit} "
@@ -171,6 +178,8 @@ def report_text(result: Result) -> str:
             who = "CTRL_STATUS" if k == 0 else f"leg {k}"
             if v.missing or v.repeated:
                 extra = f", {len(v.uncertain)} interval(s) uncertain" if v.uncertain else ""
+                if v.repeated:
+                    extra += f", {v.repeated} repeated (duplicate sequence number)"
                 parts.append(f"{who}: {v.missing} lost in {v.gaps} gap(s){extra}")
         w(
             "frames    "

@@ -237,6 +237,8 @@ class Observation:
     #: Frames of each undecoded kind (:data:`locomata.readers.KINDS`), and standard-id data
     #: frames whose id is not in the locomata frame set ("unknown_id").
     undecoded: dict[str, int] = field(default_factory=dict)
+    #: Legs 1..``legs`` without a frame of the source (LEG_FB for ``contact`` and ``hbits``).
+    legs_missing: list[int] = field(default_factory=list)
 
 
 def from_footfall(table: FootfallTable, legs: int | None = None) -> Observation:
@@ -253,11 +255,33 @@ def from_footfall(table: FootfallTable, legs: int | None = None) -> Observation:
     return obs
 
 
+#: First identifier of each per-leg message but LEG_FB (leg n's is base + n): FAULT_n,
+#: ACT_CMD_n, HEARTBEAT_n.  A frame of one of them shows that the machine has leg n.
+PER_LEG_BASES = {"FAULT": 0x080, "ACT_CMD": 0x200, "HEARTBEAT": 0x700}
+
+
+def legs_seen(log: LogData) -> list[int]:
+    """The legs any per-leg frame of the log (LEG_FB, FAULT, ACT_CMD, HEARTBEAT) names."""
+    bases = (LEG_FB_BASE, *PER_LEG_BASES.values())
+    return [n for n in range(1, 9) if any(log.id_counts.get(b + n, 0) for b in bases)]
+
+
 def leg_count(log: LogData, legs: int | None, source: str) -> int:
-    """``legs`` when given, else the highest leg whose LEG_FB frames the log holds."""
+    """``legs`` when given, else the highest leg whose LEG_FB frames the log holds.  Without
+    ``legs``, NeedLegsError when other per-leg frames (:data:`PER_LEG_BASES`) show a leg
+    above that one: the LEG_FB frames of the machine's last legs are missing, and the
+    legs present would be analyzed as a smaller machine."""
     present = [n for n in range(1, 9) if log.id_counts.get(LEG_FB_BASE + n, 0) > 0]
     if legs is not None:
         return legs
+    seen = legs_seen(log)
+    if present and source != "command" and seen and max(seen) > max(present):
+        missing = [n for n in range(1, max(seen) + 1) if n not in present]
+        raise NeedLegsError(
+            f"{log.path}: no LEG_FB frames of leg(s) {', '.join(map(str, missing))}, though "
+            f"the log holds other frames of legs up to {max(seen)} (FAULT, ACT_CMD or "
+            f"HEARTBEAT); give --legs {max(present)} to analyze legs 1..{max(present)} alone"
+        )
     if not present:
         if source == "command":
             raise NeedLegsError(
@@ -379,4 +403,5 @@ def from_log(
                 )
         if tr is not None:
             obs.tracks.append(tr)
+    obs.legs_missing = [n for n in range(1, k + 1) if n not in obs.losses]
     return obs

@@ -29,6 +29,7 @@ from locomata.readers.base import (
     LogData,
     LogError,
     check_file,
+    in_time_order,
     suffix_of,
     undecoded_text,
 )
@@ -86,6 +87,7 @@ __all__ = [
     "LogData",
     "LogError",
     "check_file",
+    "in_time_order",
     "read_log",
     "suffix_of",
     "undecoded_text",

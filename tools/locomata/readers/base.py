@@ -28,7 +28,7 @@ import math
 import os
 import re
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -275,3 +275,40 @@ def relative_us(t_s: np.ndarray, t0_s: float) -> np.ndarray:
     """Whole microseconds after ``t0_s`` of the float-second times ``t_s`` (round half to
     even, as Python's round)."""
     return np.rint((np.asarray(t_s, dtype=np.float64) - t0_s) * 1e6).astype(np.int64)
+
+
+def in_time_order(log: LogData, *, sort: bool = False) -> LogData:
+    """``log`` when its decoded frames are in time order (equal times allowed); otherwise
+    LogError naming the first frame whose timestamp goes back (its line or record and the
+    frame before it), or with ``sort`` the log with its decoded frames stably sorted by time
+    (times still count from the earliest of them when that is before the first frame)."""
+    d = log.decoded
+    back = np.flatnonzero(d.t_us[1:] < d.t_us[:-1])
+    if back.size == 0:
+        return log
+    i = int(back[0]) + 1
+    if not sort:
+        t, t_prev = log.t0_s + d.t_us[i] / 1e6, log.t0_s + d.t_us[i - 1] / 1e6
+        raise LogError(
+            log.path,
+            int(d.line[i]),
+            f"timestamp goes backwards: frame 0x{int(d.frame_id[i]):03X} at {t:.6f} s is "
+            f"{(t_prev - t):.6f} s before the frame at {log.unit} {int(d.line[i - 1])} "
+            f"({t_prev:.6f} s); the frames are out of order (--sort reorders them by time)",
+            unit=log.unit,
+        )
+    order = np.argsort(d.t_us, kind="stable")
+    t_us = d.t_us[order]
+    shift = max(0, -int(t_us[0]))
+    out = Decoded(
+        d.frame_id[order],
+        t_us + shift,
+        d.line[order],
+        {k: v[order] for k, v in d.signals.items()},
+    )
+    return replace(
+        log,
+        decoded=out,
+        t0_s=log.t0_s - shift / 1e6,
+        span_us=max(log.span_us + shift, int(out.t_us[-1])),
+    )

@@ -17,6 +17,7 @@ python-can cannot parse ends the log (a binary reader cannot be resumed past it)
 from __future__ import annotations
 
 import gzip
+import re
 import zlib
 from collections.abc import Iterator, Sequence
 from pathlib import Path
@@ -48,12 +49,38 @@ from locomata.readers.base import (
 
 NAME = "python-can"
 
-#: python-can's public reader class for each text format (each takes a text file object).
+#: A TRC message line's first column: the message number (``1)`` in TRC 1.x).
+_TRC_NUMBER = re.compile(r"\d+\)?")
+
+
+class StrictTRCReader(can.TRCReader):  # type: ignore[misc]
+    """python-can's TRC reader, but a line that is not a message line is a ValueError
+    (python-can logs a warning and passes over it, so a garbage line would vanish): a line
+    with too few columns or whose first column is not a message number.  A numbered line of a
+    type python-can does not read (status, error counter, event) is still passed over."""
+
+    def _parse_line(self, line: str) -> Any:
+        cols = line.split()
+        if not cols or not _TRC_NUMBER.fullmatch(cols[0]):
+            shown = line if len(line) <= 60 else line[:57] + "..."
+            raise ValueError(f"not a TRC message line (no message number): {shown!r}")
+        try:
+            return self._parse_cols(tuple(line.split(maxsplit=self._num_columns)))
+        except IndexError:
+            raise ValueError(
+                f"not a TRC message line (too few columns for TRC "
+                f"{getattr(self.file_version, 'name', self.file_version)}): "
+                f"{line[:60]!r}"
+            ) from None
+
+
+#: python-can's public reader class for each text format (each takes a text file object);
+#: TRC's made strict (:class:`StrictTRCReader`).
 TEXT_READERS: dict[str, Any] = {
     ".log": can.CanutilsLogReader,
     ".asc": can.ASCReader,
     ".csv": can.CSVReader,
-    ".trc": can.TRCReader,
+    ".trc": StrictTRCReader,
 }
 #: Formats of records (read with ``can.LogReader``, which also undoes ``.gz``).
 BINARY = (".blf",)
