@@ -401,3 +401,55 @@ def test_a_garbage_line_in_a_trc_file_exits_2(
     assert "it holds 11 frame(s)" in err
     status, _, clean = run(capsys, "analyze", str(TRC))
     assert status == 1 and "it holds 11 frame(s)" in clean
+
+
+# --- 5. LEG_FB frames of a kind never decoded ---------------------------------------------
+
+
+def _rewrite_leg_fb(tmp_path: Path, name: str, how: str) -> Path:
+    out = []
+    for x in crawl_lines():
+        t, ch, f = x.split()[:3]
+        i, d = f.split("#", 1)
+        if i.startswith("18") and i != "180":
+            if how == "fd":
+                x = f"{t} {ch} {i}##0{d}\n"
+            elif how == "extended":
+                x = f"{t} {ch} 00000{i}#{d}\n"
+            else:
+                x = f"{t} {ch} {i}#R\n"
+        out.append(x)
+    log = tmp_path / name
+    log.write_text("".join(out))
+    return log
+
+
+@pytest.mark.parametrize("reader", READERS)
+@pytest.mark.parametrize(
+    ("how", "words", "key"),
+    [
+        ("fd", "CAN FD", "fd"),
+        ("extended", "extended-id", "extended"),
+        ("remote", "remote", "remote"),
+    ],
+)
+def test_leg_fb_frames_of_a_kind_never_decoded_are_named(
+    tmp_path: Path,
+    capsys: pytest.CaptureFixture[str],
+    reader: str,
+    how: str,
+    words: str,
+    key: str,
+) -> None:
+    log = _rewrite_leg_fb(tmp_path, f"{how}.log", how)
+    status, out, err = run(capsys, "analyze", str(log), "--reader", reader, "--json")
+    assert status == 1
+    n = 775  # the crawl's LEG_FB frames
+    msg = (
+        f"{how}.log: no LEG_FB frames (ids 0x181-0x188) in the log: {n} {words} frame(s) with "
+        "LEG_FB ids, which are never decoded (LEG_FB is a classic standard-id data frame)"
+    )
+    assert msg in err
+    rep = json.loads(out)
+    assert rep["ignored_frames"] == {key: n}
+    assert rep["undecoded_frames"][key] == n

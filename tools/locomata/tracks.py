@@ -298,19 +298,29 @@ def frame_ids(source: str) -> tuple[list[int], tuple[str, ...]]:
     return [LEG_FB_BASE + n for n in range(1, 9)], ("contact", "h1", "h2", "h3", "seq")
 
 
-def _no_data(log: LogData, why: str) -> NoDataError:
-    """NoDataError naming what the log holds instead."""
-    from locomata.readers.base import undecoded_text
+def _no_data(log: LogData, why: str, whose: str = "LEG_FB") -> NoDataError:
+    """NoDataError naming what the log holds instead: first the frames of the wanted ids
+    (``whose``) that were of a kind never decoded (CAN FD, remote, extended-id ...), then
+    every frame by kind."""
+    from locomata.readers.base import KIND_NAMES, undecoded_text
 
     counts = undecoded_counts(log)
     held = undecoded_text(counts)
     rest = log.frames - sum(counts.values())
     if held and rest:
         held += f", {rest} of other locomata messages"
+    at_ids = [f"{n} {KIND_NAMES[k]}" for k, n in log.ignored_kinds.items() if n]
+    seen = (
+        f": {', '.join(at_ids)} frame(s) with {whose} ids, which are never decoded "
+        f"({whose} is a classic standard-id data frame)"
+        if at_ids
+        else ""
+    )
     return NoDataError(
-        f"{log.path}: {why}" + (f" (it holds {log.frames} frame(s): {held})" if held else ""),
+        f"{log.path}: {why}{seen}" + (f" (it holds {log.frames} frame(s): {held})" if held else ""),
         frames=log.frames,
         undecoded_frames=counts,
+        ignored_frames={k: n for k, n in log.ignored_kinds.items() if n},
     )
 
 
@@ -364,7 +374,7 @@ def from_log(
         obs.refresh_s = refresh_s if refresh_s is not None else (cyc or 100) / 1000
         d = log.decoded.select(CTRL_STATUS)
         if len(d) == 0:
-            raise _no_data(log, "no CTRL_STATUS frames (id 0x180) in the log")
+            raise _no_data(log, "no CTRL_STATUS frames (id 0x180) in the log", "CTRL_STATUS")
         t = d.t_us / 1e6
         loss = seq_losses(t, d.signals["seq"], obs.refresh_s)
         obs.losses[0] = loss

@@ -127,6 +127,8 @@ class LogData:
     undecoded: dict[str, int] = field(default_factory=lambda: dict.fromkeys(KINDS, 0))
     #: What ``line`` numbers count: "line" (text formats) or "record" (binary formats).
     unit: str = "line"
+    #: The ``ignored`` frames (of the wanted ids, not decoded) per kind of :data:`KINDS`.
+    ignored_kinds: dict[str, int] = field(default_factory=lambda: dict.fromkeys(KINDS, 0))
 
 
 #: can-utils' candump -l form of a classic frame with a raw dlc of 9..15 (``candump -8``):

@@ -199,6 +199,7 @@ class _Part:
     lines: int
     frames: int = 0
     ignored: int = 0
+    ignored_kinds: dict[str, int] = field(default_factory=lambda: dict.fromkeys(KINDS, 0))
     undecoded: dict[str, int] = field(default_factory=lambda: dict.fromkeys(KINDS, 0))
     problems: list[tuple[int, str]] = field(default_factory=list)
     counts: np.ndarray = field(default_factory=lambda: np.zeros(4096, dtype=np.int64))
@@ -232,6 +233,7 @@ def _read_part(
     word = sc.word
     malformed_rows: set[int] = set()
     slow_rows = np.flatnonzero(~ok).tolist()
+    row_kind: dict[int, str] = {}
     for row in slow_rows:  # lines outside the strict pattern: python-can parses them
         ln = line0 + (row + 1 if sc.lineno is None else int(sc.lineno[row]))
         size = int(e[row] - s[row])
@@ -265,6 +267,7 @@ def _read_part(
         kind = "dlc_over_8" if plain is not None else kind_of(msg)
         if kind is not None:
             part.undecoded[kind] += 1
+            row_kind[row] = kind
             continue
         usable[row] = True
         nbytes[row] = len(data)
@@ -287,6 +290,8 @@ def _read_part(
         np.add.at(counts, fid[slow[usable[slow]]], 1)
         w_slow = slow[lut[np.minimum(fid[slow], 4095)]]
         part.ignored = int(np.count_nonzero(~usable[w_slow]))
+        for r in w_slow[~usable[w_slow]].tolist():
+            part.ignored_kinds[row_kind[r]] += 1
         want = want.copy()
         want[[r for r in w_slow[usable[w_slow]].tolist() if r not in malformed_rows]] = True
     part.counts = counts
@@ -381,4 +386,6 @@ def read(
         problems,
         {int(i): int(counts[i]) for i in np.flatnonzero(counts).tolist()},
         undecoded,
+        "line",
+        {k: sum(part.ignored_kinds[k] for part in parts) for k in KINDS},
     )

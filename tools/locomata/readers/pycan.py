@@ -259,6 +259,7 @@ def read(
     frames = ignored = 0
     id_counts: dict[int, int] = {}
     undecoded = dict.fromkeys(KINDS, 0)
+    ignored_kinds = dict.fromkeys(KINDS, 0)
     t_first: float | None = None
     t_last = 0.0
 
@@ -287,7 +288,9 @@ def read(
         kind = "dlc_over_8" if line in len8 else kind_of(msg)
         if kind is not None:
             undecoded[kind] += 1
-            ignored += fid in wanted
+            if fid in wanted:
+                ignored += 1
+                ignored_kinds[kind] += 1
             continue
         id_counts[fid] = id_counts.get(fid, 0) + 1
         data = bytes(msg.data)
@@ -324,4 +327,5 @@ def read(
         dict(sorted(id_counts.items())),
         undecoded,
         unit,
+        ignored_kinds,
     )
