@@ -453,3 +453,68 @@ def test_leg_fb_frames_of_a_kind_never_decoded_are_named(
     rep = json.loads(out)
     assert rep["ignored_frames"] == {key: n}
     assert rep["undecoded_frames"][key] == n
+
+
+# --- 6. a failed picture write leaves nothing behind ---------------------------------------
+
+
+def _fail_after_part(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Make every figure's savefig write part of the picture, then fail as a full disk does."""
+    from matplotlib.figure import Figure
+
+    def savefig(self: object, fname: object, **kwargs: object) -> None:
+        if hasattr(fname, "write"):
+            fname.write(b"\x89PNG partial picture")
+        else:
+            Path(str(fname)).write_bytes(b"\x89PNG partial picture")
+        raise OSError(28, "No space left on device")
+
+    monkeypatch.setattr(Figure, "savefig", savefig)
+
+
+@pytest.mark.parametrize("existing", [False, True])
+def test_a_failed_diagram_write_leaves_no_partial_file(
+    tmp_path: Path,
+    capsys: pytest.CaptureFixture[str],
+    monkeypatch: pytest.MonkeyPatch,
+    existing: bool,
+) -> None:
+    out = tmp_path / "d.svg"
+    if existing:
+        out.write_bytes(b"the old picture")
+    _fail_after_part(monkeypatch)
+    status, _, err = run(capsys, "diagram", str(CRAWL), "-o", str(out))
+    assert status == 2
+    assert f"cannot write {str(out)!r}: No space left on device" in err
+    assert sorted(p.name for p in tmp_path.iterdir()) == (["d.svg"] if existing else [])
+    if existing:
+        assert out.read_bytes() == b"the old picture"
+
+
+def test_a_failed_hildebrand_plot_leaves_no_partial_file(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    out = tmp_path / "h.png"
+    _fail_after_part(monkeypatch)
+    status, _, err = run(capsys, "theory", "hildebrand", "--plot", str(out))
+    assert status == 2
+    assert f"cannot write plot {str(out)!r}: No space left on device" in err
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_a_picture_is_written_whole_with_the_usual_mode(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    out = tmp_path / "d.png"
+    out.write_bytes(b"old")
+    status, _, err = run(capsys, "diagram", str(CRAWL), "-o", str(out))
+    assert status == 0, err
+    assert out.read_bytes().startswith(b"\x89PNG")
+    assert [p.name for p in tmp_path.iterdir()] == ["d.png"]
+    umask = os.umask(0)
+    os.umask(umask)
+    assert out.stat().st_mode & 0o777 == 0o666 & ~umask
+    status, _, err = run(
+        capsys, "diagram", str(CRAWL), "-o", str(tmp_path / "no" / "d.png")
+    )
+    assert status == 2 and "No such file or directory" in err

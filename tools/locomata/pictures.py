@@ -21,6 +21,9 @@ Only the standard library is imported here at module level: matplotlib is import
 from __future__ import annotations
 
 import argparse
+import contextlib
+import os
+import tempfile
 from pathlib import Path
 from typing import Any
 
@@ -101,7 +104,8 @@ def save_figure(fig: Any, path: str, dpi: int) -> None:
     """Write ``fig`` to ``path`` in the format its suffix names (see the module docstring).
 
     Raises :class:`PictureError` for an unknown suffix (before writing anything) and
-    OSError when the file cannot be written.
+    OSError when the file cannot be written; then nothing is left behind (the picture is
+    written to a temporary file in the same directory and renamed to ``path`` when whole).
     """
     fmt = picture_format(path)
     import matplotlib
@@ -110,7 +114,24 @@ def save_figure(fig: Any, path: str, dpi: int) -> None:
         "svg": {"Date": None},
         "pdf": {"CreationDate": None},
     }.get(fmt)
-    with matplotlib.rc_context(
-        {"svg.fonttype": "none", "svg.hashsalt": "locomata", "pdf.fonttype": 42}
-    ):
-        fig.savefig(path, format=fmt, dpi=dpi, metadata=metadata)
+    # Written to a temporary file beside ``path`` and renamed over it once whole, so that a
+    # failed write (a full disk) leaves neither a partial picture nor the temporary file,
+    # and an existing picture is replaced only by a complete one.
+    target = Path(path)
+    fd, tmp = tempfile.mkstemp(dir=target.parent, prefix=f".{target.name}.", suffix=".tmp")
+    try:
+        umask = os.umask(0)
+        os.umask(umask)
+        os.fchmod(fd, 0o666 & ~umask)  # the mode a plain open() would have given
+        with (
+            os.fdopen(fd, "wb") as f,
+            matplotlib.rc_context(
+                {"svg.fonttype": "none", "svg.hashsalt": "locomata", "pdf.fonttype": 42}
+            ),
+        ):
+            fig.savefig(f, format=fmt, dpi=dpi, metadata=metadata)
+        os.replace(tmp, target)
+    except BaseException:
+        with contextlib.suppress(OSError):
+            os.unlink(tmp)
+        raise
