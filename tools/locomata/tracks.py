@@ -316,11 +316,13 @@ def _no_data(log: LogData, why: str, whose: str = "LEG_FB") -> NoDataError:
         if at_ids
         else ""
     )
+    ignored = {k: n for k, n in log.ignored_kinds.items() if n}
+    extra: dict[str, object] = {"ignored_frames": ignored} if ignored else {}
     return NoDataError(
         f"{log.path}: {why}{seen}" + (f" (it holds {log.frames} frame(s): {held})" if held else ""),
         frames=log.frames,
         undecoded_frames=counts,
-        ignored_frames={k: n for k, n in log.ignored_kinds.items() if n},
+        **extra,
     )
 
 
