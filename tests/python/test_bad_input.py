@@ -118,11 +118,17 @@ def test_the_fast_reader_never_copies_an_over_long_line(
     monkeypatch.setattr(candump, "_slow_line", lambda t: seen.append(len(t)) or real(t))
     log = tmp_path / "one.log"
     log.write_bytes(b"(1700000000.000000) vcan0 123#00\n" + b"y" * (1 << 20))
+    scanned: list[int] = []
+    real_scan = candump.scan
+    monkeypatch.setattr(
+        candump, "scan", lambda t, w: scanned.append(t.size) or real_scan(t, w)
+    )
     with pytest.raises(
         base.LogError, match=r"line 2: malformed line: line of 1048576 bytes"
     ):
         candump.read(log, [0x181], chunk_bytes=4096)
     assert all(n <= 1 << 16 for n in seen)
+    assert scanned and all(n <= 4096 for n in scanned)  # the long line is never scanned
 
 
 # --- 2. compressed logs --------------------------------------------------------------------

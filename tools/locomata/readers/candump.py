@@ -168,9 +168,13 @@ def _map_file(name: str) -> np.ndarray:
 CHUNK_BYTES = 8 << 20
 
 
-def chunk_end(buf: np.ndarray, start: int, want: int) -> int:
+def chunk_end(
+    buf: np.ndarray, start: int, want: int, release: Callable[[int], None] | None = None
+) -> int:
     """End of the chunk starting at ``start``: just after the last LF within ``want`` bytes
-    (so that a CRLF is never split), or after the first LF beyond, or the end of the text."""
+    (so that a CRLF is never split), or after the first LF beyond, or the end of the text.
+    While it looks beyond, ``release(upto)`` is told how far it has looked (so the pages of
+    an over-long line can leave memory as they are passed)."""
     size = buf.size
     end = min(start + want, size)
     if end == size:
@@ -189,7 +193,24 @@ def chunk_end(buf: np.ndarray, start: int, want: int) -> int:
         if nl.size:
             return lo + int(nl[0]) + 1
         lo = hi
+        if release is not None:
+            release(lo)
     return size
+
+
+def _no_byte(
+    buf: np.ndarray, lo: int, hi: int, byte: int, drop: Callable[[int, int], None]
+) -> bool:
+    """Whether ``buf[lo:hi]`` holds no ``byte``, looked at 1 MiB at a time (each part
+    dropped from memory once looked at: ``drop(lo, hi)``)."""
+    while lo < hi:
+        top = min(hi, lo + (1 << 20))
+        found = bool(np.any(buf[lo:top] == byte))
+        drop(lo, top)
+        if found:
+            return False
+        lo = top
+    return True
 
 
 @dataclass
@@ -343,18 +364,37 @@ def read(
     parts: list[_Part] = []
     start = line0 = released = 0
     mm = buf.base.obj if isinstance(buf.base, memoryview) else None
-    while start < buf.size:
-        end = chunk_end(buf, start, max(1, chunk_bytes))
-        part = _read_part(buf[start:end], line0, layouts, names, lut)
-        parts.append(part)
-        line0 += part.lines
-        start = end
-        # The pages of the chunks read leave this process (they stay in the page cache), so
+
+    def release(end: int) -> None:
+        # The pages of the text read leave this process (they stay in the page cache), so
         # that its memory does not grow with the log.
+        nonlocal released
         upto = end // mmap.PAGESIZE * mmap.PAGESIZE
         if isinstance(mm, mmap.mmap) and upto > released:
             mm.madvise(mmap.MADV_DONTNEED, released, upto - released)
             released = upto
+
+    def drop(lo: int, hi: int) -> None:
+        # Pages already released once, looked at again: out of memory again.
+        page = mmap.PAGESIZE
+        a, b = lo // page * page, hi // page * page
+        if isinstance(mm, mmap.mmap) and b > a:
+            mm.madvise(mmap.MADV_DONTNEED, a, b - a)
+
+    while start < buf.size:
+        want = max(1, chunk_bytes)
+        end = chunk_end(buf, start, want, release)
+        size = end - start - (1 if buf[end - 1] == 10 else 0)
+        if size > max(want, MAX_LINE_BYTES) and _no_byte(buf, start, end, 13, drop):
+            # One line (no line end inside) longer than any log line: refused from its
+            # length alone, never scanned or copied.
+            part = _Part(1, problems=[(line0 + 1, f"malformed line: {too_long(size)}")])
+        else:
+            part = _read_part(buf[start:end], line0, layouts, names, lut)
+        parts.append(part)
+        line0 += part.lines
+        start = end
+        release(end)
         if part.problems and not skip_bad:
             break  # the first problem in file order is in this chunk
     problems: list[tuple[int | None, str]] = sorted(
