@@ -25,9 +25,10 @@ first frame, ``round((t - t0) * 1e6)``, in every reader.
 from __future__ import annotations
 
 import math
+import os
 import re
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -126,6 +127,8 @@ class LogData:
     undecoded: dict[str, int] = field(default_factory=lambda: dict.fromkeys(KINDS, 0))
     #: What ``line`` numbers count: "line" (text formats) or "record" (binary formats).
     unit: str = "line"
+    #: The ``ignored`` frames (of the wanted ids, not decoded) per kind of :data:`KINDS`.
+    ignored_kinds: dict[str, int] = field(default_factory=lambda: dict.fromkeys(KINDS, 0))
 
 
 #: can-utils' candump -l form of a classic frame with a raw dlc of 9..15 (``candump -8``):
@@ -217,6 +220,55 @@ def bad_time(t: float, unit: str = "line") -> str | None:
 NOT_UTF8 = "not UTF-8 text"
 
 
+#: The most data bytes any CAN frame carries (CAN FD); a longer data field is malformed.
+MAX_DATA_BYTES = 64
+
+#: The longest line (bytes, line end excluded) a text reader accepts: far above any real
+#: log line (a CAN FD candump line is under 200 bytes), so that a corrupt file with no line
+#: ends is refused naming its line instead of being read into memory whole.
+MAX_LINE_BYTES = 1 << 20
+
+
+def too_much_data(n: int) -> str:
+    """Why a frame with a data field of ``n`` bytes (more than :data:`MAX_DATA_BYTES`) is
+    malformed."""
+    return f"data field of {n} bytes (a CAN frame carries at most {MAX_DATA_BYTES})"
+
+
+def too_long(n: int | None = None) -> str:
+    """Why a line of ``n`` bytes (None: more than :data:`MAX_LINE_BYTES`, not counted) is
+    malformed."""
+    size = f"more than {MAX_LINE_BYTES}" if n is None else str(n)
+    return f"line of {size} bytes is too long (at most {MAX_LINE_BYTES})"
+
+
+def check_file(path: str) -> None:
+    """LogError unless ``path`` is a regular file (a directory, a FIFO, a device or a socket
+    is refused by name; a missing file is FileNotFoundError)."""
+    import stat
+
+    try:
+        mode = os.stat(path).st_mode
+    except FileNotFoundError:
+        raise FileNotFoundError(f"{path}: no such file") from None
+    except OSError as exc:
+        raise LogError(path, None, f"cannot open: {exc.strerror}") from None
+    if stat.S_ISREG(mode):
+        return
+    if stat.S_ISDIR(mode):
+        raise LogError(path, None, "is a directory, not a log file")
+    what = (
+        "a FIFO (named pipe)"
+        if stat.S_ISFIFO(mode)
+        else "a socket"
+        if stat.S_ISSOCK(mode)
+        else "a device"
+    )
+    raise LogError(
+        path, None, f"is {what}, not a regular file: save the stream to a file and analyze that"
+    )
+
+
 def malformed(fid: int, dlc: int, n: int) -> str:
     return f"frame 0x{fid:03X}: malformed data field ({n} bytes for dlc {dlc})"
 
@@ -225,3 +277,40 @@ def relative_us(t_s: np.ndarray, t0_s: float) -> np.ndarray:
     """Whole microseconds after ``t0_s`` of the float-second times ``t_s`` (round half to
     even, as Python's round)."""
     return np.rint((np.asarray(t_s, dtype=np.float64) - t0_s) * 1e6).astype(np.int64)
+
+
+def in_time_order(log: LogData, *, sort: bool = False) -> LogData:
+    """``log`` when its decoded frames are in time order (equal times allowed); otherwise
+    LogError naming the first frame whose timestamp goes back (its line or record and the
+    frame before it), or with ``sort`` the log with its decoded frames stably sorted by time
+    (times still count from the earliest of them when that is before the first frame)."""
+    d = log.decoded
+    back = np.flatnonzero(d.t_us[1:] < d.t_us[:-1])
+    if back.size == 0:
+        return log
+    i = int(back[0]) + 1
+    if not sort:
+        t, t_prev = log.t0_s + d.t_us[i] / 1e6, log.t0_s + d.t_us[i - 1] / 1e6
+        raise LogError(
+            log.path,
+            int(d.line[i]),
+            f"timestamp goes backwards: frame 0x{int(d.frame_id[i]):03X} at {t:.6f} s is "
+            f"{(t_prev - t):.6f} s before the frame at {log.unit} {int(d.line[i - 1])} "
+            f"({t_prev:.6f} s); the frames are out of order (--sort reorders them by time)",
+            unit=log.unit,
+        )
+    order = np.argsort(d.t_us, kind="stable")
+    t_us = d.t_us[order]
+    shift = max(0, -int(t_us[0]))
+    out = Decoded(
+        d.frame_id[order],
+        t_us + shift,
+        d.line[order],
+        {k: v[order] for k, v in d.signals.items()},
+    )
+    return replace(
+        log,
+        decoded=out,
+        t0_s=log.t0_s - shift / 1e6,
+        span_us=max(log.span_us + shift, int(out.t_us[-1])),
+    )

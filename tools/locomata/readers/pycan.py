@@ -17,6 +17,8 @@ python-can cannot parse ends the log (a binary reader cannot be resumed past it)
 from __future__ import annotations
 
 import gzip
+import re
+import zlib
 from collections.abc import Iterator, Sequence
 from pathlib import Path
 from typing import Any, TextIO
@@ -26,6 +28,8 @@ import numpy as np
 
 from locomata.readers.base import (
     KINDS,
+    MAX_DATA_BYTES,
+    MAX_LINE_BYTES,
     NOT_UTF8,
     SUFFIXES,
     Decoded,
@@ -39,16 +43,44 @@ from locomata.readers.base import (
     relative_us,
     strip_len8_dlc,
     suffix_of,
+    too_long,
+    too_much_data,
 )
 
 NAME = "python-can"
 
-#: python-can's public reader class for each text format (each takes a text file object).
+#: A TRC message line's first column: the message number (``1)`` in TRC 1.x).
+_TRC_NUMBER = re.compile(r"\d+\)?")
+
+
+class StrictTRCReader(can.TRCReader):  # type: ignore[misc]
+    """python-can's TRC reader, but a line that is not a message line is a ValueError
+    (python-can logs a warning and passes over it, so a garbage line would vanish): a line
+    with too few columns or whose first column is not a message number.  A numbered line of a
+    type python-can does not read (status, error counter, event) is still passed over."""
+
+    def _parse_line(self, line: str) -> Any:
+        cols = line.split()
+        if not cols or not _TRC_NUMBER.fullmatch(cols[0]):
+            shown = line if len(line) <= 60 else line[:57] + "..."
+            raise ValueError(f"not a TRC message line (no message number): {shown!r}")
+        try:
+            return self._parse_cols(tuple(line.split(maxsplit=self._num_columns)))
+        except IndexError:
+            raise ValueError(
+                f"not a TRC message line (too few columns for TRC "
+                f"{getattr(self.file_version, 'name', self.file_version)}): "
+                f"{line[:60]!r}"
+            ) from None
+
+
+#: python-can's public reader class for each text format (each takes a text file object);
+#: TRC's made strict (:class:`StrictTRCReader`).
 TEXT_READERS: dict[str, Any] = {
     ".log": can.CanutilsLogReader,
     ".asc": can.ASCReader,
     ".csv": can.CSVReader,
-    ".trc": can.TRCReader,
+    ".trc": StrictTRCReader,
 }
 #: Formats of records (read with ``can.LogReader``, which also undoes ``.gz``).
 BINARY = (".blf",)
@@ -66,11 +98,13 @@ class _Lines:
 
     def __init__(
         self,
+        path: str,
         source: Iterator[str],
         start: int = 0,
         replay: Sequence[str] = (),
         len8: set[int] | None = None,
     ) -> None:
+        self.path = path
         self.source = source
         self._replay = list(replay)
         self.line = start
@@ -84,8 +118,18 @@ class _Lines:
     def __next__(self) -> str:
         if self._replay:
             return self._replay.pop(0)
-        text = next(self.source)
+        try:
+            text = next(self.source)
+        except (OSError, EOFError, zlib.error) as exc:  # a corrupt or truncated .gz
+            what = "a corrupt" if not isinstance(exc, EOFError) else "a truncated"
+            raise LogError(
+                self.path,
+                None,
+                f"{what} compressed file: {exc} (after line {self.line}; {self.line} line(s) read)",
+            ) from None
         self.line += 1
+        if text is _TOO_LONG:
+            raise ValueError(too_long())
         if not text.isascii():
             try:
                 text.encode("utf-8")
@@ -108,6 +152,26 @@ class _Lines:
 
     def close(self) -> None:
         pass
+
+
+#: What :func:`_bounded_lines` yields for a line longer than MAX_LINE_BYTES characters.
+_TOO_LONG = "\n" + "too long"
+
+
+def _bounded_lines(f: TextIO) -> Iterator[str]:
+    """The lines of ``f`` (as iterating it gives them), each read with a length limit: a
+    line longer than :data:`MAX_LINE_BYTES` is passed over without being held whole and
+    :data:`_TOO_LONG` is yielded in its place."""
+    while True:
+        text = f.readline(MAX_LINE_BYTES + 1)
+        if not text:
+            return
+        if len(text) > MAX_LINE_BYTES and not text.endswith(("\n", "\r")):
+            while text and not text.endswith(("\n", "\r")):
+                text = f.readline(MAX_LINE_BYTES + 1)
+            yield _TOO_LONG
+            continue
+        yield text
 
 
 def _open_text(path: str) -> TextIO:
@@ -138,7 +202,7 @@ def _text_messages(
     except OSError as exc:
         raise LogError(path, None, f"cannot open: {exc.strerror}") from None
     with f:
-        lines = _Lines(iter(f), len8=len8 if suffix == ".log" else None)
+        lines = _Lines(path, _bounded_lines(f), len8=len8 if suffix == ".log" else None)
         header: list[str] | None = None
         while True:
             try:
@@ -148,12 +212,14 @@ def _text_messages(
                         lines.recording = False
                     yield lines.line, msg
                 return
+            except LogError:
+                raise
             except (ValueError, IndexError, KeyError, TypeError, UnicodeDecodeError) as exc:
                 if not skip_bad:
                     raise LogError(path, lines.line, f"malformed line: {exc}") from None
                 yield lines.line, str(exc)
                 replay = header if header is not None else lines.seen[:-1]
-                lines = _Lines(lines.source, lines.line, replay, lines.len8)
+                lines = _Lines(path, lines.source, lines.line, replay, lines.len8)
 
 
 def messages(
@@ -193,6 +259,7 @@ def read(
     frames = ignored = 0
     id_counts: dict[int, int] = {}
     undecoded = dict.fromkeys(KINDS, 0)
+    ignored_kinds = dict.fromkeys(KINDS, 0)
     t_first: float | None = None
     t_last = 0.0
 
@@ -210,6 +277,9 @@ def read(
         if when is not None:
             problem(line, when)
             continue
+        if len(msg.data) > MAX_DATA_BYTES:
+            problem(line, too_much_data(len(msg.data)))
+            continue
         frames += 1
         if t_first is None:
             t_first = float(msg.timestamp)
@@ -218,7 +288,9 @@ def read(
         kind = "dlc_over_8" if line in len8 else kind_of(msg)
         if kind is not None:
             undecoded[kind] += 1
-            ignored += fid in wanted
+            if fid in wanted:
+                ignored += 1
+                ignored_kinds[kind] += 1
             continue
         id_counts[fid] = id_counts.get(fid, 0) + 1
         data = bytes(msg.data)
@@ -255,4 +327,5 @@ def read(
         dict(sorted(id_counts.items())),
         undecoded,
         unit,
+        ignored_kinds,
     )
