@@ -433,6 +433,20 @@ lm_err lm_gait_markov_next(const lm_gait *g, lm_row state, lm_row *next)
     return LM_E_NOT_A_ROW;
 }
 
+bool lm_gait_same_realization(const lm_gait *a, const lm_gait *b)
+{
+    if (a == NULL || b == NULL || a->legs != b->legs || a->rows != b->rows) {
+        return false;
+    }
+    for (unsigned r = 0; r < a->rows; r++) {
+        if (a->row[r] != b->row[r] ||
+            (uint64_t)a->duration[r] * b->duration[0] != (uint64_t)b->duration[r] * a->duration[0]) {
+            return false;
+        }
+    }
+    return true;
+}
+
 bool lm_gait_is_regular(const lm_gait *g)
 {
     LM_ASSERT(g != NULL);

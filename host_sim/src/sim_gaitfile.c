@@ -223,20 +223,6 @@ static int read_formula(const ctx *c, const cJSON *root, lm_gait *g)
     return 0;
 }
 
-static bool same_table(const lm_gait *a, const lm_gait *b)
-{
-    if (a->legs != b->legs || a->rows != b->rows) {
-        return false;
-    }
-    for (unsigned r = 0; r < a->rows; r++) {
-        if (a->row[r] != b->row[r] ||
-            (uint64_t)a->duration[r] * b->duration[0] != (uint64_t)b->duration[r] * a->duration[0]) {
-            return false;
-        }
-    }
-    return true;
-}
-
 /* Both forms given (as `locomata theory convert --json` prints them): they must be the same
  * gait, else the file contradicts itself. */
 static int check_forms_agree(const ctx *c, const cJSON *root, const lm_gait *from_matrix)
@@ -246,7 +232,7 @@ static int check_forms_agree(const ctx *c, const cJSON *root, const lm_gait *fro
         return -1;
     }
     if (lm_gait_canonicalize(from_matrix, &cm) != LM_OK || lm_gait_canonicalize(&f, &cf) != LM_OK ||
-        !same_table(&cm, &cf)) {
+        !lm_gait_same_realization(&cm, &cf)) {
         return sim_jsonfile_fail(c, "fields 'matrix'/'durations' and 'beta'/'phi' describe different gaits "
                        "(give one form, or both of the same gait)");
     }

@@ -17,21 +17,6 @@
 #include "sim_gaitfile.h"
 #include "sim_metrics.h"
 
-static bool same_gait(const lm_gait *a, const lm_gait *b)
-{
-    if (a->legs != b->legs || a->rows != b->rows) {
-        return false;
-    }
-    /* equal rows and proportional durations: the same realization up to the tick unit */
-    for (unsigned r = 0; r < a->rows; r++) {
-        if (a->row[r] != b->row[r] ||
-            (uint64_t)a->duration[r] * b->duration[0] != (uint64_t)b->duration[r] * a->duration[0]) {
-            return false;
-        }
-    }
-    return true;
-}
-
 void sim_gaits_choose(const char *name, const char *file, int legs, double cycle_s,
                       sim_gait_choice *out)
 {
@@ -45,7 +30,7 @@ void sim_gaits_choose(const char *name, const char *file, int legs, double cycle
         out->id = -1;
         for (unsigned id = 0; id < lm_gait_catalog_count(); id++) {
             const lm_gait_catalog_entry *e = lm_gait_catalog_get((uint8_t)id);
-            if (same_gait(&e->gait, &out->gait)) {
+            if (lm_gait_same_realization(&e->gait, &out->gait)) {
                 out->id = (int)id;
                 out->label = e->name;
                 break;

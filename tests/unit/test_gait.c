@@ -403,6 +403,28 @@ static void test_every_error_has_a_distinct_name(void)
     TEST_ASSERT_EQUAL_STRING("unknown error", lm_err_name((lm_err)-99));
 }
 
+static void test_the_same_realization_means_same_rows_and_proportional_durations(void)
+{
+    /* Fig. 1's crawl in ticks of 1 (t = 2,1,...) and of 1/50 (t = 100,50,...): one realization. */
+    static const lm_row crawl[8] = {0x0, 0x8, 0x0, 0x2, 0x0, 0x4, 0x0, 0x1};
+    static const uint32_t t1[8] = {2, 1, 2, 1, 2, 1, 2, 1};
+    static const uint32_t t50[8] = {100, 50, 100, 50, 100, 50, 100, 50};
+    static const uint32_t t_off[8] = {100, 50, 100, 50, 100, 50, 100, 51};
+    static const lm_row other[8] = {0x0, 0x8, 0x0, 0x2, 0x0, 0x4, 0x0, 0x2};
+    lm_gait a = test_gait_table(4, 8, crawl, t1);
+    lm_gait b = test_gait_table(4, 8, crawl, t50);
+    lm_gait c = test_gait_table(4, 8, crawl, t_off);
+    lm_gait d = test_gait_table(4, 8, other, t50);
+    lm_gait e = test_gait_table(4, 4, crawl, t1);
+    TEST_ASSERT_TRUE(lm_gait_same_realization(&a, &b));
+    TEST_ASSERT_TRUE(lm_gait_same_realization(&b, &a));
+    TEST_ASSERT_FALSE(lm_gait_same_realization(&b, &c)); /* 51 : 50 is not 1 : 1 */
+    TEST_ASSERT_FALSE(lm_gait_same_realization(&b, &d)); /* last row differs */
+    TEST_ASSERT_FALSE(lm_gait_same_realization(&a, &e)); /* 8 rows against 4 */
+    TEST_ASSERT_FALSE(lm_gait_same_realization(&a, NULL));
+    TEST_ASSERT_FALSE(lm_gait_same_realization(NULL, &a));
+}
+
 int main(void)
 {
     UNITY_BEGIN();
@@ -427,5 +449,6 @@ int main(void)
     RUN_TEST(test_null_pointers_are_reported_not_dereferenced);
     RUN_TEST(test_properties_of_an_invalid_table_are_false);
     RUN_TEST(test_every_error_has_a_distinct_name);
+    RUN_TEST(test_the_same_realization_means_same_rows_and_proportional_durations);
     return UNITY_END();
 }

@@ -116,6 +116,13 @@ bool lm_gait_is_markov(const lm_gait *g, lm_row *witness);
  */
 lm_err lm_gait_markov_next(const lm_gait *g, lm_row state, lm_row *next);
 
+/**
+ * The same realization up to the unit of time: the same legs and rows, row for row, and
+ * durations in the same proportion (t_a[r] * t_b[0] == t_b[r] * t_a[0], exact in 64 bits).
+ * False if either is NULL.  Compare canonical tables to ignore where the cycle starts.
+ */
+bool lm_gait_same_realization(const lm_gait *a, const lm_gait *b);
+
 /** Definition 10 for this realization: every leg has the same duty factor. */
 bool lm_gait_is_regular(const lm_gait *g);
 
