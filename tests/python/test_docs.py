@@ -11,15 +11,15 @@ numbers.  Examples that run host_sim build it first (``make sim``, a no-op when 
 from __future__ import annotations
 
 import importlib.util
-import subprocess
 import sys
 from collections.abc import Iterator
-from functools import cache
 from pathlib import Path
 from types import ModuleType
 from typing import Any
 
 import pytest
+
+from tests.python.host_sim_binary import built
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -52,11 +52,6 @@ def _collect() -> tuple[list[Any], list[str]]:
 BLOCKS, PARSE_ERRORS = _collect()
 
 
-@cache
-def built_host_sim() -> None:
-    subprocess.run(["make", "-s", "--no-print-directory", "sim"], cwd=ROOT, check=True)
-
-
 @pytest.fixture(scope="module")
 def runner() -> Iterator[Any]:
     r = gen_docs.Runner()
@@ -84,7 +79,7 @@ def test_example(block: Any, runner: Any) -> None:
         pytest.skip(reason)
     text = " ".join([*block.setup, *(c.cmd for c in block.commands)])
     if "host_sim" in text:
-        built_host_sim()
+        built()
     _, problems = gen_docs.check_block(runner, block)
     if problems:
         pytest.fail(

@@ -12,20 +12,15 @@ import resource
 import signal
 import subprocess
 import time
-from functools import cache
 from pathlib import Path
 
 import pytest
 
+from tests.python.host_sim_binary import built
+
 ROOT = Path(__file__).resolve().parents[2]
 HOST_SIM = ROOT / "host_sim" / "host_sim"
 CRAWL = ["0000", "0001", "0000", "0100", "0000", "0010", "0000", "1000"]
-
-
-@cache
-def built() -> Path:
-    subprocess.run(["make", "-s", "--no-print-directory", "sim"], cwd=ROOT, check=True)
-    return HOST_SIM
 
 
 def run(

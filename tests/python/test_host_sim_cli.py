@@ -6,19 +6,14 @@ from __future__ import annotations
 
 import json
 import subprocess
-from functools import cache
 from pathlib import Path
 
 import pytest
 
+from tests.python.host_sim_binary import built
+
 ROOT = Path(__file__).resolve().parents[2]
 HOST_SIM = ROOT / "host_sim" / "host_sim"
-
-
-@cache
-def built() -> Path:
-    subprocess.run(["make", "-s", "--no-print-directory", "sim"], cwd=ROOT, check=True)
-    return HOST_SIM
 
 
 def run(*args: str) -> subprocess.CompletedProcess[str]:

@@ -16,17 +16,13 @@ from typing import Any
 
 import pytest
 
+from tests.python.host_sim_binary import built
+
 ROOT = Path(__file__).resolve().parents[2]
 HOST_SIM = ROOT / "host_sim" / "host_sim"
 
 OPTION = re.compile(r"^  (?:-h, )?(--[a-z][a-z-]*)(?: [A-Z]+)?(?:\s|$)")
 DEFAULT = re.compile(r"\(default ([^);]+)")
-
-
-@cache
-def built() -> Path:
-    subprocess.run(["make", "-s", "--no-print-directory", "sim"], cwd=ROOT, check=True)
-    return HOST_SIM
 
 
 def help_defaults() -> dict[str, str]:

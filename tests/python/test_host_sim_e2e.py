@@ -23,18 +23,13 @@ import can
 import pytest
 from locomata import dbc
 
+from tests.python.host_sim_binary import built
+
 ROOT = Path(__file__).resolve().parents[2]
 HOST_SIM = ROOT / "host_sim" / "host_sim"
 
 #: McGhee 1968, Fig. 1 (a): the crawl's gait matrix, leg 1 leftmost.
 FIG1_G = ["0000", "0001", "0000", "0100", "0000", "0010", "0000", "1000"]
-
-
-@cache
-def built() -> Path:
-    """Build the simulator through the Makefile once per session (a no-op when up to date)."""
-    subprocess.run(["make", "-s", "--no-print-directory", "sim"], cwd=ROOT, check=True)
-    return HOST_SIM
 
 
 def run_sim(*args: str, check: bool = True) -> subprocess.CompletedProcess[str]:

@@ -17,15 +17,11 @@ from typing import Any
 import pytest
 from locomata import cli
 
+from tests.python.host_sim_binary import built
+
 ROOT = Path(__file__).resolve().parents[2]
 HOST_SIM = ROOT / "host_sim" / "host_sim"
 LINE = re.compile(r"^\((\d{10})\.(\d{6})\) vcan0 ([0-9A-F]{3})#([0-9A-F]*)$")
-
-
-@cache
-def built() -> Path:
-    subprocess.run(["make", "-s", "--no-print-directory", "sim"], cwd=ROOT, check=True)
-    return HOST_SIM
 
 
 def sim(log: Path, *args: str) -> dict[str, Any]:

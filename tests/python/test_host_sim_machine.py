@@ -10,11 +10,12 @@ from __future__ import annotations
 import copy
 import json
 import subprocess
-from functools import cache
 from pathlib import Path
 from typing import Any
 
 import pytest
+
+from tests.python.host_sim_binary import built
 
 ROOT = Path(__file__).resolve().parents[2]
 HOST_SIM = ROOT / "host_sim" / "host_sim"
@@ -35,12 +36,6 @@ UNITS = (
 )
 #: dimensionless numbers: no suffix but their symbol
 DIMENSIONLESS = {"foot.friction_mu"}
-
-
-@cache
-def built() -> Path:
-    subprocess.run(["make", "-s", "--no-print-directory", "sim"], cwd=ROOT, check=True)
-    return HOST_SIM
 
 
 def run(*args: str) -> subprocess.CompletedProcess[str]:
