@@ -237,11 +237,6 @@ def symmetric_partitions(g: GaitMatrix) -> list[tuple[tuple[int, int], ...]]:
     ]
 
 
-def partition_permutation(pairs: Sequence[tuple[int, int]]) -> list[int]:
-    """The column order (old leg numbers) that puts the pairs in columns (1,2), (3,4), ..."""
-    return [leg for pair in pairs for leg in pair]
-
-
 def symmetric_realization_by_partition(g: GaitMatrix) -> Witness | None:
     """Theorem 8 the paper's way: only symmetrically partitioned column permutations are
     candidates (the necessary condition), then the exact LP for each."""
