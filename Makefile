@@ -293,7 +293,7 @@ lint: venv ## suite: ruff (lint + format) over the Python, mypy over tools/locom
 SIM_SRCS   := $(sort $(wildcard host_sim/src/*.c))
 SIM_HDRS   := $(wildcard host_sim/include/*.h)
 SIM_OBJS   := $(patsubst host_sim/src/%.c,$(BUILD)/host_sim/%.o,$(SIM_SRCS)) \
-              $(BUILD)/host_sim/sim_machine_default.o
+              $(BUILD)/host_sim/sim_machines_builtin.o
 FW_OBJS    := $(patsubst firmware/src/%.c,$(BUILD)/fw/%.o,$(FW_SRCS))
 SIM_CFLAGS := $(CSTD) $(WARN) -O2 -g -Ihost_sim/include $(FW_INC)
 SIM_LIBS   := -lode -lcjson -lm
@@ -306,20 +306,23 @@ $(BUILD)/host_sim/%.o: host_sim/src/%.c $(SIM_HDRS) $(FW_HDRS)
 	@mkdir -p $(@D)
 	@echo "  CC      $<"
 	$(Q)$(CC) $(SIM_CFLAGS) -c $< -o $@
-# The default machine description (machines/quadruped.json) built into the binary as bytes,
-# so that host_sim runs from any directory; --machine FILE reads another at run time.
-$(BUILD)/gen/sim_machine_default.c: machines/quadruped.json
+# The built-in machine descriptions (machines/NAME.json, --machine NAME) built into the binary
+# as bytes, so that host_sim runs from any directory; --machine FILE reads another at run time.
+SIM_MACHINES := quadruped hexapod
+$(BUILD)/gen/sim_machines_builtin.c: $(patsubst %,machines/%.json,$(SIM_MACHINES)) Makefile
 	@mkdir -p $(@D)
-	$(Q){ echo '/* generated from $< by the Makefile: do not edit */'; \
+	$(Q){ echo '/* generated from machines/NAME.json by the Makefile: do not edit */'; \
 	  echo '#include <stddef.h>'; \
-	  echo 'extern const unsigned char sim_machine_default_json[];'; \
-	  echo 'extern const size_t sim_machine_default_json_len;'; \
-	  echo 'const unsigned char sim_machine_default_json[] = {'; \
-	  od -An -v -tx1 $< | sed -e 's/ *\([0-9a-f][0-9a-f]\)/0x\1,/g'; \
-	  echo '};'; \
-	  echo 'const size_t sim_machine_default_json_len = sizeof sim_machine_default_json;'; \
+	  for m in $(SIM_MACHINES); do \
+	    echo "extern const unsigned char sim_machine_$${m}_json[];"; \
+	    echo "extern const size_t sim_machine_$${m}_json_len;"; \
+	    echo "const unsigned char sim_machine_$${m}_json[] = {"; \
+	    od -An -v -tx1 machines/$$m.json | sed -e 's/ *\([0-9a-f][0-9a-f]\)/0x\1,/g'; \
+	    echo '};'; \
+	    echo "const size_t sim_machine_$${m}_json_len = sizeof sim_machine_$${m}_json;"; \
+	  done; \
 	} > $@.tmp && mv $@.tmp $@
-$(BUILD)/host_sim/sim_machine_default.o: $(BUILD)/gen/sim_machine_default.c
+$(BUILD)/host_sim/sim_machines_builtin.o: $(BUILD)/gen/sim_machines_builtin.c
 	@mkdir -p $(@D)
 	@echo "  CC      $<"
 	$(Q)$(CC) $(SIM_CFLAGS) -c $< -o $@

@@ -5,7 +5,7 @@ controller, plus the other injection kinds, on the crawl, each a ``host_sim --in
 state, margin at the stop, least margin after the fault, fell) as Markdown and JSON.
 
 Controllers: sync, async and async_robust walk the crawl.  The combinational controller
-refuses the crawl (it is not Markov) and no Markov gait of the catalog walks this machine even
+refuses the crawl (it is not Markov: host_sim exits 2 before the walk, outcome "refused") and no Markov gait of the catalog walks this machine even
 without a fault (each one faults or falls: docs/simulator.md "Other gaits"), so a sweep of it
 would measure the gait, not the faults: its healthy baseline is run and reported, and its
 injections are run only with ``--combinational-gait NAME``.
@@ -55,6 +55,8 @@ class Run:
     kind: str
     summary: dict[str, Any] = field(default_factory=dict)
     error: str | None = None
+    #: host_sim refused the controller for the gait before the walk (exit 2, the reason in error)
+    refused: bool = False
 
     @property
     def injection(self) -> dict[str, Any]:
@@ -64,6 +66,8 @@ class Run:
     @property
     def outcome(self) -> str:
         s = self.summary
+        if self.refused:
+            return "refused"
         if self.error is not None:
             return "error"
         x = self.injection
@@ -135,6 +139,7 @@ def run_one(host_sim: Path, run: Run, duration: float) -> Run:
         run.error = str(
             out.get("error") or proc.stderr.strip() or f"exit {proc.returncode}"
         )
+        run.refused = proc.returncode == 2 and " refuses gait " in run.error
     else:
         run.summary = out
     return run
@@ -371,7 +376,7 @@ def main(argv: list[str] | None = None) -> int:
         todo = [Run(c, gait_of(c), spec, kind) for c in swept for kind, spec in specs]
         done = list(pool.map(lambda r: run_one(args.host_sim, r, args.duration), todo))
     rows = [row(r) for r in done]
-    failed = [r for r in done + base if r.error is not None]
+    failed = [r for r in done + base if r.error is not None and not r.refused]
     args.markdown.parent.mkdir(parents=True, exist_ok=True)
     args.json.parent.mkdir(parents=True, exist_ok=True)
     args.markdown.write_text(markdown(rows, baselines, args))

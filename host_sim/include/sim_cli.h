@@ -15,6 +15,9 @@
 /* Defaults: --help prints these very values (tests/python/test_host_sim_defaults.py compares
  * the help with a run's --json summary). */
 #define SIM_DEFAULT_GAIT "crawl"
+/** The default gait on a six-legged machine (--machine hexapod): the ripple, connected and
+ *  Markov, so every controller walks it (docs/simulator.md, "The hexapod"). */
+#define SIM_DEFAULT_GAIT_HEXAPOD "hexapod_ripple"
 #define SIM_DEFAULT_CONTROLLER LM_CTRL_SYNC
 #define SIM_DEFAULT_CYCLE_S 6.0
 #define SIM_DEFAULT_DURATION_S 60.0
@@ -46,7 +49,7 @@ typedef enum {
 
 /** Everything the command line sets. */
 typedef struct {
-    const char *gait_name;       /**< --gait (default "crawl") */
+    const char *gait_name;       /**< --gait (NULL: the machine's default, sim_gaits_default) */
     const char *gait_file;       /**< --gait-file, or NULL */
     lm_ctrl_kind controller;     /**< --controller */
     double duration_s;           /**< --duration, simulated seconds of walking */
@@ -56,7 +59,7 @@ typedef struct {
     unsigned long seed;          /**< --seed */
     const char *log_path;        /**< --log */
     uint64_t log_epoch_s;        /**< --log-epoch: log timestamps = this + simulation time */
-    const char *machine_path;    /**< --machine, NULL = the built-in machines/quadruped.json */
+    const char *machine_path;    /**< --machine NAME|FILE, NULL = the built-in quadruped */
     const char *can_iface;       /**< --can, NULL = in-process */
     sim_role role;               /**< --role */
     bool realtime;               /**< --realtime */

@@ -2,8 +2,8 @@
  * @file sim_machine.h
  * @brief The simulated machine as data: geometry, masses, joint limits, actuator speeds, sensor
  *        (h-bit) angles, leg count and leg placement, read from a JSON description
- *        (machines/quadruped.json is the default, built into host_sim; --machine FILE reads
- *        another).  The same file is plain JSON in SI units (key suffixes _m, _kg, _s, _rad,
+ *        (machines/quadruped.json is the default; it and machines/hexapod.json are built into
+ *        host_sim as --machine quadruped|hexapod; --machine FILE reads another).  The same file is plain JSON in SI units (key suffixes _m, _kg, _s, _rad,
  *        _radps, _radps2, _nm, ...) so that other tools read it too.  docs/simulator.md
  *        ("Machine description") lists every field and gives each number's reason.
  *
@@ -65,8 +65,18 @@ typedef struct {
     double hold_gain_per_s;           /**< [hold_gain_per_s]: locked = motor velocity -gain * (angle - held angle) */
 } sim_machine;
 
-/** The built-in description's file name, for messages ("machines/quadruped.json"). */
+/** The default description's file name, for messages ("machines/quadruped.json"). */
 extern const char sim_machine_default_path[];
+
+/**
+ * The file a --machine argument stands for: a built-in name ("quadruped", "hexapod") gives
+ * the file it was built from ("machines/hexapod.json"), NULL the default's, anything else is
+ * a file name and returned as it is.
+ */
+const char *sim_machine_file(const char *arg);
+
+/** The built-in names, for help and messages: "quadruped, hexapod". */
+const char *sim_machine_builtin_names(void);
 
 /**
  * Read a machine description from JSON text.  Every field is required, unknown fields are
@@ -78,7 +88,12 @@ extern const char sim_machine_default_path[];
 int sim_machine_parse(const char *path, const char *text, sim_machine *m, char *err,
                       size_t err_size);
 
-/** Read a description from a file (NULL: the built-in one).  @return 0, or -1 with *err set. */
+/**
+ * Read a description: NULL is the default (quadruped), a built-in name ("quadruped",
+ * "hexapod": machines/NAME.json as built into the binary) that one, anything else a file.
+ * A built-in name wins over a file of the same name in the current directory (write
+ * ./hexapod for the file).  @return 0, or -1 with *err set.
+ */
 int sim_machine_load(const char *path, sim_machine *m, char *err, size_t err_size);
 
 /** Total mass, kg. */

@@ -250,7 +250,7 @@ static void collect_results(const sim_run *R, sim_results *r)
     r->role = role_name(o->role);
     r->bus = R->bus.api->name;
     r->machine = R->machine.name;
-    r->machine_file = o->machine_path != NULL ? o->machine_path : sim_machine_default_path;
+    r->machine_file = sim_machine_file(o->machine_path);
     r->legs = R->machine.legs;
     r->tau_s = R->plan.cycle_s;
     memcpy(r->hip_speed_scale, o->speed_scale, sizeof r->hip_speed_scale);
@@ -619,16 +619,37 @@ static void setup_injections(sim_run *R)
     }
 }
 
+/* --machine NAME|FILE (NULL: the default) into *m; an error exits 2 naming the file and the
+ * field, and a name that is neither a built-in nor a file lists the built-in names. */
+static void load_machine(const char *arg, sim_machine *m)
+{
+    char err[512];
+    if (sim_machine_load(arg, m, err, sizeof err) != 0) {
+        bool bare = arg != NULL && strchr(arg, '/') == NULL && strstr(err, "cannot open") != NULL;
+        sim_fail(2, "--machine %s%s%s%s", err, bare ? " (not a built-in machine either: " : "",
+                 bare ? sim_machine_builtin_names() : "", bare ? ")" : "");
+    }
+}
+
 /* Everything before the loop: machine, gait, plan, bus, files.  Errors exit. */
 static void setup(sim_run *R)
 {
     const sim_options *o = &R->opt;
-    char err[512];
-    if (sim_machine_load(o->machine_path, &R->machine, err, sizeof err) != 0) {
-        sim_fail(2, "--machine %s", err);
-    }
+    load_machine(o->machine_path, &R->machine);
     sim_cli_speed_scale(&R->opt, R->machine.legs);
-    sim_gaits_choose(o->gait_name, o->gait_file, R->machine.legs, o->cycle_s, &R->gait);
+    const char *gait_name = o->gait_name;
+    if (gait_name == NULL && o->gait_file == NULL) {
+        gait_name = sim_gaits_default(&R->machine);
+        if (gait_name == NULL) {
+            sim_fail(2, "no catalog gait has the %d legs of machine '%s': give --gait-file",
+                     R->machine.legs, R->machine.name);
+        }
+    }
+    sim_gaits_choose(gait_name, o->gait_file, &R->machine, o->machine_path, o->cycle_s,
+                     &R->gait);
+    /* a controller that would refuse the gait at SELECT is refused here, before the walk,
+     * with the firmware controller's own reason */
+    sim_gaits_check_controller(&R->gait, o->controller, o->cycle_s);
     setup_injections(R);
     if (sim_plan_make(&R->gait.gait, o->cycle_s, &R->plan) != 0) {
         sim_fail(2, "gait '%s' cannot be planned", R->gait.label);
@@ -674,7 +695,8 @@ int main(int argc, char **argv)
     memset(&R, 0, sizeof R);
     sim_cli_parse(argc, argv, &R.opt);
     if (R.opt.list_gaits) {
-        sim_gaits_list(R.opt.json);
+        load_machine(R.opt.machine_path, &R.machine);
+        sim_gaits_list(R.opt.json, &R.machine, R.opt.cycle_s);
         if (fflush(stdout) != 0 || ferror(stdout)) {
             sim_fail(1, "--list-gaits: stdout could not be written: %s", strerror(errno));
         }

@@ -23,23 +23,29 @@ static void print_help(void)
     "table, or JSON with --json).\n"
     "\n"
     "gait and controller:\n"
-    "  --gait NAME            gait from the firmware catalog (default %s; see --list-gaits)\n"
+    "  --gait NAME            gait from the firmware catalog (default %s; %s on a six-legged\n"
+    "                         machine; see --list-gaits)\n"
     "  --gait-file FILE       gait from a JSON file: {\"matrix\": [\"0000\", ...], \"durations\":\n"
     "                         [2, 1, ...]} or {\"beta\": [\"11/12\", ...], \"phi\": [\"1/2\", ...],\n"
     "                         \"tau\": \"12\"} -- what `locomata theory convert --json` prints;\n"
     "                         a table not in the catalog is loaded into the controller node\n"
     "                         as its custom gait (lm_ctrlnode_init_gait) and selected over CAN\n"
-    "  --controller KIND      sync | combinational | async | async_robust (default %s)\n"
+    "  --controller KIND      sync | combinational | async | async_robust (default %s); a\n"
+    "                         controller that cannot run the gait (combinational: not Markov;\n"
+    "                         async, async_robust: not connected, no sensor position) is a\n"
+    "                         usage error naming the reason, before anything runs\n"
     "  --cycle-time SECONDS   gait cycle time tau, 0.1..65.535 (default %g s); sets the hip's\n"
     "                         support-phase speed and the synchronous controllers' clock\n"
     "  --hip-speed-scale S    scale the hip rotation speeds of all legs by S, or per leg:\n"
     "                         LEG:S[,LEG:S...] e.g. 1:0.7,3:1.3; S in 0.05..20 (default %g)\n"
-    "  --list-gaits           list the catalog gaits and exit (with --json: as JSON)\n"
+    "  --list-gaits           list the catalog gaits with the machine's number of legs, and\n"
+    "                         the controllers that take each, and exit (with --json: as JSON)\n"
     "\n"
     "machine:\n"
-    "  --machine FILE         the machine description (geometry, masses, joint limits, actuator\n"
-    "                         speeds, h-bit angles, legs and where they are mounted) as JSON\n"
-    "                         (default %s, built in)\n"
+    "  --machine NAME|FILE    the machine description (geometry, masses, joint limits, actuator\n"
+    "                         speeds, h-bit angles, legs and where they are mounted): a built-in\n"
+    "                         name, %s (machines/NAME.json, built in), or a JSON file\n"
+    "                         (default quadruped)\n"
     "\n"
     "run:\n"
     "  --duration SECONDS     simulated walking time after START, 0..%g (default %g s)\n"
@@ -59,8 +65,9 @@ static void print_help(void)
     "                         contacts, foot forces, margin) with the ACT_CMD commands seen\n"
     "                         on the bus, for debugging\n"
     "\n",
-    sim_machine_default_path, SIM_DEFAULT_GAIT, sim_ctrl_name(SIM_DEFAULT_CONTROLLER),
-    SIM_DEFAULT_CYCLE_S, SIM_DEFAULT_SPEED_SCALE, sim_machine_default_path,
+    sim_machine_default_path, SIM_DEFAULT_GAIT, SIM_DEFAULT_GAIT_HEXAPOD,
+    sim_ctrl_name(SIM_DEFAULT_CONTROLLER), SIM_DEFAULT_CYCLE_S, SIM_DEFAULT_SPEED_SCALE,
+    sim_machine_builtin_names(),
     SIM_MAX_DURATION_S, SIM_DEFAULT_DURATION_S, SIM_DEFAULT_SETTLE_S, SIM_MAX_SEED,
     SIM_DEFAULT_SEED, SIM_DEFAULT_STEP_S,
     SIM_DEFAULT_ITERATIONS);
@@ -108,9 +115,10 @@ static void print_help(void)
     "\n"
     "Exit status: 0 run completed (even if the machine fell: see the summary), 1 runtime error\n"
     "(e.g. no SocketCAN, a failed write), 2 usage error (bad option, unknown gait, bad gait or\n"
-    "machine file, bad --inject), 3 firmware assertion, 130/143 stopped by SIGINT/SIGTERM\n"
-    "(the log is complete up to the stop, the summary is printed).  docs/simulator.md\n"
-    "describes the model, the bus and the summary.\n",
+    "machine file, a gait the machine or the controller cannot take, bad --inject), 3\n"
+    "firmware assertion, 130/143 stopped by SIGINT/SIGTERM (the log is complete up to the\n"
+    "stop, the summary is printed).  docs/simulator.md describes the model, the bus and the\n"
+    "summary.\n",
     (unsigned long long)SIM_MAX_LOG_EPOCH_S, (unsigned long long)SIM_DEFAULT_LOG_EPOCH_S,
     SIM_INJECT_MAX_T_S, SIM_INJECT_MAX_DELAY_MS);
 }
@@ -212,7 +220,7 @@ void sim_cli_parse(int argc, char **argv, sim_options *o)
             sim_err_json(true);
         }
     }
-    o->gait_name = SIM_DEFAULT_GAIT;
+    o->gait_name = NULL; /* the machine's default (sim_gaits_default) */
     o->controller = SIM_DEFAULT_CONTROLLER;
     o->duration_s = SIM_DEFAULT_DURATION_S;
     o->cycle_s = SIM_DEFAULT_CYCLE_S;

@@ -12,12 +12,52 @@
 
 #include <cjson/cJSON.h>
 
-/* machines/quadruped.json, built in ($(BUILD)/gen/sim_machine_default.c, made by the Makefile
- * from the file, so the binary runs from any directory) */
-extern const unsigned char sim_machine_default_json[];
-extern const size_t sim_machine_default_json_len;
+/* machines/NAME.json, built in ($(BUILD)/gen/sim_machines_builtin.c, made by the Makefile
+ * from the files, so the binary runs from any directory) */
+extern const unsigned char sim_machine_quadruped_json[];
+extern const size_t sim_machine_quadruped_json_len;
+extern const unsigned char sim_machine_hexapod_json[];
+extern const size_t sim_machine_hexapod_json_len;
 
 const char sim_machine_default_path[] = "machines/quadruped.json";
+
+typedef struct {
+    const char *name;           /* --machine NAME */
+    const char *path;           /* the file it was built from, for messages and machine_file */
+    const unsigned char *json;
+    const size_t *len;
+} builtin;
+
+static const builtin builtins[] = {
+    {"quadruped", "machines/quadruped.json", sim_machine_quadruped_json,
+     &sim_machine_quadruped_json_len},
+    {"hexapod", "machines/hexapod.json", sim_machine_hexapod_json, &sim_machine_hexapod_json_len},
+};
+#define NBUILTINS (sizeof builtins / sizeof builtins[0])
+
+static const builtin *find_builtin(const char *arg)
+{
+    if (arg == NULL) {
+        return &builtins[0];
+    }
+    for (size_t i = 0; i < NBUILTINS; i++) {
+        if (strcmp(arg, builtins[i].name) == 0) {
+            return &builtins[i];
+        }
+    }
+    return NULL;
+}
+
+const char *sim_machine_file(const char *arg)
+{
+    const builtin *b = find_builtin(arg);
+    return b != NULL ? b->path : arg;
+}
+
+const char *sim_machine_builtin_names(void)
+{
+    return "quadruped, hexapod";
+}
 
 /** Largest machine description file read, bytes. */
 #define SIM_MACHINE_MAX_FILE (1u << 20)
@@ -279,15 +319,16 @@ out:
 
 int sim_machine_load(const char *path, sim_machine *m, char *err, size_t err_size)
 {
-    if (path == NULL) {
-        char *text = malloc(sim_machine_default_json_len + 1);
+    const builtin *b = find_builtin(path);
+    if (b != NULL) {
+        char *text = malloc(*b->len + 1);
         if (text == NULL) {
-            snprintf(err, err_size, "%s: out of memory", sim_machine_default_path);
+            snprintf(err, err_size, "%s: out of memory", b->path);
             return -1;
         }
-        memcpy(text, sim_machine_default_json, sim_machine_default_json_len);
-        text[sim_machine_default_json_len] = '\0';
-        int rc = sim_machine_parse(sim_machine_default_path, text, m, err, err_size);
+        memcpy(text, b->json, *b->len);
+        text[*b->len] = '\0';
+        int rc = sim_machine_parse(b->path, text, m, err, err_size);
         free(text);
         return rc;
     }

@@ -87,7 +87,7 @@ CHECKS: dict[str, Callable[[str, dict[str, Any], str], None]] = {
     "--hip-speed-scale": lambda v, s, _: assert_eq(
         s["hip_speed_scale"], [seconds(v)] * s["legs"]
     ),
-    "--machine": lambda v, s, _: assert_eq(s["machine_file"], v.split(",")[0]),
+    "--machine": lambda v, s, _: assert_eq(s["machine"], v),
     "--duration": lambda v, s, _: (
         assert_eq(s["duration_s"], seconds(v)),
         assert_eq(s["sim_time_s"], seconds(v)),

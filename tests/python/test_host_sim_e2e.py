@@ -130,11 +130,22 @@ def test_sync_controller_reports_the_tau_r_condition_when_transfer_rows_are_too_
 
 def test_combinational_controller_refuses_the_crawl_which_is_not_markov() -> None:
     # paper: "Since the quadruped crawl is not a Markov gait, no combinational control
-    # algorithm exists for it"; the controller node refuses the SELECT (BAD_CONFIG, reason 3)
-    s = summary("--controller", "combinational", "--duration", "5")
-    bad = [f for f in s["faults"] if f["name"] == "bad_config"]
-    assert bad and bad[0]["node"] == 0 and bad[0]["detail"] >> 12 == 3
-    assert abs(s["distance_m"]) < 0.01
+    # algorithm exists for it"; host_sim asks the firmware's lm_comb_init before the walk and
+    # refuses with its reason (lm_comb_why: 0000 follows both row 7 1000 and row 1 0001)
+    for extra in ([], ["--json"]):
+        proc = run_sim(
+            "--controller", "combinational", "--duration", "5", *extra, check=False
+        )
+        assert proc.returncode == 2
+        msg = (
+            "--controller combinational refuses gait 'crawl': it is not Markov (Definition 15):"
+            " state 0000 has two predecessors, 1000 and 0001"
+        )
+        assert msg in proc.stderr
+        if extra:
+            assert msg in json.loads(proc.stdout)["error"]
+        else:
+            assert proc.stdout == ""
 
 
 def test_same_arguments_and_seed_give_a_byte_identical_log(tmp_path: Path) -> None:

@@ -152,9 +152,12 @@ def test_the_leg_count_is_the_descriptions(tmp_path: Path) -> None:
         {"name": "R3", "hip_x_m": -0.25, "hip_y_m": -0.30},
     ]
     hexapod = write(tmp_path, data, "hexapod.json")
-    proc = run("--duration", "1", "--machine", str(hexapod))
+    proc = run("--duration", "1", "--machine", str(hexapod), "--gait", "crawl")
     assert proc.returncode == 2
-    assert "gait 'crawl' has 4 legs; the simulated machine has 6" in proc.stderr
+    assert (
+        f"gait 'crawl' has 4 legs; the machine 'hexapod_sketch' has 6 (host_sim --list-gaits "
+        f"--machine {hexapod} lists the catalog gaits it walks)" in proc.stderr
+    )
     # with a six-legged gait it walks, and nothing but the two files says "six": a wave gait
     # lifting one leg at a time (L3 L2 L1 R3 R2 R1), beta = 11/12
     rows = []

@@ -1,0 +1,315 @@
+"""host_sim's hexapod (issue 11): the built-in machines (`--machine quadruped|hexapod`), the
+geometry docs/simulator.md derives for it, `--list-gaits --machine`, and the refusals a
+controller makes before the walk, with the firmware's own reasons (lm_comb_why, lm_async_init).
+
+The five hexapod gaits of issue 11 are written here as gait files (the matrices that
+`locomata theory convert` gives for them), so the tests do not depend on the catalog ids."""
+
+from __future__ import annotations
+
+import json
+import math
+import subprocess
+from functools import cache
+from pathlib import Path
+from typing import Any
+
+import pytest
+
+from tests.python.host_sim_binary import built
+
+ROOT = Path(__file__).resolve().parents[2]
+
+#: issue 11's gaits (legs 1 L1, 2 R1, 3 L2, 4 R2, 5 L3, 6 R3; leg 1 leftmost), canonical
+#: matrices from `locomata theory convert --beta B,... --phi ... --json`
+HEXAPOD_GAITS: dict[str, list[str]] = {
+    "wave": [
+        "000000",
+        "000001",
+        "000000",
+        "000100",
+        "000000",
+        "010000",
+        "000000",
+        "000010",
+        "000000",
+        "001000",
+        "000000",
+        "100000",
+    ],
+    "wave_singular": ["000001", "000100", "010000", "000010", "001000", "100000"],
+    "ripple": [
+        "000100",
+        "000110",
+        "000010",
+        "010010",
+        "010000",
+        "011000",
+        "001000",
+        "001001",
+        "000001",
+        "100001",
+        "100000",
+        "100100",
+    ],
+    "tetrapod": ["000110", "011000", "100001"],
+    "tripod": ["011001", "100110"],
+}
+
+
+def run(
+    *args: str, cwd: Path = ROOT, timeout: float = 300
+) -> subprocess.CompletedProcess[str]:
+    return subprocess.run(
+        [str(built()), "--no-progress", *args],
+        check=False,
+        cwd=cwd,
+        capture_output=True,
+        text=True,
+        timeout=timeout,
+    )
+
+
+def gait_file(tmp: Path, name: str) -> Path:
+    rows = HEXAPOD_GAITS[name]
+    p = tmp / f"{name}.json"
+    p.write_text(json.dumps({"matrix": rows, "durations": [1] * len(rows)}))
+    return p
+
+
+@cache
+def machine(name: str) -> dict[str, Any]:
+    data = json.loads((ROOT / "machines" / f"{name}.json").read_text())
+    assert isinstance(data, dict)
+    return data
+
+
+# ---- the machine and its geometry -----------------------------------------------------
+
+
+def test_hexapod_legs_are_numbered_front_to_back_odd_left() -> None:
+    legs = machine("hexapod")["legs"]
+    assert [leg["name"] for leg in legs] == ["L1", "R1", "L2", "R2", "L3", "R3"]
+    for i, leg in enumerate(legs):
+        # odd leg numbers (i even) on the left
+        assert (leg["hip_y_m"] > 0) == (i % 2 == 0)
+    xs = [leg["hip_x_m"] for leg in legs]
+    assert xs[0] == xs[1] > xs[2] == xs[3] > xs[4] == xs[5]
+
+
+def stride_reach(m: dict[str, Any]) -> tuple[float, float, float]:
+    """(forward, rearward) horizontal reach of a foot from its hip over the support stroke
+    h1..h3 on the level cam path (L tan theta), and the same at the mechanical stops."""
+    length = m["thigh"]["length_m"] + m["shank"]["length_m"]
+    fwd = length * math.tan(-m["hip"]["h1_rad"])
+    rear = length * math.tan(m["hip"]["h3_rad"])
+    stops = length * (
+        math.tan(-m["hip"]["forward_limit_rad"]) + math.tan(m["hip"]["rear_limit_rad"])
+    )
+    return fwd, rear, stops
+
+
+def test_neighbouring_feet_never_meet_even_at_the_stops() -> None:
+    # docs/simulator.md "The hexapod": hips 0.55 m apart; a foot reaches 0.211 m ahead and
+    # behind its hip over the stroke, 0.223 / 0.261 m at the stops; feet are 25 mm spheres
+    m = machine("hexapod")
+    fwd, rear, stops = stride_reach(m)
+    r = m["foot"]["radius_m"]
+    spacing = m["legs"][0]["hip_x_m"] - m["legs"][2]["hip_x_m"]
+    assert spacing == pytest.approx(m["legs"][2]["hip_x_m"] - m["legs"][4]["hip_x_m"])
+    assert spacing - (fwd + rear) - 2 * r == pytest.approx(0.0772, abs=5e-4)
+    assert spacing - stops - 2 * r == pytest.approx(0.0164, abs=5e-4)
+
+
+def tripod_margin(m: dict[str, Any], d: float) -> float:
+    """Static margin of the centre of the hips' rectangle in the tripod's triangle L1 R2 L3,
+    its three feet at d forward of their hips (they move together)."""
+    legs = m["legs"]
+    pts = [(legs[i]["hip_x_m"] + d, legs[i]["hip_y_m"]) for i in (0, 3, 4)]
+    best = math.inf
+    for (ax, ay), (bx, by) in zip(pts, pts[1:] + pts[:1], strict=True):
+        # distance from (0, 0) to the line through a and b
+        best = min(best, abs(ax * by - ay * bx) / math.hypot(bx - ax, by - ay))
+    return best
+
+
+def test_the_tripods_triangle_holds_the_centre_of_mass_by_47_mm() -> None:
+    # the worst point of the stride is either end (d = +-0.211 m); the margin there is the
+    # gap between neighbouring feet times w / sqrt(s^2 + 4 w^2): 77 mm x 0.3 / 0.814
+    m = machine("hexapod")
+    fwd, rear, _ = stride_reach(m)
+    worst = min(
+        tripod_margin(m, d)
+        for d in [fwd * k / 50 - rear * (50 - k) / 50 for k in range(51)]
+    )
+    assert worst == pytest.approx(0.0469, abs=5e-4)
+    # mid-stroke the diagonals are furthest: w s / sqrt(s^2 + 4 w^2) = 0.203 m
+    assert tripod_margin(m, 0.0) == pytest.approx(0.2027, abs=5e-4)
+
+
+def test_the_hexapod_shares_the_quadrupeds_legs() -> None:
+    q, h = machine("quadruped"), machine("hexapod")
+    for group in ("thigh", "shank", "foot", "cam", "hip", "knee"):
+        assert h[group] == q[group], group
+    assert h["hold_gain_per_s"] == q["hold_gain_per_s"]
+    assert h["torso"]["length_m"] == 1.2 and h["torso"]["mass_kg"] == 4.5
+
+
+# ---- --machine NAME -------------------------------------------------------------------
+
+
+def test_machine_names_are_built_in_and_the_same_as_their_files(tmp_path: Path) -> None:
+    g = gait_file(tmp_path, "ripple")
+    logs = {}
+    for arg, cwd in (("hexapod", Path("/")), ("machines/hexapod.json", ROOT)):
+        log = tmp_path / f"{arg.replace('/', '_')}.log"
+        proc = run(
+            "--machine", arg, "--gait-file", str(g), "--duration", "2", "--json",
+            "--log", str(log), cwd=cwd,
+        )  # fmt: skip
+        assert proc.returncode == 0, proc.stderr
+        s = json.loads(proc.stdout)
+        assert s["machine"] == "hexapod" and s["legs"] == 6
+        assert s["machine_file"] == "machines/hexapod.json" or arg != "hexapod"
+        logs[arg] = log.read_bytes()
+    assert logs["hexapod"] == logs["machines/hexapod.json"]
+
+
+def test_machine_quadruped_is_the_default(tmp_path: Path) -> None:
+    a, b = tmp_path / "a.log", tmp_path / "b.log"
+    pa = run("--duration", "3", "--log", str(a), "--json")
+    pb = run("--machine", "quadruped", "--duration", "3", "--log", str(b), "--json")
+    assert pa.returncode == pb.returncode == 0
+    assert a.read_bytes() == b.read_bytes()
+    for p in (pa, pb):
+        s = json.loads(p.stdout)
+        assert (
+            s["machine"] == "quadruped"
+            and s["machine_file"] == "machines/quadruped.json"
+        )
+
+
+def test_an_unknown_machine_name_lists_the_built_in_ones() -> None:
+    proc = run("--machine", "octopod", "--duration", "1")
+    assert proc.returncode == 2
+    assert proc.stderr.strip() == (
+        "host_sim: --machine octopod: cannot open: No such file or directory "
+        "(not a built-in machine either: quadruped, hexapod)"
+    )
+
+
+def test_a_catalog_gait_with_another_leg_count_names_both() -> None:
+    proc = run("--machine", "hexapod", "--gait", "crawl", "--duration", "1")
+    assert proc.returncode == 2
+    assert (
+        "gait 'crawl' has 4 legs; the machine 'hexapod' has 6 (host_sim --list-gaits "
+        "--machine hexapod lists the catalog gaits it walks)" in proc.stderr
+    )
+
+
+def test_a_gait_file_with_another_leg_count_names_both(tmp_path: Path) -> None:
+    g = gait_file(tmp_path, "tripod")
+    proc = run("--gait-file", str(g), "--duration", "1")
+    assert proc.returncode == 2
+    assert f"gait '{g}' has 6 legs; the machine 'quadruped' has 4" in proc.stderr
+
+
+# ---- --list-gaits --machine -----------------------------------------------------------
+
+
+def list_gaits(*args: str) -> list[dict[str, Any]]:
+    proc = run("--list-gaits", "--json", *args)
+    assert proc.returncode == 0, proc.stderr
+    data = json.loads(proc.stdout)
+    assert isinstance(data, list)
+    return data
+
+
+def test_list_gaits_lists_only_the_machines_leg_count() -> None:
+    quad = list_gaits()
+    assert quad == list_gaits("--machine", "quadruped")
+    assert quad and all(g["legs"] == 4 for g in quad)
+    hexa = list_gaits("--machine", "hexapod")
+    assert all(g["legs"] == 6 for g in hexa)
+    assert not {g["name"] for g in quad} & {g["name"] for g in hexa}
+    # the text form says which machine and lists the same gaits
+    text = run("--list-gaits", "--machine", "hexapod").stdout.splitlines()
+    assert text[0] == "gaits of the 6-legged machine 'hexapod'"
+    assert len(text) == 2 + len(hexa)
+
+
+def test_list_gaits_says_which_controllers_take_each_gait_and_why_not() -> None:
+    by_name = {g["name"]: g for g in list_gaits()}
+    crawl, trot, walk = by_name["crawl"], by_name["trot"], by_name["walk"]
+    # the crawl: connected, not Markov (Fig. 1; the paper's sentence on the combinational
+    # controller); the trot (6): Markov, singular; Muybridge's walk: connected and Markov
+    assert (crawl["connected"], crawl["markov"]) == (True, False)
+    assert crawl["controllers"] == ["sync", "async", "async_robust"]
+    assert crawl["refused"]["combinational"].startswith(
+        "it is not Markov (Definition 15): state 0000 has two predecessors, 1000 and 0001"
+    )
+    assert (trot["connected"], trot["markov"]) == (False, True)
+    assert trot["controllers"] == ["sync", "combinational"]
+    assert set(trot["refused"]) == {"async", "async_robust"}
+    assert "it is not connected (Definition 14)" in trot["refused"]["async"]
+    assert walk["controllers"] == ["sync", "combinational", "async", "async_robust"]
+    assert walk["refused"] == {}
+
+
+# ---- refusals before the walk ---------------------------------------------------------
+
+
+def test_async_refuses_a_singular_gait_naming_the_simultaneous_event(
+    tmp_path: Path,
+) -> None:
+    g = gait_file(tmp_path, "tripod")
+    for ctrl in ("async", "async_robust"):
+        proc = run("--machine", "hexapod", "--gait-file", str(g), "--controller", ctrl)
+        assert proc.returncode == 2 and proc.stdout == ""
+        assert proc.stderr.strip() == (
+            f"host_sim: --controller {ctrl} refuses gait '{g}': it is not connected "
+            "(Definition 14): row 1 100110 follows row 0 011001 with 6 legs changing at once, "
+            "a simultaneous event (a singular gait, Theorem 4) that no sequence of single "
+            "h-bit events produces"
+        )
+
+
+def test_combinational_refuses_the_non_markov_wave(tmp_path: Path) -> None:
+    g = gait_file(tmp_path, "wave")
+    proc = run(
+        "--machine", "hexapod", "--gait-file", str(g), "--controller", "combinational"
+    )
+    assert proc.returncode == 2
+    assert (
+        "refuses gait '"
+        + str(g)
+        + "': it is not Markov (Definition 15): state 000000 has "
+        "two predecessors, 100000 and 000001" in proc.stderr
+    )
+
+
+def test_async_refuses_a_gait_with_no_sensor_position(tmp_path: Path) -> None:
+    # leg 1 lands, lifts again, and only then leg 2 lands: the leg that landed before leg 2
+    # (leg 1) is in the air, so no h2 can mark leg 2's landing (LM_E_ASYNC_NO_SENSOR)
+    p = tmp_path / "nosensor.json"
+    rows = ["0100", "1100", "1000", "1010", "1000", "1001", "1000", "1100"]
+    p.write_text(json.dumps({"matrix": rows, "durations": [1] * 8}))
+    proc = run("--gait-file", str(p), "--controller", "async", "--json")
+    assert proc.returncode == 2
+    msg = (
+        f"--controller async refuses gait '{p}': no sensor position: when leg 2 lands (at the "
+        "end of row 1 1100) the leg that landed before it is raised, so no h2 switch can mark "
+        "the landing"
+    )
+    assert json.loads(proc.stdout)["error"] == msg
+    assert proc.stderr.strip() == "host_sim: " + msg
+
+
+def test_the_refusal_comes_first_in_every_role() -> None:
+    # --role controller and --role plant refuse the same way, before they open the bus
+    for role in ("controller", "plant"):
+        proc = run(
+            "--role", role, "--can", "nosuchcan0", "--controller", "combinational"
+        )
+        assert proc.returncode == 2
+        assert "--controller combinational refuses gait 'crawl'" in proc.stderr
