@@ -51,7 +51,7 @@ lm_err lm_comb_init(lm_comb *c, const lm_gait *g, const lm_sync_config *cfg, lm_
     if (e != LM_OK) {
         return e;
     }
-    e = lm_sync_start(&c->timing.ticks, c->leg, tau, cfg);
+    e = lm_sync_start(&c->timing.ticks, c->leg, &c->mbb, tau, cfg);
     if (e != LM_OK) {
         return e;
     }
@@ -104,5 +104,7 @@ void lm_comb_step(lm_comb *c, const lm_leg_feedback fb[], uint32_t now_us, lm_ct
     memset(out, 0, sizeof *out);
     out->state = c->state;
     out->stage = c->row_of[c->state];
-    lm_sync_legs_step(c->leg, c->legs, c->state, fb, now_us, out);
+    /* a singular event: the lifts wait for the landings (sync.h, make before break) */
+    lm_row legs_row = lm_sync_mbb_step(&c->mbb, c->leg, c->legs, c->state, fb, now_us, out);
+    lm_sync_legs_step(c->leg, c->legs, legs_row, fb, now_us, out);
 }

@@ -21,7 +21,7 @@ lm_err lm_shiftreg_init(lm_shiftreg *s, const lm_gait *g, const lm_sync_config *
     if (e != LM_OK) {
         return e;
     }
-    e = lm_sync_start(&s->timer, s->leg, tau, cfg);
+    e = lm_sync_start(&s->timer, s->leg, &s->mbb, tau, cfg);
     if (e != LM_OK) {
         return e;
     }
@@ -61,5 +61,7 @@ void lm_shiftreg_step(lm_shiftreg *s, const lm_leg_feedback fb[], uint32_t now_u
     lm_row row = s->gait.row[s->stage];
     out->stage = s->stage;
     out->state = row;
-    lm_sync_legs_step(s->leg, s->gait.legs, row, fb, now_us, out);
+    /* a singular event: the lifts wait for the landings (sync.h, make before break) */
+    lm_row legs_row = lm_sync_mbb_step(&s->mbb, s->leg, s->gait.legs, row, fb, now_us, out);
+    lm_sync_legs_step(s->leg, s->gait.legs, legs_row, fb, now_us, out);
 }

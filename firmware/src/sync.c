@@ -17,12 +17,15 @@ void lm_sync_default_config(lm_sync_config *c, uint32_t cycle_us)
     c->tick_us = 0u;
     c->transfer_timeout_us = LM_TRANSFER_TIMEOUT_US;
     c->knee_timeout_us = LM_KNEE_TIMEOUT_US;
+    c->landing_timeout_us = LM_SYNC_LANDING_TIMEOUT_US;
+    c->landing_settle_us = LM_SYNC_LANDING_SETTLE_US;
 }
 
-lm_err lm_sync_start(lm_tickgen *timer, lm_legseq leg[LM_GAIT_MAX_LEGS], uint32_t tau_ticks,
-                     const lm_sync_config *cfg)
+lm_err lm_sync_start(lm_tickgen *timer, lm_legseq leg[LM_GAIT_MAX_LEGS], lm_sync_mbb *mbb,
+                     uint32_t tau_ticks, const lm_sync_config *cfg)
 {
-    if (cfg->transfer_timeout_us == 0u || cfg->knee_timeout_us == 0u) {
+    if (cfg->transfer_timeout_us == 0u || cfg->knee_timeout_us == 0u ||
+        cfg->landing_timeout_us == 0u) {
         return LM_E_ZERO_DURATION;
     }
     uint32_t cycle_us = cfg->cycle_us;
@@ -42,5 +45,87 @@ lm_err lm_sync_start(lm_tickgen *timer, lm_legseq leg[LM_GAIT_MAX_LEGS], uint32_
         lm_legseq_set_transfer_timeout(&leg[i], cfg->transfer_timeout_us);
         lm_knee_set_timeout(&leg[i].knee, cfg->knee_timeout_us);
     }
+    mbb->prev = 0u;
+    mbb->landing = 0u;
+    mbb->held = 0u;
+    mbb->since_us = 0u;
+    mbb->timeout_us = cfg->landing_timeout_us;
+    mbb->settle_us = cfg->landing_settle_us;
+    mbb->made_us = 0u;
+    mbb->started = false;
+    mbb->reported = false;
+    mbb->settling = false;
     return LM_OK;
+}
+
+/* A landing leg is down when its knee machine has finished lowering and its foot switch is
+ * closed (Definition 1: m = 0 is "in contact with a supporting surface"). */
+static bool landed(const lm_legseq *leg, const lm_leg_feedback *fb)
+{
+    return lm_knee_get_state(&leg->knee) == LM_KNEE_LOWERED && fb->contact;
+}
+
+lm_row lm_sync_mbb_step(lm_sync_mbb *w, const lm_legseq leg[LM_GAIT_MAX_LEGS], uint8_t legs,
+                        lm_row row, const lm_leg_feedback fb[], uint32_t now_us,
+                        lm_ctrl_output *out)
+{
+    LM_ASSERT(w != NULL && leg != NULL && fb != NULL && out != NULL);
+    if (w == NULL || leg == NULL || fb == NULL || out == NULL) {
+        return row;
+    }
+    if (!w->started) {
+        w->prev = row; /* the first state is not an event: nothing was commanded before */
+        w->started = true;
+    }
+    if (row != w->prev) {
+        lm_row lifts = (lm_row)(row & (lm_row)~w->prev);
+        lm_row lands = (lm_row)(w->prev & (lm_row)~row);
+        bool was_waiting = w->held != 0u;
+        if (lands != 0u && lifts != 0u) {
+            w->landing = (lm_row)(w->landing | lands); /* a singular event: make first */
+            w->held = (lm_row)(w->held | lifts);
+        } else if (lifts != 0u && w->landing != 0u) {
+            w->held = (lm_row)(w->held | lifts); /* still waiting for a landing */
+        }
+        if (!was_waiting && w->held != 0u) {
+            w->since_us = now_us;
+            w->reported = false;
+        }
+        if (lands != 0u && lifts != 0u) {
+            w->settling = false; /* new landings to make: the settling starts again */
+        }
+        w->prev = row;
+    }
+    w->landing = (lm_row)(w->landing & (lm_row)~row); /* told to lift again: not landing */
+    w->held = (lm_row)(w->held & row);                /* told to stay down: not waiting */
+    for (unsigned i = 0; i < legs; i++) {
+        lm_row bit = (lm_row)(1u << i);
+        if ((w->landing & bit) != 0u && landed(&leg[i], &fb[i])) {
+            w->landing = (lm_row)(w->landing & (lm_row)~bit);
+        }
+    }
+    if (w->held == 0u) {
+        w->settling = false;
+    } else if (w->landing == 0u) {
+        /* every landing made: the new supports take the load for settle_us, then break */
+        if (!w->settling) {
+            w->settling = true;
+            w->made_us = now_us;
+        }
+        if ((uint32_t)(now_us - w->made_us) >= w->settle_us) {
+            w->held = 0u;
+            w->settling = false;
+        }
+    } else if (!w->reported && (uint32_t)(now_us - w->since_us) > w->timeout_us) {
+        w->reported = true; /* a landing not made in time; the lifts keep waiting */
+        out->faults |= LM_FAULT_BIT(LM_FAULT_CONTACT);
+        if (out->fault_leg == 0u) {
+            unsigned i = 0;
+            while ((((unsigned)w->landing >> i) & 1u) == 0u) {
+                i++;
+            }
+            out->fault_leg = (uint8_t)(i + 1u);
+        }
+    }
+    return (lm_row)(row & (lm_row)~w->held);
 }

@@ -50,13 +50,38 @@ typedef struct {
     bool observed_valid;         /**< the observed table passes lm_gait_validate */
     double cycle_distance_m;     /**< CoM x travelled over the complete cycles */
     double cycles_time_s;        /**< time spanned by the complete cycles */
+    double simultaneous_s;       /**< events closer than this were taken as one */
+    int merged;                  /**< rows dropped as shorter than simultaneous_s */
 } sim_metrics;
+
+/**
+ * The longest a row of the observed gait may last and still be taken as the passage between
+ * two events that are one simultaneous event: 0.2 s.  A singular gait walked make before
+ * break (sync.h) shows, at each simultaneous event, a passage of rows with every foot down
+ * (the landings made, then the 120 ms settle, then the lifts): 0.14-0.16 s on host_sim's
+ * hexapod, and each leg of a pair commanded together changes up to 0.08 s after the other.
+ */
+#define SIM_SIMULTANEOUS_S 0.2
+
+/**
+ * The tolerance a run uses: 0 for a connected commanded gait (Definition 14: one leg changes
+ * at each of its events, none are simultaneous, and the asynchronous controllers' rows of
+ * 20 ms between a landing and the next lift are real rows); for a singular one
+ * SIM_SIMULTANEOUS_S, or half the shortest commanded row when that is less (a real row is never seen shorter than three quarters of its commanded duration on
+ * host_sim's machines, so half of it is never taken for a passage).
+ * @param tick_s seconds per tick of the commanded table
+ */
+double sim_metrics_simultaneous_s(const lm_gait *commanded, double tick_s);
 
 void sim_metrics_init(sim_metrics *m, double start_s, const sim_model_obs *obs);
 /** Record a step (after the physics step at time t_s). */
 void sim_metrics_step(sim_metrics *m, double t_s, const sim_model_obs *obs, double nominal_height);
-/** Reconstruct the observed gait; `commanded` is the canonical commanded table. */
-void sim_metrics_finish(sim_metrics *m, const lm_gait *commanded);
+/**
+ * Reconstruct the observed gait; `commanded` is the canonical commanded table.  First every
+ * row that lasted less than `simultaneous_s` is dropped (its two events were one: see
+ * sim_metrics_simultaneous_s), then the cycles are cut at leg 1's touchdowns.
+ */
+void sim_metrics_finish(sim_metrics *m, const lm_gait *commanded, double simultaneous_s);
 void sim_metrics_free(sim_metrics *m);
 
 /** Row as a string of '0'/'1', leg 1 leftmost (buf >= legs + 1). */

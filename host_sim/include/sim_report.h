@@ -76,6 +76,7 @@ typedef struct {
     bool fell;
     double fell_t_s;
     double stride_m;
+    double beta;                 /**< mean duty factor of the commanded gait's legs */
     int cycles;
     double cycles_distance_m, predicted_distance_m, distance_ratio, observed_cycle_s;
     /* the bus */
@@ -88,6 +89,7 @@ typedef struct {
     double observed_s[LM_GAIT_MAX_ROWS];
     bool matches;
     int steady_cycles, matching_cycles;
+    double simultaneous_s;       /**< observed rows shorter than this are passages (sim_metrics.h) */
     /* faults (the monitor's records) */
     const sim_fault_rec *faults;
     unsigned nfaults, faults_total, faults_walking;

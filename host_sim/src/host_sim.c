@@ -271,7 +271,15 @@ static void collect_results(const sim_run *R, sim_results *r)
     if (R->have_plant) {
         double distance = R->started ? M->last_x - M->start_x : 0.0;
         r->stride_m = sim_plan_stride_m(&R->machine);
-        r->predicted_distance_m = r->stride_m * M->cycles;
+        /* each leg's foot passes its stroke once a cycle in beta tau, so the body moves one
+         * stride per beta tau of support: stride / beta per cycle (the crawl 1.09 strides,
+         * the tripod 2) */
+        double beta = 0.0;
+        for (int i = 0; i < R->plan.legs; i++) {
+            beta += R->plan.beta[i] / R->plan.legs;
+        }
+        r->beta = beta;
+        r->predicted_distance_m = beta > 0 ? r->stride_m * M->cycles / beta : 0.0;
         r->distance_m = distance;
         r->mean_speed_mps = sim_walk > 0 ? distance / sim_walk : 0.0;
         r->min_margin_m = M->min_margin;
@@ -294,6 +302,7 @@ static void collect_results(const sim_run *R, sim_results *r)
                      M->matching_cycles == M->steady_cycles;
     }
     r->steady_cycles = M->steady_cycles;
+    r->simultaneous_s = M->simultaneous_s;
     r->matching_cycles = M->matching_cycles;
     r->frames = mon->frames;
     r->bus_load = sim_monitor_bus_load(mon, sim_walk);
@@ -559,7 +568,8 @@ static int run(sim_run *R)
     if (R->have_plant) {
         sim_model_observe(&obs);
         R->final_x = obs.com[0];
-        sim_metrics_finish(&R->met, &R->gait.gait);
+        sim_metrics_finish(&R->met, &R->gait.gait,
+                           sim_metrics_simultaneous_s(&R->gait.gait, R->plan.tick_s));
         if (R->replay != NULL && bare_replay(R) != 0) {
             return 1;
         }

@@ -163,8 +163,58 @@ void sim_metrics_step(sim_metrics *m, double t_s, const sim_model_obs *obs, doub
     }
 }
 
-void sim_metrics_finish(sim_metrics *m, const lm_gait *commanded)
+double sim_metrics_simultaneous_s(const lm_gait *commanded, double tick_s)
 {
+    if (lm_gait_is_connected(commanded)) {
+        return 0.0; /* Definition 14: no two of its events are simultaneous */
+    }
+    double shortest = 1e300;
+    for (unsigned r = 0; r < commanded->rows; r++) {
+        double d = (double)commanded->duration[r] * tick_s;
+        shortest = d < shortest ? d : shortest;
+    }
+    double half = 0.5 * shortest;
+    return half < SIM_SIMULTANEOUS_S ? half : SIM_SIMULTANEOUS_S;
+}
+
+/* Events closer than tol are one event: every row that lasted less than tol between two
+ * events is dropped.  A run of such rows between two real rows becomes one change, at the
+ * middle of the run, to the row after it; a run after which the row before it returns (a
+ * flicker) is dropped with its end.  The first event (the walk's start) and the last row (it
+ * has no end) are kept as they are. */
+static void merge_simultaneous(sim_metrics *m, double tol)
+{
+    if (m->n < 3 || !(tol > 0)) {
+        return;
+    }
+    size_t out = 1; /* ev[0] stays */
+    size_t i = 1;
+    while (i < m->n) {
+        size_t j = i;
+        while (j + 1 < m->n && m->ev[j + 1].t_s - m->ev[j].t_s < tol) {
+            j++; /* row j lasted less than tol */
+        }
+        if (j == i) {
+            m->ev[out++] = m->ev[i++]; /* a real row */
+            continue;
+        }
+        /* rows i..j-1 lasted less than tol; ev[j] starts the real row after them */
+        sim_row_event e = m->ev[j];
+        e.t_s = 0.5 * (m->ev[i].t_s + m->ev[j].t_s);
+        if (e.row != m->ev[out - 1].row) {
+            m->ev[out++] = e;
+        }
+        m->merged += (int)(j - i);
+        i = j + 1;
+    }
+    m->n = out;
+}
+
+void sim_metrics_finish(sim_metrics *m, const lm_gait *commanded, double simultaneous_s)
+{
+    m->simultaneous_s = simultaneous_s;
+    merge_simultaneous(m, simultaneous_s);
+
     /* touchdowns of leg 1: events where bit 0 goes 1 -> 0 */
     size_t *td = malloc((m->n + 1) * sizeof *td);
     size_t ntd = 0;

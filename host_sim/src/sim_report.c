@@ -125,6 +125,7 @@ cJSON *sim_report_json(const sim_results *r)
             cJSON_AddNumberToObject(j, "fell_t_s", r->fell_t_s);
         }
         cJSON_AddNumberToObject(j, "stride_m", r->stride_m);
+        cJSON_AddNumberToObject(j, "beta", r->beta);
         cJSON_AddNumberToObject(j, "cycles", r->cycles);
         cJSON_AddNumberToObject(j, "cycles_distance_m", r->cycles_distance_m);
         cJSON_AddNumberToObject(j, "predicted_distance_m", r->predicted_distance_m);
@@ -150,6 +151,9 @@ cJSON *sim_report_json(const sim_results *r)
     cJSON_AddBoolToObject(j, "observed_matches_commanded", r->matches);
     cJSON_AddNumberToObject(j, "steady_cycles", r->steady_cycles);
     cJSON_AddNumberToObject(j, "matching_cycles", r->matching_cycles);
+    if (r->have_plant) {
+        cJSON_AddNumberToObject(j, "simultaneous_s", r->simultaneous_s);
+    }
     cJSON *fa = cJSON_CreateArray();
     for (unsigned i = 0; i < r->nfaults; i++) {
         cJSON_AddItemToArray(fa, fault_json(&r->faults[i]));
@@ -213,8 +217,10 @@ void sim_report_text(const sim_results *r, FILE *fp)
             r->sim_time_s, r->sim_total_s, r->wall_time_s, r->realtime_factor);
     if (r->have_plant) {
         fprintf(fp, "  %-28s %.3f m (%.4f m/s)\n", "distance", r->distance_m, r->mean_speed_mps);
-        fprintf(fp, "  %-28s %d cycles x %.4f m stride = %.3f m predicted; walked %.3f m (%.0f %%)\n",
-                "kinematic prediction", r->cycles, r->stride_m, r->predicted_distance_m,
+        fprintf(fp,
+                "  %-28s %d cycles x %.4f m stride / beta %.3f = %.3f m predicted; walked %.3f m "
+                "(%.0f %%)\n",
+                "kinematic prediction", r->cycles, r->stride_m, r->beta, r->predicted_distance_m,
                 r->cycles_distance_m, 100.0 * r->distance_ratio);
         char mr[LM_GAIT_MAX_LEGS + 1];
         sim_row_string(r->min_margin_row, (unsigned)r->legs, mr);

@@ -149,8 +149,14 @@ def test_the_tripods_triangle_holds_the_centre_of_mass_by_47_mm() -> None:
 
 def test_the_hexapod_shares_the_quadrupeds_legs() -> None:
     q, h = machine("quadruped"), machine("hexapod")
-    for group in ("thigh", "shank", "foot", "cam", "hip", "knee"):
+    for group in ("thigh", "shank", "foot", "hip", "knee"):
         assert h[group] == q[group], group
+    # but the foot's lift fades over 30 mrad, not 10: three feet land at once at up to 1.8x
+    # the crawl's support speed (docs/simulator.md, "The hexapod")
+    assert {k: v for k, v in h["cam"].items() if k != "lift_fade_hip_rad"} == {
+        k: v for k, v in q["cam"].items() if k != "lift_fade_hip_rad"
+    }
+    assert (q["cam"]["lift_fade_hip_rad"], h["cam"]["lift_fade_hip_rad"]) == (0.01, 0.03)
     assert h["hold_gain_per_s"] == q["hold_gain_per_s"]
     assert h["torso"]["length_m"] == 1.2 and h["torso"]["mass_kg"] == 4.5
 

@@ -189,10 +189,20 @@ static void test_missing_settings_or_a_zero_timeout_are_refused_and_the_tick_giv
 
 /* ---- stepping ------------------------------------------------------------------------ */
 
+/* The settings for the trot's rows of a few ms: no make-before-break settle (its 120 ms
+ * default would hold every lift past its row). */
+static const lm_sync_config *fast_cfg(uint32_t cycle_us)
+{
+    static lm_sync_config cfg;
+    cfg = *test_sync_cycle(cycle_us);
+    cfg.landing_settle_us = 0u;
+    return &cfg;
+}
+
 static void test_the_trot_alternates_0110_and_1001_at_the_row_durations(void)
 {
     lm_gait g = trot();
-    TEST_ASSERT_EQUAL_INT(LM_OK, lm_comb_init(&c, &g, test_sync_cycle(8000u), NULL)); /* 1 ms ticks */
+    TEST_ASSERT_EQUAL_INT(LM_OK, lm_comb_init(&c, &g, fast_cfg(8000u), NULL)); /* 1 ms ticks */
     for (uint32_t t = 0u; t < 5u * 8000u; t += 100u) {
         step_at(t);
         bool first = t % 8000u < 3000u;
@@ -225,10 +235,10 @@ static void test_the_trot_changes_state_exactly_at_each_boundary(void)
     }
 }
 
-static void test_trot_legs_are_commanded_by_their_bit_of_the_state(void)
+static void test_trot_legs_are_commanded_by_their_bit_of_the_state_lifts_after_landings(void)
 {
     lm_gait g = trot();
-    TEST_ASSERT_EQUAL_INT(LM_OK, lm_comb_init(&c, &g, test_sync_cycle(8000u), NULL));
+    TEST_ASSERT_EQUAL_INT(LM_OK, lm_comb_init(&c, &g, fast_cfg(8000u), NULL));
     for (uint32_t t = 0u; t < 3000u; t += 100u) {
         step_at(t);
     }
@@ -237,14 +247,26 @@ static void test_trot_legs_are_commanded_by_their_bit_of_the_state(void)
     TEST_ASSERT_EQUAL(LM_LEGSEQ_TRANSFER_LOCKED, lm_legseq_get_state(&c.leg[1]));
     TEST_ASSERT_EQUAL(LM_LEGSEQ_TRANSFER_LOCKED, lm_legseq_get_state(&c.leg[2]));
     TEST_ASSERT_EQUAL(LM_LEGSEQ_SUPPORT_AT_LIMIT, lm_legseq_get_state(&c.leg[3]));
-    step_at(3000u); /* 1001: legs 1 and 4 raise, 2 and 3 lower */
-    TEST_ASSERT_EQUAL(LM_JOINT_FORWARD, out.leg[0].knee);
+    /* 1001, a singular event: 2 and 3 lower at once, 1 and 4 keep their feet down (make
+     * before break, sync.h) */
+    step_at(3000u);
+    TEST_ASSERT_EQUAL_HEX8(0x09, out.state);
+    TEST_ASSERT_EQUAL(LM_JOINT_LOCKED, out.leg[0].knee);
     TEST_ASSERT_EQUAL(LM_JOINT_REARWARD, out.leg[1].knee);
     TEST_ASSERT_EQUAL(LM_JOINT_REARWARD, out.leg[2].knee);
-    TEST_ASSERT_EQUAL(LM_JOINT_FORWARD, out.leg[3].knee);
+    TEST_ASSERT_EQUAL(LM_JOINT_LOCKED, out.leg[3].knee);
     for (unsigned i = 0; i < 4u; i++) {
         TEST_ASSERT_EQUAL(LM_JOINT_LOCKED, out.leg[i].hip);
     }
+    /* the plant's feet are down after one step, the knee machines see it in the next, and
+     * the wait in the one after: 1 and 4 raise at 3.2 ms */
+    step_at(3100u);
+    TEST_ASSERT_EQUAL(LM_JOINT_LOCKED, out.leg[0].knee);
+    TEST_ASSERT_EQUAL(LM_JOINT_LOCKED, out.leg[3].knee);
+    step_at(3200u);
+    TEST_ASSERT_EQUAL(LM_JOINT_FORWARD, out.leg[0].knee);
+    TEST_ASSERT_EQUAL(LM_JOINT_FORWARD, out.leg[3].knee);
+    TEST_ASSERT_EQUAL_HEX32(0u, all_faults);
 }
 
 static void test_a_connected_markov_gait_visits_its_eight_states_in_order(void)
@@ -390,18 +412,23 @@ static void test_the_trot_on_the_kinematic_model_produces_equation_6(void)
     TEST_ASSERT_EQUAL_HEX32(0u, all_faults);
     TEST_ASSERT_EQUAL_UINT32(0u, seq.dropped);
     /* (6) is not connected, hence singular (Theorem 4): no physical leg changes two states
-     * at one instant.  Here the lifting pair leaves the ground at once while the landing pair
-     * needs the knee's travel (20 ms) to touch down, so the real sequence is
-     * 0000 (start), 0110, then 1111, 1001, 1111, 0110, ... with each 1111 as short as the
-     * knee travel.  The commanded states (out.state) alternate cleanly. */
+     * at one instant.  Without make before break the lifting pair left the ground at once
+     * while the landing pair needed the knee's 20 ms to touch down: 0110, 1111, 1001, ...
+     * with each 1111 as short as the knee travel (all four feet up).  With it (sync.h) the
+     * lifts wait for the landings' contact and then the 120 ms settle, so the real sequence
+     * is 0000 (start), 0110, then 0000, 1001, 0000, 0110, ...: each 0000 (all four feet down)
+     * begins when the landing pair touches down, 20 ms after the change of state, and lasts
+     * the settle plus two steps.  The commanded states (out.state) alternate cleanly. */
     TEST_ASSERT_TRUE(seq.count >= 12u);
     TEST_ASSERT_EQUAL_HEX8(0x06, seq.row[1]);
-    for (uint32_t i = 2; i < seq.count; i++) {
-        lm_row expect = (i % 2u == 0u) ? 0x0F : ((i % 4u == 3u) ? 0x09 : 0x06);
+    for (uint32_t i = 2; i + 1u < seq.count; i++) {
+        lm_row expect = (i % 2u == 0u) ? 0x00 : ((i % 4u == 3u) ? 0x09 : 0x06);
         TEST_ASSERT_EQUAL_HEX8(expect, seq.row[i]);
-        if (expect == 0x0F) {
-            TEST_ASSERT_UINT32_WITHIN(5000u, 20000u, seq.at_us[i + 1u] - seq.at_us[i]);
-            TEST_ASSERT_EQUAL_UINT32(((i - 2u) / 2u + 1u) * 1200000u, seq.at_us[i]);
+        if (expect == 0x00) {
+            uint32_t change = ((i - 2u) / 2u + 1u) * 1200000u;
+            TEST_ASSERT_UINT32_WITHIN(3000u, change + 20000u, seq.at_us[i]);
+            TEST_ASSERT_UINT32_WITHIN(3000u, LM_SYNC_LANDING_SETTLE_US,
+                                      seq.at_us[i + 1u] - seq.at_us[i]);
         }
     }
 }
@@ -428,7 +455,7 @@ int main(void)
     RUN_TEST(test_missing_settings_or_a_zero_timeout_are_refused_and_the_tick_gives_the_cycle);
     RUN_TEST(test_the_trot_alternates_0110_and_1001_at_the_row_durations);
     RUN_TEST(test_the_trot_changes_state_exactly_at_each_boundary);
-    RUN_TEST(test_trot_legs_are_commanded_by_their_bit_of_the_state);
+    RUN_TEST(test_trot_legs_are_commanded_by_their_bit_of_the_state_lifts_after_landings);
     RUN_TEST(test_a_connected_markov_gait_visits_its_eight_states_in_order);
     RUN_TEST(test_the_successor_depends_on_nothing_but_the_current_state);
     RUN_TEST(test_a_corrupted_state_that_is_no_row_returns_to_row_0);

@@ -454,12 +454,21 @@ static void test_any_valid_gait_plays_here_the_two_state_trot(void)
     static const lm_row rows[2] = {0x06, 0x09};
     static const uint32_t t[2] = {3, 5};
     lm_gait g = test_gait_table(4, 2, rows, t);
-    TEST_ASSERT_EQUAL_INT(LM_OK, lm_shiftreg_init(&sr, &g, test_sync_tick(1000u), NULL));
+    /* rows of 3 and 5 ms: the make-before-break settle (120 ms by default) would hold the
+     * lifts past the row; here none, so each lift follows its landings by two steps */
+    lm_sync_config cfg = *test_sync_tick(1000u);
+    cfg.landing_settle_us = 0u;
+    TEST_ASSERT_EQUAL_INT(LM_OK, lm_shiftreg_init(&sr, &g, &cfg, NULL));
     for (uint32_t tt = 0u; tt < 4u * 8000u; tt += 100u) {
         step_at(tt);
         uint32_t in_cycle = tt % 8000u;
         TEST_ASSERT_EQUAL_HEX8(in_cycle < 3000u ? 0x06 : 0x09, out.state);
         TEST_ASSERT_EQUAL_UINT8(in_cycle < 3000u ? 0u : 1u, out.stage);
+        /* the register's state is the gait's; a lifting leg waits for the landing pair
+         * (down in the step after the change, seen the step after that) */
+        uint32_t since = in_cycle < 3000u ? in_cycle : in_cycle - 3000u;
+        bool waiting = tt >= 3000u && since < 200u;
+        TEST_ASSERT_EQUAL(waiting, sr.mbb.held != 0u);
     }
     TEST_ASSERT_EQUAL_HEX32(0u, all_faults);
     for (unsigned i = 0; i < 4u; i++) {

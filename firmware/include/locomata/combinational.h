@@ -23,6 +23,11 @@
  * indexed by the state (`duration[m]`), like `next[]`.  `row_of[m]` is only for reporting
  * the stage (CTRL_STATUS); the controller never reads it to decide anything.
  *
+ * At a singular event (legs landing and lifting at one change of m) the lifts wait for the
+ * landings' contact: the make-before-break wait both synchronous controllers share
+ * (sync.h).  It belongs to the per-leg layer, like the legs' sequencers, not to the network:
+ * next = f(m) stays a function of m alone, and `state` is the network's m.
+ *
  * Storage: next[256] + row_of[256] bytes + duration[256] words (1.5 KiB) plus k sequencers,
  * for any k <= 8.  Cost per step: one tickgen step, at most n + 1 table look-ups when the
  * caller was late (normally 0 or 1), then k legseq steps: O(k).
@@ -66,6 +71,8 @@ typedef struct {
     lm_comb_timing timing;               /**< the separate timing signal generator */
     uint32_t states_skipped;             /**< states passed without a step inside them */
     lm_legseq leg[LM_GAIT_MAX_LEGS];     /**< hip/knee sequencer of legs 1..k */
+    lm_sync_mbb mbb;                     /**< make before break at singular events (sync.h):
+                                              the per-leg layer's, not the network's */
 } lm_comb;
 
 /** Why lm_comb_init() refused a gait. */

@@ -21,6 +21,9 @@
  * (sync.h): this controller's register state is the stage, its successor table the ring's
  * wiring r -> r + 1 mod n.
  *
+ * At a singular event (legs landing and lifting at one row change) the lifts wait for the
+ * landings' contact (sync.h, make before break); `stage` and `state` are the register's.
+ *
  * The first step starts row 0, tick 0.  Cost per step: one tickgen step, at most n + 1
  * register shifts when the caller was late (normally 0 or 1), then k legseq steps: O(k).
  */
@@ -50,6 +53,7 @@ typedef struct {
     uint8_t next_row[LM_GAIT_MAX_ROWS];    /**< the ring's wiring: row r shifts to (r + 1) mod n */
     uint32_t rows_skipped;                 /**< rows passed without a step inside them (wraps) */
     lm_legseq leg[LM_GAIT_MAX_LEGS];       /**< hip/knee sequencer of legs 1..k */
+    lm_sync_mbb mbb;                       /**< make before break at singular events (sync.h) */
 } lm_shiftreg;
 
 /**

@@ -11,6 +11,33 @@
  * moves to the next state (the shift register's wiring r -> r + 1 mod n; the combinational
  * network's next[m]).  Both are the same loop over two tables indexed by the state,
  * lm_sync_advance().
+ *
+ * Singular events, make before break (lm_sync_mbb_step; docs/controllers.md, "Singular
+ * events": a derivation beyond the paper).  When the register's output state changes with
+ * some legs told to land and others to lift at the same instant (a simultaneous event of a
+ * singular gait, Definition 13 / Theorem 4), the lifts wait until every landing leg is down
+ * (its knee machine LOWERED and its foot switch closed) and then landing_settle_us more (the
+ * new supports take the load).  The waiting legs are commanded support (m = 0) meanwhile; the
+ * wait for the landings is bounded by landing_timeout_us from the event, after which
+ * LM_FAULT_CONTACT is reported (once) for the lowest landing leg still without contact, and
+ * the legs keep waiting (feet down: the safe side).  A change of one leg (a connected gait)
+ * or of lifts only or landings only never waits: such gaits run exactly as without it.
+ *
+ * @verbatim
+ *   wait state             | event (checked in this order, each step)        | next
+ *   -----------------------+-------------------------------------------------+----------------
+ *   FREE (held = 0)        | row changes with landings L and lifts F != 0     | WAITING(L, F)
+ *   WAITING(L, F)          | row changes: more landings and lifts             | WAITING(L+, F+)
+ *                          |   or lifts only                                  | WAITING(L, F+)
+ *                          | a leg of F commanded support again / of L raised | leaves F / L
+ *                          | a leg of L: knee LOWERED and contact             | leaves L
+ *                          | F empty                                          | FREE
+ *                          | L empty                                          | SETTLING(F)
+ *                          | waited > landing_timeout_us  [fault CONTACT once]| (stays)
+ *   SETTLING(F)            | row changes with landings L and lifts            | WAITING(L, F+)
+ *                          | F empty                                          | FREE
+ *                          | landing_settle_us since L emptied                | FREE (F lift now)
+ * @endverbatim
  */
 #ifndef LOCOMATA_SYNC_H
 #define LOCOMATA_SYNC_H
@@ -39,22 +66,81 @@ typedef struct {
                                        default LM_TRANSFER_TIMEOUT_US */
     uint32_t knee_timeout_us;     /**< each knee's travel timeout (knee.h), us, >= 1;
                                        default LM_KNEE_TIMEOUT_US */
+    uint32_t landing_timeout_us;  /**< make before break: longest the lifts of a singular
+                                       event wait for the landing legs' contact, us, >= 1;
+                                       default LM_SYNC_LANDING_TIMEOUT_US */
+    uint32_t landing_settle_us;   /**< make before break: once every landing leg is down,
+                                       the lifts wait this much longer (the new supports take
+                                       the load), us, >= 0; default
+                                       LM_SYNC_LANDING_SETTLE_US */
 } lm_sync_config;
 
-/** cycle_us as given, tick_us 0, transfer LM_TRANSFER_TIMEOUT_US, knee LM_KNEE_TIMEOUT_US. */
+/**
+ * Default of lm_sync_config.landing_timeout_us: 500 ms, the same bound as the safety
+ * supervisor's for a push without contact (LM_SUPPORT_CONTACT_US).  A landing in host_sim's
+ * hexapod takes about 0.15 s from the support command to contact (the knee's 0.08 s and the
+ * foot's lift latch fading over 10 mrad of push; docs/controllers.md, "Singular events").
+ */
+#define LM_SYNC_LANDING_TIMEOUT_US 500000u
+
+/**
+ * Default of lm_sync_config.landing_settle_us: 120 ms.  A contact switch closes before its
+ * foot carries weight (host_sim's plunger 5 mm early, a real switch's pre-travel): lifting
+ * at the first closed switch (or 60 ms after it) let a support foot of host_sim's hexapod
+ * tripod unload in a first transition (margin -54 to -59 mm at cycle times of 5 and 6 s);
+ * 120 ms kept +38 mm and more at 5, 6 and 8 s (docs/controllers.md, "Singular events").
+ */
+#define LM_SYNC_LANDING_SETTLE_US 120000u
+
+/** The make-before-break wait of one synchronous controller (see above).  Caller-owned
+ *  inside the controller; lm_sync_start() initialises it. */
+typedef struct {
+    lm_row prev;           /**< the register's output state at the previous step */
+    lm_row landing;        /**< legs told to land at a singular event, not yet down */
+    lm_row held;           /**< legs whose lift waits for them (commanded support) */
+    uint32_t since_us;     /**< when the current wait began */
+    uint32_t timeout_us;   /**< landing_timeout_us */
+    uint32_t settle_us;    /**< landing_settle_us */
+    uint32_t made_us;      /**< when every landing of the wait was made */
+    bool started;          /**< prev is valid (a step has been made) */
+    bool reported;         /**< the current wait's timeout has been reported */
+    bool settling;         /**< every landing made, the settle time running */
+} lm_sync_mbb;
+
+/** cycle_us as given, tick_us 0, transfer LM_TRANSFER_TIMEOUT_US, knee LM_KNEE_TIMEOUT_US,
+ *  landing LM_SYNC_LANDING_TIMEOUT_US. */
 void lm_sync_default_config(lm_sync_config *c, uint32_t cycle_us);
 
 /**
  * Start the timing and the legs of a controller whose gait is valid and `tau_ticks` long:
  * the timing generator gets cfg's cycle, every sequencer cfg's timeouts (all
- * LM_GAIT_MAX_LEGS of them, in SUPPORT_LOWERING).  Nothing is changed on an error.  For the
- * controllers' init, after their own argument checks: no argument may be NULL.
+ * LM_GAIT_MAX_LEGS of them, in SUPPORT_LOWERING), the make-before-break wait cfg's landing
+ * timeout and nothing waiting.  Nothing is changed on an error.  For the controllers' init,
+ * after their own argument checks: no argument may be NULL.
  * @retval LM_OK
  * @retval LM_E_ZERO_DURATION a timeout in cfg is 0
  * @retval LM_E_CYCLE_RANGE   the cycle (cycle_us, or tau * tick_us) is out of range
  */
-lm_err lm_sync_start(lm_tickgen *timer, lm_legseq leg[LM_GAIT_MAX_LEGS], uint32_t tau_ticks,
-                     const lm_sync_config *cfg);
+lm_err lm_sync_start(lm_tickgen *timer, lm_legseq leg[LM_GAIT_MAX_LEGS], lm_sync_mbb *mbb,
+                     uint32_t tau_ticks, const lm_sync_config *cfg);
+
+/**
+ * Make before break (see above): the output state the legs are to be given this step for the
+ * register's output state `row`.  Called once per step before lm_sync_legs_step(), with the
+ * legs' feedback of this step and their sequencers as the previous step left them.
+ * @param w      the wait
+ * @param leg    the legs' sequencers (read only: their knee machines' states)
+ * @param legs   k
+ * @param row    the register's output state (bit i-1 = 1: leg i in transfer)
+ * @param fb     the feedback of legs 1..k (contact is read)
+ * @param now_us current time, us, wrapping
+ * @param out    a timeout ORs LM_FAULT_BIT(LM_FAULT_CONTACT) into out->faults and names the
+ *               landing leg in out->fault_leg (when it is still 0)
+ * @return row with the waiting lifts cleared (== row when nothing waits)
+ */
+lm_row lm_sync_mbb_step(lm_sync_mbb *w, const lm_legseq leg[LM_GAIT_MAX_LEGS], uint8_t legs,
+                        lm_row row, const lm_leg_feedback fb[], uint32_t now_us,
+                        lm_ctrl_output *out);
 
 /** The two tables a register is played from (views of the controller's own arrays). */
 typedef struct {
