@@ -156,7 +156,10 @@ def test_the_hexapod_shares_the_quadrupeds_legs() -> None:
     assert {k: v for k, v in h["cam"].items() if k != "lift_fade_hip_rad"} == {
         k: v for k, v in q["cam"].items() if k != "lift_fade_hip_rad"
     }
-    assert (q["cam"]["lift_fade_hip_rad"], h["cam"]["lift_fade_hip_rad"]) == (0.01, 0.03)
+    assert (q["cam"]["lift_fade_hip_rad"], h["cam"]["lift_fade_hip_rad"]) == (
+        0.01,
+        0.03,
+    )
     assert h["hold_gain_per_s"] == q["hold_gain_per_s"]
     assert h["torso"]["length_m"] == 1.2 and h["torso"]["mass_kg"] == 4.5
 
