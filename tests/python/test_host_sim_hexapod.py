@@ -7,6 +7,7 @@ The five hexapod gaits of issue 11 are written here as gait files (the matrices 
 
 from __future__ import annotations
 
+import itertools
 import json
 import math
 import subprocess
@@ -322,3 +323,126 @@ def test_the_refusal_comes_first_in_every_role() -> None:
         )
         assert proc.returncode == 2
         assert "--controller combinational refuses gait 'crawl'" in proc.stderr
+
+
+# ---- every hexapod gait walks under every controller its properties allow -------------
+
+#: gait -> the controllers that take it (connected: async, async_robust; Markov:
+#: combinational; every gait: sync), from the theory: issue 11's list of properties
+CONTROLLERS: dict[str, tuple[str, ...]] = {
+    "wave": ("sync", "async", "async_robust"),
+    "wave_singular": ("sync", "combinational"),
+    "ripple": ("sync", "combinational", "async", "async_robust"),
+    "tetrapod": ("sync", "combinational"),
+    "tripod": ("sync", "combinational"),
+}
+
+WALK_S = "50"  # at least 5 steady cycles (the asynchronous ones last about 6.9 s)
+
+
+@cache
+def walk(tmp: str, name: str, controller: str) -> dict[str, Any]:
+    g = gait_file(Path(tmp), name)
+    proc = run(
+        "--machine", "hexapod", "--gait-file", str(g), "--controller", controller,
+        "--duration", WALK_S, "--json",
+    )  # fmt: skip
+    assert proc.returncode == 0, proc.stderr
+    data = json.loads(proc.stdout)
+    assert isinstance(data, dict)
+    return data
+
+
+def assert_walks(s: dict[str, Any]) -> None:
+    """Issue 11's "walks": not fallen, minimum static margin > 0, the observed matrix the
+    commanded one in >= 90 % of the steady cycles, distance >= 80 % of the prediction."""
+    assert s["fell"] is False
+    assert s["faults"] == []
+    assert s["min_stability_margin_m"] > 0
+    assert s["steady_cycles"] >= 4
+    assert s["matching_cycles"] >= 0.9 * s["steady_cycles"]
+    assert s["observed_matrix"] == s["commanded_matrix"]
+    assert s["distance_ratio"] >= 0.8
+
+
+@pytest.mark.parametrize(
+    ("name", "controller"),
+    [(g, c) for g, cs in CONTROLLERS.items() for c in cs],
+)
+def test_every_hexapod_gait_walks_under_each_controller_that_takes_it(
+    name: str, controller: str, tmp_path_factory: pytest.TempPathFactory
+) -> None:
+    s = walk(str(tmp_path_factory.getbasetemp()), name, controller)
+    assert s["machine"] == "hexapod" and s["controller"] == controller
+    assert s["commanded_matrix"] == HEXAPOD_GAITS[name]
+    assert_walks(s)
+    # the kinematic prediction is stride / beta a cycle; every gait walks it within a few %
+    assert s["beta"] == pytest.approx(
+        {"wave": 11 / 12, "wave_singular": 5 / 6, "ripple": 3 / 4}.get(
+            name, {"tetrapod": 2 / 3, "tripod": 1 / 2}.get(name)
+        )
+    )
+    assert s["distance_ratio"] == pytest.approx(1.0, abs=0.2)
+
+
+def test_the_other_controllers_are_refused_for_each_hexapod_gait(
+    tmp_path: Path,
+) -> None:
+    for name, ok in CONTROLLERS.items():
+        g = gait_file(tmp_path, name)
+        for c in ("sync", "combinational", "async", "async_robust"):
+            if c in ok:
+                continue
+            proc = run("--machine", "hexapod", "--gait-file", str(g), "--controller", c)
+            assert proc.returncode == 2, (name, c)
+            assert f"--controller {c} refuses gait '{g}': it is not " in proc.stderr
+
+
+def test_a_singular_gait_walked_make_before_break_is_observed_as_commanded(
+    tmp_path: Path,
+) -> None:
+    # the tripod under the shift register: at each event the trace (the raw foot switches)
+    # shows every foot down for a moment (the landings made, the 120 ms settle, the lifts),
+    # never a row with both tripods' feet up; the summary takes those passages (< 0.2 s) as
+    # the simultaneous event they realize
+    g = gait_file(tmp_path, "tripod")
+    trace = tmp_path / "t.csv"
+    proc = run(
+        "--machine", "hexapod", "--gait-file", str(g), "--duration", "40", "--json",
+        "--trace", str(trace),
+    )  # fmt: skip
+    s = json.loads(proc.stdout)
+    assert s["simultaneous_s"] == 0.2
+    assert s["observed_matrix"] == ["011001", "100110"]
+    assert s["matching_cycles"] == s["steady_cycles"] >= 3
+    rows: list[tuple[float, str]] = []
+    for line in trace.read_text().splitlines()[1:]:
+        f = line.split(",")
+        t, contacts = float(f[0]), f[4]
+        if not rows or rows[-1][1] != contacts:
+            rows.append((t, contacts))
+    passages = []
+    for (t0, c), (t1, _) in itertools.pairwise(rows):
+        assert c.count("1") >= 3, (t0, c)  # never fewer than three feet down
+        if t1 - t0 < 0.2:
+            passages.append((t1 - t0, c))
+        else:
+            assert c in ("100110", "011001"), (t0, c)  # contacts: 1 = foot down
+    all_down = [d for d, c in passages if c == "111111"]
+    assert len(all_down) >= 8  # one at each event after the first
+    assert max(all_down) < 0.2 and sorted(all_down)[len(all_down) // 2] > 0.12
+
+
+def test_the_tolerance_is_half_the_shortest_row_when_that_is_less_and_0_if_connected(
+    tmp_path: Path,
+) -> None:
+    # wave of beta 5/6 at tau = 1.8 s: rows of 0.3 s, tolerance 0.15 s; a connected gait has
+    # no simultaneous events: 0 (the crawl's rows are all kept as they were)
+    g = gait_file(tmp_path, "wave_singular")
+    proc = run(
+        "--machine", "hexapod", "--gait-file", str(g), "--cycle-time", "1.8",
+        "--duration", "3", "--json",
+    )  # fmt: skip
+    assert json.loads(proc.stdout)["simultaneous_s"] == pytest.approx(0.15)
+    crawl = json.loads(run("--duration", "1", "--json").stdout)
+    assert crawl["simultaneous_s"] == 0
