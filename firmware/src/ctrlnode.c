@@ -150,6 +150,9 @@ static lm_err init_common(lm_ctrlnode *cn, const lm_ctrlnode_config *cfg, const 
     if (e != LM_OK) {
         return e;
     }
+    if (lm_gait_min_support(g, NULL) < cfg->min_support_legs) {
+        return LM_E_CTRLNODE_TOO_FEW_FEET;
+    }
     uint32_t cycle_us = default_cycle_us(g, cfg->cycle_time_ms);
     cn->transfer_timeout_us =
         cfg->transfer_timeout_us != 0u ? cfg->transfer_timeout_us : LM_TRANSFER_TIMEOUT_US;
@@ -159,6 +162,7 @@ static lm_err init_common(lm_ctrlnode *cn, const lm_ctrlnode_config *cfg, const 
     }
     cn->port = cfg->port;
     cn->legs = g->legs;
+    cn->min_support_legs = cfg->min_support_legs;
     cn->kind = cfg->controller;
     cn->gait_id = gait_id;
     cn->gait = *g;
@@ -227,6 +231,10 @@ static void do_select(lm_ctrlnode *cn, const lm_msg_ctrl_cmd *c, uint32_t now_us
     }
     if (g->legs != cn->legs) {
         refuse_config(cn, LM_CTRLNODE_REASON_LEG_COUNT, c->controller, c->gait_id);
+        return;
+    }
+    if (lm_gait_min_support(g, NULL) < cn->min_support_legs) {
+        refuse_config(cn, LM_CTRLNODE_REASON_SUPPORT, c->controller, c->gait_id);
         return;
     }
     uint32_t cycle_us;

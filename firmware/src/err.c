@@ -55,6 +55,8 @@ const char *lm_err_name(lm_err e)
         return "no gait with this id in the firmware catalog";
     case LM_E_CTRLNODE_UNKNOWN_CONTROLLER:
         return "not a controller kind";
+    case LM_E_CTRLNODE_TOO_FEW_FEET:
+        return "a row of the gait has too few feet down for this machine";
     }
     return "unknown error";
 }

@@ -389,6 +389,28 @@ bool lm_gait_is_singular(const lm_gait *g)
     return !lm_gait_is_connected(g);
 }
 
+uint8_t lm_gait_min_support(const lm_gait *g, uint8_t *row)
+{
+    LM_ASSERT(g != NULL);
+    if (row != NULL) {
+        *row = 0u;
+    }
+    if (g == NULL || !is_valid(g)) {
+        return 0u;
+    }
+    unsigned best = g->legs;
+    for (unsigned r = 0; r < g->rows; r++) {
+        unsigned down = g->legs - popcount8((unsigned)g->row[r]);
+        if (down < best) {
+            best = down;
+            if (row != NULL) {
+                *row = (uint8_t)r;
+            }
+        }
+    }
+    return (uint8_t)best;
+}
+
 bool lm_gait_is_markov(const lm_gait *g, lm_row *witness)
 {
     LM_ASSERT(g != NULL);

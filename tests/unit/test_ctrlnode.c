@@ -360,6 +360,32 @@ static void test_select_of_a_gait_with_another_leg_count_is_refused(void)
                             last_sent(LM_MSG_FAULT, 0).fault.detail);
 }
 
+static void test_a_machine_that_walks_statically_refuses_gaits_with_two_feet_down(void)
+{
+    /* min_support_legs = 3: the crawl (three feet down at worst) is taken, the trot (two) is
+     * refused at init and by SELECT; min_support_legs = 4 refuses the crawl too. */
+    lm_ctrlnode_config cfg = {.port = cp, .controller = LM_CTRL_SYNC, .min_support_legs = 3};
+    TEST_ASSERT_EQUAL(LM_E_CTRLNODE_TOO_FEW_FEET, lm_ctrlnode_init_gait(&app, &cfg, &trot, T0));
+    cfg.min_support_legs = 4;
+    TEST_ASSERT_EQUAL(LM_E_CTRLNODE_TOO_FEW_FEET, lm_ctrlnode_init_gait(&app, &cfg, &crawl, T0));
+    cfg.min_support_legs = 2;
+    TEST_ASSERT_EQUAL(LM_OK, lm_ctrlnode_init_gait(&app, &cfg, &trot, T0));
+    cfg.min_support_legs = 3;
+    TEST_ASSERT_EQUAL(LM_OK, lm_ctrlnode_init_gait(&app, &cfg, &crawl, T0));
+    hal_fake_reset();
+    run_static(T0, T0 + 10u * MS, 0, 0);
+    int id = lm_gait_catalog_find("trot");
+    TEST_ASSERT_TRUE(id >= 0);
+    command(LM_CAN_CMD_SELECT, (uint8_t)id, LM_CTRL_COMBINATIONAL, 0);
+    lm_ctrlnode_step(&app, T0 + 10u * MS);
+    TEST_ASSERT_EQUAL_HEX16((LM_CTRLNODE_REASON_SUPPORT << 12) | (LM_CTRL_COMBINATIONAL << 8) |
+                                (unsigned)id,
+                            last_sent(LM_MSG_FAULT, 0).fault.detail);
+    /* refused: the crawl stays selected */
+    TEST_ASSERT_EQUAL_UINT8(LM_CTRLNODE_GAIT_CUSTOM, app.gait_id);
+    TEST_ASSERT_EQUAL(LM_CTRL_SYNC, app.kind);
+}
+
 static void test_select_of_a_markov_gait_for_the_combinational_controller_is_taken(void)
 {
     init_with(&trot, LM_CTRL_SYNC, 0);
@@ -1061,6 +1087,7 @@ int main(void)
     RUN_TEST(test_select_combinational_for_the_crawl_is_refused_with_bad_config);
     RUN_TEST(test_select_is_refused_while_running_and_for_unknown_gaits);
     RUN_TEST(test_select_of_a_gait_with_another_leg_count_is_refused);
+    RUN_TEST(test_a_machine_that_walks_statically_refuses_gaits_with_two_feet_down);
     RUN_TEST(test_select_of_a_markov_gait_for_the_combinational_controller_is_taken);
     RUN_TEST(test_set_cycle_stretches_the_rows_of_the_synchronous_controller);
     RUN_TEST(test_set_cycle_while_running_applies_at_once);

@@ -47,6 +47,7 @@ static const struct {
     {LM_E_ASYNC_NO_SENSOR, -51},
     {LM_E_CTRLNODE_UNKNOWN_GAIT, -64},
     {LM_E_CTRLNODE_UNKNOWN_CONTROLLER, -65},
+    {LM_E_CTRLNODE_TOO_FEW_FEET, -66},
 };
 #define N_ALL (sizeof all / sizeof all[0])
 
@@ -76,7 +77,7 @@ static void test_a_value_that_is_not_an_error_is_named_unknown(void)
 {
     TEST_ASSERT_EQUAL_STRING("unknown error", lm_err_name((lm_err)-14));
     TEST_ASSERT_EQUAL_STRING("unknown error", lm_err_name((lm_err)1));
-    TEST_ASSERT_EQUAL_STRING("unknown error", lm_err_name((lm_err)-66));
+    TEST_ASSERT_EQUAL_STRING("unknown error", lm_err_name((lm_err)-67));
 }
 
 int main(void)

@@ -425,6 +425,40 @@ static void test_the_same_realization_means_same_rows_and_proportional_durations
     TEST_ASSERT_FALSE(lm_gait_same_realization(NULL, &a));
 }
 
+static void test_min_support_is_the_fewest_feet_down_in_any_row(void)
+{
+    uint8_t row = 99u;
+    /* Fig. 1's crawl: one leg up at a time, first in row 1 (0001): three feet down. */
+    lm_gait g = crawl();
+    TEST_ASSERT_EQUAL_UINT8(3, lm_gait_min_support(&g, &row));
+    TEST_ASSERT_EQUAL_UINT8(1, row);
+    TEST_ASSERT_EQUAL_UINT8(3, lm_gait_min_support(&g, NULL));
+    /* the trot 0110,1001: two feet down in both rows; the first is row 0 */
+    static const lm_row trot_rows[2] = {0x06, 0x09};
+    static const uint32_t two[2] = {1, 1};
+    g = test_gait_table(4, 2, trot_rows, two);
+    TEST_ASSERT_EQUAL_UINT8(2, lm_gait_min_support(&g, &row));
+    TEST_ASSERT_EQUAL_UINT8(0, row);
+    /* a run 0111,1111,1101,1111,1011,1111,1110,1111 (rs_run_diagonal_10): flight in row 1 */
+    static const lm_row run_rows[8] = {0x0E, 0x0F, 0x0B, 0x0F, 0x0D, 0x0F, 0x07, 0x0F};
+    static const uint32_t ones[8] = {1, 1, 1, 1, 1, 1, 1, 1};
+    g = test_gait_table(4, 8, run_rows, ones);
+    TEST_ASSERT_EQUAL(LM_OK, lm_gait_validate(&g, NULL));
+    TEST_ASSERT_EQUAL_UINT8(0, lm_gait_min_support(&g, &row));
+    TEST_ASSERT_EQUAL_UINT8(1, row);
+    /* the hexapod tripod 011001,100110: three of six feet down in either row */
+    static const lm_row tripod_rows[2] = {0x26, 0x19};
+    g = test_gait_table(6, 2, tripod_rows, two);
+    TEST_ASSERT_EQUAL(LM_OK, lm_gait_validate(&g, NULL));
+    TEST_ASSERT_EQUAL_UINT8(3, lm_gait_min_support(&g, &row));
+    /* an invalid table has no support count: 0, row 0 */
+    g = crawl();
+    g.duration[2] = 0;
+    row = 99u;
+    TEST_ASSERT_EQUAL_UINT8(0, lm_gait_min_support(&g, &row));
+    TEST_ASSERT_EQUAL_UINT8(0, row);
+}
+
 int main(void)
 {
     UNITY_BEGIN();
@@ -450,5 +484,6 @@ int main(void)
     RUN_TEST(test_properties_of_an_invalid_table_are_false);
     RUN_TEST(test_every_error_has_a_distinct_name);
     RUN_TEST(test_the_same_realization_means_same_rows_and_proportional_durations);
+    RUN_TEST(test_min_support_is_the_fewest_feet_down_in_any_row);
     return UNITY_END();
 }

@@ -81,7 +81,9 @@ typedef enum {
     LM_CTRLNODE_REASON_LEG_COUNT = 2,      /**< the gait has a different number of legs */
     LM_CTRLNODE_REASON_CONTROLLER = 3,     /**< the controller refused the gait (e.g. not Markov) */
     LM_CTRLNODE_REASON_RUNNING = 4,        /**< SELECT while RUNNING */
-    LM_CTRLNODE_REASON_CYCLE = 5           /**< cycle time out of the controller's range */
+    LM_CTRLNODE_REASON_CYCLE = 5,          /**< cycle time out of the controller's range */
+    LM_CTRLNODE_REASON_SUPPORT = 6         /**< a row of the gait has fewer feet down than
+                                                lm_ctrlnode_config.min_support_legs */
 } lm_ctrlnode_config_reason;
 
 /** How to start the node. */
@@ -93,6 +95,11 @@ typedef struct {
     uint32_t transfer_timeout_us; /**< the node's one transfer timeout, us, given to the
                                        supervisor and to every controller it starts;
                                        0 = LM_TRANSFER_TIMEOUT_US (1 s) */
+    uint8_t min_support_legs; /**< the fewest feet down a row of a gait may have on this
+                                   machine (lm_gait_min_support); a gait with a row below it is
+                                   refused: 3 for a machine that walks statically (no support
+                                   polygon with fewer), 0 = no check (a machine with dynamic
+                                   balance) */
 } lm_ctrlnode_config;
 
 /** Counters, for tests, logs and the benchmark. */
@@ -116,6 +123,7 @@ typedef union {
 typedef struct {
     lm_hal_port *port;
     uint8_t legs;                          /**< k: the machine's legs, fixed at init */
+    uint8_t min_support_legs;              /**< from the config: fewest feet down in a row */
     lm_can_codec codec;
     lm_safety safety;
     lm_ctrl_kind kind;                     /**< selected controller */

@@ -55,6 +55,8 @@ extern "C" {
  * Controller node application (ctrlnode.h), block -64..-71:
  * @retval LM_E_CTRLNODE_UNKNOWN_GAIT       -64: no catalog entry with this gait id
  * @retval LM_E_CTRLNODE_UNKNOWN_CONTROLLER -65: not an lm_ctrl_kind value
+ * @retval LM_E_CTRLNODE_TOO_FEW_FEET       -66: a row of the gait has fewer feet down than the
+ *                                          machine's min_support_legs
  */
 typedef enum {
     LM_OK = 0,                     /**< success */
@@ -85,7 +87,8 @@ typedef enum {
     LM_E_ASYNC_NO_SENSOR = -51,    /**< the leg that landed before leg j is raised when j lands */
     /* Controller application (ctrlnode.h), block -64..-71 */
     LM_E_CTRLNODE_UNKNOWN_GAIT = -64,   /**< no catalog entry with this gait id */
-    LM_E_CTRLNODE_UNKNOWN_CONTROLLER = -65 /**< not an lm_ctrl_kind value */
+    LM_E_CTRLNODE_UNKNOWN_CONTROLLER = -65, /**< not an lm_ctrl_kind value */
+    LM_E_CTRLNODE_TOO_FEW_FEET = -66       /**< a row has fewer feet down than min_support_legs */
 } lm_err;
 
 /**

@@ -103,6 +103,16 @@ bool lm_gait_is_connected(const lm_gait *g);
 bool lm_gait_is_singular(const lm_gait *g);
 
 /**
+ * The fewest legs in support (state 0) in any row of the gait: the feet on the ground in its
+ * worst row.  A row with fewer than three feet down has no support polygon, so no static
+ * stability margin on any machine (McGhee & Frank 1968); a statically walking machine refuses
+ * such a gait (lm_ctrlnode_config.min_support_legs).
+ * @param row if not NULL, receives the index of the first row with that few feet down.
+ * @return the number of legs in support, 0..k; 0 for an invalid gait (and *row = 0).
+ */
+uint8_t lm_gait_min_support(const lm_gait *g, uint8_t *row);
+
+/**
  * Definition 15: every state that appears as a row has a unique predecessor.
  * @param witness if not NULL and the gait is not Markov, receives a state with two different
  *                predecessors (the first such row from the top).
