@@ -118,7 +118,9 @@ class Cell:
                 f"G {s['matching_cycles']}/{s['steady_cycles']}"
             )
         ff = self.first_fault()
-        fault = "" if ff is None else f"{ff['name']} (leg {ff['leg']}) {ff['t_s']:.2f} s"
+        fault = (
+            "" if ff is None else f"{ff['name']} (leg {ff['leg']}) {ff['t_s']:.2f} s"
+        )
         if o == "falls":
             lead = f"falls {s.get('fell_t_s', 0.0):.2f} s"
             return f"{lead}, after {fault}" if fault else lead
@@ -142,7 +144,9 @@ def machine_legs(machine: str) -> int:
     try:
         data = json.loads(path.read_text(encoding="utf-8"))
     except OSError as e:
-        raise SystemExit(f"walk_map: machine '{machine}': {path}: {e.strerror}") from None
+        raise SystemExit(
+            f"walk_map: machine '{machine}': {path}: {e.strerror}"
+        ) from None
     return len(data["legs"])
 
 
@@ -161,7 +165,9 @@ def fewest_feet(gait: dict[str, Any]) -> tuple[int, str]:
 def why(gait: dict[str, Any]) -> str:
     feet, row = fewest_feet(gait)
     if feet == 0:
-        return f"row {row}: no foot down (a run's flight phase): never statically stable"
+        return (
+            f"row {row}: no foot down (a run's flight phase): never statically stable"
+        )
     if feet < 3:
         return (
             f"row {row}: {feet} feet down, no support polygon: never statically stable"
@@ -230,9 +236,9 @@ def markdown(cells: list[Cell], machines: list[str], duration: float) -> str:
         ]
         for g in gaits:
             texts = []
-            for c in CONTROLLERS:
-                cell = by.get(f"{m}/{g['name']}/{c}")
-                texts.append("(not run)" if cell is None else cell.text())
+            for ctrl in CONTROLLERS:
+                run_ = by.get(f"{m}/{g['name']}/{ctrl}")
+                texts.append("(not run)" if run_ is None else run_.text())
             lines.append(f"| `{g['name']}` | {why(g)} | " + " | ".join(texts) + " |")
     lines += ["", END]
     return "\n".join(lines) + "\n"
@@ -352,7 +358,7 @@ def main(argv: list[str] | None = None) -> int:
     if only is not None:
         missing = only - {c.key for c in cells}
         if missing:
-            ap.error(f"--cell {sorted(missing)[0]}: no such machine/gait/controller")
+            ap.error(f"--cell {min(missing)}: no such machine/gait/controller")
     with ThreadPoolExecutor(max_workers=args.jobs) as pool:
         cells = list(pool.map(lambda c: run(c, args.duration), cells))
     bad = [c for c in cells if c.outcome == "error"]

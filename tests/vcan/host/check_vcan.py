@@ -13,6 +13,9 @@ Usage: ``check_vcan.py CHECK ARG``; exit status 0 when the check passes, 1 with 
     and once for the feet: both must be the catalog's crawl (Fig. 1's G), with
     rows in the ratio 2:1:2:1:2:1:2:1 and Fig. 1's phases (within ``TOLERANCE``),
     over at least ``MIN_CYCLES`` complete cycles.
+``hexapod OUTDIR``
+    the same for the six-legged machine walking the catalog's ``hexapod_ripple``
+    (``OUTDIR/hexapod/``): its 12 rows of one tick each, its phases.
 ``nocan HOST_SIM``
     on a kernel without AF_CAN (this one), ``HOST_SIM --can vcan0`` must exit 1
     with a message saying the kernel has no SocketCAN, in every role.
@@ -165,10 +168,11 @@ def analyze(dump: Path, source: str) -> Any:
     )
 
 
-def twelfths(result: Any) -> list[float]:
-    """Row durations in units of tau/12 (the crawl's tick: t = 2,1,2,1,2,1,2,1)."""
+def in_ticks(result: Any, tau_ticks: int) -> list[float]:
+    """Row durations in units of tau/tau_ticks, the gait's tick (the crawl: twelfths of the
+    cycle, t = 2,1,2,1,2,1,2,1)."""
     tau = float(result["tau_s"])
-    return [float(d) / (tau / 12) for d in result["durations_s"]]
+    return [float(d) / (tau / tau_ticks) for d in result["durations_s"]]
 
 
 #: The one fault allowed before START: leg nodes that ran before the controller (the plant
@@ -208,14 +212,30 @@ def check_faults(ctrl: dict[str, Any]) -> str:
     )
 
 
-def check_crawl(out: str) -> list[str]:
-    """Analyze candump's capture of the two-process crawl; return the report lines."""
-    folder = Path(out) / "crawl"
+#: Largest allowed differences from the catalog's hexapod ripple (12 rows of one tick each),
+#: per ``--source`` (row duration in ticks, phase).  "command" is exact as for the crawl;
+#: "contact": every foot is off the ground for its commanded transfer plus the knee's raise
+#: and lower, which lengthens the rows a landing ends and shortens the ones it begins;
+#: measured natively (tests/python/test_analyze_host_sim.py's ripple) within 0.3 ticks.
+RIPPLE_TOLERANCE = {"command": (0.01, 0.005), "contact": (0.4, 0.03)}
+
+
+def check_walk(
+    out: str,
+    name: str,
+    gait: str,
+    tolerances: dict[str, tuple[float, float]],
+    label: str,
+) -> list[str]:
+    """Analyze candump's capture of a two-process walk (scenario ``name``, catalog gait
+    ``gait``, called ``label`` in messages); return the report lines."""
+    folder = Path(out) / name
     dump = only_file(folder, "candump-*.log", "candump -l file")
     want = run_json(
-        locomata("theory", "catalog", "crawl", "--json"), "locomata theory catalog"
+        locomata("theory", "catalog", gait, "--json"), "locomata theory catalog"
     )
     ticks = [int(t) for t in want["durations"]]
+    tau_ticks = int(want["tau"])
     ctrl = json.loads((folder / "controller.json").read_text())
     plant = json.loads((folder / "plant.json").read_text())
     start_faults = check_faults(ctrl)
@@ -223,50 +243,73 @@ def check_crawl(out: str) -> list[str]:
         raise CheckError(
             f"the simulated machine fell (plant.json fell = {plant.get('fell')})"
         )
+    legs = plant.get("legs")
+    if legs != want["legs"]:
+        raise CheckError(f"plant.json: {legs} legs, {gait} has {want['legs']}")
     lines = [
-        f"crawl: host_sim --role controller: {ctrl['frames']} frames, no fault while walking"
+        f"{name}: host_sim --role controller: {ctrl['frames']} frames, no fault while walking"
         + (f" ({start_faults})" if start_faults else "")
-        + f"; --role plant: walked {plant['distance_m']:.3f} m, did not fall",
+        + f"; --role plant ({plant.get('machine')}, {legs} legs): walked "
+        + f"{plant['distance_m']:.3f} m, did not fall",
     ]
-    for source, (tolerance, phase_tolerance) in TOLERANCE.items():
+    for source, (tolerance, phase_tolerance) in tolerances.items():
         got = analyze(dump, source)
         where = f"{dump.name} (--source {source})"
         if got.get("matrix") != want["matrix"]:
             raise CheckError(
-                f"{where}: G = {got.get('matrix')}, not Fig. 1's crawl {want['matrix']}"
+                f"{where}: G = {got.get('matrix')}, not {label} {want['matrix']}"
             )
         names = (got.get("nearest") or {}).get("same_matrix_names") or [got.get("name")]
-        if "crawl" not in names:
+        if gait not in names:
             raise CheckError(
-                f"{where}: the catalog names for this G are {names}, not 'crawl'"
+                f"{where}: the catalog names for this G are {names}, not '{gait}'"
             )
         if not isinstance(got.get("cycles"), int) or got["cycles"] < MIN_CYCLES:
             raise CheckError(
                 f"{where}: {got.get('cycles')} complete cycles, need {MIN_CYCLES}"
             )
-        units = twelfths(got)
+        units = in_ticks(got, tau_ticks)
         for i, (u, t) in enumerate(zip(units, ticks, strict=True)):
             if abs(u - t) > tolerance:
                 raise CheckError(
-                    f"{where}: row {i + 1} ({want['matrix'][i]}) lasts {u:.2f} twelfths of the "
-                    f"cycle, Fig. 1 says {t} (tolerance {tolerance}); all: "
-                    + ":".join(f"{x:.2f}" for x in units)
+                    f"{where}: row {i + 1} ({want['matrix'][i]}) lasts {u:.2f} ticks "
+                    f"(1/{tau_ticks} of the cycle), {label} says {t} (tolerance "
+                    f"{tolerance}); all: " + ":".join(f"{x:.2f}" for x in units)
                 )
         phases = [float(p) for p in got["phi"]]
-        fig1 = [float(Fraction(p)) for p in want["phi"]]
-        if max(abs(a - b) for a, b in zip(phases, fig1, strict=True)) > phase_tolerance:
+        exact = [float(Fraction(p)) for p in want["phi"]]
+        if (
+            max(abs(a - b) for a, b in zip(phases, exact, strict=True))
+            > phase_tolerance
+        ):
             raise CheckError(
-                f"{where}: phases {phases}, Fig. 1 says {fig1} (+-{phase_tolerance})"
+                f"{where}: phases {phases}, {label} says {exact} (+-{phase_tolerance})"
             )
         lines.append(
-            f"crawl --source {source}: G = {','.join(got['matrix'])} ({', '.join(names)}), "
+            f"{name} --source {source}: G = {','.join(got['matrix'])} ({', '.join(names)}), "
             + f"{got['cycles']} complete cycle(s), tau = {float(got['tau_s']):.3f} s, rows "
             + ":".join(f"{x:.2f}" for x in units)
-            + f" twelfths (Fig. 1 2:1:2:1:2:1:2:1, +-{tolerance}), phases "
+            + f" ticks of tau/{tau_ticks} ({label} "
+            + ":".join(str(t) for t in ticks)
+            + f", +-{tolerance}), phases "
             + ", ".join(f"{p:.3f}" for p in phases)
-            + f" (Fig. 1 0.5, 0.75, 0.25, +-{phase_tolerance})"
+            + f" ({label} "
+            + ", ".join(f"{p:.3f}" for p in exact)
+            + f", +-{phase_tolerance})"
         )
     return lines
+
+
+def check_crawl(out: str) -> list[str]:
+    """The two-process crawl on the quadruped: Fig. 1's G, rows 2:1:2:1:2:1:2:1, its phases."""
+    return check_walk(out, "crawl", "crawl", TOLERANCE, "Fig. 1's crawl")
+
+
+def check_hexapod(out: str) -> list[str]:
+    """The two-process hexapod ripple: the catalog's hexapod_ripple, 12 rows of one tick."""
+    return check_walk(
+        out, "hexapod", "hexapod_ripple", RIPPLE_TOLERANCE, "the catalog's ripple"
+    )
 
 
 def kernel_has_can() -> bool:
@@ -312,7 +355,12 @@ def check_nocan(host_sim: str) -> list[str]:
     return lines
 
 
-CHECKS = {"pycan": check_pycan, "crawl": check_crawl, "nocan": check_nocan}
+CHECKS = {
+    "pycan": check_pycan,
+    "crawl": check_crawl,
+    "hexapod": check_hexapod,
+    "nocan": check_nocan,
+}
 
 
 def main(argv: list[str]) -> int:
