@@ -68,7 +68,7 @@ VENV_STAMP := $(VENV)/.locomata-installed
 # (each one of TEST_SUITES below); the host simulator; benchmarks; cleaning.
 .PHONY: all help test tools deps apt venv unity catalog doc-examples \
         firmware firmware-cross unit unit-m0 firmware-m0 pytest scanner-asan lint e2e test-vcan \
-        sim sim-deps bench bench-firmware bench-analyze bench-sim fault-sweep fuzz fuzz-short \
+        sim sim-deps bench bench-firmware bench-analyze bench-sim fault-sweep walk-map fuzz fuzz-short \
         fuzz-build fuzz-deps clean distclean
 
 all: firmware unit ## the firmware's host build and the Unity tests (the default)
@@ -462,6 +462,13 @@ bench-sim: sim ## host_sim real-time factor and step accuracy
 fault-sweep: sim venv ## host_sim --inject over every single fault on the crawl: build/fault-sweep.md, .json
 	$(VENV)/bin/python bench/fault_sweep.py --markdown $(BUILD)/fault-sweep.md \
 	    --json $(BUILD)/fault-sweep.json
+
+# walk-map: a study, not a test (suite pytest checks a few of its cells against the doc):
+# bench/walk_map.py runs every machine x catalog gait x controller and rewrites the map of what
+# walks in docs/simulator.md ("What walks"), with build/walk-map.md and .json.  About 2 minutes.
+walk-map: sim venv ## every machine x catalog gait x controller: docs/simulator.md "What walks"
+	$(VENV)/bin/python bench/walk_map.py --markdown $(BUILD)/walk-map.md \
+	    --json $(BUILD)/walk-map.json --doc docs/simulator.md
 
 # ---------------------------------------------------------------------------
 # The one test command: every suite runs even if an earlier one fails, then a
