@@ -68,6 +68,21 @@ static const lm_gait_catalog_entry catalog[] = {
     /* 20: 0000 0001 0000 0100 0000 0010 0000 1000 */
     {"rs_walk_lateral_43", "Hildebrand 1965/1966 [3, 4] via McGhee 1968 (16 regular symmetric connected quadruped gaits); computed by locomata.theory.hildebrand",
      {4u, 8u, {0x00u, 0x08u, 0x00u, 0x02u, 0x00u, 0x04u, 0x00u, 0x01u}, {1u, 1u, 1u, 1u, 1u, 1u, 1u, 1u}}},
+    /* 21: 000000 000001 000000 000100 000000 010000 000000 000010 000000 001000 000000 100000 */
+    {"hexapod_wave", "Wilson 1966, Insect walking (Annu. Rev. Entomol. 11, 103-122): a gait of his model of insect walking (on each side a back-to-front wave of transfers, the two legs of a segment half a cycle apart), a slow one: one leg in transfer at a time; canonical {G, t} computed from the gait formula by Theorem 3 of McGhee 1968 with the smallest whole tau",
+     {6u, 12u, {0x00u, 0x20u, 0x00u, 0x08u, 0x00u, 0x02u, 0x00u, 0x10u, 0x00u, 0x04u, 0x00u, 0x01u}, {1u, 1u, 1u, 1u, 1u, 1u, 1u, 1u, 1u, 1u, 1u, 1u}}},
+    /* 22: 000001 000100 010000 000010 001000 100000 */
+    {"hexapod_wave_singular", "Bessonov & Umnov 1973, The analysis of gaits in six-legged vehicles according to their static stability (Proc. Symp. on Theory and Practice of Robots and Manipulators, Udine): wave gaits are the optimally stable periodic hexapod gaits; this is the wave gait of beta = 5/6 (each leg lands as the one in front of it lifts: phi_L2 = beta, phi_L3 = 2 beta mod 1), as in Song & Waldron 1987 (Int. J. Robotics Research 6(2)); also Wilson 1966, Insect walking (Annu. Rev. Entomol. 11, 103-122): a gait of his model of insect walking (on each side a back-to-front wave of transfers, the two legs of a segment half a cycle apart); canonical {G, t} computed from the gait formula by Theorem 3 of McGhee 1968 with the smallest whole tau",
+     {6u, 6u, {0x20u, 0x08u, 0x02u, 0x10u, 0x04u, 0x01u}, {1u, 1u, 1u, 1u, 1u, 1u}}},
+    /* 23: 000100 000110 000010 010010 010000 011000 001000 001001 000001 100001 100000 100100 */
+    {"hexapod_ripple", "Wilson 1966, Insect walking (Annu. Rev. Entomol. 11, 103-122): a gait of his model of insect walking (on each side a back-to-front wave of transfers, the two legs of a segment half a cycle apart); 'ripple' is the hexapod-robot literature's name for this pattern; canonical {G, t} computed from the gait formula by Theorem 3 of McGhee 1968 with the smallest whole tau",
+     {6u, 12u, {0x08u, 0x18u, 0x10u, 0x12u, 0x02u, 0x06u, 0x04u, 0x24u, 0x20u, 0x21u, 0x01u, 0x09u}, {1u, 1u, 1u, 1u, 1u, 1u, 1u, 1u, 1u, 1u, 1u, 1u}}},
+    /* 24: 000110 011000 100001 */
+    {"hexapod_tetrapod", "McGhee 1968 definitions (Theorem 3: formula -> canonical {G, t}, smallest whole tau); the tetrapod pattern of hexapod robots, legs raised in pairs with four feet always down, close to the tetrapod-like coordination of slowly walking insects (e.g. Drosophila: Szczecinski et al. 2018, J. Exp. Biol. 221, jeb189142). Not a gait of Wilson's 1966 model: the legs of a segment are a third of a cycle apart, not half",
+     {6u, 3u, {0x18u, 0x06u, 0x21u}, {1u, 1u, 1u}}},
+    /* 25: 011001 100110 */
+    {"hexapod_tripod", "Wilson 1966, Insect walking (Annu. Rev. Entomol. 11, 103-122): a gait of his model of insect walking (on each side a back-to-front wave of transfers, the two legs of a segment half a cycle apart), its fastest: the alternating tripod of fast-walking insects; canonical {G, t} computed from the gait formula by Theorem 3 of McGhee 1968 with the smallest whole tau",
+     {6u, 2u, {0x26u, 0x19u}, {1u, 1u}}},
 };
 
 uint8_t lm_gait_catalog_count(void)

@@ -245,9 +245,67 @@ def test_catalog_lists_the_first_five_in_firmware_order(
     d = run_json(capsys, "catalog")
     names = [g["name"] for g in d["gaits"]]
     assert names[:5] == ["crawl", "trot", "slow_trot", "walk", "pace"]
-    assert len(names) == 21
+    assert len(names) == 26  # 21 quadruped gaits, then the five hexapod gaits
     status, out, _ = run(capsys, "catalog")
     assert status == 0 and "crawl" in out
+
+
+def test_catalog_table_shows_legs_and_legs_filters(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    status, out, _ = run(capsys, "catalog")
+    header, *rows = out.splitlines()
+    col = header.split().index("legs")
+    legs = {r.split()[1]: int(r.split()[col]) for r in rows}
+    assert legs["crawl"] == 4 and legs["hexapod_ripple"] == 6 and len(legs) == 26
+    d = run_json(capsys, "catalog", "--legs", "6")
+    assert [g["id"] for g in d["gaits"]] == [21, 22, 23, 24, 25]
+    assert {g["legs"] for g in d["gaits"]} == {6}
+    d = run_json(capsys, "catalog", "--legs", "4")
+    assert [g["id"] for g in d["gaits"]] == list(range(21))
+    status, out, _ = run(capsys, "catalog", "--legs", "6")
+    assert status == 0 and "hexapod_tripod" in out and "crawl" not in out
+    assert run_json(capsys, "catalog", "--legs", "5") == {"gaits": []}
+    status, out, _ = run(capsys, "catalog", "--legs", "5")
+    assert status == 0 and out == "no catalog gait has 5 legs\n"
+
+
+@pytest.mark.parametrize(
+    ("argv", "message"),
+    [
+        (["--legs", "9"], "--legs 9: give 1..8 legs"),
+        (["--legs", "0"], "--legs 0: give 1..8 legs"),
+        (["walk", "--legs", "4"], "--legs filters the list"),
+        (["--regenerate", "--legs", "4"], "--legs filters the list"),
+    ],
+)
+def test_catalog_legs_errors_exit_2(
+    capsys: pytest.CaptureFixture[str], argv: list[str], message: str
+) -> None:
+    status, _, err = run(capsys, "catalog", *argv)
+    assert status == 2 and message in err
+
+
+def test_hexapod_catalog_entries_are_what_convert_gives_for_their_formulas(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    # The catalog's canonical matrices and smallest whole durations are exactly
+    # `locomata theory convert --beta ... --phi ...` (without --tau) of their formulas.
+    for g in run_json(capsys, "catalog", "--legs", "6")["gaits"]:
+        c = run_json(
+            capsys,
+            "convert",
+            "--beta",
+            ",".join(g["beta"]),
+            "--phi",
+            ",".join(g["phi"]),
+        )
+        assert (c["matrix"], c["durations"], c["tau"]) == (
+            g["matrix"],
+            g["durations"],
+            g["tau"],
+        )
+        assert c["smallest_whole_tau"] == g["tau"]
 
 
 def test_catalog_single_entry(capsys: pytest.CaptureFixture[str]) -> None:

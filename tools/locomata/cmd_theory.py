@@ -360,18 +360,29 @@ def _hildebrand(args: argparse.Namespace) -> int:
 
 
 def _catalog(args: argparse.Namespace) -> int:
-    entries = cat.load_catalog()
-    data = {"gaits": [e.to_json() for e in entries]}
+    if args.legs is not None and not 1 <= args.legs <= 8:
+        raise UsageError(f"--legs {args.legs}: give 1..8 legs")
+    if args.legs is not None and (args.name is not None or args.regenerate):
+        raise UsageError("--legs filters the list: not with NAME or --regenerate")
+    entries = [e for e in cat.load_catalog() if args.legs in (None, e.realization.legs)]
+    data: dict[str, Any] = {"gaits": [e.to_json() for e in entries]}
 
     def table() -> str:
+        if not entries:
+            return f"no catalog gait has {args.legs} legs\n"
         width = max(len(e.name) for e in entries)
-        lines = [f"{'id':>2}  {'name':<{width}}  {'beta':<22} {'phi':<18} tau  conn markov  G / t"]
+        bw = max(len(_fr(e.formula.beta)) for e in entries)
+        pw = max(len(_fr(e.formula.phi)) for e in entries)
+        lines = [
+            f"{'id':>2}  {'name':<{width}}  legs  {'beta':<{bw}}  {'phi':<{pw}}  tau  "
+            "conn markov  G / t"
+        ]
         for e in entries:
             f = e.formula
             lines.append(
-                f"{e.id:>2}  {e.name:<{width}}  {_fr(f.beta):<22} {_fr(f.phi):<18} "
-                f"{frac_str(e.realization.tau):>3}  {_yn(is_connected(e.matrix)):<4} "
-                f"{_yn(markov(e.matrix).markov):<6}  "
+                f"{e.id:>2}  {e.name:<{width}}  {e.realization.legs:>4}  {_fr(f.beta):<{bw}}  "
+                f"{_fr(f.phi):<{pw}}  {frac_str(e.realization.tau):>3}  "
+                f"{_yn(is_connected(e.matrix)):<4} {_yn(markov(e.matrix).markov):<6}  "
                 f"{','.join(e.matrix.strings())} / {_fr(e.realization.durations)}"
             )
         return "\n".join(lines) + "\n"
@@ -482,9 +493,17 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
         "catalog",
         help="list the named gaits (order = firmware gait id)",
         description="The catalog of named gaits (tools/locomata/data/catalog.json), in "
-        "firmware gait-id order.",
+        "firmware gait-id order: ids 0..20 quadruped (legs 1 LF, 2 RF, 3 LH, 4 RH), 21..25 "
+        "hexapod (legs 1 L1, 2 R1, 3 L2, 4 R2, 5 L3, 6 R3). The table shows each gait's legs.",
     )
     g.add_argument("name", nargs="?", help="show only the gait with this name")
+    g.add_argument(
+        "--legs",
+        metavar="K",
+        type=int,
+        help="list only the gaits with K legs (4: quadruped, 6: hexapod); an empty list when "
+        "there is none",
+    )
     g.add_argument(
         "--regenerate",
         action="store_true",

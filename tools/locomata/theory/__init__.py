@@ -1,6 +1,7 @@
 """McGhee's gait theory (1968), exact with :class:`fractions.Fraction`.
 
-Conventions (docs/theory.md): legs 1..k (quadruped: 1 LF, 2 RF, 3 LH, 4 RH); a leg's state
+Conventions (docs/theory.md): legs 1..k, front to back, odd = left
+(quadruped: 1 LF, 2 RF, 3 LH, 4 RH; hexapod: 1 L1, 2 R1, 3 L2, 4 R2, 5 L3, 6 R3); a leg's state
 is 0 in support, 1 in transfer; rows are '0'/'1' strings with leg 1 leftmost (bitmask: leg i
 = bit i-1); phases are measured from leg 1's 1-to-0 transition; a formula is
 beta_1..beta_k, phi_2..phi_k (equation 4).
