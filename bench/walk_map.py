@@ -106,7 +106,7 @@ class Cell:
         s = self.summary
         o = self.outcome
         if o == "refused":
-            return f"refused: {refusal_reason(self.message)}"
+            return f"refused: {refusal_short(self.message)}"
         if o == "error":
             return f"error: exit {self.returncode}: {self.message}"
         margin = s.get("min_stability_margin_m")
@@ -137,6 +137,25 @@ def refusal_reason(message: str) -> str:
     """host_sim's one-line refusal without its program prefix."""
     line = message.strip().splitlines()[-1] if message.strip() else "(no message)"
     return re.sub(r"^host_sim:\s*", "", line)
+
+
+#: host_sim's refusals, by the words that say why (sim_gaits.c), and their short form
+REFUSALS = (
+    (re.compile(r"has (\d+) feet down"), "{0} feet down in a row"),
+    (re.compile(r"is not Markov"), "not Markov"),
+    (re.compile(r"is not connected"), "not connected"),
+    (re.compile(r"no sensor position"), "no sensor position"),
+)
+
+
+def refusal_short(message: str) -> str:
+    """The reason of a refusal in a few words, for the table ("not Markov", ...)."""
+    reason = refusal_reason(message)
+    for pattern, short in REFUSALS:
+        m = pattern.search(reason)
+        if m:
+            return short.format(*m.groups())
+    return reason
 
 
 def machine_legs(machine: str) -> int:
@@ -240,6 +259,15 @@ def markdown(cells: list[Cell], machines: list[str], duration: float) -> str:
                 run_ = by.get(f"{m}/{g['name']}/{ctrl}")
                 texts.append("(not run)" if run_ is None else run_.text())
             lines.append(f"| `{g['name']}` | {why(g)} | " + " | ".join(texts) + " |")
+        said: dict[str, list[str]] = {}
+        for c in cells:
+            if c.machine == m and c.outcome == "refused":
+                reason = refusal_reason(c.message)
+                if "feet down" not in reason:  # the static support column says it
+                    said.setdefault(reason, []).append(c.controller)
+        if said:
+            lines += ["", "The controllers' refusals, in host_sim's words:", ""]
+            lines += [f"- {', '.join(cs)}: {r}" for r, cs in said.items()]
     lines += ["", END]
     return "\n".join(lines) + "\n"
 

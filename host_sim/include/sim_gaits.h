@@ -52,6 +52,16 @@ int sim_gaits_refusal(const lm_gait *g, lm_ctrl_kind kind, uint32_t cycle_us, ch
                       size_t why_size);
 
 /**
+ * Can the machine stand on every row of gait g?  A row with fewer feet down than the machine's
+ * min_support_legs (lm_gait_min_support) is refused by its controller node at init and SELECT.
+ * @param why receives "row 0 0110 has 2 feet down; the machine 'quadruped' walks statically
+ *            and stands on at least 3 (...)" when not
+ * @return 0 if it can, -1 if not
+ */
+int sim_gaits_support_refusal(const lm_gait *g, const sim_machine *mach, char *why,
+                              size_t why_size);
+
+/**
  * Refuse before the walk: if controller `kind` would refuse the chosen gait, a usage error
  * naming the controller, the gait and the reason (sim_gaits_refusal) exits 2.
  */

@@ -51,7 +51,8 @@ int sim_nodes_boot_legs(sim_nodes *n, uint32_t now_us);
  * the cycle time over CAN, as on the machine.
  * @return 0, or -1 (message printed)
  */
-int sim_nodes_boot_ctrl(sim_nodes *n, uint32_t now_us, uint8_t gait_id, const lm_gait *custom);
+int sim_nodes_boot_ctrl(sim_nodes *n, uint32_t now_us, uint8_t gait_id, const lm_gait *custom,
+                        uint8_t min_support_legs);
 
 /**
  * Step every leg node at now_us: sensors from the model (with any stuck signal replaced by

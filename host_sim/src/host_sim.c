@@ -450,7 +450,8 @@ static int run(sim_run *R)
     }
     if (R->have_ctrl) {
         if (sim_nodes_boot_ctrl(&R->nodes, 0, (uint8_t)R->gait.id,
-                                R->gait.custom ? &R->gait.gait : NULL) != 0) {
+                                R->gait.custom ? &R->gait.gait : NULL,
+                                (uint8_t)R->machine.min_support_legs) != 0) {
             return 1;
         }
         sim_operator_init(&R->op, R->op_port, (uint8_t)R->gait.id, o->controller,

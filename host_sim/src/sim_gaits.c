@@ -123,6 +123,23 @@ int sim_gaits_refusal(const lm_gait *g, lm_ctrl_kind kind, uint32_t cycle_us, ch
     return -1;
 }
 
+int sim_gaits_support_refusal(const lm_gait *g, const sim_machine *mach, char *why,
+                              size_t why_size)
+{
+    uint8_t row = 0;
+    unsigned feet = lm_gait_min_support(g, &row);
+    if (feet >= (unsigned)mach->min_support_legs) {
+        return 0;
+    }
+    char s[LM_GAIT_MAX_LEGS + 1];
+    sim_row_string(g->row[row], g->legs, s);
+    snprintf(why, why_size,
+             "row %u %s has %u feet down; the machine '%s' walks statically and stands on "
+             "at least %u (its min_support_legs: no support polygon with fewer)",
+             (unsigned)row, s, feet, mach->name, (unsigned)mach->min_support_legs);
+    return -1;
+}
+
 void sim_gaits_choose(const char *name, const char *file, const sim_machine *mach,
                       const char *machine_arg, double cycle_s, sim_gait_choice *out)
 {
@@ -182,6 +199,10 @@ void sim_gaits_choose(const char *name, const char *file, const sim_machine *mac
         sim_fail(2, "gait '%s' has %u legs; the machine '%s' has %d (%s)", out->label,
                  (unsigned)out->gait.legs, mach->name, legs, list);
     }
+    char why[512];
+    if (sim_gaits_support_refusal(&out->gait, mach, why, sizeof why) != 0) {
+        sim_fail(2, "gait '%s' refused: %s (%s)", out->label, why, list);
+    }
 }
 
 void sim_gaits_check_controller(const sim_gait_choice *g, lm_ctrl_kind kind, double cycle_s)
@@ -218,10 +239,17 @@ void sim_gaits_list(bool json, const sim_machine *mach, double cycle_s)
             cs = cJSON_CreateArray();
             refused = cJSON_CreateObject();
         }
+        char support[512];
+        bool stands = sim_gaits_support_refusal(&e->gait, mach, support, sizeof support) == 0;
         for (unsigned k = 0; k < (unsigned)LM_CTRL_KIND_COUNT; k++) {
             char why[512];
             const char *cn = sim_ctrl_name((lm_ctrl_kind)k);
-            if (sim_gaits_refusal(&e->gait, (lm_ctrl_kind)k, cycle_us, why, sizeof why) == 0) {
+            if (!stands) {
+                snprintf(why, sizeof why, "%s", support);
+                if (json) {
+                    cJSON_AddStringToObject(refused, cn, why);
+                }
+            } else if (sim_gaits_refusal(&e->gait, (lm_ctrl_kind)k, cycle_us, why, sizeof why) == 0) {
                 if (json) {
                     cJSON_AddItemToArray(cs, cJSON_CreateString(cn));
                 } else {
@@ -231,6 +259,10 @@ void sim_gaits_list(bool json, const sim_machine *mach, double cycle_s)
             } else if (json) {
                 cJSON_AddStringToObject(refused, cn, why);
             }
+        }
+        if (!stands && !json) {
+            snprintf(ctrls, sizeof ctrls, "none: %u feet down in a row",
+                     (unsigned)lm_gait_min_support(&e->gait, NULL));
         }
         for (unsigned r = 0; r < e->gait.rows; r++) {
             char s[LM_GAIT_MAX_LEGS + 1];

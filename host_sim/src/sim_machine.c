@@ -121,6 +121,7 @@ static const field fields[] = {
     F("knee", "decel_radps2", knee_decel_rad_s2, POS),
     F("knee", "torque_nm", knee_torque_nm, POS),
     F(NULL, "hold_gain_per_s", hold_gain_per_s, POS),
+    F(NULL, "min_support_legs", min_support_legs, NONNEG),
 };
 #undef F
 #define NFIELDS (sizeof fields / sizeof fields[0])
@@ -310,6 +311,11 @@ int sim_machine_parse(const char *path, const char *text, sim_machine *m, char *
                        (double *)(void *)((char *)m + f->offset)) != 0) {
             goto out;
         }
+    }
+    if (m->min_support_legs != floor(m->min_support_legs) || m->min_support_legs > m->legs) {
+        sim_jsonfile_fail(&c, "field 'min_support_legs': %g must be a whole number of legs, 0..%d",
+                          m->min_support_legs, m->legs);
+        goto out;
     }
     rc = check_relations(&c, m);
 out:

@@ -39,7 +39,8 @@ int sim_nodes_boot_legs(sim_nodes *n, uint32_t now_us)
     return 0;
 }
 
-int sim_nodes_boot_ctrl(sim_nodes *n, uint32_t now_us, uint8_t gait_id, const lm_gait *custom)
+int sim_nodes_boot_ctrl(sim_nodes *n, uint32_t now_us, uint8_t gait_id, const lm_gait *custom,
+                        uint8_t min_support_legs)
 {
     lm_ctrlnode_config cfg;
     memset(&cfg, 0, sizeof cfg);
@@ -47,6 +48,7 @@ int sim_nodes_boot_ctrl(sim_nodes *n, uint32_t now_us, uint8_t gait_id, const lm
     cfg.controller = LM_CTRL_SYNC;
     cfg.gait_id = custom != NULL ? 0 : gait_id;
     cfg.cycle_time_ms = 0;
+    cfg.min_support_legs = min_support_legs;
     lm_err e = custom != NULL ? lm_ctrlnode_init_gait(&n->ctrl, &cfg, custom, now_us)
                               : lm_ctrlnode_init(&n->ctrl, &cfg, now_us);
     if (e != LM_OK) {

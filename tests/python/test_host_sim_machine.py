@@ -34,8 +34,8 @@ UNITS = (
     "_ns_per_m",
     "_per_s",
 )
-#: dimensionless numbers: no suffix but their symbol
-DIMENSIONLESS = {"foot.friction_mu"}
+#: dimensionless numbers: no suffix but their symbol (a count of legs: its noun)
+DIMENSIONLESS = {"foot.friction_mu", "min_support_legs"}
 
 
 def run(*args: str) -> subprocess.CompletedProcess[str]:
@@ -197,6 +197,12 @@ def _without(data: dict[str, Any], group: str, key: str) -> dict[str, Any]:
     return d
 
 
+def _without_top(data: dict[str, Any], key: str) -> dict[str, Any]:
+    d = copy.deepcopy(data)
+    del d[key]
+    return d
+
+
 def _with(
     data: dict[str, Any], group: str | None, key: str, value: object
 ) -> dict[str, Any]:
@@ -239,6 +245,21 @@ BAD: list[tuple[str, Any, str]] = [
         "field 'legs[0].hip_y_m': missing",
     ),
     ("group", lambda q: _with(q, None, "cam", 3), "field 'cam': expected an object"),
+    (
+        "support fraction",
+        lambda q: _with(q, None, "min_support_legs", 2.5),
+        "field 'min_support_legs': 2.5 must be a whole number of legs, 0..4",
+    ),
+    (
+        "support over legs",
+        lambda q: _with(q, None, "min_support_legs", 5),
+        "field 'min_support_legs': 5 must be a whole number of legs, 0..4",
+    ),
+    (
+        "support missing",
+        lambda q: _without_top(q, "min_support_legs"),
+        "field 'min_support_legs': missing",
+    ),
 ]
 
 
@@ -295,3 +316,39 @@ def test_a_machine_error_under_json_is_a_json_error_object(tmp_path: Path) -> No
     err = json.loads(proc.stdout)
     assert err["error"] == f"--machine {p}: field 'knee.torque_nm': missing"
     assert err["error"] in proc.stderr
+
+
+def test_min_support_legs_is_what_the_machine_stands_on(tmp_path: Path) -> None:
+    # 3 (both machines): the trot's rows have two feet down: refused before the walk, naming
+    # the row; the crawl's worst row has three: it walks
+    proc = run("--gait", "trot", "--duration", "1")
+    assert proc.returncode == 2
+    assert (
+        "gait 'trot' refused: row 0 0110 has 2 feet down; the machine 'quadruped' walks "
+        "statically and stands on at least 3"
+    ) in proc.stderr
+    listed = json.loads(run("--list-gaits", "--json").stdout)
+    by_name = {g["name"]: g for g in listed}
+    assert by_name["crawl"]["controllers"] == ["sync", "async", "async_robust"]
+    assert by_name["trot"]["controllers"] == []
+    assert "2 feet down" in by_name["trot"]["refused"]["sync"]
+    # 4 refuses the crawl too (one leg up at a time leaves three)
+    data = quadruped()
+    data["min_support_legs"] = 4
+    proc = run("--duration", "1", "--machine", str(write(tmp_path, data, "four.json")))
+    assert proc.returncode == 2 and "row 1 0001 has 3 feet down" in proc.stderr
+    # 0 checks nothing: the controller node takes the trot (and the machine, which has no
+    # dynamic balance, falls: what min_support_legs = 3 is there to prevent)
+    data["min_support_legs"] = 0
+    s = json.loads(
+        run(
+            "--gait",
+            "trot",
+            "--duration",
+            "4",
+            "--json",
+            "--machine",
+            str(write(tmp_path, data, "zero.json")),
+        ).stdout
+    )
+    assert s["gait"] == "trot" and s["fell"] is True

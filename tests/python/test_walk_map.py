@@ -78,9 +78,15 @@ def test_faults_falls_and_refusals_are_named() -> None:
     c = cell(walking(fell=True, fell_t_s=1.02, faults=[fault]))
     assert c.outcome == "falls"
     assert c.text() == "falls 1.02 s, after contact (leg 3) 1.57 s"
-    c = cell({}, 2, "host_sim: gait 'trot': row 0110 has 2 feet down\n")
+    c = cell({}, 2, "host_sim: gait 'trot' refused: row 0 0110 has 2 feet down; ...\n")
     assert c.outcome == "refused"
-    assert c.text() == "refused: gait 'trot': row 0110 has 2 feet down"
+    assert c.text() == "refused: 2 feet down in a row"
+    c = cell(
+        {},
+        2,
+        "host_sim: --controller combinational refuses gait 'crawl': it is not Markov",
+    )
+    assert c.text() == "refused: not Markov"
     assert cell({}, 1, "boom").outcome == "error"
 
 
