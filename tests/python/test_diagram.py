@@ -39,6 +39,8 @@ def test_the_crawl_diagram_is_written_with_its_point_on_the_square(
     assert info["cycles_drawn"] == 3
     assert info["name"] == "crawl"
     assert info["matrix"] == list(gaitgen.CRAWL)
+    # A quadruped keeps leg 1 at the top (--leg-order auto = numbers for four legs).
+    assert info["legs_top_to_bottom"] == ["LF", "RF", "LH", "RH"]
     # Fig. 1: beta = 11/12, phi_3 = 3/4, within the table's 2 ms jitter.
     assert info["point"] == pytest.approx([11 / 12, 0.75], abs=0.005)
     assert info["to_s"] - info["from_s"] == pytest.approx(3 * 1.2, abs=0.02)

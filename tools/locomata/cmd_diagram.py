@@ -28,8 +28,18 @@ def cmd_diagram(args: argparse.Namespace) -> int:
     if a.primary is None:
         return _failed(args, f"{inp.path}: no complete gait cycle to draw")
     try:
+        diagram.leg_order(a.legs, args.leg_order)
+    except ValueError as exc:  # --leg-order sides with an odd number of legs
+        raise UsageError(f"{inp.path}: {exc}", file=args.file) from None
+    try:
         info = diagram.draw(
-            a, args.output, cycles=args.cycles, title=inp.path, source=inp.source, dpi=args.dpi
+            a,
+            args.output,
+            cycles=args.cycles,
+            title=inp.path,
+            source=inp.source,
+            dpi=args.dpi,
+            order=args.leg_order,
         )
     except OSError as exc:
         raise UsageError(f"cannot write {args.output!r}: {exc.strerror}", file=args.file) from None
@@ -69,5 +79,13 @@ def register(sub: Any) -> None:
     )
     pictures.add_picture_args(p, default_dpi=pictures.DIAGRAM_DPI)
     p.add_argument("--cycles", type=int, default=4, help="cycles to draw (default 4)")
+    p.add_argument(
+        "--leg-order",
+        choices=("auto", "numbers", "sides"),
+        default="auto",
+        help="legs top to bottom: numbers = leg 1 at the top, 1..k (LF RF LH RH); sides = "
+        "left legs front to back, then right legs (L1 L2 L3 R1 R2 R3), as insect gait "
+        "diagrams are drawn; auto (default) = sides for 6 and 8 legs, numbers otherwise",
+    )
     p.add_argument("--json", action="store_true", help="print what was drawn as JSON")
     p.set_defaults(func=cmd_diagram)

@@ -1,7 +1,11 @@
 """Hildebrand's gait diagram of a reconstructed gait, and its point on the (beta, phi) square.
 
 Left: one horizontal bar per leg for every support phase (state 0, the foot on the ground),
-leg 1 at the top, over a few consecutive cycles of the reported gait; the bottom axis is time
+over a few consecutive cycles of the reported gait, the legs top to bottom in the order
+:func:`leg_order` gives (quadrupeds and other k: leg 1 at the top, LF RF LH RH, the gait
+matrix's column order; six and eight legs: grouped by side as insect gait diagrams are, left
+side front to back then right side front to back, L1 L2 L3 R1 R2 R3, so that each side's
+back-to-front wave reads as a staircase); the bottom axis is time
 in seconds (from the log's first frame), the top axis the same time in cycles (fractions of
 the mean cycle time tau, 0 at the first leg-1 landing drawn).  Dashed lines mark the cycle
 boundaries (leg 1 landings, Definition 8's reference).  The bars are the state functions as
@@ -20,10 +24,40 @@ from locomata import pictures, reconstruct, theory
 from locomata.theory.plot import draw_hildebrand
 
 QUADRUPED_NAMES = {1: "LF", 2: "RF", 3: "LH", 4: "RH"}
+#: ``diagram --leg-order`` choices: auto (sides for 6 and 8 legs, numbers otherwise).
+LEG_ORDERS = ("auto", "numbers", "sides")
 #: Picture suffixes :func:`draw` writes (:mod:`locomata.pictures`).
 FORMATS = tuple(pictures.FORMATS)
 #: Default resolution of a .png diagram (``diagram --dpi``).
 DEFAULT_DPI = pictures.DIAGRAM_DPI
+
+
+def leg_name(leg: int, legs: int) -> str:
+    """The leg's name: LF RF LH RH on a quadruped, L<n>/R<n> (pair n from the front, odd =
+    left) on six or eight legs, the number otherwise."""
+    if legs == 4:
+        return QUADRUPED_NAMES[leg]
+    if legs in (6, 8):
+        return f"{'L' if leg % 2 else 'R'}{(leg + 1) // 2}"
+    return str(leg)
+
+
+def leg_order(legs: int, order: str = "auto") -> list[int]:
+    """Leg numbers top to bottom.  ``numbers``: 1..k (the gait matrix's column order);
+    ``sides`` (k even): the left legs front to back, then the right legs front to back
+    (1, 3, 5, ..., 2, 4, 6, ...: L1 L2 L3 R1 R2 R3 for a hexapod); ``auto``: ``sides`` for
+    six and eight legs, ``numbers`` otherwise (so a quadruped stays LF RF LH RH)."""
+    if order not in LEG_ORDERS:
+        raise ValueError(f"leg order {order!r} is not one of {', '.join(LEG_ORDERS)}")
+    if order == "auto":
+        order = "sides" if legs in (6, 8) else "numbers"
+    if order == "sides":
+        if legs % 2:
+            raise ValueError(
+                f"--leg-order sides needs an even number of legs; this gait has {legs}"
+            )
+        return [*range(1, legs + 1, 2), *range(2, legs + 1, 2)]
+    return list(range(1, legs + 1))
 
 
 def _window(
@@ -53,13 +87,16 @@ def draw(
     title: str = "",
     source: str = "contact",
     dpi: int = DEFAULT_DPI,
+    order: str = "auto",
 ) -> dict[str, Any]:
     """Write the figure to ``path``, in the format its suffix names (.png, .svg, .pdf:
     :mod:`locomata.pictures`; ``dpi`` for .png); returns what was drawn.  Raises
-    :class:`locomata.pictures.PictureError` (a ValueError) for another suffix."""
+    :class:`locomata.pictures.PictureError` (a ValueError) for another suffix, ValueError for
+    an ``order`` that does not fit (:func:`leg_order`)."""
     g = a.primary
     if g is None:
         raise ValueError("no complete gait cycle to draw")
+    top_down = leg_order(a.legs, order)
     pictures.picture_format(path, "-o")
     plt = pictures.pyplot()
     shown = _window(g, a, cycles)
@@ -75,8 +112,8 @@ def draw(
         ax = fig.add_subplot(1, 1, 1)
         sq = None
     # Support bars.
-    for leg in range(1, a.legs + 1):
-        y = a.legs - leg
+    for pos, leg in enumerate(top_down):
+        y = a.legs - 1 - pos
         bars = [
             (max(r.start, t0), min(r.end, t1) - max(r.start, t0))
             for r in a.tracks[leg].runs
@@ -87,10 +124,11 @@ def draw(
         ax.axvline(c.start_s, color="#b03a2e", linestyle="--", linewidth=0.9)
     ax.axvline(shown[-1].end_s, color="#b03a2e", linestyle="--", linewidth=0.9)
     ax.set_yticks(range(a.legs))
+    names = [leg_name(leg, a.legs) for leg in top_down]
     ax.set_yticklabels(
         [
-            f"leg {leg}" + (f" {QUADRUPED_NAMES[leg]}" if quad else "")
-            for leg in range(a.legs, 0, -1)
+            f"leg {leg}" + (f" {name}" if name != str(leg) else "")
+            for leg, name in reversed(list(zip(top_down, names, strict=True)))
         ]
     )
     ax.set_xlim(t0, t1)
@@ -162,5 +200,6 @@ def draw(
         "matrix": list(g.matrix),
         "tau_s": tau,
         "name": name,
+        "legs_top_to_bottom": names,
         "point": [round(point[0], 6), round(point[1], 6)] if point else None,
     }
