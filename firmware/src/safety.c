@@ -62,6 +62,7 @@ void lm_safety_default_config(lm_safety_config *c, uint8_t legs)
     c->stall_mrad = LM_HIP_STALL_MRAD;
     c->at_h3_us = LM_HIP_AT_H3_US;
     c->hbit_margin_mrad = LM_HBIT_ANGLE_MARGIN_MRAD;
+    c->drift_mrad = LM_HIP_DRIFT_MRAD;
     c->knee_travel_us = LM_KNEE_TIMEOUT_US;
 }
 
@@ -83,6 +84,13 @@ static void forget_motion(lm_safety_leg *l)
     forget_motion_timers(l);
 }
 
+_Static_assert(LM_SAFETY_PAIRS <= 32u, "lm_safety.pairs_open has a bit per pair");
+
+static void forget_pairs(lm_safety *s)
+{
+    s->pairs_open = 0u;
+}
+
 static void enter(lm_safety *s, lm_safety_state next)
 {
     s->state = next;
@@ -97,12 +105,14 @@ static void enter(lm_safety *s, lm_safety_state next)
         for (uint8_t i = 0; i < s->cfg.legs; i++) {
             forget_motion(&s->leg[i]);
         }
+        forget_pairs(s);
         break;
     case LM_SAFETY_SAFE:
         s->safe_since_us = s->now_us;
         for (uint8_t i = 0; i < s->cfg.legs; i++) {
             forget_motion_timers(&s->leg[i]);  /* the cross-checks run only while RUNNING */
         }
+        forget_pairs(s);
         break;
     }
 }
@@ -127,13 +137,15 @@ lm_err lm_safety_init(lm_safety *s, const lm_safety_config *c, uint32_t now_us)
     if (c->feedback_timeout_us == 0u || c->heartbeat_timeout_us == 0u ||
         c->transfer_timeout_us == 0u || c->raised_contact_us == 0u ||
         c->support_contact_us == 0u || c->support_knee_us == 0u || c->stall_us == 0u || c->at_h3_us == 0u ||
-        c->knee_travel_us == 0u || c->stall_mrad <= 0 || c->support_knee_mrad <= 0 || c->hbit_margin_mrad <= 0) {
+        c->knee_travel_us == 0u || c->stall_mrad <= 0 || c->support_knee_mrad <= 0 || c->hbit_margin_mrad <= 0 ||
+        c->drift_mrad <= 0) {
         return LM_E_ZERO_DURATION;
     }
     memset(s, 0, sizeof *s);
     s->cfg = *c;
     s->now_us = now_us;
     s->worst.hbit_past_mrad = INT32_MIN;
+    s->worst.drift_mrad = 0;
     lm_faultring_init(&s->reports, LM_SAFETY_REPORT_QUEUE);
     for (uint8_t i = 0; i < c->legs; i++) {
         s->leg[i].last_fb_us = now_us;
@@ -451,6 +463,77 @@ static void cross_check(lm_safety *s, lm_safety_leg *l, uint8_t leg, uint32_t no
     }
 }
 
+/* Pushing (safety.h): RUNNING, heard from, the hip commanded REARWARD by the latest step and
+ * reported applying REARWARD. */
+static bool is_pushing(const lm_safety *s, const lm_safety_leg *l)
+{
+    return s->state == LM_SAFETY_RUNNING && !l->fb_stale && l->hip_cmd == LM_JOINT_REARWARD &&
+           l->applied_hip == LM_JOINT_REARWARD;
+}
+
+/* Progress `da` over `dt` us scaled to `span` us (span <= dt, dt > 0), rounded to nearest. */
+static int32_t progress_over(int32_t da, uint32_t dt, uint32_t span)
+{
+    int64_t num = (int64_t)da * (int64_t)span;
+    int64_t half = (int64_t)(dt / 2u);
+    return (int32_t)((num >= 0 ? num + half : num - half) / (int64_t)dt);
+}
+
+/* Two hips pushing together must progress together (safety.h): per pair of pushing legs,
+ * each leg's progress since the pair's start is taken over its own LEG_FB times; the leg
+ * with the longer span is scaled down to the shorter one (exact for a constant rate, so
+ * the legs' unsynchronised frames cost no drift), and a difference beyond drift_mrad names
+ * the leg that lags. */
+static void check_drift(lm_safety *s)
+{
+    unsigned k = 0;
+    for (uint8_t i = 0; i < s->cfg.legs; i++) {
+        for (uint8_t j = (uint8_t)(i + 1u); j < LM_GAIT_MAX_LEGS; j++, k++) {
+            lm_safety_pair *p = &s->pair[k];
+            uint32_t bit = 1ul << k;
+            if (j >= s->cfg.legs) {
+                continue;
+            }
+            const lm_safety_leg *a = &s->leg[i];
+            const lm_safety_leg *b = &s->leg[j];
+            if (!is_pushing(s, a) || !is_pushing(s, b)) {
+                s->pairs_open &= ~bit;
+                continue;
+            }
+            if ((s->pairs_open & bit) == 0u) {
+                s->pairs_open |= bit;
+                p->ref_mrad[0] = a->fb.hip_mrad;
+                p->ref_mrad[1] = b->fb.hip_mrad;
+                p->ref_us[0] = a->last_fb_us;
+                p->ref_us[1] = b->last_fb_us;
+                continue;
+            }
+            uint32_t dta = a->last_fb_us - p->ref_us[0];
+            uint32_t dtb = b->last_fb_us - p->ref_us[1];
+            if (dta == 0u || dtb == 0u) {
+                continue;  /* no new frame from one of them yet */
+            }
+            uint32_t span = dta < dtb ? dta : dtb;
+            int32_t pa = progress_over((int32_t)a->fb.hip_mrad - p->ref_mrad[0], dta, span);
+            int32_t pb = progress_over((int32_t)b->fb.hip_mrad - p->ref_mrad[1], dtb, span);
+            int32_t drift = pb - pa;  /* > 0: leg i lags */
+            int32_t mag = drift < 0 ? -drift : drift;
+            if (mag > s->cfg.drift_mrad) {
+                uint8_t lag = (uint8_t)(drift > 0 ? i + 1u : j + 1u);
+                uint8_t other = (uint8_t)(drift > 0 ? j + 1u : i + 1u);
+                int32_t ex = mag - s->cfg.drift_mrad;
+                lm_safety_raise(s, LM_FAULT_HIP_ANGLE, lag,
+                                (uint16_t)((5u << 12) | ((unsigned)other << 8) |
+                                           (ex > 255 ? 255u : (unsigned)ex)));
+                return;
+            }
+            if (mag > s->worst.drift_mrad) {
+                s->worst.drift_mrad = mag;
+            }
+        }
+    }
+}
+
 void lm_safety_step(lm_safety *s, uint32_t now_us, const lm_leg_cmd cmd[LM_GAIT_MAX_LEGS])
 {
     LM_ASSERT(s != NULL && cmd != NULL);
@@ -490,6 +573,7 @@ void lm_safety_step(lm_safety *s, uint32_t now_us, const lm_leg_cmd cmd[LM_GAIT_
         }
         cross_check(s, l, leg, now_us);
     }
+    check_drift(s);
 }
 
 lm_leg_cmd lm_safety_safe_cmd(const lm_leg_feedback *fb)

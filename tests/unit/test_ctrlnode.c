@@ -853,18 +853,47 @@ static void test_closed_loop_combinational_controller_walks_muybridges_walk(void
 
 static void test_closed_loop_async_crawl_keeps_its_sequence_when_leg_rates_change(void)
 {
+    /* The support rate changes for every leg at once (the feet in support stay support
+     * phase synchronized, paper Definition 17), the transfer rates differently per leg:
+     * the asynchronous diagram keeps the sequence and nothing faults. */
     world_init(&crawl, LM_CTRL_ASYNC_ROBUST);
     world_run(T0, T0 + 50u * MS);
     operator_command(LM_CAN_CMD_START);
     uint32_t t = T0 + 50u * MS;
     world_run(t, t + 1500u * MS);
     t += 1500u * MS;
-    leg_model_set_hip_scales(&w.model, 2, 0.6, 0.5);  /* leg 2 slower both ways */
-    leg_model_set_rate_scale(&w.model, 3, 1.4);
+    leg_model_set_hip_scales(&w.model, 1, 0.6, 1.0);
+    leg_model_set_hip_scales(&w.model, 2, 0.6, 0.5);  /* leg 2 also slower forward */
+    leg_model_set_hip_scales(&w.model, 3, 0.6, 1.4);  /* leg 3 faster forward */
+    leg_model_set_hip_scales(&w.model, 4, 0.6, 1.0);
     world_run(t, t + 4000u * MS);
     TEST_ASSERT_EQUAL_HEX16(0, w.faults_seen);
     uint32_t bad = 0;
     TEST_ASSERT_TRUE(leg_model_seq_matches(&w.seq, 1, &crawl, 3, &bad));
+}
+
+static void test_closed_loop_one_leg_pushing_slower_than_the_others_is_a_drift(void)
+{
+    /* Leg 2 alone slower in support: its foot and the others' skid (Definition 17 fails);
+     * the supervisor names it when it has fallen LM_HIP_DRIFT_MRAD (20 mrad) behind a
+     * partner: 0.4 x 500 mrad/s = 200 mrad/s apart, 100 ms, plus up to two LEG_FB periods
+     * (40 ms each) before both legs' frames show it. */
+    world_init(&crawl, LM_CTRL_ASYNC_ROBUST);
+    world_run(T0, T0 + 50u * MS);
+    operator_command(LM_CAN_CMD_START);
+    uint32_t t = T0 + 50u * MS;
+    world_run(t, t + 1500u * MS);
+    t += 1500u * MS;
+    TEST_ASSERT_EQUAL_HEX16(0, w.faults_seen);
+    leg_model_set_hip_scales(&w.model, 2, 0.6, 1.0);
+    world_run(t, t + 2000u * MS);
+    TEST_ASSERT_EQUAL(LM_SAFETY_SAFE, lm_ctrlnode_get_state(&app));
+    TEST_ASSERT_EQUAL(LM_FAULT_HIP_ANGLE, w.first_fault_code);
+    TEST_ASSERT_EQUAL_UINT8(2, w.first_fault_leg);
+    TEST_ASSERT_EQUAL_HEX16(0x5000u, w.first_fault_detail & 0xF000u); /* kind 5: drift */
+    for (uint8_t leg = 1; leg <= LEGS; leg++) {
+        TEST_ASSERT_EQUAL(LM_JOINT_LOCKED, w.model.leg[leg - 1u].cmd.hip);
+    }
 }
 
 static void test_closed_loop_stop_lowers_every_foot_and_clear_start_walks_again(void)
@@ -908,26 +937,33 @@ static void test_closed_loop_a_silent_leg_node_makes_the_controller_safe(void)
     TEST_ASSERT_EQUAL_UINT8(3, w.first_fault_leg);
 }
 
-static void test_closed_loop_stalled_transfer_times_out(void)
+static void test_closed_loop_stalled_transfer_is_found_before_its_timeout(void)
 {
+    /* Leg 4 cannot swing forward: the diagram waits for it, and leg 2, at h3 with its
+     * turn to lift not come, rests against its rear stop (50 mrad past h3 in the leg model)
+     * while leg 1 still pushes: its foot is dragged, and the supervisor names it when it is
+     * 20 mrad behind leg 1, before the 1 s transfer timeout of leg 4. */
     world_init(&crawl, LM_CTRL_ASYNC_ROBUST);
     leg_model_set_hip_scales(&w.model, 4, 1.0, 0.0);  /* leg 4 cannot swing forward */
     world_run(T0, T0 + 50u * MS);
     operator_command(LM_CAN_CMD_START);
     world_run(T0 + 50u * MS, T0 + 3000u * MS);
     TEST_ASSERT_EQUAL(LM_SAFETY_SAFE, lm_ctrlnode_get_state(&app));
-    TEST_ASSERT_EQUAL(LM_FAULT_TRANSFER_TIMEOUT, w.first_fault_code);
-    TEST_ASSERT_EQUAL_UINT8(4, w.first_fault_leg);
+    TEST_ASSERT_EQUAL(LM_FAULT_HIP_ANGLE, w.first_fault_code);
+    TEST_ASSERT_EQUAL_UINT8(2, w.first_fault_leg);
+    TEST_ASSERT_EQUAL_HEX16(0x5100u, w.first_fault_detail & 0xFF00u); /* drift, behind leg 1 */
+    TEST_ASSERT_TRUE(w.first_fault_us - (T0 + 50u * MS) < LM_TRANSFER_TIMEOUT_US);
     TEST_ASSERT_EQUAL_HEX8(0x00, leg_model_contact_row(&w.model));  /* the foot was lowered */
 }
 
-static void test_closed_loop_a_leg_jammed_in_support_is_a_stalled_hip_within_half_a_second(void)
+static void test_closed_loop_a_leg_jammed_in_support_drifts_from_its_partners_at_once(void)
 {
     /* Before issue 10 only the asynchronous diagram's 10 s state timeout caught this (the
-     * diagram waits for leg 1's h3 that never comes); now the supervisor sees the pushing
-     * hip's angle not move: LM_HIP_STALL_MRAD (10 mrad) not made in LM_HIP_STALL_US
-     * (500 ms).  Leg 1 starts pushing at START (t = 50 ms), so the window that began there
-     * expires just after 550 ms; the FAULT frame goes out in that step. */
+     * diagram waits for leg 1's h3 that never comes).  The stall bound (10 mrad in 500 ms)
+     * would see it after half a second; the drift check first: legs 1, 2 and 3 push from
+     * START (t = 50 ms) at 500 mrad/s, leg 1 does not move, and once a partner is more than
+     * LM_HIP_DRIFT_MRAD = 20 mrad ahead (42 ms) the next frames of both show it (LEG_FB
+     * every 40 ms, so at most two periods later). */
     world_init(&crawl, LM_CTRL_ASYNC);
     leg_model_set_hip_scales(&w.model, 1, 0.0, 1.0);  /* leg 1 cannot push rearward */
     world_run(T0, T0 + 50u * MS);
@@ -936,10 +972,10 @@ static void test_closed_loop_a_leg_jammed_in_support_is_a_stalled_hip_within_hal
     TEST_ASSERT_EQUAL(LM_SAFETY_SAFE, lm_ctrlnode_get_state(&app));
     TEST_ASSERT_EQUAL(LM_FAULT_HIP_ANGLE, w.first_fault_code);
     TEST_ASSERT_EQUAL_UINT8(1, w.first_fault_leg);
-    TEST_ASSERT_EQUAL_HEX16(0x3000u, w.first_fault_detail & 0xF000u); /* kind 3: stalled */
+    TEST_ASSERT_EQUAL_HEX16(0x5000u, w.first_fault_detail & 0xF000u); /* kind 5: drift */
     uint32_t after_start_ms = (w.first_fault_us - (T0 + 50u * MS)) / MS;
-    TEST_ASSERT_TRUE_MESSAGE(after_start_ms > 500u && after_start_ms <= 560u,
-                             "detected just after the 500 ms stall window");
+    TEST_ASSERT_TRUE_MESSAGE(after_start_ms > 42u && after_start_ms <= 42u + 2u * 40u + 10u,
+                             "detected within two LEG_FB periods of the 20 mrad");
     for (uint8_t leg = 1; leg <= LEGS; leg++) {
         TEST_ASSERT_EQUAL(LM_JOINT_LOCKED, w.model.leg[leg - 1u].cmd.hip);
     }
@@ -978,11 +1014,32 @@ static void test_closed_loop_async_h3_stuck_at_0_is_the_hip_angle_past_its_h3_ed
 
 static void test_closed_loop_async_contact_stuck_at_0_is_a_push_without_contact(void)
 {
-    walk_with_stuck(LM_CTRL_ASYNC_ROBUST, 2, 3, false);
+    walk_with_stuck(LM_CTRL_ASYNC_ROBUST, 1, 3, false);
     TEST_ASSERT_EQUAL(LM_FAULT_CONTACT, w.first_fault_code);
     TEST_ASSERT_EQUAL_HEX16(0x2000u, w.first_fault_detail & 0xF000u); /* kind 2 */
     /* the node steps every 1 ms: the first step with more than 500 ms is at 501 ms */
     TEST_ASSERT_EQUAL_UINT16(0x2000u | 501u, w.first_fault_detail);
+}
+
+static void test_closed_loop_async_contact_stuck_at_0_on_leg_2_leaves_leg_3_dragged_at_its_stop(void)
+{
+    /* In the leg model the diagram, waiting for leg 2's contact, lets leg 3 reach its rear
+     * stop (50 mrad past h3, 100 ms) while leg 1 pushes: leg 3's foot is dragged, named by
+     * the drift check before the 500 ms push-without-contact bound of leg 2. */
+    world_init(&crawl, LM_CTRL_ASYNC_ROBUST);
+    w.stuck_leg = 2;
+    w.stuck_signal = 3;
+    w.stuck_value = false;
+    w.stuck_from_us = T0 + 1500u * MS;
+    world_run(T0, T0 + 50u * MS);
+    operator_command(LM_CAN_CMD_START);
+    world_run(T0 + 50u * MS, T0 + 6000u * MS);
+    TEST_ASSERT_EQUAL(LM_SAFETY_SAFE, lm_ctrlnode_get_state(&app));
+    TEST_ASSERT_EQUAL(LM_FAULT_HIP_ANGLE, w.first_fault_code);
+    TEST_ASSERT_EQUAL_UINT8(3, w.first_fault_leg);
+    TEST_ASSERT_EQUAL_HEX16(0x5100u, w.first_fault_detail & 0xFF00u); /* drift, behind leg 1 */
+    TEST_ASSERT_TRUE(w.first_fault_us - w.stuck_from_us < 1000u * MS);
+    TEST_ASSERT_EQUAL_HEX8(0x00, leg_model_contact_row(&w.model));
 }
 
 static void test_closed_loop_async_contact_stuck_at_1_is_a_raised_foot_touching(void)
@@ -1086,13 +1143,15 @@ int main(void)
     RUN_TEST(test_closed_loop_robust_asynchronous_controller_walks_the_crawl);
     RUN_TEST(test_closed_loop_combinational_controller_walks_muybridges_walk);
     RUN_TEST(test_closed_loop_async_crawl_keeps_its_sequence_when_leg_rates_change);
+    RUN_TEST(test_closed_loop_one_leg_pushing_slower_than_the_others_is_a_drift);
     RUN_TEST(test_closed_loop_stop_lowers_every_foot_and_clear_start_walks_again);
     RUN_TEST(test_closed_loop_a_silent_leg_node_makes_the_controller_safe);
-    RUN_TEST(test_closed_loop_stalled_transfer_times_out);
-    RUN_TEST(test_closed_loop_a_leg_jammed_in_support_is_a_stalled_hip_within_half_a_second);
+    RUN_TEST(test_closed_loop_stalled_transfer_is_found_before_its_timeout);
+    RUN_TEST(test_closed_loop_a_leg_jammed_in_support_drifts_from_its_partners_at_once);
     RUN_TEST(test_closed_loop_slow_transfer_under_the_shift_register_is_too_short);
     RUN_TEST(test_closed_loop_async_h3_stuck_at_0_is_the_hip_angle_past_its_h3_edge);
     RUN_TEST(test_closed_loop_async_contact_stuck_at_0_is_a_push_without_contact);
+    RUN_TEST(test_closed_loop_async_contact_stuck_at_0_on_leg_2_leaves_leg_3_dragged_at_its_stop);
     RUN_TEST(test_closed_loop_async_contact_stuck_at_1_is_a_raised_foot_touching);
     RUN_TEST(test_closed_loop_sync_knee_lowered_stuck_at_1_is_implausible_and_the_foot_comes_down);
     RUN_TEST(test_closed_loop_legs_hold_when_the_controller_stops_talking);

@@ -100,11 +100,12 @@ static void test_default_config_has_the_cross_check_bounds_of_faults_h(void)
     TEST_ASSERT_EQUAL_INT16(10, c.stall_mrad);
     TEST_ASSERT_EQUAL_INT16(20, c.hbit_margin_mrad);
     TEST_ASSERT_EQUAL_UINT32(250000u, c.knee_travel_us);
+    TEST_ASSERT_EQUAL_INT16(20, c.drift_mrad);
 }
 
 static void test_init_rejects_a_zero_cross_check_bound(void)
 {
-    for (unsigned which = 0; which < 9u; which++) {
+    for (unsigned which = 0; which < 10u; which++) {
         lm_safety_config c;
         lm_safety_default_config(&c, 4);
         switch (which) {
@@ -116,6 +117,7 @@ static void test_init_rejects_a_zero_cross_check_bound(void)
         case 5: c.stall_mrad = 0; break;
         case 6: c.hbit_margin_mrad = -1; break;
         case 7: c.at_h3_us = 0u; break;
+        case 8: c.drift_mrad = 0; break;
         default: c.knee_travel_us = 0u; break;
         }
         lm_safety t;
@@ -485,6 +487,233 @@ static void test_bounds_are_not_learned_outside_running(void)
     TEST_ASSERT_EQUAL(LM_SAFETY_IDLE, lm_safety_get_state(&s));
 }
 
+
+/* ---- two hips pushing together (support phase synchronization) ------------------------ */
+
+/* Leg `leg` reports hip angle `mrad` (level 1, foot down, applying its command) at t. */
+static void feed(uint8_t leg, int16_t mrad, uint32_t t)
+{
+    fb[leg - 1u].hip_mrad = mrad;
+    lm_safety_feedback(&s, leg, &fb[leg - 1u], applied[leg - 1u], t);
+    lm_safety_heartbeat(&s, leg, t);
+}
+
+static void step_at(uint32_t t)
+{
+    lm_safety_step(&s, t, cmds);
+}
+
+/* Legs 1 and 2 pushing from -300 mrad; both frames at t1 and the pair opens in that step. */
+static uint32_t push_two_from(int16_t mrad)
+{
+    start();
+    hip_of(1, LM_JOINT_REARWARD);
+    hip_of(2, LM_JOINT_REARWARD);
+    uint32_t t1 = T0 + 10u * MS;
+    feed(1, mrad, t1);
+    feed(2, mrad, t1);
+    feed(3, -300, t1);
+    feed(4, -300, t1);
+    step_at(t1);
+    TEST_ASSERT_TRUE((s.pairs_open & 1u) != 0u);  /* the pair (1, 2) */
+    return t1;
+}
+
+static void test_hips_at_one_rate_with_unsynchronised_frames_do_not_drift(void)
+{
+    /* 1 mrad/ms, leg 1's frames every 40 ms from t1, leg 2's 30 ms later: the latest
+     * angles differ by up to 30 mrad, but each leg's progress is taken over its own frame
+     * times, so the drift stays at the angle resolution */
+    uint32_t t1 = push_two_from(-300);
+    for (uint32_t ms = 10u; ms <= 600u; ms += 10u) {
+        uint32_t t = t1 + ms * MS;
+        if (ms % 40u == 0u) {
+            feed(1, (int16_t)(-300 + (int)ms), t);
+        }
+        if (ms % 40u == 30u) {
+            feed(2, (int16_t)(-300 + (int)ms), t);
+        }
+        feed(3, -300, t);
+        feed(4, -300, t);
+        step_at(t);
+    }
+    TEST_ASSERT_EQUAL(LM_SAFETY_RUNNING, lm_safety_get_state(&s));
+    TEST_ASSERT_TRUE(s.worst.drift_mrad <= 1);
+}
+
+static void test_a_hip_that_falls_20_mrad_behind_its_partner_is_not_yet_a_fault(void)
+{
+    uint32_t t1 = push_two_from(-300);
+    feed(1, -280, t1 + 40u * MS);
+    feed(2, -300, t1 + 40u * MS);  /* jammed: 20 mrad behind leg 1 */
+    step_at(t1 + 40u * MS);
+    TEST_ASSERT_EQUAL(LM_SAFETY_RUNNING, lm_safety_get_state(&s));
+    TEST_ASSERT_EQUAL_INT32(20, s.worst.drift_mrad);
+    feed(1, -279, t1 + 41u * MS);
+    feed(2, -300, t1 + 41u * MS);  /* 21 mrad: the lagging leg 2 is named, peer leg 1 */
+    step_at(t1 + 41u * MS);
+    TEST_ASSERT_EQUAL(LM_SAFETY_SAFE, lm_safety_get_state(&s));
+    lm_fault_report r = pop();
+    TEST_ASSERT_EQUAL_UINT8(LM_FAULT_HIP_ANGLE, r.code);
+    TEST_ASSERT_EQUAL_UINT8(2, r.leg);
+    TEST_ASSERT_EQUAL_HEX16(0x5000u | (1u << 8) | 1u, r.detail);
+    TEST_ASSERT_FALSE((s.pairs_open & 1u) != 0u);  /* SAFE: every pair closed */
+}
+
+static void test_the_lagging_leg_is_named_whichever_of_the_pair_it_is(void)
+{
+    uint32_t t1 = push_two_from(-300);
+    feed(1, -295, t1 + 100u * MS);  /* weak: 5 mrad */
+    feed(2, -270, t1 + 100u * MS);  /* 30 mrad: 25 apart, 5 past the bound */
+    step_at(t1 + 100u * MS);
+    lm_fault_report r = pop();
+    TEST_ASSERT_EQUAL_UINT8(LM_FAULT_HIP_ANGLE, r.code);
+    TEST_ASSERT_EQUAL_UINT8(1, r.leg);
+    TEST_ASSERT_EQUAL_HEX16(0x5000u | (2u << 8) | 5u, r.detail);
+}
+
+static void test_the_leg_with_the_longer_span_is_scaled_down_to_the_shorter(void)
+{
+    /* both at 1 mrad/ms until leg 2 jams at t1 + 40 ms (-260); leg 1 goes on */
+    uint32_t t1 = push_two_from(-300);
+    feed(1, -260, t1 + 40u * MS);
+    feed(2, -260, t1 + 40u * MS);
+    step_at(t1 + 40u * MS);
+    feed(1, -240, t1 + 60u * MS);  /* 60 mrad in 60 ms, scaled to leg 2's 40 ms: 40 */
+    step_at(t1 + 60u * MS);
+    TEST_ASSERT_EQUAL(LM_SAFETY_RUNNING, lm_safety_get_state(&s));
+    TEST_ASSERT_EQUAL_INT32(0, s.worst.drift_mrad);
+    feed(2, -260, t1 + 80u * MS);  /* 40 mrad in 80 ms, scaled to leg 1's 60 ms: 30 */
+    step_at(t1 + 80u * MS);        /* 60 - 30 = 30 mrad apart: 10 past the bound */
+    lm_fault_report r = pop();
+    TEST_ASSERT_EQUAL_UINT8(LM_FAULT_HIP_ANGLE, r.code);
+    TEST_ASSERT_EQUAL_UINT8(2, r.leg);
+    TEST_ASSERT_EQUAL_HEX16(0x5000u | (1u << 8) | 10u, r.detail);
+}
+
+static void test_a_pair_restarts_when_one_leg_stops_pushing(void)
+{
+    uint32_t t1 = push_two_from(-300);
+    feed(1, -285, t1 + 40u * MS);
+    feed(2, -300, t1 + 40u * MS);  /* 15 apart */
+    step_at(t1 + 40u * MS);
+    hip_of(2, LM_JOINT_LOCKED);    /* leg 2 stops pushing: the pair closes */
+    feed(2, -300, t1 + 50u * MS);
+    step_at(t1 + 50u * MS);
+    TEST_ASSERT_FALSE((s.pairs_open & 1u) != 0u);
+    for (uint32_t ms = 90u; ms <= 400u; ms += 40u) {  /* leg 1 alone: no partner */
+        feed(1, (int16_t)(-285 + (int)(ms - 40u) * 85 / 360), t1 + ms * MS);
+        feed(2, -300, t1 + ms * MS);
+        feed(3, -300, t1 + ms * MS);
+        feed(4, -300, t1 + ms * MS);
+        step_at(t1 + ms * MS);
+    }
+    feed(1, -200, t1 + 400u * MS);
+    step_at(t1 + 400u * MS);
+    cmds[1].hip = LM_JOINT_REARWARD;  /* commanded again, not yet applied: still closed */
+    feed(2, -300, t1 + 410u * MS);
+    step_at(t1 + 410u * MS);
+    TEST_ASSERT_FALSE((s.pairs_open & 1u) != 0u);
+    applied[1] = LM_JOINT_REARWARD;  /* applied: the pair reopens from the latest frames */
+    feed(2, -300, t1 + 420u * MS);
+    step_at(t1 + 420u * MS);
+    TEST_ASSERT_TRUE((s.pairs_open & 1u) != 0u);
+    TEST_ASSERT_EQUAL_INT16(-200, s.pair[0].ref_mrad[0]);
+    TEST_ASSERT_EQUAL_INT16(-300, s.pair[0].ref_mrad[1]);
+    feed(1, -185, t1 + 460u * MS);
+    feed(2, -285, t1 + 460u * MS);
+    step_at(t1 + 460u * MS);
+    TEST_ASSERT_EQUAL(LM_SAFETY_RUNNING, lm_safety_get_state(&s));
+    TEST_ASSERT_EQUAL_INT32(15, s.worst.drift_mrad);  /* the 15 of the first pairing */
+}
+
+static void test_a_hip_resting_at_its_stop_is_dragged_by_a_pushing_partner(void)
+{
+    /* an asynchronous controller keeps a leg at h3 pushing; its hip stands at the stop
+     * while leg 1 still turns: its foot skids (not support phase synchronized) */
+    start();
+    hip_of(1, LM_JOINT_REARWARD);
+    hip_of(4, LM_JOINT_REARWARD);
+    fb[3] = at(3, 450);
+    uint32_t t1 = T0 + 10u * MS;
+    feed(1, -100, t1);
+    feed(4, 450, t1);
+    step_at(t1);
+    feed(1, -79, t1 + 40u * MS);
+    feed(4, 450, t1 + 40u * MS);
+    step_at(t1 + 40u * MS);
+    lm_fault_report r = pop();
+    TEST_ASSERT_EQUAL_UINT8(LM_FAULT_HIP_ANGLE, r.code);
+    TEST_ASSERT_EQUAL_UINT8(4, r.leg);
+    TEST_ASSERT_EQUAL_HEX16(0x5000u | (1u << 8) | 1u, r.detail);
+}
+
+static void test_hips_are_not_compared_outside_running(void)
+{
+    hip_of(1, LM_JOINT_REARWARD);
+    hip_of(2, LM_JOINT_REARWARD);
+    for (uint32_t k = 0; k <= 20u; k++) {
+        feed(1, (int16_t)(-300 + (int)k * 10), T0 + k * 40u * MS);
+        feed(2, -300, T0 + k * 40u * MS);
+        feed(3, -300, T0 + k * 40u * MS);
+        feed(4, -300, T0 + k * 40u * MS);
+        step_at(T0 + k * 40u * MS);
+    }
+    TEST_ASSERT_EQUAL(LM_SAFETY_IDLE, lm_safety_get_state(&s));
+    TEST_ASSERT_FALSE((s.pairs_open & 1u) != 0u);
+}
+
+static void test_a_restart_compares_from_fresh_references(void)
+{
+    uint32_t t1 = push_two_from(-300);
+    feed(1, -285, t1 + 40u * MS);
+    feed(2, -300, t1 + 40u * MS);
+    step_at(t1 + 40u * MS);
+    TEST_ASSERT_TRUE(lm_safety_command(&s, LM_SAFETY_CMD_STOP, t1 + 50u * MS));
+    TEST_ASSERT_FALSE((s.pairs_open & 1u) != 0u);
+    TEST_ASSERT_TRUE(lm_safety_command(&s, LM_SAFETY_CMD_CLEAR_FAULT, t1 + 60u * MS));
+    TEST_ASSERT_TRUE(lm_safety_command(&s, LM_SAFETY_CMD_START, t1 + 70u * MS));
+    feed(1, -285, t1 + 80u * MS);
+    feed(2, -300, t1 + 80u * MS);
+    feed(3, -300, t1 + 80u * MS);
+    feed(4, -300, t1 + 80u * MS);
+    step_at(t1 + 80u * MS);  /* reopened here: the 15 mrad before are not counted */
+    feed(1, -275, t1 + 120u * MS);
+    feed(2, -290, t1 + 120u * MS);
+    step_at(t1 + 120u * MS);
+    feed(1, -265, t1 + 160u * MS);
+    feed(2, -280, t1 + 160u * MS);
+    step_at(t1 + 160u * MS);
+    TEST_ASSERT_EQUAL(LM_SAFETY_RUNNING, lm_safety_get_state(&s));
+}
+
+static void test_every_pair_of_six_legs_is_compared(void)
+{
+    lm_safety_config c;
+    lm_safety_default_config(&c, 6);
+    TEST_ASSERT_EQUAL(LM_OK, lm_safety_init(&s, &c, T0));
+    TEST_ASSERT_TRUE(lm_safety_command(&s, LM_SAFETY_CMD_START, T0));
+    for (uint8_t leg = 1; leg <= 6u; leg++) {
+        hip_of(leg, LM_JOINT_REARWARD);
+        fb[leg - 1u] = at(1, -300);
+    }
+    uint32_t t1 = T0 + 10u * MS;
+    for (uint8_t leg = 1; leg <= 6u; leg++) {
+        feed(leg, -300, t1);
+    }
+    step_at(t1);
+    for (uint8_t leg = 1; leg <= 5u; leg++) {
+        feed(leg, -279, t1 + 40u * MS);  /* 21 mrad each */
+    }
+    feed(6, -300, t1 + 40u * MS);         /* leg 6 (R3) stands still */
+    step_at(t1 + 40u * MS);
+    lm_fault_report r = pop();
+    TEST_ASSERT_EQUAL_UINT8(LM_FAULT_HIP_ANGLE, r.code);
+    TEST_ASSERT_EQUAL_UINT8(6, r.leg);
+    TEST_ASSERT_EQUAL_HEX16(0x5000u | (1u << 8) | 1u, r.detail); /* first pair found: (1, 6) */
+    TEST_ASSERT_FALSE(lm_safety_peek_report(&s, &r));            /* one report */
+}
+
 int main(void)
 {
     UNITY_BEGIN();
@@ -511,5 +740,14 @@ int main(void)
     RUN_TEST(test_a_bit_rising_far_below_where_it_read_0_is_stuck_at_1);
     RUN_TEST(test_readings_within_the_margin_widen_the_bounds);
     RUN_TEST(test_bounds_are_not_learned_outside_running);
+    RUN_TEST(test_hips_at_one_rate_with_unsynchronised_frames_do_not_drift);
+    RUN_TEST(test_a_hip_that_falls_20_mrad_behind_its_partner_is_not_yet_a_fault);
+    RUN_TEST(test_the_lagging_leg_is_named_whichever_of_the_pair_it_is);
+    RUN_TEST(test_the_leg_with_the_longer_span_is_scaled_down_to_the_shorter);
+    RUN_TEST(test_a_pair_restarts_when_one_leg_stops_pushing);
+    RUN_TEST(test_a_hip_resting_at_its_stop_is_dragged_by_a_pushing_partner);
+    RUN_TEST(test_hips_are_not_compared_outside_running);
+    RUN_TEST(test_a_restart_compares_from_fresh_references);
+    RUN_TEST(test_every_pair_of_six_legs_is_compared);
     return UNITY_END();
 }

@@ -94,6 +94,13 @@ const char *lm_fault_name(lm_fault_code code);
  * still 1, before LM_FAULT_HIP_ANGLE.
  */
 #define LM_HBIT_ANGLE_MARGIN_MRAD 20
+/**
+ * How far, mrad, two hips pushing together (both driven rearward, both reporting it) may
+ * drift apart in their rearward progress since both began pushing, before
+ * LM_FAULT_HIP_ANGLE names the one that lags (a jammed or weak hip whose foot, and every
+ * other support foot, is being dragged).
+ */
+#define LM_HIP_DRIFT_MRAD 20
 /** @} */
 
 /**

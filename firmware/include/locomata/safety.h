@@ -56,7 +56,11 @@
  *    with h3 stuck at 0 (detail = 3 << 12 | time ms up to 4095).  A hip at h3 may rest
  *    against its stop (an asynchronous controller keeps it pushing until its turn to lift),
  *    but for at most at_h3_us (detail = 4 << 12 | ms): longer means another leg is too slow
- *    and the machine is being dragged over its resting feet.
+ *    and the machine is being dragged over its resting feet.  Two hips pushing together
+ *    must progress together: when their rearward progress since both began pushing differs
+ *    by more than drift_mrad (compared over the same time span, each from its own LEG_FB
+ *    times), the one that lags is jammed or weak and every support foot is being dragged
+ *    (detail = 5 << 12 | the other leg << 8 | excess mrad up to 255, on the lagging leg).
  *
  * All times are microseconds of the caller's clock, compared with wrapping uint32_t
  * arithmetic; a silence longer than 2^31 us is caught because a timed-out leg stays "stale"
@@ -113,9 +117,25 @@ typedef struct {
     uint32_t at_h3_us;              /**< pushing with h3 set (at the rear stop), us, > 0
                                          (LM_HIP_AT_H3_US) */
     int16_t hbit_margin_mrad;       /**< angle past a learned h-bit edge, mrad, > 0 */
+    int16_t drift_mrad;             /**< two pushing hips' progress apart, mrad, > 0
+                                         (LM_HIP_DRIFT_MRAD) */
     uint32_t knee_travel_us;        /**< safe state: how long a knee whose switches are
                                          implausible is driven down, us, > 0 (LM_KNEE_TIMEOUT_US) */
 } lm_safety_config;
+
+/** Pairs of legs (i < j) the drift check follows: 28 for LM_GAIT_MAX_LEGS = 8. */
+#define LM_SAFETY_PAIRS ((LM_GAIT_MAX_LEGS * (LM_GAIT_MAX_LEGS - 1u)) / 2u)
+
+/**
+ * Two legs pushing together (internal): their latest LEG_FB when both began to push.  Their
+ * progress since is compared over the same time span (each leg's progress taken over its
+ * own sample times, the longer one scaled down to the shorter span), so the 40 ms between
+ * two legs' LEG_FB frames does not count as drift.
+ */
+typedef struct {
+    uint32_t ref_us[2];         /**< times of the LEG_FB frames of the lower, higher leg */
+    int16_t ref_mrad[2];        /**< their hip angles */
+} lm_safety_pair;
 
 /** Per-leg supervision data (internal; read it through the functions below). */
 typedef struct {
@@ -165,6 +185,7 @@ typedef struct {
     int32_t hbit_past_mrad;      /**< largest angle by which a bit read 0 above the smallest
                                       angle it read 1 at (or 1 below the largest it read 0
                                       at); negative: the bounds were never crossed */
+    int32_t drift_mrad;          /**< largest drift between two pushing hips */
 } lm_safety_worst;
 
 /** The supervisor.  Caller-owned; initialise with lm_safety_init(). */
@@ -172,6 +193,8 @@ typedef struct {
     lm_safety_config cfg;
     lm_safety_state state;
     lm_safety_leg leg[LM_GAIT_MAX_LEGS];
+    lm_safety_pair pair[LM_SAFETY_PAIRS];    /**< the drift check's pairs, (1,2) (1,3) .. */
+    uint32_t pairs_open;                     /**< bit k: pair[k]'s legs pushing since its refs */
     uint16_t active[LM_GAIT_MAX_LEGS + 1u];  /**< active fault bits; index 0 = node, 1..8 = leg */
     lm_fault_report queue[LM_SAFETY_REPORT_QUEUE]; /**< the slots of `reports` */
     lm_faultring reports;                    /**< FAULT reports waiting to be sent */
