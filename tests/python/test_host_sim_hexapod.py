@@ -238,8 +238,25 @@ def test_list_gaits_lists_only_the_machines_leg_count() -> None:
     assert len(text) == 2 + len(hexa)
 
 
-def test_list_gaits_says_which_controllers_take_each_gait_and_why_not() -> None:
-    by_name = {g["name"]: g for g in list_gaits()}
+def dynamic_quadruped(tmp: Path) -> Path:
+    """The quadruped with min_support_legs 0: it stands on any row, so what remains are the
+    controllers' own refusals (the real one refuses rows of fewer than three feet down)."""
+    data = dict(machine("quadruped"), min_support_legs=0)
+    p = tmp / "dynamic.json"
+    p.write_text(json.dumps(data))
+    return p
+
+
+def test_list_gaits_says_which_controllers_take_each_gait_and_why_not(
+    tmp_path: Path,
+) -> None:
+    real = {g["name"]: g for g in list_gaits()}
+    # the quadruped stands on three feet at least: no controller for the trot or the walk
+    assert real["trot"]["controllers"] == real["walk"]["controllers"] == []
+    assert "0110 has 2 feet down" in real["trot"]["refused"]["sync"]
+    by_name = {
+        g["name"]: g for g in list_gaits("--machine", str(dynamic_quadruped(tmp_path)))
+    }
     crawl, trot, walk = by_name["crawl"], by_name["trot"], by_name["walk"]
     # the crawl: connected, not Markov (Fig. 1; the paper's sentence on the combinational
     # controller); the trot (6): Markov, singular; Muybridge's walk: connected and Markov
@@ -294,7 +311,15 @@ def test_async_refuses_a_gait_with_no_sensor_position(tmp_path: Path) -> None:
     p = tmp_path / "nosensor.json"
     rows = ["0100", "1100", "1000", "1010", "1000", "1001", "1000", "1100"]
     p.write_text(json.dumps({"matrix": rows, "durations": [1] * 8}))
-    proc = run("--gait-file", str(p), "--controller", "async", "--json")
+    proc = run(
+        "--gait-file",
+        str(p),
+        "--controller",
+        "async",
+        "--json",
+        "--machine",
+        str(dynamic_quadruped(tmp_path)),  # a row has 2 feet down
+    )
     assert proc.returncode == 2
     msg = (
         f"--controller async refuses gait '{p}': no sensor position: when leg 2 lands (at the "
