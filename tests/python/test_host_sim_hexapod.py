@@ -221,7 +221,15 @@ def test_a_gait_file_with_another_leg_count_names_both(tmp_path: Path) -> None:
     g = gait_file(tmp_path, "tripod")
     proc = run("--gait-file", str(g), "--duration", "1")
     assert proc.returncode == 2
-    assert f"gait '{g}' has 6 legs; the machine 'quadruped' has 4" in proc.stderr
+    # the file's table is the catalog's tripod, and host_sim names it so
+    assert (
+        "gait 'hexapod_tripod' has 6 legs; the machine 'quadruped' has 4" in proc.stderr
+    )
+    p = tmp_path / "other.json"
+    p.write_text(json.dumps({"matrix": ["011001", "100110"], "durations": [1, 2]}))
+    proc = run("--gait-file", str(p), "--duration", "1")
+    assert proc.returncode == 2
+    assert f"gait '{p}' has 6 legs; the machine 'quadruped' has 4" in proc.stderr
 
 
 # ---- --list-gaits --machine -----------------------------------------------------------
@@ -294,23 +302,20 @@ def test_async_refuses_a_singular_gait_naming_the_simultaneous_event(
         proc = run("--machine", "hexapod", "--gait-file", str(g), "--controller", ctrl)
         assert proc.returncode == 2 and proc.stdout == ""
         assert proc.stderr.strip() == (
-            f"host_sim: --controller {ctrl} refuses gait '{g}': it is not connected "
+            f"host_sim: --controller {ctrl} refuses gait 'hexapod_tripod': it is not connected "
             "(Definition 14): row 1 100110 follows row 0 011001 with 6 legs changing at once, "
             "a simultaneous event (a singular gait, Theorem 4) that no sequence of single "
             "h-bit events produces"
         )
 
 
-def test_combinational_refuses_the_non_markov_wave(tmp_path: Path) -> None:
-    g = gait_file(tmp_path, "wave")
+def test_combinational_refuses_the_non_markov_wave() -> None:
     proc = run(
-        "--machine", "hexapod", "--gait-file", str(g), "--controller", "combinational"
-    )
+        "--machine", "hexapod", "--gait", "hexapod_wave", "--controller", "combinational"
+    )  # fmt: skip
     assert proc.returncode == 2
     assert (
-        "refuses gait '"
-        + str(g)
-        + "': it is not Markov (Definition 15): state 000000 has "
+        "refuses gait 'hexapod_wave': it is not Markov (Definition 15): state 000000 has "
         "two predecessors, 100000 and 000001" in proc.stderr
     )
 
@@ -420,7 +425,10 @@ def test_the_other_controllers_are_refused_for_each_hexapod_gait(
                 continue
             proc = run("--machine", "hexapod", "--gait-file", str(g), "--controller", c)
             assert proc.returncode == 2, (name, c)
-            assert f"--controller {c} refuses gait '{g}': it is not " in proc.stderr
+            assert (
+                f"--controller {c} refuses gait 'hexapod_{name}': it is not "
+                in proc.stderr
+            )
 
 
 def test_a_singular_gait_walked_make_before_break_is_observed_as_commanded(
@@ -471,3 +479,24 @@ def test_the_tolerance_is_half_the_shortest_row_when_that_is_less_and_0_if_conne
     assert json.loads(proc.stdout)["simultaneous_s"] == pytest.approx(0.15)
     crawl = json.loads(run("--duration", "1", "--json").stdout)
     assert crawl["simultaneous_s"] == 0
+
+
+def test_the_hexapods_default_gait_is_the_ripple_which_every_controller_takes() -> None:
+    for ctrl in ("sync", "combinational", "async", "async_robust"):
+        proc = run(
+            "--machine", "hexapod", "--controller", ctrl, "--duration", "1", "--json"
+        )
+        assert proc.returncode == 0, proc.stderr
+        s = json.loads(proc.stdout)
+        assert (s["gait"], s["gait_id"]) == ("hexapod_ripple", 23)
+        assert s["commanded_matrix"] == HEXAPOD_GAITS["ripple"]
+    # the quadruped's stays the crawl
+    assert json.loads(run("--duration", "1", "--json").stdout)["gait"] == "crawl"
+    ids = {g["name"]: g["id"] for g in list_gaits("--machine", "hexapod")}
+    assert ids == {
+        "hexapod_wave": 21,
+        "hexapod_wave_singular": 22,
+        "hexapod_ripple": 23,
+        "hexapod_tetrapod": 24,
+        "hexapod_tripod": 25,
+    }

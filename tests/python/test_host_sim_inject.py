@@ -335,8 +335,10 @@ def test_a_slow_hip_turns_slower(tmp_path: Path) -> None:
 
     def travel(p: Path) -> float:
         rows = [ln.split(",") for ln in p.read_text().splitlines()]
-        col = rows[0].index("hip3_rad")
-        v = [float(r[col]) for r in rows[1:]]
+        col, t = rows[0].index("hip3_rad"), rows[0].index("t_s")
+        # until 0.3 s after START: the supervisor stops a hip that lags the others pushing
+        # with it (HIP_ANGLE, 0.83 s after START here, docs/safety.md)
+        v = [float(r[col]) for r in rows[1:] if float(r[t]) <= 0.8]
         return v[-1] - v[0]
 
     # leg 3 is in support from the start (rearward at the support speed): half the travel
