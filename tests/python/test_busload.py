@@ -139,8 +139,12 @@ def test_busload_json_is_the_statement_in_si_units_and_fractions(
         (["--cycle-time", "6/5"], 27100 + 14820 / 1.2),
         (["--cycle-time", "6"], 27100 + 14820 / 6),
         # 2 legs: 50 x 135 + 50 x 75 + 10 x 135 + 30 x 95 = 14700 periodic,
-        # 2 x (20 x 135 + 8 x 75) + 12 x 135 = 8220 per cycle
-        (["--legs", "2"], 14700 + 8220 / 1.2),
+        # 2 x (20 x 135 + 8 x 75) + 3 x 2 x 135 = 7410 per cycle
+        (["--legs", "2"], 14700 + 7410 / 1.2),
+        # 6 legs: 150 x 135 + 150 x 75 + 10 x 135 + 70 x 95 = 39500 periodic,
+        # 6 x (20 x 135 + 8 x 75) + 3 x 6 x 135 = 22230 per cycle
+        (["--legs", "6"], 39500 + 22230 / 1.2),
+        (["--legs", "6", "--cycle-time", "6"], 39500 + 22230 / 6),
         # 20 ms refresh: 27000 + 15000 + 1350 + 4750 = 48100 periodic (the doc's 12.09 %)
         (["--leg-fb-period", "0.02", "--act-cmd-period", "1/50"], 48100 + 14820 / 1.2),
     ],
@@ -203,6 +207,14 @@ def test_the_help_states_the_defaults_the_command_uses(
         (["--leg-fb-period", "inf"], "--leg-fb-period 'inf'"),
         (["--act-cmd-period", ""], "--act-cmd-period ''"),
         ([str(CRAWL_LOG), "--legs", "4"], "--legs: options of the modelled crawl"),
+        ([str(CRAWL_LOG), "--limit", "15%"], "--limit: options of the modelled crawl"),
+        (["--limit", "0"], "--limit '0': must be between 0 and 1"),
+        (["--limit", "100%"], "--limit '100%': must be between 0 and 1"),
+        (["--limit", "1.5"], "--limit '1.5': must be between 0 and 1"),
+        (
+            ["--limit", "x%"],
+            "--limit 'x%' is not a fraction (0.15) or a percentage (15%)",
+        ),
         (["/no/such/run.log"], "/no/such/run.log: no such file"),
     ],
 )
@@ -352,6 +364,81 @@ def test_the_fixture_log_is_measured_as_counted_independently(
     assert d["duration_s"] == pytest.approx(seconds)
     assert d["bus_load"] == pytest.approx(sum(worst.values()) / seconds / 500_000)
     assert d["bus_load_exact"] < d["bus_load"]
+
+
+def test_six_legs_stay_under_issue_11s_fifteen_percent_at_the_default_cycle(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    # By hand (docs/can_protocol.md, "Six legs"): 39500 bit/s periodic, 22230 bits per cycle,
+    # CTRL_STATUS counted at 3k = 18 stage changes per cycle.
+    lines = bl.load_table(6, 1.2, 0.04, 0.04)
+    assert bl.traffic_bps(lines) == pytest.approx(58025)
+    assert round(100 * bl.bus_load(lines), 2) == 11.61 and bl.bus_load(lines) <= 0.15
+    assert "CTRL_STATUS on stage change (18 per cycle)" in [x.message for x in lines]
+    assert (
+        bl.stages_per_cycle(6) == 18 and bl.stages_per_cycle(4) == bl.CRAWL_STAGES == 12
+    )
+    assert bl.shortest_cycle_s(6, 0.04, 0.04, 0.15) == pytest.approx(22230 / 35500)
+    assert bl.shortest_cycle_s(6, 0.04, 0.04) == pytest.approx(22230 / 10500)
+    # --limit: a fraction or a percentage; the JSON's limit and shortest_tau_s follow it.
+    for text in ("15%", "0.15", "3/20"):
+        d = run_json(capsys, "--legs", "6", "--limit", text)
+        assert d["limit"] == pytest.approx(0.15)
+        assert d["shortest_tau_s"] == pytest.approx(22230 / 35500)
+        assert d["bus_load"] == pytest.approx(58025 / 500_000)
+    assert run_json(capsys, "--legs", "6")["limit"] == 0.1
+    status, out, _ = run(capsys, "--legs", "6", "--limit", "15%")
+    assert status == 0 and out.splitlines()[-1] == (
+        "total 58025 bit/s of 500000 = 11.61 % (limit 15 %: reached at a crawl cycle of 626 ms)"
+    )
+    with pytest.raises(bl.BusLoadError, match="limit 1 must be a fraction"):
+        bl.shortest_cycle_s(6, 0.04, 0.04, 1.0)
+
+
+def test_the_six_leg_doc_table_is_the_commands_output(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    text = DOC.read_text(encoding="utf-8")
+    section = text.split("### Six legs", 1)[1].split("\n## ", 1)[0]
+    status, out, _ = run(capsys, "--legs", "6")
+    assert status == 0 and out in section
+    assert "**11.61 %** (58 025 bit/s)" in section and "**626 ms**" in section
+    assert "8.64 %" in section
+    assert (
+        round(100 * run_json(capsys, "--legs", "6", "--cycle-time", "6")["bus_load"], 2)
+        == 8.64
+    )
+
+
+@pytest.mark.skipif(not HOST_SIM.exists(), reason="host_sim not built (make sim)")
+def test_a_simulated_hexapod_ripple_stays_under_the_model_and_fifteen_percent(
+    tmp_path: Path,
+) -> None:
+    """The ripple under sync on a six-legged description (hips 0.45 m apart, 1.0 m torso;
+    docs/can_protocol.md, "Six legs"): measured worst case under the model for tau = 6 s
+    (8.64 %) and under 15 %, and equal to host_sim's own bus_load within 0.1 point."""
+    from tests.python.test_analyze_hexapod import hexapod_machine
+
+    machine = hexapod_machine(tmp_path / "hexapod.json")
+    log = tmp_path / "ripple.log"
+    sim = subprocess.run(
+        [str(HOST_SIM), "--machine", str(machine), "--gait", "hexapod_ripple", "--controller",
+         "sync", "--duration", "30", "--log", str(log), "--no-progress", "--json"],
+        capture_output=True, text=True, check=True,
+    )  # fmt: skip
+    summary = json.loads(sim.stdout)
+    assert summary["legs"] == 6 and summary["faults"] == []
+    load = bl.measure_log(str(log))
+    worst = load.bus_load("worst_bits")
+    model = bl.bus_load(bl.load_table(6, 6.0, 0.04, 0.04))
+    assert 0.07 < worst < model < 0.15
+    assert load.bus_load("exact_bits") < worst
+    assert worst == pytest.approx(summary["bus_load"], abs=0.001)
+    assert {k for k in load.kinds} >= {"LEG_FB", "ACT_CMD", "HEARTBEAT", "CTRL_STATUS"}
+    # six leg nodes and the controller node send heartbeats: 7 x 10 per second
+    assert load.kinds["HEARTBEAT"].frames / load.duration_s == pytest.approx(
+        70, rel=0.03
+    )
 
 
 @pytest.mark.skipif(not HOST_SIM.exists(), reason="host_sim not built (make sim)")

@@ -1,5 +1,7 @@
-"""Worst-case CAN bus load of the locomata protocol for a k-legged crawl, and the load
-measured on a ``candump -l`` log (``locomata busload``; docs/can_protocol.md, "Bus load").
+"""Worst-case CAN bus load of the locomata protocol for a k-legged gait (the model counts a
+crawl's events, which are those of any gait: every leg steps once per cycle, Definition 3;
+only CTRL_STATUS's stage changes depend on the controller, at most 3k per cycle), and the
+load measured on a ``candump -l`` log (``locomata busload``; docs/can_protocol.md, "Bus load").
 
 Frame lengths are worst case with bit stuffing, for classic CAN 2.0A (11-bit ids):
 
@@ -47,10 +49,19 @@ LEG_FB_EVENTS_PER_CYCLE = 6 + 4 + 2 + 8
 #: forward limit.  L locked, F forward, R rearward.
 ACT_CMD_EVENTS_PER_CYCLE = 8
 
-#: CTRL_STATUS goes out on every stage change.  Per crawl cycle: 8 with the shift register
-#: and the combinational controller (Fig. 1 has 8 rows), 2k = 8 with the asynchronous
-#: controller, 3k = 12 with the robust one (async.h); the worst case is counted.
-CRAWL_STAGES = 12
+#: CTRL_STATUS goes out on every stage change.  Per cycle: n <= 2k (Theorem 2) with the
+#: shift register and the combinational controller (the crawl's Fig. 1 has 8 rows), 2k with
+#: the asynchronous controller, 3k with the robust one (async.h); the worst case, 3k, is
+#: counted (:func:`stages_per_cycle`): 12 for four legs, 18 for six.
+STAGES_PER_LEG = 3
+#: The four-legged crawl's count (3 x 4).
+CRAWL_STAGES = STAGES_PER_LEG * 4
+
+
+def stages_per_cycle(legs: int) -> int:
+    """Worst-case CTRL_STATUS stage changes per gait cycle of ``legs`` legs: 3k."""
+    return STAGES_PER_LEG * legs
+
 
 #: The controller application's default crawl cycle: 12 ticks x LM_CTRLNODE_DEFAULT_TICK_US
 #: (100 ms, ctrlnode.h) = 1.2 s (LM_CAN_BUSLOAD_CRAWL4_CYCLE_MS).
@@ -192,8 +203,8 @@ def load_table(
         Line(f"ACT_CMD on change ({legs} x {ACT_CMD_EVENTS_PER_CYCLE} per cycle)",
              legs * ACT_CMD_EVENTS_PER_CYCLE * per_cycle, act),
         Line(f"CTRL_STATUS refresh (every {1000 * st_p:g} ms)", 1 / st_p, st),
-        Line(f"CTRL_STATUS on stage change ({CRAWL_STAGES} per cycle)",
-             CRAWL_STAGES * per_cycle, st),
+        Line(f"CTRL_STATUS on stage change ({stages_per_cycle(legs)} per cycle)",
+             stages_per_cycle(legs) * per_cycle, st),
         Line(f"HEARTBEAT ({legs + 1} nodes, every {1000 * hb_p:g} ms)", (legs + 1) / hb_p, hb),
     ]  # fmt: skip
 
@@ -208,12 +219,16 @@ def bus_load(lines: list[Line]) -> float:
     return traffic_bps(lines) / BITRATE_BPS
 
 
-def shortest_cycle_s(legs: int, leg_fb_period_s: float, act_cmd_period_s: float) -> float:
-    """The crawl cycle (seconds) at which the worst-case load reaches :data:`LIMIT`
-    (infinite when the periodic traffic alone reaches it)."""
+def shortest_cycle_s(
+    legs: int, leg_fb_period_s: float, act_cmd_period_s: float, limit: float = LIMIT
+) -> float:
+    """The cycle (seconds) at which the worst-case load reaches ``limit`` (a fraction of the
+    bit rate, default :data:`LIMIT`; infinite when the periodic traffic alone reaches it)."""
+    if not (math.isfinite(limit) and 0 < limit < 1):
+        raise BusLoadError(f"limit {limit:g} must be a fraction between 0 and 1")
     fixed = traffic_bps(load_table(legs, 1e12, leg_fb_period_s, act_cmd_period_s))
     event_bits = traffic_bps(load_table(legs, 1.0, leg_fb_period_s, act_cmd_period_s)) - fixed
-    room = BITRATE_BPS * LIMIT - fixed
+    room = BITRATE_BPS * limit - fixed
     return math.inf if room <= 0 else event_bits / room
 
 

@@ -50,6 +50,25 @@ def _seconds(text: str | None, option: str) -> float | None:
     return value
 
 
+def _limit(text: str | None) -> float:
+    """``--limit``: a fraction (0.15, 3/20) or a percentage (15%) strictly between 0 and 1
+    (100 %); default the protocol's 10 %."""
+    from fractions import Fraction
+
+    from locomata import busload as bl
+
+    if text is None:
+        return bl.LIMIT
+    t = text.strip()
+    try:
+        value = float(Fraction(t[:-1]) / 100) if t.endswith("%") else float(Fraction(t))
+    except (ValueError, ZeroDivisionError):
+        raise _Bad(f"--limit {text!r} is not a fraction (0.15) or a percentage (15%)") from None
+    if not (math.isfinite(value) and 0 < value < 1):
+        raise _Bad(f"--limit {text!r}: must be between 0 and 1 (0 % and 100 %), exclusive")
+    return value
+
+
 def _model(args: argparse.Namespace) -> int:
     from locomata import busload as bl
 
@@ -64,10 +83,11 @@ def _model(args: argparse.Namespace) -> int:
     cycle_s = _seconds(args.cycle_time, "--cycle-time") or DEFAULT_CYCLE_S
     fb_p = _seconds(args.leg_fb_period, "--leg-fb-period") or bl.period_s("LEG_FB")
     act_p = _seconds(args.act_cmd_period, "--act-cmd-period") or bl.period_s("ACT_CMD")
+    limit = _limit(args.limit)
     lines = bl.load_table(legs, cycle_s, fb_p, act_p)
     total = bl.traffic_bps(lines)
     load = bl.bus_load(lines)
-    limit_cycle = bl.shortest_cycle_s(legs, fb_p, act_p)
+    limit_cycle = bl.shortest_cycle_s(legs, fb_p, act_p, limit)
     if args.json:
         doc = {
             "legs": legs,
@@ -88,7 +108,7 @@ def _model(args: argparse.Namespace) -> int:
             "frame_rate_hz": sum(line.frame_rate_hz for line in lines),
             "traffic_bps": total,
             "bus_load": load,
-            "limit": bl.LIMIT,
+            "limit": limit,
             "shortest_tau_s": None if math.isinf(limit_cycle) else limit_cycle,
         }
         print(json.dumps(doc, indent=2))
@@ -106,7 +126,7 @@ def _model(args: argparse.Namespace) -> int:
     )
     print(
         f"total {total:.0f} bit/s of {bl.BITRATE_BPS} = {100 * load:.2f} % "
-        f"(limit {100 * bl.LIMIT:g} %: {reach})"
+        f"(limit {100 * limit:g} %: {reach})"
     )
     return 0
 
@@ -121,6 +141,7 @@ def _log(args: argparse.Namespace) -> int:
             ("--cycle-time", args.cycle_time),
             ("--leg-fb-period", args.leg_fb_period),
             ("--act-cmd-period", args.act_cmd_period),
+            ("--limit", args.limit),
         )
         if value is not None
     ]
@@ -180,7 +201,10 @@ def register(sub: Any) -> None:
         description="Without LOG: the worst-case load (bit stuffing on every frame) of the "
         "locomata protocol at 500 kbit/s for a crawl of K legs with cycle time tau: the "
         "periodic frames (DBC GenMsgCycleTime) and every state change of a crawl cycle as a "
-        "frame of its own, and the shortest crawl cycle that stays under the 10 % limit. "
+        "frame of its own (the same for any gait of K legs: each leg steps once per cycle; "
+        "CTRL_STATUS counted at 3K stage changes per cycle, the robust asynchronous "
+        "controller's), and the shortest cycle that stays under the limit (--limit, default "
+        "10 %). "
         "With LOG (read with python-can: a candump -l log, or .asc, .blf, .csv, .trc by "
         "suffix): every data frame counted by message "
         "kind, with worst-case and exact (real bits, real stuffing) lengths; error, remote "
@@ -214,6 +238,12 @@ def register(sub: Any) -> None:
         "--act-cmd-period",
         metavar="SECONDS",
         help=f"ACT_CMD refresh period (default: the DBC's, {DBC_PERIOD_MS / 1000:g})",
+    )
+    p.add_argument(
+        "--limit",
+        metavar="FRACTION|P%",
+        help="the load limit for the shortest cycle, a fraction (0.15) or a percentage (15%%) "
+        "(default 10 %%, LM_CAN_BUSLOAD_LIMIT_PERCENT)",
     )
     p.add_argument("--json", action="store_true", help="print the result as a JSON object")
     p.set_defaults(func=cmd_busload)
