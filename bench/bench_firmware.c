@@ -7,9 +7,13 @@
  *
  * PIECE: sync | combinational | async | async_robust  (the controller alone, fed the leg
  *        model's feedback directly), ctrlnode | legnode  (the controller node with four
- *        leg nodes over the fake HAL's bus; measures lm_ctrlnode_step or leg 1's lm_legnode_step).
+ *        leg nodes over the fake HAL's bus; measures lm_ctrlnode_step or leg 1's lm_legnode_step),
+ *        ctrlnode6_sync | ctrlnode6_async | ctrlnode6_combinational  (the controller node with
+ *        six leg nodes walking the catalog's hexapod_ripple with that controller; measures
+ *        lm_ctrlnode_step).
  * The crawl (Fig. 1) at 1.2 s per cycle for all but the combinational controller, which gets
- * the catalog's Markov walk at 0.8 s per cycle.  1 ms per step.  The first WARM_CYCLES
+ * the catalog's Markov walk at 0.8 s per cycle, and the six-legged pieces, the ripple (12 rows,
+ * connected and Markov) at 1.2 s per cycle.  1 ms per step.  The first WARM_CYCLES
  * cycles run unmeasured, then WINDOW_STEPS steps are measured (0 = one whole gait cycle).  On stderr: what ran and
  * whether anything faulted (a faulted controller does less work, so the number would lie).
  * Not firmware: a host measurement tool.
@@ -205,25 +209,28 @@ static int run_controller(const lm_gait *g, uint32_t warm_steps, uint32_t window
     return faults != 0u;
 }
 
-static int run_app(const lm_gait *crawl, uint32_t warm_steps, uint32_t window,
-                   bool measure_legnode)
+static int run_app(const lm_gait *gait, lm_ctrl_kind controller, uint32_t cycle_steps,
+                   uint32_t warm_steps, uint32_t window, bool measure_legnode)
 {
     static lm_ctrlnode cn;
-    static lm_legnode node[4];
+    static lm_legnode node[LM_GAIT_MAX_LEGS];
+    const uint8_t legs = gait->legs;
     hal_fake_reset();
-    lm_ctrlnode_config cfg = {.port = hal_fake_port(0), .controller = LM_CTRL_SYNC, .gait_id = 0,
+    lm_ctrlnode_config cfg = {.port = hal_fake_port(0), .controller = controller, .gait_id = 0,
                          .cycle_time_ms = 0};
-    lm_err e = lm_ctrlnode_init_gait(&cn, &cfg, crawl, T0);
-    for (uint8_t leg = 1; e == LM_OK && leg <= 4u; leg++) {
+    lm_err e = lm_ctrlnode_init_gait(&cn, &cfg, gait, T0);
+    for (uint8_t leg = 1; e == LM_OK && leg <= legs; leg++) {
         e = lm_legnode_init(&node[leg - 1u], hal_fake_port(leg), leg, T0);
     }
     if (e != LM_OK) {
         BENCH_LOG("bench_firmware: init: %s\n", lm_err_name(e));
         return 1;
     }
-    leg_model_init(&model, 4);
-    (void)leg_model_place_from_gait(&model, crawl);
+    leg_model_init(&model, legs);
+    (void)leg_model_place_from_gait(&model, gait);
     lm_can_frame start = {.id = LM_CAN_ID_CTRL_CMD, .dlc = 8, .data = {LM_CAN_CMD_START}};
+    static leg_model_seq seq;
+    leg_model_seq_reset(&seq);
     uint32_t t = T0;
     for (uint32_t i = 0; i < warm_steps + window; i++, t += STEP_US) {
         bool measured = i >= warm_steps;
@@ -236,7 +243,7 @@ static int run_app(const lm_gait *crawl, uint32_t warm_steps, uint32_t window,
             lm_ctrlnode_step(&cn, t);
         }
         (void)hal_fake_deliver();
-        for (uint8_t leg = 1; leg <= 4u; leg++) {
+        for (uint8_t leg = 1; leg <= legs; leg++) {
             lm_leg_feedback fb;
             lm_leg_cmd act;
             leg_model_feedback(&model, leg, &fb);
@@ -252,23 +259,32 @@ static int run_app(const lm_gait *crawl, uint32_t warm_steps, uint32_t window,
         for (unsigned p = 0; p < HAL_FAKE_PORTS; p++) {
             digest_sent(hal_fake_port(p));
             hal_fake_clear_sent(hal_fake_port(p));
-            if (p > 4u) {
+            if (p > legs) {
                 lm_can_frame sink;
                 while (lm_hal_can_receive(hal_fake_port(p), &sink)) {
                 }
             }
         }
         leg_model_step(&model, STEP_US);
+        leg_model_seq_observe(&seq, leg_model_contact_row(&model), t);
     }
-    bool ok = lm_ctrlnode_get_state(&cn) == LM_SAFETY_RUNNING && lm_ctrlnode_active_faults(&cn) == 0u;
+    /* The feet walked the gait's rows, in order, for every whole cycle recorded after the
+     * start-up rows (at least one in a run of two cycles or more): a controller that did
+     * something else would make the number lie. */
+    uint32_t recorded = seq.count > 2u ? (seq.count - 2u) / gait->rows : 0u;
+    bool walked = recorded > 0u ? leg_model_seq_matches(&seq, 2u, gait, recorded, NULL)
+                                : warm_steps + window < 2u * cycle_steps;
+    bool ok = walked && lm_ctrlnode_get_state(&cn) == LM_SAFETY_RUNNING &&
+              lm_ctrlnode_active_faults(&cn) == 0u;
     bench_summary.steps = warm_steps + window;
     bench_summary.events = cn.stats.frames;
     bench_summary.faults = lm_ctrlnode_active_faults(&cn);
-    BENCH_LOG("bench_firmware: %u steps (%u measured), ctrlnode %s, faults 0x%x, frames in %u, "
-              "tx refused %u\n",
-            (unsigned)(warm_steps + window), (unsigned)window,
+    BENCH_LOG("bench_firmware: %u steps (%u measured), %u legs, ctrlnode %s, faults 0x%x, "
+              "frames in %u, tx refused %u, feet %s the gait's rows\n",
+            (unsigned)(warm_steps + window), (unsigned)window, (unsigned)legs,
             lm_safety_state_name(lm_ctrlnode_get_state(&cn)), (unsigned)lm_ctrlnode_active_faults(&cn),
-            (unsigned)cn.stats.frames, (unsigned)cn.stats.tx_refused);
+            (unsigned)cn.stats.frames, (unsigned)cn.stats.tx_refused,
+            walked ? "walked" : "did not walk");
     return ok ? 0 : 1;
 }
 
@@ -284,8 +300,29 @@ int bench_run(const char *piece, uint32_t warm_cycles, uint32_t window)
         return 1;
     }
     if (strcmp(piece, "ctrlnode") == 0 || strcmp(piece, "legnode") == 0) {
-        return run_app(g, warm_cycles * crawl_steps, window != 0u ? window : crawl_steps,
-                       strcmp(piece, "legnode") == 0);
+        return run_app(g, LM_CTRL_SYNC, crawl_steps, warm_cycles * crawl_steps,
+                       window != 0u ? window : crawl_steps, strcmp(piece, "legnode") == 0);
+    }
+    static const struct {
+        const char *piece;
+        lm_ctrl_kind kind;
+    } hexapod_app[] = {
+        {"ctrlnode6_sync", LM_CTRL_SYNC},
+        {"ctrlnode6_async", LM_CTRL_ASYNC},
+        {"ctrlnode6_combinational", LM_CTRL_COMBINATIONAL},
+    };
+    for (unsigned i = 0; i < sizeof hexapod_app / sizeof hexapod_app[0]; i++) {
+        if (strcmp(piece, hexapod_app[i].piece) == 0) {
+            const lm_gait *ripple = catalog_gait("hexapod_ripple");
+            if (ripple == NULL) {
+                return 1;
+            }
+            uint32_t tau = 0;
+            (void)lm_gait_cycle_ticks(ripple, &tau);
+            uint32_t cycle_steps = tau * 100u; /* 100 ms per tick, 1 ms per step */
+            return run_app(ripple, hexapod_app[i].kind, cycle_steps, warm_cycles * cycle_steps,
+                           window != 0u ? window : cycle_steps, false);
+        }
     }
     if (strcmp(piece, "sync") == 0) {
         kind = LM_CTRL_SYNC;
@@ -313,7 +350,8 @@ int bench_run(const char *piece, uint32_t warm_cycles, uint32_t window)
 int main(int argc, char **argv)
 {
     if (argc != 4) {
-        fprintf(stderr, "usage: %s sync|combinational|async|async_robust|ctrlnode|legnode "
+        fprintf(stderr, "usage: %s sync|combinational|async|async_robust|ctrlnode|legnode|"
+                        "ctrlnode6_sync|ctrlnode6_async|ctrlnode6_combinational "
                         "WARM_CYCLES WINDOW_STEPS\n", argv[0]);
         return 2;
     }

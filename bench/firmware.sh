@@ -7,8 +7,8 @@
 #
 # Step cost: for each piece, the mean instructions per step over one whole gait cycle and the
 # cost of the first step of a cycle, each measured after a short run (1 cycle) and a long
-# one (100 cycles; 20 for the application, whose loop also simulates four leg nodes and the
-# bus).  Equal numbers at both run lengths show that the cost does not grow with the run.
+# one (100 cycles; 20 for the application, whose loop also simulates four (six for the
+# ctrlnode6_* pieces: the hexapod ripple) leg nodes and the bus).  Equal numbers at both run lengths show that the cost does not grow with the run.
 set -eu
 bin=$1; arm=$2; out=$3
 size=${ARM_SIZE:-arm-none-eabi-size}
@@ -32,12 +32,14 @@ echo "### Step cost (x86-64 instructions, gcc -O2, valgrind callgrind)"
 echo
 echo "| piece | gait | steps/cycle | mean/step, after 1 cycle | mean/step, after N cycles | first step of a cycle, after 1 | after N | N |"
 echo "|---|---|---|---|---|---|---|---|"
-for piece in sync combinational async async_robust ctrlnode legnode; do
+for piece in sync combinational async async_robust ctrlnode legnode \
+        ctrlnode6_sync ctrlnode6_async ctrlnode6_combinational; do
     case $piece in
         combinational) gait="walk (catalog)"; steps=800 ;;
+        ctrlnode6_*) gait="hexapod_ripple (catalog), 6 legs"; steps=1200 ;;
         *) gait="crawl (Fig. 1)"; steps=1200 ;;
     esac
-    case $piece in ctrlnode|legnode) long=20 ;; *) long=100 ;; esac
+    case $piece in ctrlnode*|legnode) long=20 ;; *) long=100 ;; esac
     short_total=$(measure "$piece" 1 0)
     long_total=$(measure "$piece" "$long" 0)
     short_one=$(measure "$piece" 1 1)

@@ -50,7 +50,17 @@ MMIO = (0x40000000, 0x1000)
 #: Where bench_run returns to (a word in flash after the image; never executed).
 RETURN = FLASH[0] + FLASH[1] - 16
 #: The pieces of the firmware the driver runs (its first argument).
-PIECES = ("sync", "combinational", "async", "async_robust", "ctrlnode", "legnode")
+PIECES = (
+    "sync",
+    "combinational",
+    "async",
+    "async_robust",
+    "ctrlnode",
+    "legnode",
+    "ctrlnode6_sync",
+    "ctrlnode6_async",
+    "ctrlnode6_combinational",
+)
 CONDITIONAL = {
     "beq", "bne", "bcs", "bhs", "bcc", "blo", "bmi", "bpl",
     "bvs", "bvc", "bhi", "bls", "bge", "blt", "bgt", "ble",

@@ -313,7 +313,31 @@ def main() -> int:
         ts2, 4, initial_states(CRAWL), 6.3, commanded=ts, drop=[(3, 4.05, 4.2)]
     )
     write_candump(out / "crawl_small.log", msgs)
+    # The hexapod ripple (catalog id 23) at 1.2 s per cycle, legs by name (L1 R1 L2 R2 L3 R3),
+    # jitter 2 ms, chatter on 20 % of the events (2 ms pulses).
+    ripple = theory.find("hexapod_ripple")
+    assert ripple is not None
+    u = ripple.realization
+    ts = unroll(
+        u.matrix.strings(), [float(t / u.tau) * 1.2 for t in u.durations], 6, 0.4
+    )
+    ts = jitter(ts, 0.002, rng)
+    ts, _ = chatter(ts, 0.2, 0.002, rng)
+    write_named_footfall(out / "footfall_hexapod_ripple.csv", ts)
     return 0
+
+
+def write_named_footfall(path: Path, ts: Sequence[Transition]) -> None:
+    """A footfall table with the legs named as on a hexapod (1 L1, 2 R1, ..., 6 R3) or a
+    quadruped (1 LF, 2 RF, 3 LH, 4 RH)."""
+    names = ("L1", "R1", "L2", "R2", "L3", "R3") if max(x.leg for x in ts) > 4 else (
+        "LF", "RF", "LH", "RH")  # fmt: skip
+    with open(path, "w", encoding="utf-8", newline="") as f:
+        f.write("time_s,leg,event\n")
+        f.writelines(
+            f"{x.time_s:.6f},{names[x.leg - 1]},{'liftoff' if x.state else 'touchdown'}\n"
+            for x in ts
+        )
 
 
 if __name__ == "__main__":

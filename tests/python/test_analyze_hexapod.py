@@ -274,3 +274,18 @@ def test_analyze_recovers_the_commanded_hexapod_gait_from_a_host_sim_log(
     assert r["name"] == gait
     assert r["cycles"] >= 3
     assert r["tau_s"] == pytest.approx(s["tau_s"], rel=0.2)
+
+
+def test_the_committed_hexapod_table_is_the_ripple(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    # tests/data/footfall_hexapod_ripple.csv (gaitgen.py): legs by name, 2 ms jitter, chatter.
+    table = (
+        Path(__file__).resolve().parent.parent / "data" / "footfall_hexapod_ripple.csv"
+    )
+    r = analyze(capsys, str(table))
+    assert r["legs"] == 6 and r["name"] == "hexapod_ripple" and r["cycles"] == 5
+    assert r["matrix"] == entry("hexapod_ripple").matrix.strings()
+    assert r["durations_s"] == pytest.approx([0.1] * 12, abs=0.006)
+    # the chatter pulses were taken out (every leg had some)
+    assert set(r["debounce"]["removed"]) == {"1", "2", "3", "4", "5", "6"}
