@@ -215,8 +215,8 @@ def check_faults(ctrl: dict[str, Any]) -> str:
 #: Largest allowed differences from the catalog's hexapod ripple (12 rows of one tick each),
 #: per ``--source`` (row duration in ticks, phase).  "command" is exact as for the crawl;
 #: "contact": every foot is off the ground for its commanded transfer plus the knee's raise
-#: and lower, which lengthens the rows a landing ends and shortens the ones it begins;
-#: measured natively (tests/python/test_analyze_host_sim.py's ripple) within 0.3 ticks.
+#: and lower, which lengthens the rows a landing ends and shortens the ones a lift begins;
+#: measured in the VM 0.78:1.23:0.77:1.22:... (at most 0.23 ticks off), phases within 0.001.
 RIPPLE_TOLERANCE = {"command": (0.01, 0.005), "contact": (0.4, 0.03)}
 
 

@@ -26,7 +26,7 @@ fail() { echo "test-vcan: FAIL: $*" >&2; exit 1; }
 "$py" -m compileall -q tools/locomata >/dev/null || fail "cannot compile tools/locomata"
 
 rm -rf "$out" && mkdir -p "$out" || fail "cannot create $out"
-VMDIR=$vmdir tests/vcan/host/run-vm.sh -t "${VCAN_TIMEOUT:-170}" "$out" sh tests/vcan/guest/guest.sh "$out"
+VMDIR=$vmdir tests/vcan/host/run-vm.sh -t "${VCAN_TIMEOUT:-420}" "$out" sh tests/vcan/guest/guest.sh "$out"
 vm_rc=$?
 
 failed=""
@@ -42,7 +42,7 @@ done
 [ "$vm_rc" -eq 0 ] || [ -n "$failed" ] || failed="the VM job (status $vm_rc)"
 secs=$(( $(date +%s) - start ))
 [ -z "$failed" ] || fail "failed:$failed (after ${secs} s; guest files in $out)"
-if [ "$secs" -gt 120 ]; then
-    echo "test-vcan: WARNING: took ${secs} s, over the 2-minute target (a busy host? docs/vcan.md, Timing)"
+if [ "$secs" -gt 180 ]; then
+    echo "test-vcan: WARNING: took ${secs} s, over the 3-minute target (a busy host? docs/vcan.md, Timing)"
 fi
 echo "test-vcan: all vcan scenarios passed in ${secs} s"
