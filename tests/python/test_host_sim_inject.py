@@ -324,7 +324,7 @@ def test_a_jammed_knee_stops_and_the_firmware_notices(tmp_path: Path) -> None:
 def test_a_slow_hip_turns_slower(tmp_path: Path) -> None:
     a, b = tmp_path / "a.csv", tmp_path / "b.csv"
     run("--duration", "3", "--trace", str(a))
-    run(
+    s = summary(
         "--duration",
         "3",
         "--trace",
@@ -332,15 +332,22 @@ def test_a_slow_hip_turns_slower(tmp_path: Path) -> None:
         "--inject",
         "slow:leg=3,joint=hip,scale=0.5@0",
     )
+    # the slowed hip falls behind the other pushing hips: the supervisor's drift check names
+    # it (docs/safety.md) and locks every hip, so compare the travel from START (0.5 s)
+    # until that fault
+    first = s["injections"][0]["first_fault"]
+    assert first["name"] == "hip_angle" and first["leg"] == 3
+    until = float(first["t_s"])
 
     def travel(p: Path) -> float:
         rows = [ln.split(",") for ln in p.read_text().splitlines()]
         col = rows[0].index("hip3_rad")
-        v = [float(r[col]) for r in rows[1:]]
+        v = [float(r[col]) for r in rows[1:] if 0.5 <= float(r[0]) <= until]
         return v[-1] - v[0]
 
     # leg 3 is in support from the start (rearward at the support speed): half the travel
-    assert travel(b) == pytest.approx(0.5 * travel(a), rel=0.05)
+    # (over about 0.3 s, read to 1 mrad: 10 %)
+    assert travel(b) == pytest.approx(0.5 * travel(a), rel=0.1)
 
 
 # ---- a representative part of the sweep (make fault-sweep runs all of it) ----------------------
@@ -371,6 +378,110 @@ def test_sweep_sample(
     if fault is not None:
         assert rec["first_fault"]["name"] == fault
     assert rec["detect_s"] <= within_s
+
+
+# Sensor and actuator faults (issue 10 items 2 and 3): each is found by the firmware's
+# cross-checks (docs/safety.md) and the machine stands in its safe state with its stability
+# margin positive all the way from the injection (read from the run's --trace: "until safe"),
+# and does not fall.  A sample of `make fault-sweep`'s crawl and hexapod-ripple runs: every
+# controller, every check, the cases whose margin went negative before the drift check
+# (jammed and slowed hips), and the combinational controller walking the hexapod ripple.
+XCHECK = [
+    # (machine, controller, spec, first fault, detected within s)
+    ("quadruped", "async", "jam:leg=2,joint=hip@8", "hip_angle", 0.25),  # was -312 mm
+    ("quadruped", "async_robust", "jam:leg=3,joint=hip@8", "hip_angle", 0.25),  # -219
+    (
+        "quadruped",
+        "async",
+        "slow:leg=1,joint=hip,scale=0.3@8",
+        "hip_angle",
+        0.35,
+    ),  # -295
+    ("quadruped", "sync", "slow:leg=3,joint=hip,scale=0.3@8", "hip_angle", 0.35),  # -96
+    ("quadruped", "async", "stuck:leg=1,signal=h3,value=0@8", "hip_angle", 5.0),
+    ("quadruped", "sync", "stuck:leg=2,signal=contact,value=1@8", "contact", 1.5),
+    (
+        "quadruped",
+        "async_robust",
+        "stuck:leg=2,signal=contact,value=0@8",
+        "contact",
+        0.6,
+    ),
+    (
+        "quadruped",
+        "sync",
+        "stuck:leg=4,signal=knee_lowered,value=1@8",
+        "knee_implausible",
+        0.1,
+    ),
+    ("hexapod", "combinational", "stuck:leg=3,signal=h2,value=0@8", "hip_angle", 1.0),
+    (
+        "hexapod",
+        "combinational",
+        "stuck:leg=5,signal=contact,value=1@8",
+        "contact",
+        3.0,
+    ),
+    (
+        "hexapod",
+        "combinational",
+        "stuck:leg=2,signal=knee_lowered,value=1@8",
+        "knee_implausible",
+        3.0,
+    ),
+    ("hexapod", "combinational", "jam:leg=4,joint=hip@8", "hip_angle", 0.5),
+    ("hexapod", "combinational", "slow:leg=6,joint=hip,scale=0.3@8", "hip_angle", 1.0),
+    ("hexapod", "async", "stuck:leg=1,signal=h3,value=0@8", "hip_angle", 4.0),
+]
+
+
+@pytest.mark.parametrize(("machine", "controller", "spec", "fault", "within_s"), XCHECK)
+def test_sweep_sample_cross_checks(
+    machine: str, controller: str, spec: str, fault: str, within_s: float
+) -> None:
+    gait = "crawl" if machine == "quadruped" else "hexapod_ripple"
+    r = fault_sweep.run_one(
+        built(),
+        fault_sweep.Run(controller, gait, spec, spec.split(":")[0], machine=machine),
+        16,
+    )
+    rec = fault_sweep.row(r)
+    assert rec["error"] is None
+    assert rec["fell"] is False
+    assert rec["outcome"] == "safe"
+    assert rec["first_fault"] is not None and rec["first_fault"]["name"] == fault
+    assert rec["detect_s"] <= within_s
+    assert rec["min_margin_to_safe_m"] is not None and rec["min_margin_to_safe_m"] > 0.0
+
+
+def test_trace_margins_split_at_the_fault_and_the_safe_state(tmp_path: Path) -> None:
+    tr = tmp_path / "t.csv"
+    tr.write_text(
+        "t_s,margin_m\n7.9,-0.5\n8.0,0.03\n8.1,0.02\n8.2,0.04\n8.3,-0.001\n8.4,0.05\n"
+    )
+    m = fault_sweep.trace_margins(tr, 8.0, 8.2, 8.3)
+    assert m == {
+        "min_margin_to_fault_m": 0.02,  # 8.0 and 8.1: before the fault at 8.2
+        "min_margin_to_safe_m": 0.02,  # up to 8.3 (excluded): safe from there
+        "min_margin_after_safe_m": -0.001,
+    }
+    never_safe = fault_sweep.trace_margins(tr, 8.0, None, None)
+    assert never_safe["min_margin_to_safe_m"] == -0.001
+    assert never_safe["min_margin_after_safe_m"] is None
+
+
+def test_the_sweep_specs_follow_the_machine_s_legs() -> None:
+    six = fault_sweep.stuck_specs(8.0, 6)
+    assert (
+        len(six) == 6 * 6 * 2
+        and six[-1][1] == "stuck:leg=6,signal=knee_lowered,value=1@8"
+    )
+    other = [sp for _, sp in fault_sweep.other_specs(8.0, 6)]
+    assert "silent:node=leg6@8" in other and "jam:leg=6,joint=knee@8" in other
+    assert "slow:leg=6,joint=hip,scale=0.3@8" in other
+    assert not any("leg=7" in sp or "leg7" in sp for sp in other)
+    assert fault_sweep.gait_args("hexapod_ripple") == ["--gait", "hexapod_ripple"]
+    assert fault_sweep.gait_args("g/ripple.json") == ["--gait-file", "g/ripple.json"]
 
 
 def test_sweep_tool_writes_the_table(tmp_path: Path) -> None:
