@@ -37,7 +37,8 @@ typedef enum {
     LM_FAULT_CONTACT = 14,            /**< contact disagrees with the knee: a raised foot touches, or
                                            a pushing foot with its knee lowered does not */
     LM_FAULT_HIP_ANGLE = 15,          /**< an h-bit disagrees with the hip angle, or a hip driven
-                                           rearward does not turn */
+                                           rearward does not turn, rests at h3 too long, or
+                                           falls behind another pushing hip */
     LM_FAULT_COUNT = 16               /**< number of codes; not a fault (16: the masks are full) */
 } lm_fault_code;
 
