@@ -5,7 +5,10 @@
 #     recorded leg commands with no firmware and no bus: real-time factor of the whole loop,
 #     share of time in ODE / firmware / bus, and the bare-ODE real-time factor;
 #  2. the accuracy check for the step: the same run at a 0.5 ms reference step; distance and
-#     observed row durations must stay within 5 %.
+#     observed row durations must stay within 5 %;
+#  3. the hexapod (--machine hexapod, its default gait hexapod_ripple) the same way: its
+#     real-time factor and whole loop / bare ODE (target <= 1.25, as for the quadruped), and
+#     its 0.5 ms reference run.
 # Prints a table; writes the raw JSON to build/bench/host_sim-*.json.
 set -eu
 sim=${HOST_SIM:-host_sim/host_sim}
@@ -16,10 +19,13 @@ echo "bench-sim: $sim --gait crawl --duration 60 --bench (default 4 ms step)"
 "$sim" --gait crawl --duration 60 --bench --json --no-progress > "$out/host_sim-default.json"
 echo "bench-sim: the same at the 0.5 ms reference step"
 "$sim" --gait crawl --duration 60 --step 0.0005 --json --no-progress > "$out/host_sim-ref.json"
-"$py" - "$out/host_sim-default.json" "$out/host_sim-ref.json" <<'PY'
+report() {
+"$py" - "$1" "$2" <<'PY'
 import json, sys
 d = json.load(open(sys.argv[1]))
 r = json.load(open(sys.argv[2]))
+print()
+print(f"  machine, gait            {d['machine']} ({d['legs']} legs), {d['gait']}, {d['controller']} controller")
 b = d["bench"]
 ts = d["time_share"]
 def pct(a, ref):
@@ -30,7 +36,10 @@ print(f"  whole loop               {d['wall_time_s']:.3f} s wall = {d['realtime_
 print(f"  time share               ODE {100*ts['ode']:.1f} %, firmware {100*ts['firmware']:.1f} %, bus {100*ts['bus']:.1f} %, other {100*ts['other']:.1f} %")
 print(f"  bare ODE (same model)    {b['bare_wall_s']:.3f} s wall = {b['bare_realtime_factor']:.1f}x real time; CPU {b['bare_cpu_s']:.3f} s = {b['bare_cpu_realtime_factor']:.1f}x; replay reproduces the run: {b['replay_reproduces_run']}")
 print(f"  whole loop / bare ODE    {b['loop_over_bare']:.3f} wall, {b['cpu_loop_over_bare']:.3f} CPU   (target <= 1.25)")
-print(f"  realtime factor target   >= 100x: wall {'met' if d['realtime_factor'] >= 100 else 'NOT met'}, CPU {'met' if d['cpu_realtime_factor'] >= 100 else 'NOT met'}")
+if d["machine"] == "quadruped":
+    print(f"  realtime factor target   >= 100x: wall {'met' if d['realtime_factor'] >= 100 else 'NOT met'}, CPU {'met' if d['cpu_realtime_factor'] >= 100 else 'NOT met'}")
+else:
+    print("  realtime factor target   none (issue 11: whole loop / bare ODE as the quadruped's, <= 1.25)")
 print("  (wall time includes whatever else runs on the machine; CPU time is this process alone)")
 print()
 dd = pct(d['distance_m'], r['distance_m'])
@@ -47,3 +56,11 @@ else:
 print(f"  observed matrix          default step: {d['observed_matches_commanded']}, 0.5 ms: {r['observed_matches_commanded']}")
 print(f"  0.5 ms reference run     {r['wall_time_s']:.3f} s wall = {r['realtime_factor']:.1f}x real time")
 PY
+}
+report "$out/host_sim-default.json" "$out/host_sim-ref.json"
+echo
+echo "bench-sim: $sim --machine hexapod --duration 60 --bench (its default gait hexapod_ripple)"
+"$sim" --machine hexapod --duration 60 --bench --json --no-progress > "$out/host_sim-hexapod.json"
+echo "bench-sim: the same at the 0.5 ms reference step"
+"$sim" --machine hexapod --duration 60 --step 0.0005 --json --no-progress > "$out/host_sim-hexapod-ref.json"
+report "$out/host_sim-hexapod.json" "$out/host_sim-hexapod-ref.json"
