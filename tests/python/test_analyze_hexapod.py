@@ -181,17 +181,20 @@ def test_leg_order_sides_for_an_odd_number_of_legs_exits_2(
 # front to back and a 1.0 m torso (the quadruped's parts otherwise).  Written here rather than
 # taken from machines/, so that the test does not depend on which hexapod the simulator ships.
 
-# (gait, controller, analyze options): the documented way to read each log.  Logs of the
+# (gait, controller, analyze options): the documented ways to read each log.  Logs of the
 # asynchronous controller hold rows as short as one LEG_FB change (16-20 ms measured), below
-# the default merge of 2 % of the cycle, so they are read with --merge 0 (docs/tools.md).
+# the default merge of 2 % of the cycle, so they are read with --merge 0; the singular gaits'
+# "simultaneous" events are up to 116 ms apart under sync, merged by the default (120 ms at
+# tau = 6 s) and by --merge 0.15, which leaves the connected gaits' rows (>= 376 ms) alone
+# (docs/tools.md, "Six legs").
 LOG_RUNS = [
-    ("hexapod_wave", "sync", []),
-    ("hexapod_wave", "async", ["--merge", "0"]),
-    ("hexapod_wave_singular", "sync", []),
-    ("hexapod_ripple", "sync", []),
-    ("hexapod_ripple", "async", ["--merge", "0"]),
-    ("hexapod_tetrapod", "sync", []),
-    ("hexapod_tripod", "sync", []),
+    ("hexapod_wave", "sync", [[], ["--merge", "0.15"]]),
+    ("hexapod_wave", "async", [["--merge", "0"]]),
+    ("hexapod_wave_singular", "sync", [[], ["--merge", "0.15"]]),
+    ("hexapod_ripple", "sync", [[], ["--merge", "0.15"]]),
+    ("hexapod_ripple", "async", [["--merge", "0"]]),
+    ("hexapod_tetrapod", "sync", [[], ["--merge", "0.15"]]),
+    ("hexapod_tripod", "sync", [[], ["--merge", "0.15"]]),
 ]
 
 
@@ -257,7 +260,7 @@ def test_analyze_recovers_the_commanded_hexapod_gait_from_a_host_sim_log(
     capsys: pytest.CaptureFixture[str],
     gait: str,
     controller: str,
-    options: list[str],
+    options: list[list[str]],
 ) -> None:
     log, s = simulate(sim_dir, gait, controller)
     assert s["legs"] == 6
@@ -268,12 +271,13 @@ def test_analyze_recovers_the_commanded_hexapod_gait_from_a_host_sim_log(
             f"(faults {[f['name'] for f in s['faults']]}, fell {s['fell']}); "
             "the footfall-table test covers it"
         )
-    r = analyze(capsys, str(log), *options)
-    assert r["legs"] == 6
-    assert r["matrix"] == s["commanded_matrix"]
-    assert r["name"] == gait
-    assert r["cycles"] >= 3
-    assert r["tau_s"] == pytest.approx(s["tau_s"], rel=0.2)
+    for opts in options:
+        r = analyze(capsys, str(log), *opts)
+        assert r["legs"] == 6
+        assert r["matrix"] == s["commanded_matrix"], opts
+        assert r["name"] == gait
+        assert r["cycles"] >= 3
+        assert r["tau_s"] == pytest.approx(s["tau_s"], rel=0.2)
 
 
 def test_the_committed_hexapod_table_is_the_ripple(
