@@ -68,7 +68,7 @@ VENV_STAMP := $(VENV)/.locomata-installed
 # (each one of TEST_SUITES below); the host simulator; benchmarks; cleaning.
 .PHONY: all help test tools deps apt venv unity catalog doc-examples \
         firmware firmware-cross unit unit-m0 firmware-m0 pytest scanner-asan lint e2e test-vcan \
-        sim sim-deps bench bench-firmware bench-analyze bench-sim fault-sweep fuzz fuzz-short \
+        sim sim-deps bench bench-firmware bench-analyze bench-sim fault-sweep walk-map fuzz fuzz-short \
         fuzz-build fuzz-deps clean distclean
 
 all: firmware unit ## the firmware's host build and the Unity tests (the default)
@@ -293,7 +293,7 @@ lint: venv ## suite: ruff (lint + format) over the Python, mypy over tools/locom
 SIM_SRCS   := $(sort $(wildcard host_sim/src/*.c))
 SIM_HDRS   := $(wildcard host_sim/include/*.h)
 SIM_OBJS   := $(patsubst host_sim/src/%.c,$(BUILD)/host_sim/%.o,$(SIM_SRCS)) \
-              $(BUILD)/host_sim/sim_machine_default.o
+              $(BUILD)/host_sim/sim_machines_builtin.o
 FW_OBJS    := $(patsubst firmware/src/%.c,$(BUILD)/fw/%.o,$(FW_SRCS))
 SIM_CFLAGS := $(CSTD) $(WARN) -O2 -g -Ihost_sim/include $(FW_INC)
 SIM_LIBS   := -lode -lcjson -lm
@@ -306,20 +306,23 @@ $(BUILD)/host_sim/%.o: host_sim/src/%.c $(SIM_HDRS) $(FW_HDRS)
 	@mkdir -p $(@D)
 	@echo "  CC      $<"
 	$(Q)$(CC) $(SIM_CFLAGS) -c $< -o $@
-# The default machine description (machines/quadruped.json) built into the binary as bytes,
-# so that host_sim runs from any directory; --machine FILE reads another at run time.
-$(BUILD)/gen/sim_machine_default.c: machines/quadruped.json
+# The built-in machine descriptions (machines/NAME.json, --machine NAME) built into the binary
+# as bytes, so that host_sim runs from any directory; --machine FILE reads another at run time.
+SIM_MACHINES := quadruped hexapod
+$(BUILD)/gen/sim_machines_builtin.c: $(patsubst %,machines/%.json,$(SIM_MACHINES)) Makefile
 	@mkdir -p $(@D)
-	$(Q){ echo '/* generated from $< by the Makefile: do not edit */'; \
+	$(Q){ echo '/* generated from machines/NAME.json by the Makefile: do not edit */'; \
 	  echo '#include <stddef.h>'; \
-	  echo 'extern const unsigned char sim_machine_default_json[];'; \
-	  echo 'extern const size_t sim_machine_default_json_len;'; \
-	  echo 'const unsigned char sim_machine_default_json[] = {'; \
-	  od -An -v -tx1 $< | sed -e 's/ *\([0-9a-f][0-9a-f]\)/0x\1,/g'; \
-	  echo '};'; \
-	  echo 'const size_t sim_machine_default_json_len = sizeof sim_machine_default_json;'; \
+	  for m in $(SIM_MACHINES); do \
+	    echo "extern const unsigned char sim_machine_$${m}_json[];"; \
+	    echo "extern const size_t sim_machine_$${m}_json_len;"; \
+	    echo "const unsigned char sim_machine_$${m}_json[] = {"; \
+	    od -An -v -tx1 machines/$$m.json | sed -e 's/ *\([0-9a-f][0-9a-f]\)/0x\1,/g'; \
+	    echo '};'; \
+	    echo "const size_t sim_machine_$${m}_json_len = sizeof sim_machine_$${m}_json;"; \
+	  done; \
 	} > $@.tmp && mv $@.tmp $@
-$(BUILD)/host_sim/sim_machine_default.o: $(BUILD)/gen/sim_machine_default.c
+$(BUILD)/host_sim/sim_machines_builtin.o: $(BUILD)/gen/sim_machines_builtin.c
 	@mkdir -p $(@D)
 	@echo "  CC      $<"
 	$(Q)$(CC) $(SIM_CFLAGS) -c $< -o $@
@@ -462,6 +465,13 @@ bench-sim: sim ## host_sim real-time factor and step accuracy
 fault-sweep: sim venv ## host_sim --inject over every single fault on the crawl: build/fault-sweep.md, .json
 	$(VENV)/bin/python bench/fault_sweep.py --markdown $(BUILD)/fault-sweep.md \
 	    --json $(BUILD)/fault-sweep.json
+
+# walk-map: a study, not a test (suite pytest checks a few of its cells against the doc):
+# bench/walk_map.py runs every machine x catalog gait x controller and rewrites the map of what
+# walks in docs/simulator.md ("What walks"), with build/walk-map.md and .json.  About 2 minutes.
+walk-map: sim venv ## every machine x catalog gait x controller: docs/simulator.md "What walks"
+	$(VENV)/bin/python bench/walk_map.py --markdown $(BUILD)/walk-map.md \
+	    --json $(BUILD)/walk-map.json --doc docs/simulator.md
 
 # ---------------------------------------------------------------------------
 # The one test command: every suite runs even if an earlier one fails, then a

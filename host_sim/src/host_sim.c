@@ -250,7 +250,7 @@ static void collect_results(const sim_run *R, sim_results *r)
     r->role = role_name(o->role);
     r->bus = R->bus.api->name;
     r->machine = R->machine.name;
-    r->machine_file = o->machine_path != NULL ? o->machine_path : sim_machine_default_path;
+    r->machine_file = sim_machine_file(o->machine_path);
     r->legs = R->machine.legs;
     r->tau_s = R->plan.cycle_s;
     memcpy(r->hip_speed_scale, o->speed_scale, sizeof r->hip_speed_scale);
@@ -271,7 +271,15 @@ static void collect_results(const sim_run *R, sim_results *r)
     if (R->have_plant) {
         double distance = R->started ? M->last_x - M->start_x : 0.0;
         r->stride_m = sim_plan_stride_m(&R->machine);
-        r->predicted_distance_m = r->stride_m * M->cycles;
+        /* each leg's foot passes its stroke once a cycle in beta tau, so the body moves one
+         * stride per beta tau of support: stride / beta per cycle (the crawl 1.09 strides,
+         * the tripod 2) */
+        double beta = 0.0;
+        for (int i = 0; i < R->plan.legs; i++) {
+            beta += R->plan.beta[i] / R->plan.legs;
+        }
+        r->beta = beta;
+        r->predicted_distance_m = beta > 0 ? r->stride_m * M->cycles / beta : 0.0;
         r->distance_m = distance;
         r->mean_speed_mps = sim_walk > 0 ? distance / sim_walk : 0.0;
         r->min_margin_m = M->min_margin;
@@ -294,6 +302,7 @@ static void collect_results(const sim_run *R, sim_results *r)
                      M->matching_cycles == M->steady_cycles;
     }
     r->steady_cycles = M->steady_cycles;
+    r->simultaneous_s = M->simultaneous_s;
     r->matching_cycles = M->matching_cycles;
     r->frames = mon->frames;
     r->bus_load = sim_monitor_bus_load(mon, sim_walk);
@@ -450,7 +459,8 @@ static int run(sim_run *R)
     }
     if (R->have_ctrl) {
         if (sim_nodes_boot_ctrl(&R->nodes, 0, (uint8_t)R->gait.id,
-                                R->gait.custom ? &R->gait.gait : NULL) != 0) {
+                                R->gait.custom ? &R->gait.gait : NULL,
+                                (uint8_t)R->machine.min_support_legs) != 0) {
             return 1;
         }
         sim_operator_init(&R->op, R->op_port, (uint8_t)R->gait.id, o->controller,
@@ -559,7 +569,8 @@ static int run(sim_run *R)
     if (R->have_plant) {
         sim_model_observe(&obs);
         R->final_x = obs.com[0];
-        sim_metrics_finish(&R->met, &R->gait.gait);
+        sim_metrics_finish(&R->met, &R->gait.gait,
+                           sim_metrics_simultaneous_s(&R->gait.gait, R->plan.tick_s));
         if (R->replay != NULL && bare_replay(R) != 0) {
             return 1;
         }
@@ -619,16 +630,37 @@ static void setup_injections(sim_run *R)
     }
 }
 
+/* --machine NAME|FILE (NULL: the default) into *m; an error exits 2 naming the file and the
+ * field, and a name that is neither a built-in nor a file lists the built-in names. */
+static void load_machine(const char *arg, sim_machine *m)
+{
+    char err[512];
+    if (sim_machine_load(arg, m, err, sizeof err) != 0) {
+        bool bare = arg != NULL && strchr(arg, '/') == NULL && strstr(err, "cannot open") != NULL;
+        sim_fail(2, "--machine %s%s%s%s", err, bare ? " (not a built-in machine either: " : "",
+                 bare ? sim_machine_builtin_names() : "", bare ? ")" : "");
+    }
+}
+
 /* Everything before the loop: machine, gait, plan, bus, files.  Errors exit. */
 static void setup(sim_run *R)
 {
     const sim_options *o = &R->opt;
-    char err[512];
-    if (sim_machine_load(o->machine_path, &R->machine, err, sizeof err) != 0) {
-        sim_fail(2, "--machine %s", err);
-    }
+    load_machine(o->machine_path, &R->machine);
     sim_cli_speed_scale(&R->opt, R->machine.legs);
-    sim_gaits_choose(o->gait_name, o->gait_file, R->machine.legs, o->cycle_s, &R->gait);
+    const char *gait_name = o->gait_name;
+    if (gait_name == NULL && o->gait_file == NULL) {
+        gait_name = sim_gaits_default(&R->machine);
+        if (gait_name == NULL) {
+            sim_fail(2, "no catalog gait has the %d legs of machine '%s': give --gait-file",
+                     R->machine.legs, R->machine.name);
+        }
+    }
+    sim_gaits_choose(gait_name, o->gait_file, &R->machine, o->machine_path, o->cycle_s,
+                     &R->gait);
+    /* a controller that would refuse the gait at SELECT is refused here, before the walk,
+     * with the firmware controller's own reason */
+    sim_gaits_check_controller(&R->gait, o->controller, o->cycle_s);
     setup_injections(R);
     if (sim_plan_make(&R->gait.gait, o->cycle_s, &R->plan) != 0) {
         sim_fail(2, "gait '%s' cannot be planned", R->gait.label);
@@ -674,7 +706,8 @@ int main(int argc, char **argv)
     memset(&R, 0, sizeof R);
     sim_cli_parse(argc, argv, &R.opt);
     if (R.opt.list_gaits) {
-        sim_gaits_list(R.opt.json);
+        load_machine(R.opt.machine_path, &R.machine);
+        sim_gaits_list(R.opt.json, &R.machine, R.opt.cycle_s);
         if (fflush(stdout) != 0 || ferror(stdout)) {
             sim_fail(1, "--list-gaits: stdout could not be written: %s", strerror(errno));
         }
