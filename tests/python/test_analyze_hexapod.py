@@ -22,7 +22,7 @@ from locomata import cli, diagram, theory
 from locomata.theory.catalog import HEXAPOD_LEGS
 
 from tests.python import gaitgen
-from tests.python.host_sim_binary import ROOT, built
+from tests.python.host_sim_binary import built
 
 HEXAPOD_GAITS = [
     "hexapod_wave",
@@ -177,54 +177,24 @@ def test_leg_order_sides_for_an_odd_number_of_legs_exits_2(
 
 
 # ---- host_sim logs ----------------------------------------------------------------------
-# A hexapod like tests/python/test_host_sim_machine.py's sketch with the hips 0.45 m apart
-# front to back and a 1.0 m torso (the quadruped's parts otherwise).  Written here rather than
-# taken from machines/, so that the test does not depend on which hexapod the simulator ships.
-
-# (gait, controller, analyze options): the documented ways to read each log.  Logs of the
-# asynchronous controller hold rows as short as one LEG_FB change (16-20 ms measured), below
-# the default merge of 2 % of the cycle, so they are read with --merge 0; the singular gaits'
-# "simultaneous" events are up to 116 ms apart under sync, merged by the default (120 ms at
-# tau = 6 s) and by --merge 0.15, which leaves the connected gaits' rows (>= 376 ms) alone
-# (docs/tools.md, "Six legs").
+# host_sim's built-in hexapod (machines/hexapod.json).  (gait, controller, analyze options): the
+# documented ways to read each log (docs/tools.md, "Six legs").  The synchronous and
+# combinational controllers realize a singular gait's simultaneous events make before break:
+# the lifts wait for the landing legs' contact and a 120 ms settle, so such events are up to
+# 140 ms apart in the log, more than the default merge of 2 % of the cycle (120 ms at 6 s) and
+# less than --merge 0.2 (host_sim's own tolerance for the observed matrix), which keeps the
+# connected gaits' rows (at least 300 ms) apart.  The asynchronous controllers' logs hold rows
+# as short as one LEG_FB change (16 ms) and are read with --merge 0.
 LOG_RUNS = [
-    ("hexapod_wave", "sync", [[], ["--merge", "0.15"]]),
+    ("hexapod_wave", "sync", [[], ["--merge", "0.2"]]),
     ("hexapod_wave", "async", [["--merge", "0"]]),
-    ("hexapod_wave_singular", "sync", [[], ["--merge", "0.15"]]),
-    ("hexapod_ripple", "sync", [[], ["--merge", "0.15"]]),
-    ("hexapod_ripple", "async", [["--merge", "0"]]),
-    ("hexapod_tetrapod", "sync", [[], ["--merge", "0.15"]]),
-    ("hexapod_tripod", "sync", [[], ["--merge", "0.15"]]),
+    ("hexapod_wave_singular", "sync", [["--merge", "0.2"]]),
+    ("hexapod_ripple", "sync", [[], ["--merge", "0.2"]]),
+    ("hexapod_ripple", "combinational", [[], ["--merge", "0.2"]]),
+    ("hexapod_ripple", "async_robust", [["--merge", "0"]]),
+    ("hexapod_tetrapod", "sync", [["--merge", "0.2"]]),
+    ("hexapod_tripod", "combinational", [["--merge", "0.2"]]),
 ]
-
-
-def hexapod_machine(path: Path) -> Path:
-    data: dict[str, Any] = json.loads(
-        (ROOT / "machines" / "quadruped.json").read_text()
-    )
-    data["name"] = "hexapod_test"
-    data["description"] = "test hexapod: hips 0.45 m apart, torso 1.0 m"
-    data["legs"] = [
-        {"name": n, "hip_x_m": x, "hip_y_m": y}
-        for n, x, y in (
-            ("L1", 0.45, 0.30),
-            ("R1", 0.45, -0.30),
-            ("L2", 0.0, 0.30),
-            ("R2", 0.0, -0.30),
-            ("L3", -0.45, 0.30),
-            ("R3", -0.45, -0.30),
-        )
-    ]
-    data["torso"]["length_m"] = 1.0
-    path.write_text(json.dumps(data, indent=2))
-    return path
-
-
-@pytest.fixture(scope="module")
-def sim_dir(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    d = tmp_path_factory.mktemp("hexsim")
-    hexapod_machine(d / "hexapod.json")
-    return d
 
 
 def simulate(d: Path, gait: str, controller: str) -> tuple[Path, dict[str, Any]]:
@@ -234,7 +204,7 @@ def simulate(d: Path, gait: str, controller: str) -> tuple[Path, dict[str, Any]]
             str(built()),
             "--no-progress",
             "--machine",
-            str(d / "hexapod.json"),
+            "hexapod",
             "--gait",
             gait,
             "--controller",
@@ -256,18 +226,18 @@ def simulate(d: Path, gait: str, controller: str) -> tuple[Path, dict[str, Any]]
 
 @pytest.mark.parametrize(("gait", "controller", "options"), LOG_RUNS)
 def test_analyze_recovers_the_commanded_hexapod_gait_from_a_host_sim_log(
-    sim_dir: Path,
+    tmp_path: Path,
     capsys: pytest.CaptureFixture[str],
     gait: str,
     controller: str,
     options: list[list[str]],
 ) -> None:
-    log, s = simulate(sim_dir, gait, controller)
-    assert s["legs"] == 6
+    log, s = simulate(tmp_path, gait, controller)
+    assert s["legs"] == 6 and s["machine"] == "hexapod"
     assert s["commanded_matrix"] == entry(gait).matrix.strings()
     if s["faults"] or s["fell"]:
         pytest.skip(
-            f"host_sim does not walk {gait} under {controller} on this firmware "
+            f"host_sim does not walk {gait} under {controller} "
             f"(faults {[f['name'] for f in s['faults']]}, fell {s['fell']}); "
             "the footfall-table test covers it"
         )

@@ -414,15 +414,12 @@ def test_the_six_leg_doc_table_is_the_commands_output(
 def test_a_simulated_hexapod_ripple_stays_under_the_model_and_fifteen_percent(
     tmp_path: Path,
 ) -> None:
-    """The ripple under sync on a six-legged description (hips 0.45 m apart, 1.0 m torso;
+    """The ripple under sync on host_sim's hexapod (machines/hexapod.json;
     docs/can_protocol.md, "Six legs"): measured worst case under the model for tau = 6 s
     (8.64 %) and under 15 %, and equal to host_sim's own bus_load within 0.1 point."""
-    from tests.python.test_analyze_hexapod import hexapod_machine
-
-    machine = hexapod_machine(tmp_path / "hexapod.json")
     log = tmp_path / "ripple.log"
     sim = subprocess.run(
-        [str(HOST_SIM), "--machine", str(machine), "--gait", "hexapod_ripple", "--controller",
+        [str(HOST_SIM), "--machine", "hexapod", "--gait", "hexapod_ripple", "--controller",
          "sync", "--duration", "30", "--log", str(log), "--no-progress", "--json"],
         capture_output=True, text=True, check=True,
     )  # fmt: skip
