@@ -111,6 +111,9 @@ class Cell:
             return f"error: exit {self.returncode}: {self.message}"
         margin = s.get("min_stability_margin_m")
         m = "—" if margin is None or margin <= -0.999 else f"{signed(margin * 1000)} mm"
+        if margin is not None and margin <= 0 and s.get("min_stability_margin_row"):
+            # where the centre of mass left the support polygon: the reason it cannot walk
+            m += f" in row {s['min_stability_margin_row']}"
         dist = f"{s.get('distance_m', 0.0):.2f} m".replace("-", "\u2212")
         if o == "walks":
             return (

@@ -69,9 +69,19 @@ def test_a_run_walks_only_when_it_meets_every_criterion_at_its_limit() -> None:
 
 def test_faults_falls_and_refusals_are_named() -> None:
     fault = {"name": "contact", "leg": 3, "t_s": 1.5678, "walking": True}
-    c = cell(walking(faults=[fault], min_stability_margin_m=-0.0913, distance_m=0.04))
+    c = cell(
+        walking(
+            faults=[fault],
+            min_stability_margin_m=-0.0913,
+            min_stability_margin_row="0010",
+            distance_m=0.04,
+        )
+    )
     assert c.outcome == "safe"
-    assert c.text() == "safe: contact (leg 3) 1.57 s, margin \u221291 mm, 0.04 m"
+    assert (
+        c.text()
+        == "safe: contact (leg 3) 1.57 s, margin \u221291 mm in row 0010, 0.04 m"
+    )
     # a fault before START (not walking) is not the run's fault
     before = dict(fault, walking=False)
     assert cell(walking(faults=[before])).outcome == "walks"
