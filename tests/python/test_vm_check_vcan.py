@@ -104,7 +104,11 @@ def crawl_dir(tmp_path: Path) -> Path:
     (folder / "controller.json").write_text(
         json.dumps({"faults": [], "faults_total": 0, "faults_walking": 0, "frames": 10})
     )
-    (folder / "plant.json").write_text(json.dumps({"fell": False, "distance_m": 1.0}))
+    (folder / "plant.json").write_text(
+        json.dumps(
+            {"fell": False, "distance_m": 1.0, "machine": "quadruped", "legs": 4}
+        )
+    )
     return tmp_path
 
 
@@ -143,7 +147,9 @@ def test_feet_too_far_from_two_to_one_fail(
     check: ModuleType, crawl_dir: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
     fake_analyze(monkeypatch, check, analysis(FIG1, [0.3, 0.45] * 4, [0.5, 0.75, 0.25]))
-    with pytest.raises(check.CheckError, match="row 1 .* lasts 1.20 twelfths"):
+    with pytest.raises(
+        check.CheckError, match=r"row 1 .* lasts 1.20 ticks \(1/12 of the cycle\)"
+    ):
         check.check_crawl(str(crawl_dir))
 
 
@@ -239,3 +245,83 @@ def test_nocan_rejects_a_crash_or_an_unclear_message(
     monkeypatch.setattr(check, "kernel_has_can", lambda: False)
     with pytest.raises(check.CheckError, match=complaint):
         check.check_nocan(fake_host_sim(tmp_path, message, status))
+
+
+RIPPLE = [
+    "000100",
+    "000110",
+    "000010",
+    "010010",
+    "010000",
+    "011000",
+    "001000",
+    "001001",
+    "000001",
+    "100001",
+    "100000",
+    "100100",
+]
+RIPPLE_PHI = [1 / 2, 2 / 3, 1 / 6, 1 / 3, 5 / 6]
+
+
+@pytest.fixture
+def hexapod_dir(tmp_path: Path) -> Path:
+    folder = tmp_path / "hexapod"
+    folder.mkdir()
+    (folder / "candump-2026-12-17_120000.log").write_text("")
+    (folder / "controller.json").write_text(controller([]))
+    (folder / "plant.json").write_text(
+        json.dumps({"fell": False, "distance_m": 1.26, "machine": "hexapod", "legs": 6})
+    )
+    return tmp_path
+
+
+def ripple(durations: list[float], phi: list[float]) -> dict[str, Any]:
+    a = analysis(RIPPLE, durations, phi)
+    a["name"] = "hexapod_ripple"
+    a["nearest"] = {"same_matrix_names": ["hexapod_ripple"]}
+    return a
+
+
+def fake_ripple(
+    monkeypatch: pytest.MonkeyPatch, check: ModuleType, contact: dict[str, Any]
+) -> None:
+    command = ripple([0.5] * 12, RIPPLE_PHI)
+    monkeypatch.setattr(
+        check,
+        "analyze",
+        lambda _dump, source: command if source == "command" else contact,
+    )
+
+
+def test_the_hexapod_ripple_from_both_sources_passes(
+    check: ModuleType, hexapod_dir: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    # What the VM measured (docs/vcan.md): rows in ticks of tau/12 = 0.5 s.
+    ticks = [0.78, 1.23, 0.77, 1.22, 0.78, 1.22, 0.78, 1.23, 0.77, 1.22, 0.78, 1.22]
+    feet = [u * 0.5 for u in ticks]
+    fake_ripple(monkeypatch, check, ripple(feet, [0.5, 0.668, 0.168, 0.333, 0.834]))
+    lines = check.check_hexapod(str(hexapod_dir))
+    assert len(lines) == 3 and "(hexapod, 6 legs)" in lines[0]
+    assert "hexapod --source contact: G = 000100," in lines[2]
+
+
+def test_the_hexapod_check_wants_six_legs_and_the_ripples_rows(
+    check: ModuleType, hexapod_dir: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    fake_ripple(monkeypatch, check, ripple([0.5] * 12, RIPPLE_PHI))
+    plant = hexapod_dir / "hexapod" / "plant.json"
+    plant.write_text(json.dumps({"fell": False, "distance_m": 1.0, "legs": 4}))
+    with pytest.raises(
+        check.CheckError, match="plant.json: 4 legs, hexapod_ripple has 6"
+    ):
+        check.check_hexapod(str(hexapod_dir))
+    plant.write_text(json.dumps({"fell": False, "distance_m": 1.0, "legs": 6}))
+    # a row 0.45 ticks long among the feet: beyond the 0.4 tolerance
+    feet = [0.5] * 12
+    feet[3] = 0.5 * 0.55
+    fake_ripple(monkeypatch, check, ripple(feet, RIPPLE_PHI))
+    with pytest.raises(
+        check.CheckError, match=r"row 4 \(010010\) lasts 0.5[0-9] ticks"
+    ):
+        check.check_hexapod(str(hexapod_dir))
