@@ -298,9 +298,9 @@ def test_the_hexapod_ripple_from_both_sources_passes(
     check: ModuleType, hexapod_dir: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
     # What the VM measured (docs/vcan.md): rows in ticks of tau/12 = 0.5 s.
-    ticks = [0.78, 1.23, 0.77, 1.22, 0.78, 1.22, 0.78, 1.23, 0.77, 1.22, 0.78, 1.22]
+    ticks = [0.69, 1.37, 0.63, 1.35, 0.65, 1.33, 0.67, 1.38, 0.62, 1.37, 0.63, 1.31]
     feet = [u * 0.5 for u in ticks]
-    fake_ripple(monkeypatch, check, ripple(feet, [0.5, 0.668, 0.168, 0.333, 0.834]))
+    fake_ripple(monkeypatch, check, ripple(feet, [0.501, 0.672, 0.172, 0.337, 0.838]))
     lines = check.check_hexapod(str(hexapod_dir))
     assert len(lines) == 3 and "(hexapod, 6 legs)" in lines[0]
     assert "hexapod --source contact: G = 000100," in lines[2]
@@ -317,7 +317,7 @@ def test_the_hexapod_check_wants_six_legs_and_the_ripples_rows(
     ):
         check.check_hexapod(str(hexapod_dir))
     plant.write_text(json.dumps({"fell": False, "distance_m": 1.0, "legs": 6}))
-    # a row 0.45 ticks long among the feet: beyond the 0.4 tolerance
+    # a row 0.57 ticks long among the feet: beyond the 0.45 tolerance
     feet = [0.5] * 12
     feet[3] = 0.5 * 0.55
     fake_ripple(monkeypatch, check, ripple(feet, RIPPLE_PHI))

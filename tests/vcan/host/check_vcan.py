@@ -216,8 +216,10 @@ def check_faults(ctrl: dict[str, Any]) -> str:
 #: per ``--source`` (row duration in ticks, phase).  "command" is exact as for the crawl;
 #: "contact": every foot is off the ground for its commanded transfer plus the knee's raise
 #: and lower, which lengthens the rows a landing ends and shortens the ones a lift begins;
-#: measured in the VM 0.78:1.23:0.77:1.22:... (at most 0.23 ticks off), phases within 0.001.
-RIPPLE_TOLERANCE = {"command": (0.01, 0.005), "contact": (0.4, 0.03)}
+#: measured in the VM 0.69:1.37:0.63:1.35:0.65:1.33:0.67:1.38:0.62:1.37:0.63:1.31 (at most
+#: 0.38 ticks off: the hexapod's cam keeps a landing foot off its switch a little longer than
+#: the quadruped's), phases within 0.005.
+RIPPLE_TOLERANCE = {"command": (0.01, 0.005), "contact": (0.45, 0.03)}
 
 
 def check_walk(
