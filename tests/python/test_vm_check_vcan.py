@@ -317,11 +317,11 @@ def test_the_hexapod_check_wants_six_legs_and_the_ripples_rows(
     ):
         check.check_hexapod(str(hexapod_dir))
     plant.write_text(json.dumps({"fell": False, "distance_m": 1.0, "legs": 6}))
-    # a row 0.57 ticks long among the feet: beyond the 0.45 tolerance
+    # a row 0.42 ticks long among the feet: beyond the 0.45 tolerance
     feet = [0.5] * 12
-    feet[3] = 0.5 * 0.55
+    feet[3] = 0.5 * 0.4
     fake_ripple(monkeypatch, check, ripple(feet, RIPPLE_PHI))
     with pytest.raises(
-        check.CheckError, match=r"row 4 \(010010\) lasts 0.5[0-9] ticks"
+        check.CheckError, match=r"row 4 \(010010\) lasts 0.42 ticks"
     ):
         check.check_hexapod(str(hexapod_dir))
