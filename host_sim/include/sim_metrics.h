@@ -58,8 +58,8 @@ typedef struct {
  * The longest a row of the observed gait may last and still be taken as the passage between
  * two events that are one simultaneous event: 0.2 s.  A singular gait walked make before
  * break (sync.h) shows, at each simultaneous event, a passage of rows with every foot down
- * (the landings made, then the 120 ms settle, then the lifts): 0.14-0.16 s on host_sim's
- * hexapod, and each leg of a pair commanded together changes up to 0.08 s after the other.
+ * (the landings made, then the 120 ms settle, then the lifts): 0.136-0.140 s on host_sim's
+ * hexapod tripod, with rows of part of a landing or lifting group of up to 48 ms around it.
  */
 #define SIM_SIMULTANEOUS_S 0.2
 

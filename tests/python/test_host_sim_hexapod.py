@@ -111,15 +111,15 @@ def stride_reach(m: dict[str, Any]) -> tuple[float, float, float]:
 
 
 def test_neighbouring_feet_never_meet_even_at_the_stops() -> None:
-    # docs/simulator.md "The hexapod": hips 0.55 m apart; a foot reaches 0.211 m ahead and
+    # docs/simulator.md "The hexapod": hips 0.65 m apart; a foot reaches 0.211 m ahead and
     # behind its hip over the stroke, 0.223 / 0.261 m at the stops; feet are 25 mm spheres
     m = machine("hexapod")
     fwd, rear, stops = stride_reach(m)
     r = m["foot"]["radius_m"]
     spacing = m["legs"][0]["hip_x_m"] - m["legs"][2]["hip_x_m"]
     assert spacing == pytest.approx(m["legs"][2]["hip_x_m"] - m["legs"][4]["hip_x_m"])
-    assert spacing - (fwd + rear) - 2 * r == pytest.approx(0.0772, abs=5e-4)
-    assert spacing - stops - 2 * r == pytest.approx(0.0164, abs=5e-4)
+    assert spacing - (fwd + rear) - 2 * r == pytest.approx(0.1772, abs=5e-4)
+    assert spacing - stops - 2 * r == pytest.approx(0.1164, abs=5e-4)
 
 
 def tripod_margin(m: dict[str, Any], d: float) -> float:
@@ -134,18 +134,18 @@ def tripod_margin(m: dict[str, Any], d: float) -> float:
     return best
 
 
-def test_the_tripods_triangle_holds_the_centre_of_mass_by_47_mm() -> None:
+def test_the_tripods_triangle_holds_the_centre_of_mass_by_77_mm() -> None:
     # the worst point of the stride is either end (d = +-0.211 m); the margin there is the
-    # gap between neighbouring feet times w / sqrt(s^2 + 4 w^2): 77 mm x 0.3 / 0.814
+    # gap between the strokes times w / sqrt(s^2 + 4 w^2): 227 mm x 0.3 / 0.885
     m = machine("hexapod")
     fwd, rear, _ = stride_reach(m)
     worst = min(
         tripod_margin(m, d)
         for d in [fwd * k / 50 - rear * (50 - k) / 50 for k in range(51)]
     )
-    assert worst == pytest.approx(0.0469, abs=5e-4)
-    # mid-stroke the diagonals are furthest: w s / sqrt(s^2 + 4 w^2) = 0.203 m
-    assert tripod_margin(m, 0.0) == pytest.approx(0.2027, abs=5e-4)
+    assert worst == pytest.approx(0.0771, abs=5e-4)
+    # mid-stroke the diagonals are furthest: w s / sqrt(s^2 + 4 w^2) = 0.220 m
+    assert tripod_margin(m, 0.0) == pytest.approx(0.2204, abs=5e-4)
 
 
 def test_the_hexapod_shares_the_quadrupeds_legs() -> None:
@@ -162,7 +162,7 @@ def test_the_hexapod_shares_the_quadrupeds_legs() -> None:
         0.03,
     )
     assert h["hold_gain_per_s"] == q["hold_gain_per_s"]
-    assert h["torso"]["length_m"] == 1.2 and h["torso"]["mass_kg"] == 4.5
+    assert h["torso"]["length_m"] == 1.4 and h["torso"]["mass_kg"] == 4.5
 
 
 # ---- --machine NAME -------------------------------------------------------------------

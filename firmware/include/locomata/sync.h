@@ -86,9 +86,10 @@ typedef struct {
 /**
  * Default of lm_sync_config.landing_settle_us: 120 ms.  A contact switch closes before its
  * foot carries weight (host_sim's plunger 5 mm early, a real switch's pre-travel): lifting
- * at the first closed switch (or 60 ms after it) let a support foot of host_sim's hexapod
- * tripod unload in a first transition (margin -54 to -59 mm at cycle times of 5 and 6 s);
- * 120 ms kept +38 mm and more at 5, 6 and 8 s (docs/controllers.md, "Singular events").
+ * at the first closed switch let a support foot of host_sim's hexapod tripod unload in a
+ * first transition (margin -54 mm at a cycle time of 5 s, -83 mm with the hips further
+ * apart), and 60 ms after it still did on the closer geometry; 120 ms kept +38 mm and more
+ * at 5, 6 and 8 s on both (docs/controllers.md, "Singular events").
  */
 #define LM_SYNC_LANDING_SETTLE_US 120000u
 
