@@ -500,3 +500,40 @@ def test_the_hexapods_default_gait_is_the_ripple_which_every_controller_takes() 
         "hexapod_tetrapod": 24,
         "hexapod_tripod": 25,
     }
+
+
+#: hexapod gaits of other phase arrangements (not in the catalog: loaded as the controller
+#: node's custom gait), from `locomata theory convert --beta B,... --phi ...`:
+#: a tetrapod with phi = 1/3, 1/3, 2/3, 2/3, 0 (R1+L2, R2+L3, L1+R3 lift together) and a
+#: ripple with phi = 1/2, 1/3, 5/6, 2/3, 1/6 (connected and Markov)
+FILE_GAITS = {
+    "tetrapod_b": (["011000", "000110", "100001"], ("sync", "combinational")),
+    "ripple_b": (
+        [
+            "000001", "001001", "001000", "011000", "010000", "010010",
+            "000010", "000110", "000100", "100100", "100000", "100001",
+        ],
+        ("sync", "async_robust"),
+    ),
+}  # fmt: skip
+
+
+@pytest.mark.parametrize(
+    ("name", "controller"),
+    [(g, c) for g, (_, cs) in FILE_GAITS.items() for c in cs],
+)
+def test_hexapod_gaits_of_other_phases_from_files_walk_too(
+    name: str, controller: str, tmp_path: Path
+) -> None:
+    rows = FILE_GAITS[name][0]
+    p = tmp_path / f"{name}.json"
+    p.write_text(json.dumps({"matrix": rows, "durations": [1] * len(rows)}))
+    proc = run(
+        "--machine", "hexapod", "--gait-file", str(p), "--controller", controller,
+        "--duration", WALK_S, "--json",
+    )  # fmt: skip
+    assert proc.returncode == 0, proc.stderr
+    s = json.loads(proc.stdout)
+    assert s["gait"] == str(p) and s["gait_id"] == 255  # the node's custom gait
+    assert s["commanded_matrix"] == rows
+    assert_walks(s)
