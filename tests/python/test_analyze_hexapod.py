@@ -184,14 +184,17 @@ def test_leg_order_sides_for_an_odd_number_of_legs_exits_2(
 # (gait, controller, analyze options): the documented way to read each log.  Logs of the
 # asynchronous controller hold rows as short as one LEG_FB change (16-20 ms measured), below
 # the default merge of 2 % of the cycle, so they are read with --merge 0 (docs/tools.md).
+# The singular gaits under the synchronous controllers are walked make before break (every foot
+# down for about 0.14 s at each simultaneous event, docs/controllers.md "Singular events"), so
+# they are read with --merge 0.2, host_sim's own tolerance (docs/simulator.md "Observed matrix").
 LOG_RUNS = [
     ("hexapod_wave", "sync", []),
     ("hexapod_wave", "async", ["--merge", "0"]),
-    ("hexapod_wave_singular", "sync", []),
+    ("hexapod_wave_singular", "sync", ["--merge", "0.2"]),
     ("hexapod_ripple", "sync", []),
     ("hexapod_ripple", "async", ["--merge", "0"]),
-    ("hexapod_tetrapod", "sync", []),
-    ("hexapod_tripod", "sync", []),
+    ("hexapod_tetrapod", "sync", ["--merge", "0.2"]),
+    ("hexapod_tripod", "sync", ["--merge", "0.2"]),
 ]
 
 
