@@ -7,6 +7,7 @@ The five hexapod gaits of issue 11 are written here as gait files (the matrices 
 
 from __future__ import annotations
 
+import itertools
 import json
 import math
 import subprocess
@@ -149,8 +150,17 @@ def test_the_tripods_triangle_holds_the_centre_of_mass_by_47_mm() -> None:
 
 def test_the_hexapod_shares_the_quadrupeds_legs() -> None:
     q, h = machine("quadruped"), machine("hexapod")
-    for group in ("thigh", "shank", "foot", "cam", "hip", "knee"):
+    for group in ("thigh", "shank", "foot", "hip", "knee"):
         assert h[group] == q[group], group
+    # but the foot's lift fades over 30 mrad, not 10: three feet land at once at up to 1.8x
+    # the crawl's support speed (docs/simulator.md, "The hexapod")
+    assert {k: v for k, v in h["cam"].items() if k != "lift_fade_hip_rad"} == {
+        k: v for k, v in q["cam"].items() if k != "lift_fade_hip_rad"
+    }
+    assert (q["cam"]["lift_fade_hip_rad"], h["cam"]["lift_fade_hip_rad"]) == (
+        0.01,
+        0.03,
+    )
     assert h["hold_gain_per_s"] == q["hold_gain_per_s"]
     assert h["torso"]["length_m"] == 1.2 and h["torso"]["mass_kg"] == 4.5
 
@@ -211,7 +221,15 @@ def test_a_gait_file_with_another_leg_count_names_both(tmp_path: Path) -> None:
     g = gait_file(tmp_path, "tripod")
     proc = run("--gait-file", str(g), "--duration", "1")
     assert proc.returncode == 2
-    assert f"gait '{g}' has 6 legs; the machine 'quadruped' has 4" in proc.stderr
+    # the file's table is the catalog's tripod, and host_sim names it so
+    assert (
+        "gait 'hexapod_tripod' has 6 legs; the machine 'quadruped' has 4" in proc.stderr
+    )
+    p = tmp_path / "other.json"
+    p.write_text(json.dumps({"matrix": ["011001", "100110"], "durations": [1, 2]}))
+    proc = run("--gait-file", str(p), "--duration", "1")
+    assert proc.returncode == 2
+    assert f"gait '{p}' has 6 legs; the machine 'quadruped' has 4" in proc.stderr
 
 
 # ---- --list-gaits --machine -----------------------------------------------------------
@@ -238,8 +256,25 @@ def test_list_gaits_lists_only_the_machines_leg_count() -> None:
     assert len(text) == 2 + len(hexa)
 
 
-def test_list_gaits_says_which_controllers_take_each_gait_and_why_not() -> None:
-    by_name = {g["name"]: g for g in list_gaits()}
+def dynamic_quadruped(tmp: Path) -> Path:
+    """The quadruped with min_support_legs 0: it stands on any row, so what remains are the
+    controllers' own refusals (the real one refuses rows of fewer than three feet down)."""
+    data = dict(machine("quadruped"), min_support_legs=0)
+    p = tmp / "dynamic.json"
+    p.write_text(json.dumps(data))
+    return p
+
+
+def test_list_gaits_says_which_controllers_take_each_gait_and_why_not(
+    tmp_path: Path,
+) -> None:
+    real = {g["name"]: g for g in list_gaits()}
+    # the quadruped stands on three feet at least: no controller for the trot or the walk
+    assert real["trot"]["controllers"] == real["walk"]["controllers"] == []
+    assert "0110 has 2 feet down" in real["trot"]["refused"]["sync"]
+    by_name = {
+        g["name"]: g for g in list_gaits("--machine", str(dynamic_quadruped(tmp_path)))
+    }
     crawl, trot, walk = by_name["crawl"], by_name["trot"], by_name["walk"]
     # the crawl: connected, not Markov (Fig. 1; the paper's sentence on the combinational
     # controller); the trot (6): Markov, singular; Muybridge's walk: connected and Markov
@@ -267,23 +302,20 @@ def test_async_refuses_a_singular_gait_naming_the_simultaneous_event(
         proc = run("--machine", "hexapod", "--gait-file", str(g), "--controller", ctrl)
         assert proc.returncode == 2 and proc.stdout == ""
         assert proc.stderr.strip() == (
-            f"host_sim: --controller {ctrl} refuses gait '{g}': it is not connected "
+            f"host_sim: --controller {ctrl} refuses gait 'hexapod_tripod': it is not connected "
             "(Definition 14): row 1 100110 follows row 0 011001 with 6 legs changing at once, "
             "a simultaneous event (a singular gait, Theorem 4) that no sequence of single "
             "h-bit events produces"
         )
 
 
-def test_combinational_refuses_the_non_markov_wave(tmp_path: Path) -> None:
-    g = gait_file(tmp_path, "wave")
+def test_combinational_refuses_the_non_markov_wave() -> None:
     proc = run(
-        "--machine", "hexapod", "--gait-file", str(g), "--controller", "combinational"
-    )
+        "--machine", "hexapod", "--gait", "hexapod_wave", "--controller", "combinational"
+    )  # fmt: skip
     assert proc.returncode == 2
     assert (
-        "refuses gait '"
-        + str(g)
-        + "': it is not Markov (Definition 15): state 000000 has "
+        "refuses gait 'hexapod_wave': it is not Markov (Definition 15): state 000000 has "
         "two predecessors, 100000 and 000001" in proc.stderr
     )
 
@@ -294,7 +326,15 @@ def test_async_refuses_a_gait_with_no_sensor_position(tmp_path: Path) -> None:
     p = tmp_path / "nosensor.json"
     rows = ["0100", "1100", "1000", "1010", "1000", "1001", "1000", "1100"]
     p.write_text(json.dumps({"matrix": rows, "durations": [1] * 8}))
-    proc = run("--gait-file", str(p), "--controller", "async", "--json")
+    proc = run(
+        "--gait-file",
+        str(p),
+        "--controller",
+        "async",
+        "--json",
+        "--machine",
+        str(dynamic_quadruped(tmp_path)),  # a row has 2 feet down
+    )
     assert proc.returncode == 2
     msg = (
         f"--controller async refuses gait '{p}': no sensor position: when leg 2 lands (at the "
@@ -313,3 +353,150 @@ def test_the_refusal_comes_first_in_every_role() -> None:
         )
         assert proc.returncode == 2
         assert "--controller combinational refuses gait 'crawl'" in proc.stderr
+
+
+# ---- every hexapod gait walks under every controller its properties allow -------------
+
+#: gait -> the controllers that take it (connected: async, async_robust; Markov:
+#: combinational; every gait: sync), from the theory: issue 11's list of properties
+CONTROLLERS: dict[str, tuple[str, ...]] = {
+    "wave": ("sync", "async", "async_robust"),
+    "wave_singular": ("sync", "combinational"),
+    "ripple": ("sync", "combinational", "async", "async_robust"),
+    "tetrapod": ("sync", "combinational"),
+    "tripod": ("sync", "combinational"),
+}
+
+WALK_S = "50"  # at least 5 steady cycles (the asynchronous ones last about 6.9 s)
+
+
+@cache
+def walk(tmp: str, name: str, controller: str) -> dict[str, Any]:
+    g = gait_file(Path(tmp), name)
+    proc = run(
+        "--machine", "hexapod", "--gait-file", str(g), "--controller", controller,
+        "--duration", WALK_S, "--json",
+    )  # fmt: skip
+    assert proc.returncode == 0, proc.stderr
+    data = json.loads(proc.stdout)
+    assert isinstance(data, dict)
+    return data
+
+
+def assert_walks(s: dict[str, Any]) -> None:
+    """Issue 11's "walks": not fallen, minimum static margin > 0, the observed matrix the
+    commanded one in >= 90 % of the steady cycles, distance >= 80 % of the prediction."""
+    assert s["fell"] is False
+    assert s["faults"] == []
+    assert s["min_stability_margin_m"] > 0
+    assert s["steady_cycles"] >= 4
+    assert s["matching_cycles"] >= 0.9 * s["steady_cycles"]
+    assert s["observed_matrix"] == s["commanded_matrix"]
+    assert s["distance_ratio"] >= 0.8
+
+
+@pytest.mark.parametrize(
+    ("name", "controller"),
+    [(g, c) for g, cs in CONTROLLERS.items() for c in cs],
+)
+def test_every_hexapod_gait_walks_under_each_controller_that_takes_it(
+    name: str, controller: str, tmp_path_factory: pytest.TempPathFactory
+) -> None:
+    s = walk(str(tmp_path_factory.getbasetemp()), name, controller)
+    assert s["machine"] == "hexapod" and s["controller"] == controller
+    assert s["commanded_matrix"] == HEXAPOD_GAITS[name]
+    assert_walks(s)
+    # the kinematic prediction is stride / beta a cycle; every gait walks it within a few %
+    assert s["beta"] == pytest.approx(
+        {"wave": 11 / 12, "wave_singular": 5 / 6, "ripple": 3 / 4}.get(
+            name, {"tetrapod": 2 / 3, "tripod": 1 / 2}.get(name)
+        )
+    )
+    assert s["distance_ratio"] == pytest.approx(1.0, abs=0.2)
+
+
+def test_the_other_controllers_are_refused_for_each_hexapod_gait(
+    tmp_path: Path,
+) -> None:
+    for name, ok in CONTROLLERS.items():
+        g = gait_file(tmp_path, name)
+        for c in ("sync", "combinational", "async", "async_robust"):
+            if c in ok:
+                continue
+            proc = run("--machine", "hexapod", "--gait-file", str(g), "--controller", c)
+            assert proc.returncode == 2, (name, c)
+            assert (
+                f"--controller {c} refuses gait 'hexapod_{name}': it is not "
+                in proc.stderr
+            )
+
+
+def test_a_singular_gait_walked_make_before_break_is_observed_as_commanded(
+    tmp_path: Path,
+) -> None:
+    # the tripod under the shift register: at each event the trace (the raw foot switches)
+    # shows every foot down for a moment (the landings made, the 120 ms settle, the lifts),
+    # never a row with both tripods' feet up; the summary takes those passages (< 0.2 s) as
+    # the simultaneous event they realize
+    g = gait_file(tmp_path, "tripod")
+    trace = tmp_path / "t.csv"
+    proc = run(
+        "--machine", "hexapod", "--gait-file", str(g), "--duration", "40", "--json",
+        "--trace", str(trace),
+    )  # fmt: skip
+    s = json.loads(proc.stdout)
+    assert s["simultaneous_s"] == 0.2
+    assert s["observed_matrix"] == ["011001", "100110"]
+    assert s["matching_cycles"] == s["steady_cycles"] >= 3
+    rows: list[tuple[float, str]] = []
+    for line in trace.read_text().splitlines()[1:]:
+        f = line.split(",")
+        t, contacts = float(f[0]), f[4]
+        if not rows or rows[-1][1] != contacts:
+            rows.append((t, contacts))
+    passages = []
+    for (t0, c), (t1, _) in itertools.pairwise(rows):
+        assert c.count("1") >= 3, (t0, c)  # never fewer than three feet down
+        if t1 - t0 < 0.2:
+            passages.append((t1 - t0, c))
+        else:
+            assert c in ("100110", "011001"), (t0, c)  # contacts: 1 = foot down
+    all_down = [d for d, c in passages if c == "111111"]
+    assert len(all_down) >= 8  # one at each event after the first
+    assert max(all_down) < 0.2 and sorted(all_down)[len(all_down) // 2] > 0.12
+
+
+def test_the_tolerance_is_half_the_shortest_row_when_that_is_less_and_0_if_connected(
+    tmp_path: Path,
+) -> None:
+    # wave of beta 5/6 at tau = 1.8 s: rows of 0.3 s, tolerance 0.15 s; a connected gait has
+    # no simultaneous events: 0 (the crawl's rows are all kept as they were)
+    g = gait_file(tmp_path, "wave_singular")
+    proc = run(
+        "--machine", "hexapod", "--gait-file", str(g), "--cycle-time", "1.8",
+        "--duration", "3", "--json",
+    )  # fmt: skip
+    assert json.loads(proc.stdout)["simultaneous_s"] == pytest.approx(0.15)
+    crawl = json.loads(run("--duration", "1", "--json").stdout)
+    assert crawl["simultaneous_s"] == 0
+
+
+def test_the_hexapods_default_gait_is_the_ripple_which_every_controller_takes() -> None:
+    for ctrl in ("sync", "combinational", "async", "async_robust"):
+        proc = run(
+            "--machine", "hexapod", "--controller", ctrl, "--duration", "1", "--json"
+        )
+        assert proc.returncode == 0, proc.stderr
+        s = json.loads(proc.stdout)
+        assert (s["gait"], s["gait_id"]) == ("hexapod_ripple", 23)
+        assert s["commanded_matrix"] == HEXAPOD_GAITS["ripple"]
+    # the quadruped's stays the crawl
+    assert json.loads(run("--duration", "1", "--json").stdout)["gait"] == "crawl"
+    ids = {g["name"]: g["id"] for g in list_gaits("--machine", "hexapod")}
+    assert ids == {
+        "hexapod_wave": 21,
+        "hexapod_wave_singular": 22,
+        "hexapod_ripple": 23,
+        "hexapod_tetrapod": 24,
+        "hexapod_tripod": 25,
+    }
