@@ -331,6 +331,7 @@ void lm_safety_feedback(lm_safety *s, uint8_t leg, const lm_leg_feedback *fb,
     s->now_us = now_us;
     l->fb = *fb;
     l->last_fb_us = now_us;
+    l->fb_new = true;
     l->fb_stale = false;
     l->applied_hip = applied_hip;
 
@@ -471,19 +472,29 @@ static bool is_pushing(const lm_safety *s, const lm_safety_leg *l)
            l->applied_hip == LM_JOINT_REARWARD;
 }
 
-/* Progress `da` over `dt` us scaled to `span` us (span <= dt, dt > 0), rounded to nearest. */
-static int32_t progress_over(int32_t da, uint32_t dt, uint32_t span)
-{
-    int64_t num = (int64_t)da * (int64_t)span;
-    int64_t half = (int64_t)(dt / 2u);
-    return (int32_t)((num >= 0 ? num + half : num - half) / (int64_t)dt);
-}
-
 /* Two hips pushing together must progress together (safety.h): per pair of pushing legs,
  * each leg's progress since the pair's start is taken over its own LEG_FB times; the leg
  * with the longer span is scaled down to the shorter one (exact for a constant rate, so
  * the legs' unsynchronised frames cost no drift), and a difference beyond drift_mrad names
- * the leg that lags. */
+ * the leg that lags.  With da, db the progress over dta, dtb: if dta <= dtb the drift is
+ * db * dta / dtb - da, else db - da * dtb / dta; both are (db * dta - da * dtb) / max(dta,
+ * dtb), compared with drift_mrad by multiplication and rounded up to whole mrad by
+ * additions (no division: a Cortex-M0 divides 64-bit numbers in software, thousands of
+ * cycles), and evaluated only when a new LEG_FB of one of the two legs arrived since the
+ * previous step. */
+/* The least whole m in from..upto with m * den >= mag_den (upto when none; den > 0): the
+ * drift mag_den / den rounded up, by additions (it is at most a few hundred). */
+static int32_t ceil_over(int64_t mag_den, int64_t den, int32_t from, int32_t upto)
+{
+    int32_t m = from;
+    int64_t v = (int64_t)from * den;
+    while (m < upto && v < mag_den) {
+        m++;
+        v += den;
+    }
+    return m;
+}
+
 static void check_drift(lm_safety *s)
 {
     unsigned k = 0;
@@ -508,28 +519,32 @@ static void check_drift(lm_safety *s)
                 p->ref_us[1] = b->last_fb_us;
                 continue;
             }
+            if (!a->fb_new && !b->fb_new) {
+                continue;  /* nothing new since the previous step */
+            }
             uint32_t dta = a->last_fb_us - p->ref_us[0];
             uint32_t dtb = b->last_fb_us - p->ref_us[1];
             if (dta == 0u || dtb == 0u) {
                 continue;  /* no new frame from one of them yet */
             }
-            uint32_t span = dta < dtb ? dta : dtb;
-            int32_t pa = progress_over((int32_t)a->fb.hip_mrad - p->ref_mrad[0], dta, span);
-            int32_t pb = progress_over((int32_t)b->fb.hip_mrad - p->ref_mrad[1], dtb, span);
-            int32_t drift = pb - pa;  /* > 0: leg i lags */
-            int32_t mag = drift < 0 ? -drift : drift;
-            if (mag > s->cfg.drift_mrad) {
-                uint8_t lag = (uint8_t)(drift > 0 ? i + 1u : j + 1u);
-                uint8_t other = (uint8_t)(drift > 0 ? j + 1u : i + 1u);
-                int32_t ex = mag - s->cfg.drift_mrad;
+            int64_t da = (int64_t)a->fb.hip_mrad - p->ref_mrad[0];
+            int64_t db = (int64_t)b->fb.hip_mrad - p->ref_mrad[1];
+            int64_t num = db * (int64_t)dta - da * (int64_t)dtb; /* drift * den; > 0: i lags */
+            int64_t den = (int64_t)(dta > dtb ? dta : dtb);
+            int64_t mag_den = num < 0 ? -num : num;
+            if (mag_den <= (int64_t)s->worst.drift_mrad * den) {
+                continue;
+            }
+            int32_t bound = s->cfg.drift_mrad;
+            if (mag_den > (int64_t)bound * den) {
+                uint8_t lag = (uint8_t)(num > 0 ? i + 1u : j + 1u);
+                uint8_t other = (uint8_t)(num > 0 ? j + 1u : i + 1u);
+                int32_t ex = ceil_over(mag_den, den, bound + 1, bound + 255) - bound;
                 lm_safety_raise(s, LM_FAULT_HIP_ANGLE, lag,
-                                (uint16_t)((5u << 12) | ((unsigned)other << 8) |
-                                           (ex > 255 ? 255u : (unsigned)ex)));
+                                (uint16_t)((5u << 12) | ((unsigned)other << 8) | (unsigned)ex));
                 return;
             }
-            if (mag > s->worst.drift_mrad) {
-                s->worst.drift_mrad = mag;
-            }
+            s->worst.drift_mrad = ceil_over(mag_den, den, s->worst.drift_mrad + 1, bound);
         }
     }
 }
@@ -574,6 +589,9 @@ void lm_safety_step(lm_safety *s, uint32_t now_us, const lm_leg_cmd cmd[LM_GAIT_
         cross_check(s, l, leg, now_us);
     }
     check_drift(s);
+    for (uint8_t i = 0; i < s->cfg.legs; i++) {
+        s->leg[i].fb_new = false;
+    }
 }
 
 lm_leg_cmd lm_safety_safe_cmd(const lm_leg_feedback *fb)

@@ -591,6 +591,34 @@ static void test_the_leg_with_the_longer_span_is_scaled_down_to_the_shorter(void
     TEST_ASSERT_EQUAL_HEX16(0x5000u | (1u << 8) | 10u, r.detail);
 }
 
+static void test_a_drift_between_whole_mrad_is_rounded_up(void)
+{
+    /* leg 1: 41 mrad in 40 ms; leg 2: 41 mrad in 80 ms, i.e. 20.5 over leg 1's 40 ms:
+     * 20.5 mrad apart is more than 20, and its excess is given as 1 (rounded up) */
+    uint32_t t1 = push_two_from(-300);
+    feed(1, -259, t1 + 40u * MS);
+    step_at(t1 + 40u * MS);
+    feed(2, -259, t1 + 80u * MS);
+    step_at(t1 + 80u * MS);
+    TEST_ASSERT_EQUAL(LM_SAFETY_SAFE, lm_safety_get_state(&s));
+    lm_fault_report r = pop();
+    TEST_ASSERT_EQUAL_UINT8(LM_FAULT_HIP_ANGLE, r.code);
+    TEST_ASSERT_EQUAL_UINT8(2, r.leg);
+    TEST_ASSERT_EQUAL_HEX16(0x5000u | (1u << 8) | 1u, r.detail);
+}
+
+static void test_the_worst_drift_is_kept_rounded_up(void)
+{
+    /* 0.5 mrad apart (leg 2: 21 mrad in 80 ms against leg 1's 10 in 40 ms) is kept as 1 */
+    uint32_t t1 = push_two_from(-300);
+    feed(1, -290, t1 + 40u * MS);
+    step_at(t1 + 40u * MS);
+    feed(2, -279, t1 + 80u * MS);
+    step_at(t1 + 80u * MS);
+    TEST_ASSERT_EQUAL(LM_SAFETY_RUNNING, lm_safety_get_state(&s));
+    TEST_ASSERT_EQUAL_INT32(1, s.worst.drift_mrad);
+}
+
 static void test_a_pair_restarts_when_one_leg_stops_pushing(void)
 {
     uint32_t t1 = push_two_from(-300);
@@ -744,6 +772,8 @@ int main(void)
     RUN_TEST(test_a_hip_that_falls_20_mrad_behind_its_partner_is_not_yet_a_fault);
     RUN_TEST(test_the_lagging_leg_is_named_whichever_of_the_pair_it_is);
     RUN_TEST(test_the_leg_with_the_longer_span_is_scaled_down_to_the_shorter);
+    RUN_TEST(test_a_drift_between_whole_mrad_is_rounded_up);
+    RUN_TEST(test_the_worst_drift_is_kept_rounded_up);
     RUN_TEST(test_a_pair_restarts_when_one_leg_stops_pushing);
     RUN_TEST(test_a_hip_resting_at_its_stop_is_dragged_by_a_pushing_partner);
     RUN_TEST(test_hips_are_not_compared_outside_running);

@@ -60,7 +60,8 @@
  *    must progress together: when their rearward progress since both began pushing differs
  *    by more than drift_mrad (compared over the same time span, each from its own LEG_FB
  *    times), the one that lags is jammed or weak and every support foot is being dragged
- *    (detail = 5 << 12 | the other leg << 8 | excess mrad up to 255, on the lagging leg).
+ *    (detail = 5 << 12 | the other leg << 8 | excess mrad rounded up, 1..255, on the
+ *    lagging leg).
  *
  * All times are microseconds of the caller's clock, compared with wrapping uint32_t
  * arithmetic; a silence longer than 2^31 us is caught because a timed-out leg stays "stale"
@@ -148,6 +149,7 @@ typedef struct {
     bool has_max_level;         /**< max_level is valid */
     bool reached_forward;       /**< forward limit seen during the current forward command */
     bool fb_stale;              /**< feedback timed out and nothing arrived since */
+    bool fb_new;                /**< a LEG_FB arrived since the last lm_safety_step() */
     bool hb_stale;              /**< heartbeat timed out and nothing arrived since */
     bool implausible;           /**< latest h-bits are an impossible pattern */
     lm_joint_cmd applied_hip;   /**< hip state the leg reported applying (LEG_FB byte 1) */
@@ -185,7 +187,7 @@ typedef struct {
     int32_t hbit_past_mrad;      /**< largest angle by which a bit read 0 above the smallest
                                       angle it read 1 at (or 1 below the largest it read 0
                                       at); negative: the bounds were never crossed */
-    int32_t drift_mrad;          /**< largest drift between two pushing hips */
+    int32_t drift_mrad;          /**< largest drift between two pushing hips, mrad rounded up */
 } lm_safety_worst;
 
 /** The supervisor.  Caller-owned; initialise with lm_safety_init(). */
