@@ -4,7 +4,7 @@ phase arrangements, each made from its gait formula by the theory (Theorem 3) an
 under every controller its properties allow.  "Walks" is issue 11's criterion (not fallen,
 least static margin > 0, the observed matrix the commanded one in >= 90 % of the steady
 cycles, >= 80 % of the kinematic prediction).  The arrangements that do not walk on this
-machine are in docs/simulator.md ("Gait files on the hexapod"), with why."""
+machine are in docs/simulator.md ("Hexapod gaits from files"), with why."""
 
 from __future__ import annotations
 
