@@ -913,9 +913,27 @@ def sim_tables() -> str:
         out.append(f"| `{scale}` | {cells[0]} | {cells[1]} |")
     out += ["", "### other gaits", ""]
     out += ["| gait | controller | result |", "| --- | --- | --- |"]
+    # the quadruped as if it stood on any row (min_support_legs 0): what the gaits it refuses
+    # would do, the reason it refuses them
+    quad = json.loads(
+        (ROOT / "machines" / "quadruped.json").read_text(encoding="utf-8")
+    )
+    quad["min_support_legs"] = 0
+    anyrow = ROOT / "build" / "docs" / "quadruped-any-support.json"
+    anyrow.parent.mkdir(parents=True, exist_ok=True)
+    anyrow.write_text(json.dumps(quad, indent=1), encoding="utf-8")
     for gait, controllers in SIM_OTHER_GAITS:
         for c in controllers:
-            d = sim_summary("--gait", gait, "--controller", c, "--duration", "30")
+            d = sim_summary(
+                "--machine",
+                str(anyrow),
+                "--gait",
+                gait,
+                "--controller",
+                c,
+                "--duration",
+                "30",
+            )
             out.append(f"| `{gait}` | {c} | {sim_outcome(d)} |")
     return "\n".join(out) + "\n"
 
