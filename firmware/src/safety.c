@@ -501,7 +501,7 @@ static void check_drift(lm_safety *s)
     for (uint8_t i = 0; i < s->cfg.legs; i++) {
         for (uint8_t j = (uint8_t)(i + 1u); j < LM_GAIT_MAX_LEGS; j++, k++) {
             lm_safety_pair *p = &s->pair[k];
-            uint32_t bit = 1ul << k;
+            uint32_t bit = (uint32_t)1u << k;
             if (j >= s->cfg.legs) {
                 continue;
             }
