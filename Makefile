@@ -69,7 +69,7 @@ VENV_STAMP := $(VENV)/.locomata-installed
 .PHONY: all help test tools deps apt venv unity catalog doc-examples \
         firmware firmware-cross unit unit-m0 firmware-m0 pytest scanner-asan lint e2e test-vcan \
         sim sim-deps bench bench-firmware bench-analyze bench-sim fault-sweep fuzz fuzz-short \
-        fuzz-build fuzz-deps clean distclean
+        fuzz-build fuzz-build-fast fuzz-deps clean distclean
 
 all: firmware unit ## the firmware's host build and the Unity tests (the default)
 
@@ -350,83 +350,107 @@ test-vcan: venv sim ## suite: real SocketCAN in a qemu VM (about 1.5 min)
 # the regression inputs and makes a fixed number of runs of each (FUZZ_SHORT_RUNS_NAME).
 FUZZ_CC      := clang
 FUZZ_DIR     := $(BUILD)/fuzz
-FUZZ_SAN     := -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
-FUZZ_CFLAGS  := $(CSTD) $(WARN) -Wfloat-equal -O1 -g $(FUZZ_SAN) -fsanitize=fuzzer-no-link \
+# Two build flavours of every harness (docs/fuzzing.md, "Build flavours"):
+#   asan  $(FUZZ_DIR)/fuzz_NAME       ASan + UBSan (+ LeakSanitizer), -O1: fuzz-short (make test)
+#                                      and make fuzz by default;
+#   fast  $(FUZZ_DIR)/fast/fuzz_NAME  UBSan only (+ LeakSanitizer for the gait-file reader, the
+#                                      one harness whose code under test allocates), -O2: the
+#                                      throughput build for long runs, make fuzz FUZZ_FLAVOUR=fast.
+# Both keep every check of the harness (the invariants are plain code); what the fast one
+# gives up is AddressSanitizer's detection of out-of-bounds and use-after-free accesses.
+FUZZ_FLAVOUR ?= asan
+FUZZ_SAN_asan := -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
+FUZZ_OPT_asan := -O1
+FUZZ_SAN_fast := -fsanitize=undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
+FUZZ_OPT_fast := -O2
+FUZZ_BASE_CFLAGS := $(CSTD) $(WARN) -Wfloat-equal -g -fsanitize=fuzzer-no-link \
                 $(FW_INC) -Itests/fuzz/c -Itests/support
 # The two node harnesses are built without comparison tracing (trace-cmp): it made a node step
 # four times slower, and their inputs are decoded field by field anyway, so the fuzzer needs
 # no help guessing compared values.  Edge coverage, ASan and UBSan are the same.
 FUZZ_NOCMP   := -fno-sanitize-coverage=trace-cmp
-FUZZ_LDFLAGS := $(FUZZ_SAN) -fsanitize=fuzzer
 FUZZ_NAMES   := can_codec ctrlnode legnode gaitfile candump
 FUZZ_BINS    := $(patsubst %,$(FUZZ_DIR)/fuzz_%,$(FUZZ_NAMES))
-FUZZ_SECONDS ?= 60
+FUZZ_FAST_BINS := $(patsubst %,$(FUZZ_DIR)/fast/fuzz_%,$(FUZZ_NAMES))
+# FUZZ_SECONDS (default 60, or no time limit when FUZZ_RUNS is given) and FUZZ_RUNS (the
+# number of executions of each harness) are read by scripts/run-fuzz.sh.
+FUZZ_SECONDS ?=
+FUZZ_RUNS    ?=
 # The interpreter that embeds the candump scanner: the one .venv is made from.
 PY_CONFIG    ?= $(PYTHON)-config
 
 fuzz-deps: ## the Debian packages the fuzzers need (clang, libFuzzer)
 	@scripts/ensure-apt.sh $(APT_HOST) $(APT_SIM) $(APT_FUZZ)
 
-# $(FUZZ_DIR)/cmp/...: with comparison tracing; $(FUZZ_DIR)/nocmp/...: without.
+# FUZZ_FLAVOUR_RULES(flavour, binary directory): objects and harnesses of one flavour.
+# DIR/cmp/...: with comparison tracing; DIR/nocmp/...: without.
 define FUZZ_OBJ_RULES
-$(FUZZ_DIR)/$(1)/fw/%.o: firmware/src/%.c $(FW_HDRS) | fuzz-deps
+$(2)/$(3)/fw/%.o: firmware/src/%.c $(FW_HDRS) | fuzz-deps
 	@mkdir -p $$(@D)
-	@echo "  FUZZ-CC $$< ($(1))"
-	$(Q)$(FUZZ_CC) $(FUZZ_CFLAGS) $(2) -c $$< -o $$@
-$(FUZZ_DIR)/$(1)/support/%.o: tests/fuzz/c/%.c tests/fuzz/c/fuzz_support.h $(FW_HDRS) | fuzz-deps
+	@echo "  FUZZ-CC $$< ($(1), $(3))"
+	$(Q)$(FUZZ_CC) $(FUZZ_BASE_CFLAGS) $(FUZZ_OPT_$(1)) $(FUZZ_SAN_$(1)) $(4) -c $$< -o $$@
+$(2)/$(3)/support/%.o: tests/fuzz/c/%.c tests/fuzz/c/fuzz_support.h $(FW_HDRS) | fuzz-deps
 	@mkdir -p $$(@D)
-	@echo "  FUZZ-CC $$< ($(1))"
-	$(Q)$(FUZZ_CC) $(FUZZ_CFLAGS) $(2) -c $$< -o $$@
+	@echo "  FUZZ-CC $$< ($(1), $(3))"
+	$(Q)$(FUZZ_CC) $(FUZZ_BASE_CFLAGS) $(FUZZ_OPT_$(1)) $(FUZZ_SAN_$(1)) $(4) -c $$< -o $$@
 endef
-$(eval $(call FUZZ_OBJ_RULES,cmp,))
-$(eval $(call FUZZ_OBJ_RULES,nocmp,$(FUZZ_NOCMP)))
-$(FUZZ_DIR)/nocmp/leg_model.o: tests/support/leg_model.c tests/support/leg_model.h $(FW_HDRS) | fuzz-deps
-	@mkdir -p $(@D)
-	@echo "  FUZZ-CC $<"
-	$(Q)$(FUZZ_CC) $(FUZZ_CFLAGS) $(FUZZ_NOCMP) -c $< -o $@
+define FUZZ_FLAVOUR_RULES
+$(eval $(call FUZZ_OBJ_RULES,$(1),$(2),cmp,))
+$(eval $(call FUZZ_OBJ_RULES,$(1),$(2),nocmp,$(FUZZ_NOCMP)))
+$(2)/nocmp/leg_model.o: tests/support/leg_model.c tests/support/leg_model.h $(FW_HDRS) | fuzz-deps
+	@mkdir -p $$(@D)
+	@echo "  FUZZ-CC $$< ($(1))"
+	$(Q)$(FUZZ_CC) $(FUZZ_BASE_CFLAGS) $(FUZZ_OPT_$(1)) $(FUZZ_SAN_$(1)) $(FUZZ_NOCMP) -c $$< -o $$@
 # host_sim's gait-file parser and the JSON-file reader it uses (sim_jsonfile.c).
-FUZZ_SIM_OBJS := $(FUZZ_DIR)/cmp/sim_gaitfile.o $(FUZZ_DIR)/cmp/sim_jsonfile.o
-$(FUZZ_DIR)/cmp/sim_%.o: host_sim/src/sim_%.c $(SIM_HDRS) $(FW_HDRS) | fuzz-deps
-	@mkdir -p $(@D)
-	@echo "  FUZZ-CC $<"
-	$(Q)$(FUZZ_CC) $(FUZZ_CFLAGS) -Ihost_sim/include -c $< -o $@
+$(2)/cmp/sim_%.o: host_sim/src/sim_%.c $(SIM_HDRS) $(FW_HDRS) | fuzz-deps
+	@mkdir -p $$(@D)
+	@echo "  FUZZ-CC $$< ($(1))"
+	$(Q)$(FUZZ_CC) $(FUZZ_BASE_CFLAGS) $(FUZZ_OPT_$(1)) $(FUZZ_SAN_$(1)) -Ihost_sim/include -c $$< -o $$@
 
-FUZZ_CMP   := $(FUZZ_DIR)/cmp/support/fuzz_support.o \
-              $(patsubst firmware/src/%.c,$(FUZZ_DIR)/cmp/fw/%.o,$(FW_SRCS))
-FUZZ_NOCMP_OBJS := $(FUZZ_DIR)/nocmp/support/fuzz_support.o \
-              $(patsubst firmware/src/%.c,$(FUZZ_DIR)/nocmp/fw/%.o,$(FW_SRCS))
+$(2)/fuzz_can_codec: tests/fuzz/c/fuzz_can_codec.c $(2)/cmp/support/fuzz_support.o \
+        $(patsubst firmware/src/%.c,$(2)/cmp/fw/%.o,$(FW_SRCS))
+	@echo "  FUZZ-LD $$@"
+	$(Q)$(FUZZ_CC) $(FUZZ_BASE_CFLAGS) $(FUZZ_OPT_$(1)) $(FUZZ_SAN_$(1)) $$^ \
+	    $(FUZZ_SAN_$(1)) -fsanitize=fuzzer -o $$@
 
-$(FUZZ_DIR)/fuzz_can_codec: tests/fuzz/c/fuzz_can_codec.c $(FUZZ_CMP)
-	@echo "  FUZZ-LD $@"
-	$(Q)$(FUZZ_CC) $(FUZZ_CFLAGS) $< $(FUZZ_CMP) $(FUZZ_LDFLAGS) -o $@
+$(2)/fuzz_ctrlnode: tests/fuzz/c/fuzz_ctrlnode.c $(2)/nocmp/support/fuzz_support.o \
+        $(patsubst firmware/src/%.c,$(2)/nocmp/fw/%.o,$(FW_SRCS)) $(2)/nocmp/leg_model.o
+	@echo "  FUZZ-LD $$@"
+	$(Q)$(FUZZ_CC) $(FUZZ_BASE_CFLAGS) $(FUZZ_OPT_$(1)) $(FUZZ_SAN_$(1)) $(FUZZ_NOCMP) $$^ \
+	    $(FUZZ_SAN_$(1)) -fsanitize=fuzzer -lm -o $$@
 
-$(FUZZ_DIR)/fuzz_ctrlnode: tests/fuzz/c/fuzz_ctrlnode.c $(FUZZ_NOCMP_OBJS) $(FUZZ_DIR)/nocmp/leg_model.o
-	@echo "  FUZZ-LD $@"
-	$(Q)$(FUZZ_CC) $(FUZZ_CFLAGS) $(FUZZ_NOCMP) $< $(FUZZ_NOCMP_OBJS) $(FUZZ_DIR)/nocmp/leg_model.o \
-	    $(FUZZ_LDFLAGS) -lm -o $@
+$(2)/fuzz_legnode: tests/fuzz/c/fuzz_legnode.c $(2)/nocmp/support/fuzz_support.o \
+        $(patsubst firmware/src/%.c,$(2)/nocmp/fw/%.o,$(FW_SRCS))
+	@echo "  FUZZ-LD $$@"
+	$(Q)$(FUZZ_CC) $(FUZZ_BASE_CFLAGS) $(FUZZ_OPT_$(1)) $(FUZZ_SAN_$(1)) $(FUZZ_NOCMP) $$^ \
+	    $(FUZZ_SAN_$(1)) -fsanitize=fuzzer -o $$@
 
-$(FUZZ_DIR)/fuzz_legnode: tests/fuzz/c/fuzz_legnode.c $(FUZZ_NOCMP_OBJS)
-	@echo "  FUZZ-LD $@"
-	$(Q)$(FUZZ_CC) $(FUZZ_CFLAGS) $(FUZZ_NOCMP) $< $(FUZZ_NOCMP_OBJS) $(FUZZ_LDFLAGS) -o $@
-
-$(FUZZ_DIR)/fuzz_gaitfile: tests/fuzz/c/fuzz_gaitfile.c $(FUZZ_CMP) $(FUZZ_SIM_OBJS)
-	@echo "  FUZZ-LD $@"
-	$(Q)$(FUZZ_CC) $(FUZZ_CFLAGS) -Ihost_sim/include $< $(FUZZ_CMP) \
-	    $(FUZZ_SIM_OBJS) $(FUZZ_LDFLAGS) -lcjson -lm -o $@
+$(2)/fuzz_gaitfile: tests/fuzz/c/fuzz_gaitfile.c $(2)/cmp/support/fuzz_support.o \
+        $(patsubst firmware/src/%.c,$(2)/cmp/fw/%.o,$(FW_SRCS)) \
+        $(2)/cmp/sim_gaitfile.o $(2)/cmp/sim_jsonfile.o
+	@echo "  FUZZ-LD $$@"
+	$(Q)$(FUZZ_CC) $(FUZZ_BASE_CFLAGS) $(FUZZ_OPT_$(1)) $(FUZZ_SAN_$(1)) -Ihost_sim/include $$^ \
+	    $(FUZZ_SAN_$(1)) -fsanitize=fuzzer -lcjson -lm -o $$@
 
 # The scanner's own source is compiled into the harness (#include), unchanged, and driven
 # through an embedded interpreter exactly as locomata.readers.candump calls it.
-$(FUZZ_DIR)/fuzz_candump: tests/fuzz/c/fuzz_candump.c tools/locomata/_candump.c $(FUZZ_DIR)/cmp/support/fuzz_support.o
-	@echo "  FUZZ-LD $@"
-	$(Q)$(FUZZ_CC) $(FUZZ_CFLAGS) -Itools/locomata \
-	    $(patsubst -I%,-isystem %,$(shell $(PY_CONFIG) --includes)) $< \
-	    $(FUZZ_DIR)/cmp/support/fuzz_support.o $(FUZZ_LDFLAGS) \
-	    $(shell $(PY_CONFIG) --embed --ldflags) -o $@
+$(2)/fuzz_candump: tests/fuzz/c/fuzz_candump.c tools/locomata/_candump.c $(2)/cmp/support/fuzz_support.o
+	@echo "  FUZZ-LD $$@"
+	$(Q)$(FUZZ_CC) $(FUZZ_BASE_CFLAGS) $(FUZZ_OPT_$(1)) $(FUZZ_SAN_$(1)) -Itools/locomata \
+	    $$(patsubst -I%,-isystem %,$$(shell $(PY_CONFIG) --includes)) $$< \
+	    $(2)/cmp/support/fuzz_support.o $(FUZZ_SAN_$(1)) -fsanitize=fuzzer \
+	    $$(shell $(PY_CONFIG) --embed --ldflags) -o $$@
+endef
+$(eval $(call FUZZ_FLAVOUR_RULES,asan,$(FUZZ_DIR)))
+$(eval $(call FUZZ_FLAVOUR_RULES,fast,$(FUZZ_DIR)/fast))
 
-fuzz-build: $(FUZZ_BINS) ## build the libFuzzer harnesses (tests/fuzz/c/)
+fuzz-build: $(FUZZ_BINS) ## build the libFuzzer harnesses (tests/fuzz/c/; ASan + UBSan)
 
-fuzz: fuzz-build ## run each fuzzer FUZZ_SECONDS s (default 60; FUZZ=NAME for one): execs, exec/s, coverage
-	@FUZZ_SECONDS=$(FUZZ_SECONDS) scripts/run-fuzz.sh long $(FUZZ_DIR) $(or $(FUZZ),$(FUZZ_NAMES))
+fuzz-build-fast: $(FUZZ_FAST_BINS) ## build the throughput flavour of the harnesses (UBSan, -O2)
+
+fuzz: $(if $(filter fast,$(FUZZ_FLAVOUR)),fuzz-build-fast,fuzz-build) ## run each fuzzer FUZZ_SECONDS s (default 60) or FUZZ_RUNS executions; FUZZ=NAME for one, FUZZ_FLAVOUR=fast
+	@FUZZ_SECONDS=$(FUZZ_SECONDS) FUZZ_RUNS=$(FUZZ_RUNS) FUZZ_FLAVOUR=$(FUZZ_FLAVOUR) \
+	    scripts/run-fuzz.sh long $(FUZZ_DIR) $(or $(FUZZ),$(FUZZ_NAMES))
 
 fuzz-short: fuzz-build ## suite: each fuzzer replays its seeds and regression inputs, then a fixed number of runs
 	@scripts/run-fuzz.sh short $(FUZZ_DIR) $(FUZZ_NAMES)

@@ -1,8 +1,14 @@
 #!/bin/sh
 # Run the libFuzzer harnesses built by the Makefile (docs/fuzzing.md).
-#   run-fuzz.sh long  DIR NAME...   each harness FUZZ_SECONDS seconds (default 60) on its working
-#                                   corpus DIR/corpus/NAME (kept between runs; the committed
-#                                   seeds tests/fuzz/corpus/NAME are read, never written)
+#   run-fuzz.sh long  DIR NAME...   each harness FUZZ_SECONDS seconds (default 60) or FUZZ_RUNS
+#                                   executions (no time limit unless FUZZ_SECONDS is given too:
+#                                   then whichever comes first) on its working corpus
+#                                   DIR/corpus/NAME (kept between runs; the committed seeds
+#                                   tests/fuzz/corpus/NAME are read, never written).
+#                                   FUZZ_FLAVOUR=asan (default: DIR/fuzz_NAME, ASan + UBSan) or
+#                                   fast (DIR/fast/fuzz_NAME, UBSan, -O2; the working corpus is
+#                                   then replayed once through DIR/fuzz_NAME, so every input
+#                                   kept also runs under ASan, LeakSanitizer and every oracle)
 #   run-fuzz.sh short DIR NAME...   suite fuzz-short: each harness replays its seeds and its
 #                                   regression inputs (tests/fuzz/regress/NAME), then makes a fixed
 #                                   number of runs (seed 1) from a fresh copy of the seeds
@@ -10,7 +16,22 @@
 # the result; a crash leaves its input in DIR/artifacts/NAME/ and fails the run (exit 1).
 set -u
 mode=$1; dir=$2; shift 2
-seconds=${FUZZ_SECONDS:-60}
+runs=${FUZZ_RUNS:-}
+flavour=${FUZZ_FLAVOUR:-asan}
+case $runs in
+    '') seconds=${FUZZ_SECONDS:-60}; runs=-1 ;;
+    *[!0-9]*) echo "run-fuzz: FUZZ_RUNS must be a number of executions, not '$runs'" >&2; exit 2 ;;
+    *) seconds=${FUZZ_SECONDS:-0} ;;
+esac
+case $seconds in
+    ''|*[!0-9]*) echo "run-fuzz: FUZZ_SECONDS must be a whole number of seconds, not '$seconds'" >&2; exit 2 ;;
+esac
+case $flavour in
+    asan) bindir=$dir ;;
+    fast) bindir=$dir/fast ;;
+    *) echo "run-fuzz: FUZZ_FLAVOUR must be asan or fast, not '$flavour'" >&2; exit 2 ;;
+esac
+[ "$mode" = short ] && bindir=$dir   # the suite of make test always runs the sanitized build
 # Runs of each harness in the short suite (together about 30 s on the development machine).
 short_runs() {
     case $1 in
@@ -27,18 +48,19 @@ export UBSAN_OPTIONS="${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}"
 failed=0
 table=""
 for name in "$@"; do
-    bin=$dir/fuzz_$name
+    bin=$bindir/fuzz_$name
     seeds=tests/fuzz/corpus/$name
     regress=tests/fuzz/regress/$name
     work=$dir/corpus/$name
     art=$dir/artifacts/$name/
     log=$dir/$name.$mode.log
-    [ -x "$bin" ] || { echo "run-fuzz: no harness $bin (make fuzz-build)" >&2; exit 2; }
+    [ -x "$bin" ] || { echo "run-fuzz: no harness $bin (make fuzz-build or fuzz-build-fast)" >&2; exit 2; }
     [ -d "$seeds" ] || { echo "run-fuzz: no seed corpus $seeds" >&2; exit 2; }
     dict=""
     [ -f "tests/fuzz/$name.dict" ] && dict="-dict=tests/fuzz/$name.dict"
     mkdir -p "$art"
     status=ok
+    faillog=$log
     if [ "$mode" = short ]; then
         # 1. every seed and every regression input, once
         replay=$seeds
@@ -59,12 +81,23 @@ for name in "$@"; do
     else
         mkdir -p "$work"
         # shellcheck disable=SC2086
-        if ! "$bin" -max_total_time="$seconds" -timeout=10 -print_final_stats=1 \
+        start=$(date +%s)
+        if ! "$bin" -max_total_time="$seconds" -runs="$runs" -timeout=10 -print_final_stats=1 \
              -artifact_prefix="$art" $dict "$work" "$seeds" >"$log" 2>&1; then
             status="FAIL (see $log)"
         fi
+        wall=$(( $(date +%s) - start ))
+        if [ "$flavour" = fast ] && [ "$status" = ok ]; then
+            # every input the fast run kept, once through the sanitized build and every oracle
+            asan=$dir/fuzz_$name
+            [ -x "$asan" ] || { echo "run-fuzz: no harness $asan (make fuzz-build)" >&2; exit 2; }
+            if ! "$asan" -runs=0 -artifact_prefix="$art" "$work" >"$dir/$name.replay.log" 2>&1; then
+                status="FAIL (ASan replay of the corpus; see $dir/$name.replay.log)"
+                faillog=$dir/$name.replay.log
+            fi
+        fi
     fi
-    case $status in FAIL*) failed=1; grep -E "^\*\*\*|ERROR|SUMMARY|Test unit written" "$log" | head -5 >&2 ;; esac
+    case $status in FAIL*) failed=1; grep -E "^\*\*\*|ERROR|SUMMARY|Test unit written" "$faillog" | head -5 >&2 ;; esac
     execs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -1)
     rate=$(sed -n 's/^stat::average_exec_per_sec: *//p' "$log" | tail -1)
     cov=$(grep -E '^#[0-9]+.*cov: ' "$log" | tail -1 | sed -E 's/.*cov: ([0-9]+) ft: ([0-9]+) corp: ([0-9]+).*/\1 \2 \3/')
@@ -72,6 +105,7 @@ for name in "$@"; do
     units=$(echo "$cov" | cut -s -d' ' -f3)
     line=$(printf '  %-10s %12s execs %9s exec/s   cov %5s  ft %6s  corpus %5s   %s' "$name" \
         "${execs:-?}" "${rate:-?}" "${edges:-?}" "${ft:-?}" "${units:-?}" "$status")
+    [ "$mode" = long ] && line="$line   ($flavour, ${wall}s)"
     echo "$line"
     table="$table$line
 "

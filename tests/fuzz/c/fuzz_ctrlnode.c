@@ -16,7 +16,8 @@
  * Between controller steps a plant (tests/support/leg_model.c, four kinematic legs) follows
  * the ACT_CMD frames the node sent and reports LEG_FB every step and HEARTBEAT every 100 ms,
  * as four healthy leg nodes would, so the controllers actually walk and the fuzzer reaches
- * every stage of every controller.  A run ends with the input or after MAX_STEPS node steps.
+ * every stage of every controller.  A run ends with the input or after MAX_STEPS node steps
+ * (FUZZ_MAX_STEPS in the environment: fewer).
  *
  * After every step (check_step):
  *  - the firmware's assert hook was not called (it aborts), no sanitizer report;
@@ -46,8 +47,10 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
 
 #define LEGS 4u
 #define MAX_OPS 4000u
-/* Node steps per input: keeps a run under about a millisecond (ASan + UBSan). */
+/* Node steps per input by default: keeps a run under about a millisecond (ASan + UBSan).
+ * FUZZ_MAX_STEPS=N (1..MAX_STEPS) in the environment sets a smaller limit (docs/fuzzing.md). */
 #define MAX_STEPS 1024u
+static unsigned max_steps;
 
 static lm_ctrlnode cn;
 static leg_model plant;
@@ -352,8 +355,11 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     leg_model_init(&plant, LEGS);
     FZ_CHECK(leg_model_place_from_gait(&plant, &lm_gait_catalog_get((uint8_t)crawl)->gait));
 
+    if (max_steps == 0u) {
+        max_steps = fz_env_limit("FUZZ_MAX_STEPS", MAX_STEPS);
+    }
     steps = 0;
-    for (unsigned ops = 0; ops < MAX_OPS && steps < MAX_STEPS && !fz_done(&in); ops++) {
+    for (unsigned ops = 0; ops < MAX_OPS && steps < max_steps && !fz_done(&in); ops++) {
         uint8_t op = fz_u8(&in);
         switch (op % 9u) {
         case 0:
@@ -374,7 +380,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         case 4: {
             unsigned n = (fz_u8(&in) & 0x3Fu) + 1u;
             uint32_t dt = ((uint32_t)(fz_u8(&in) & 0x0Fu) + 1u) * 1000u;
-            for (unsigned i = 0; i < n && steps < MAX_STEPS; i++) {
+            for (unsigned i = 0; i < n && steps < max_steps; i++) {
                 plant_step(dt);
             }
             break;

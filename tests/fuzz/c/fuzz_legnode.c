@@ -30,7 +30,10 @@
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
 
+/* Node steps per input by default; FUZZ_MAX_STEPS=N (1..MAX_STEPS) in the environment sets a
+ * smaller limit (docs/fuzzing.md). */
 #define MAX_STEPS 2048u
+static unsigned max_steps;
 
 static lm_legnode node;
 
@@ -198,8 +201,11 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     lm_leg_feedback sensors;
     memset(&sensors, 0, sizeof sensors);
     uint8_t seq = 0;
+    if (max_steps == 0u) {
+        max_steps = fz_env_limit("FUZZ_MAX_STEPS", MAX_STEPS);
+    }
     steps = 0;
-    while (!fz_done(&in) && steps < MAX_STEPS) {
+    while (!fz_done(&in) && steps < max_steps) {
         uint8_t op = fz_u8(&in);
         switch (op % 6u) {
         case 0: {
@@ -257,7 +263,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
             unsigned n = (v & 0x3Fu) + 1u;
             uint32_t dt = ((uint32_t)(fz_u8(&in) & 0x0Fu) + 1u) * 1000u;
             uint8_t joints = (uint8_t)(fz_u8(&in) & 0x0Fu);
-            for (unsigned i = 0; i < n && steps < MAX_STEPS; i++) {
+            for (unsigned i = 0; i < n && steps < max_steps; i++) {
                 act_cmd_frame(leg, joints, seq++);
                 step(dt, &sensors);
             }

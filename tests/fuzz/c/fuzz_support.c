@@ -188,3 +188,18 @@ void lm_hal_assert_failed(const char *file, int line)
     fflush(stderr);
     abort();
 }
+
+unsigned fz_env_limit(const char *name, unsigned max)
+{
+    const char *v = getenv(name);
+    if (v == NULL) {
+        return max;
+    }
+    char *end = NULL;
+    unsigned long n = strtoul(v, &end, 10);
+    if (v[0] < '0' || v[0] > '9' || end == v || *end != '\0' || n < 1u || n > max) {
+        fprintf(stderr, "*** %s: '%s' is not a whole number from 1 to %u\n", name, v, max);
+        exit(2);
+    }
+    return (unsigned)n;
+}

@@ -46,6 +46,10 @@ void fz_fail(const char *file, int line, const char *what) __attribute__((noretu
         } \
     } while (0)
 
+/** The limit set by environment variable `name` (a whole number 1..max), else max; any other
+ *  value is an error: the harness says so and exits 2 (a mistyped limit never runs silently). */
+unsigned fz_env_limit(const char *name, unsigned max);
+
 /* ---- the HAL: one port per node under test -------------------------------------------- */
 
 /** Frames a port can have waiting to be received (more are dropped, as by a full FIFO). */
