@@ -362,7 +362,7 @@ FUZZ_FLAVOUR ?= asan
 FUZZ_SAN_asan := -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
 FUZZ_OPT_asan := -O1
 FUZZ_SAN_fast := -fsanitize=undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
-FUZZ_OPT_fast := -O2
+FUZZ_OPT_fast := -O2 -DFUZZ_FAST
 FUZZ_BASE_CFLAGS := $(CSTD) $(WARN) -Wfloat-equal -g -fsanitize=fuzzer-no-link \
                 $(FW_INC) -Itests/fuzz/c -Itests/support
 # The two node harnesses are built without comparison tracing (trace-cmp): it made a node step
