@@ -454,6 +454,7 @@ fuzz: $(if $(filter fast,$(FUZZ_FLAVOUR)),fuzz-build-fast,fuzz-build) ## run eac
 
 fuzz-short: fuzz-build ## suite: each fuzzer replays its seeds and regression inputs, then a fixed number of runs
 	@scripts/run-fuzz.sh short $(FUZZ_DIR) $(FUZZ_NAMES)
+	@tests/fuzz/check-options.sh $(FUZZ_DIR)
 
 # ---------------------------------------------------------------------------
 # Benchmarks (bench/; measurements, not tests: nothing fails on a slow machine).
