@@ -18,20 +18,27 @@ set -u
 mode=$1; dir=$2; shift 2
 runs=${FUZZ_RUNS:-}
 flavour=${FUZZ_FLAVOUR:-asan}
-case $runs in
-    '') seconds=${FUZZ_SECONDS:-60}; runs=-1 ;;
-    *[!0-9]*) echo "run-fuzz: FUZZ_RUNS must be a number of executions, not '$runs'" >&2; exit 2 ;;
-    *) seconds=${FUZZ_SECONDS:-0} ;;
-esac
-case $seconds in
-    ''|*[!0-9]*) echo "run-fuzz: FUZZ_SECONDS must be a whole number of seconds, not '$seconds'" >&2; exit 2 ;;
-esac
-case $flavour in
-    asan) bindir=$dir ;;
-    fast) bindir=$dir/fast ;;
-    *) echo "run-fuzz: FUZZ_FLAVOUR must be asan or fast, not '$flavour'" >&2; exit 2 ;;
-esac
-[ "$mode" = short ] && bindir=$dir   # the suite of make test always runs the sanitized build
+seconds=${FUZZ_SECONDS:-}
+if [ "$mode" = short ]; then
+    # the suite of make test: always the sanitized build, the default step limits, and none
+    # of the long runs' settings
+    bindir=$dir
+    unset FUZZ_MAX_STEPS
+else
+    case $runs in
+        '') seconds=${seconds:-60}; runs=-1 ;;
+        *[!0-9]*) echo "run-fuzz: FUZZ_RUNS must be a number of executions, not '$runs'" >&2; exit 2 ;;
+        *) seconds=${seconds:-0} ;;
+    esac
+    case $seconds in
+        *[!0-9]*) echo "run-fuzz: FUZZ_SECONDS must be a whole number of seconds, not '$seconds'" >&2; exit 2 ;;
+    esac
+    case $flavour in
+        asan) bindir=$dir ;;
+        fast) bindir=$dir/fast ;;
+        *) echo "run-fuzz: FUZZ_FLAVOUR must be asan or fast, not '$flavour'" >&2; exit 2 ;;
+    esac
+fi
 # Runs of each harness in the short suite (together about 30 s on the development machine).
 short_runs() {
     case $1 in

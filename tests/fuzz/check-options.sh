@@ -6,6 +6,7 @@
 #   check-options.sh DIR
 set -u
 dir=$1
+unset FUZZ_TRACE FUZZ_MAX_STEPS
 fail=0
 ck() { # what, expected (grep -E), command...
     what=$1; want=$2; shift 2

@@ -17,11 +17,11 @@ import pytest
 ROOT = Path(__file__).resolve().parents[2]
 SCRIPT = ROOT / "scripts" / "run-fuzz.sh"
 
-# A stand-in for build/fuzz/fuzz_fake: appends "NAME ARGS..." to calls.log, then prints the
-# lines run-fuzz.sh reads (executions = -runs when given, else 77; a -runs=0 replay prints
-# none), and fails when $FAKE_FAIL names this binary.
+# A stand-in for build/fuzz/fuzz_fake: appends "NAME ARGS... steps=FUZZ_MAX_STEPS" to
+# calls.log, then prints the lines run-fuzz.sh reads (executions = -runs when given, else 77;
+# a -runs=0 replay prints none), and fails when $FAKE_FAIL names this binary.
 FAKE = r"""#!/bin/sh
-echo "$0 $*" >> "$FAKE_LOG"
+echo "$0 $* steps=${FUZZ_MAX_STEPS:-default}" >> "$FAKE_LOG"
 runs=77
 for a in "$@"; do case $a in -runs=*) runs=${a#-runs=} ;; esac; done
 [ "$runs" = -1 ] && runs=77
@@ -67,7 +67,8 @@ def run(
 
 
 def args_of(call: str) -> list[str]:
-    return call.split()[1:]
+    """The harness's arguments (without the steps= the fake appends)."""
+    return call.split()[1:-1]
 
 
 def test_the_default_is_60_seconds_and_no_run_limit(tree: Path) -> None:
@@ -138,13 +139,34 @@ def test_a_failing_run_fails_and_names_the_log(tree: Path) -> None:
 
 
 def test_the_short_suite_always_runs_the_sanitized_build(tree: Path) -> None:
-    r, calls = run(tree, "short", FUZZ_FLAVOUR="fast", FUZZ_RUNS="5", FUZZ_SECONDS="3")
+    r, calls = run(
+        tree,
+        "short",
+        FUZZ_FLAVOUR="fast",
+        FUZZ_RUNS="5",
+        FUZZ_SECONDS="3",
+        FUZZ_MAX_STEPS="7",
+    )
     assert r.returncode == 0, r.stdout + r.stderr
     assert {c.split()[0] for c in calls} == {"build/fuzz/fuzz_fake"}
     # replay of the seeds, then the fixed runs (FUZZ_SHORT_RUNS_NAME, 10000 for others)
     assert args_of(calls[0])[0] == "-runs=0"
     assert "-runs=10000" in args_of(calls[1])
     assert not any("-max_total_time" in a for c in calls for a in args_of(c))
+    assert all(
+        c.endswith(" steps=default") for c in calls
+    )  # FUZZ_MAX_STEPS not passed on
+    # nor are bad values of the long runs' settings an error there
+    r, _ = run(tree, "short", FUZZ_FLAVOUR="msan", FUZZ_RUNS="x")
+    assert r.returncode == 0, r.stderr
+
+
+def test_fuzz_max_steps_reaches_the_harness_in_long_runs(tree: Path) -> None:
+    r, calls = run(tree, "long", FUZZ_FLAVOUR="fast", FUZZ_MAX_STEPS="384")
+    assert r.returncode == 0
+    assert len(calls) == 2 and all(
+        c.endswith(" steps=384") for c in calls
+    )  # and the replay
 
 
 def test_fuzz_short_runs_name_overrides_one_harness(tree: Path) -> None:
