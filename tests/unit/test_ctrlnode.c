@@ -901,8 +901,8 @@ static void test_closed_loop_async_crawl_keeps_its_sequence_when_leg_rates_chang
 static void test_closed_loop_one_leg_pushing_slower_than_the_others_is_a_drift(void)
 {
     /* Leg 2 alone slower in support: its foot and the others' skid (Definition 17 fails);
-     * the supervisor names it when it has fallen LM_HIP_DRIFT_MRAD (20 mrad) behind a
-     * partner: 0.4 x 500 mrad/s = 200 mrad/s apart, 100 ms, plus up to two LEG_FB periods
+     * the supervisor names it when it has fallen LM_HIP_DRIFT_MRAD (30 mrad) behind a
+     * partner: 0.4 x 500 mrad/s = 200 mrad/s apart, 150 ms, plus up to two LEG_FB periods
      * (40 ms each) before both legs' frames show it. */
     world_init(&crawl, LM_CTRL_ASYNC_ROBUST);
     world_run(T0, T0 + 50u * MS);
@@ -968,7 +968,7 @@ static void test_closed_loop_stalled_transfer_is_found_before_its_timeout(void)
     /* Leg 4 cannot swing forward: the diagram waits for it, and leg 2, at h3 with its
      * turn to lift not come, rests against its rear stop (50 mrad past h3 in the leg model)
      * while leg 1 still pushes: its foot is dragged, and the supervisor names it when it is
-     * 20 mrad behind leg 1, before the 1 s transfer timeout of leg 4. */
+     * 30 mrad behind leg 1, before the 1 s transfer timeout of leg 4. */
     world_init(&crawl, LM_CTRL_ASYNC_ROBUST);
     leg_model_set_hip_scales(&w.model, 4, 1.0, 0.0);  /* leg 4 cannot swing forward */
     world_run(T0, T0 + 50u * MS);
@@ -988,7 +988,7 @@ static void test_closed_loop_a_leg_jammed_in_support_drifts_from_its_partners_at
      * diagram waits for leg 1's h3 that never comes).  The stall bound (10 mrad in 500 ms)
      * would see it after half a second; the drift check first: legs 1, 2 and 3 push from
      * START (t = 50 ms) at 500 mrad/s, leg 1 does not move, and once a partner is more than
-     * LM_HIP_DRIFT_MRAD = 20 mrad ahead (42 ms) the next frames of both show it (LEG_FB
+     * LM_HIP_DRIFT_MRAD = 30 mrad ahead (62 ms) the next frames of both show it (LEG_FB
      * every 40 ms, so at most two periods later). */
     world_init(&crawl, LM_CTRL_ASYNC);
     leg_model_set_hip_scales(&w.model, 1, 0.0, 1.0);  /* leg 1 cannot push rearward */
@@ -1000,8 +1000,8 @@ static void test_closed_loop_a_leg_jammed_in_support_drifts_from_its_partners_at
     TEST_ASSERT_EQUAL_UINT8(1, w.first_fault_leg);
     TEST_ASSERT_EQUAL_HEX16(0x5000u, w.first_fault_detail & 0xF000u); /* kind 5: drift */
     uint32_t after_start_ms = (w.first_fault_us - (T0 + 50u * MS)) / MS;
-    TEST_ASSERT_TRUE_MESSAGE(after_start_ms > 42u && after_start_ms <= 42u + 2u * 40u + 10u,
-                             "detected within two LEG_FB periods of the 20 mrad");
+    TEST_ASSERT_TRUE_MESSAGE(after_start_ms > 62u && after_start_ms <= 62u + 2u * 40u + 10u,
+                             "detected within two LEG_FB periods of the 30 mrad");
     for (uint8_t leg = 1; leg <= LEGS; leg++) {
         TEST_ASSERT_EQUAL(LM_JOINT_LOCKED, w.model.leg[leg - 1u].cmd.hip);
     }

@@ -100,7 +100,7 @@ static void test_default_config_has_the_cross_check_bounds_of_faults_h(void)
     TEST_ASSERT_EQUAL_INT16(10, c.stall_mrad);
     TEST_ASSERT_EQUAL_INT16(20, c.hbit_margin_mrad);
     TEST_ASSERT_EQUAL_UINT32(250000u, c.knee_travel_us);
-    TEST_ASSERT_EQUAL_INT16(20, c.drift_mrad);
+    TEST_ASSERT_EQUAL_INT16(30, c.drift_mrad);
 }
 
 static void test_init_rejects_a_zero_cross_check_bound(void)
@@ -541,16 +541,16 @@ static void test_hips_at_one_rate_with_unsynchronised_frames_do_not_drift(void)
     TEST_ASSERT_TRUE(s.worst.drift_mrad <= 1);
 }
 
-static void test_a_hip_that_falls_20_mrad_behind_its_partner_is_not_yet_a_fault(void)
+static void test_a_hip_that_falls_30_mrad_behind_its_partner_is_not_yet_a_fault(void)
 {
     uint32_t t1 = push_two_from(-300);
-    feed(1, -280, t1 + 40u * MS);
-    feed(2, -300, t1 + 40u * MS);  /* jammed: 20 mrad behind leg 1 */
+    feed(1, -270, t1 + 40u * MS);
+    feed(2, -300, t1 + 40u * MS);  /* jammed: 30 mrad behind leg 1 */
     step_at(t1 + 40u * MS);
     TEST_ASSERT_EQUAL(LM_SAFETY_RUNNING, lm_safety_get_state(&s));
-    TEST_ASSERT_EQUAL_INT32(20, s.worst.drift_mrad);
-    feed(1, -279, t1 + 41u * MS);
-    feed(2, -300, t1 + 41u * MS);  /* 21 mrad: the lagging leg 2 is named, peer leg 1 */
+    TEST_ASSERT_EQUAL_INT32(30, s.worst.drift_mrad);
+    feed(1, -269, t1 + 41u * MS);
+    feed(2, -300, t1 + 41u * MS);  /* 31 mrad: the lagging leg 2 is named, peer leg 1 */
     step_at(t1 + 41u * MS);
     TEST_ASSERT_EQUAL(LM_SAFETY_SAFE, lm_safety_get_state(&s));
     lm_fault_report r = pop();
@@ -564,7 +564,7 @@ static void test_the_lagging_leg_is_named_whichever_of_the_pair_it_is(void)
 {
     uint32_t t1 = push_two_from(-300);
     feed(1, -295, t1 + 100u * MS);  /* weak: 5 mrad */
-    feed(2, -270, t1 + 100u * MS);  /* 30 mrad: 25 apart, 5 past the bound */
+    feed(2, -260, t1 + 100u * MS);  /* 40 mrad: 35 apart, 5 past the bound */
     step_at(t1 + 100u * MS);
     lm_fault_report r = pop();
     TEST_ASSERT_EQUAL_UINT8(LM_FAULT_HIP_ANGLE, r.code);
@@ -579,26 +579,28 @@ static void test_the_leg_with_the_longer_span_is_scaled_down_to_the_shorter(void
     feed(1, -260, t1 + 40u * MS);
     feed(2, -260, t1 + 40u * MS);
     step_at(t1 + 40u * MS);
-    feed(1, -240, t1 + 60u * MS);  /* 60 mrad in 60 ms, scaled to leg 2's 40 ms: 40 */
-    step_at(t1 + 60u * MS);
+    feed(1, -220, t1 + 80u * MS);  /* 80 mrad in 80 ms, scaled to leg 2's 40 ms: 40 */
+    feed(3, -300, t1 + 80u * MS);
+    feed(4, -300, t1 + 80u * MS);
+    step_at(t1 + 80u * MS);
     TEST_ASSERT_EQUAL(LM_SAFETY_RUNNING, lm_safety_get_state(&s));
     TEST_ASSERT_EQUAL_INT32(0, s.worst.drift_mrad);
-    feed(2, -260, t1 + 80u * MS);  /* 40 mrad in 80 ms, scaled to leg 1's 60 ms: 30 */
-    step_at(t1 + 80u * MS);        /* 60 - 30 = 30 mrad apart: 10 past the bound */
+    feed(2, -260, t1 + 120u * MS); /* 40 mrad in 120 ms, scaled to leg 1's 80 ms: 26.7 */
+    step_at(t1 + 120u * MS);       /* 80 - 26.7 = 53.3 mrad apart: 24 past the bound */
     lm_fault_report r = pop();
     TEST_ASSERT_EQUAL_UINT8(LM_FAULT_HIP_ANGLE, r.code);
     TEST_ASSERT_EQUAL_UINT8(2, r.leg);
-    TEST_ASSERT_EQUAL_HEX16(0x5000u | (1u << 8) | 10u, r.detail);
+    TEST_ASSERT_EQUAL_HEX16(0x5000u | (1u << 8) | 24u, r.detail);
 }
 
 static void test_a_drift_between_whole_mrad_is_rounded_up(void)
 {
-    /* leg 1: 41 mrad in 40 ms; leg 2: 41 mrad in 80 ms, i.e. 20.5 over leg 1's 40 ms:
-     * 20.5 mrad apart is more than 20, and its excess is given as 1 (rounded up) */
+    /* leg 1: 61 mrad in 40 ms; leg 2: 61 mrad in 80 ms, i.e. 30.5 over leg 1's 40 ms:
+     * 30.5 mrad apart is more than 30, and its excess is given as 1 (rounded up) */
     uint32_t t1 = push_two_from(-300);
-    feed(1, -259, t1 + 40u * MS);
+    feed(1, -239, t1 + 40u * MS);
     step_at(t1 + 40u * MS);
-    feed(2, -259, t1 + 80u * MS);
+    feed(2, -239, t1 + 80u * MS);
     step_at(t1 + 80u * MS);
     TEST_ASSERT_EQUAL(LM_SAFETY_SAFE, lm_safety_get_state(&s));
     lm_fault_report r = pop();
@@ -667,7 +669,7 @@ static void test_a_hip_resting_at_its_stop_is_dragged_by_a_pushing_partner(void)
     feed(1, -100, t1);
     feed(4, 450, t1);
     step_at(t1);
-    feed(1, -79, t1 + 40u * MS);
+    feed(1, -69, t1 + 40u * MS);
     feed(4, 450, t1 + 40u * MS);
     step_at(t1 + 40u * MS);
     lm_fault_report r = pop();
@@ -731,7 +733,7 @@ static void test_every_pair_of_six_legs_is_compared(void)
     }
     step_at(t1);
     for (uint8_t leg = 1; leg <= 5u; leg++) {
-        feed(leg, -279, t1 + 40u * MS);  /* 21 mrad each */
+        feed(leg, -269, t1 + 40u * MS);  /* 31 mrad each */
     }
     feed(6, -300, t1 + 40u * MS);         /* leg 6 (R3) stands still */
     step_at(t1 + 40u * MS);
@@ -769,7 +771,7 @@ int main(void)
     RUN_TEST(test_readings_within_the_margin_widen_the_bounds);
     RUN_TEST(test_bounds_are_not_learned_outside_running);
     RUN_TEST(test_hips_at_one_rate_with_unsynchronised_frames_do_not_drift);
-    RUN_TEST(test_a_hip_that_falls_20_mrad_behind_its_partner_is_not_yet_a_fault);
+    RUN_TEST(test_a_hip_that_falls_30_mrad_behind_its_partner_is_not_yet_a_fault);
     RUN_TEST(test_the_lagging_leg_is_named_whichever_of_the_pair_it_is);
     RUN_TEST(test_the_leg_with_the_longer_span_is_scaled_down_to_the_shorter);
     RUN_TEST(test_a_drift_between_whole_mrad_is_rounded_up);

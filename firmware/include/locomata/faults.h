@@ -101,7 +101,7 @@ const char *lm_fault_name(lm_fault_code code);
  * LM_FAULT_HIP_ANGLE names the one that lags (a jammed or weak hip whose foot, and every
  * other support foot, is being dragged).
  */
-#define LM_HIP_DRIFT_MRAD 20
+#define LM_HIP_DRIFT_MRAD 30
 /** @} */
 
 /**
