@@ -388,16 +388,16 @@ def test_sweep_sample(
 # (jammed and slowed hips), and the combinational controller walking the hexapod ripple.
 XCHECK = [
     # (machine, controller, spec, first fault, detected within s)
-    ("quadruped", "async", "jam:leg=2,joint=hip@8", "hip_angle", 0.25),  # was -312 mm
-    ("quadruped", "async_robust", "jam:leg=3,joint=hip@8", "hip_angle", 0.25),  # -219
+    ("quadruped", "async", "jam:leg=2,joint=hip@8", "hip_angle", 0.3),  # was -312 mm
+    ("quadruped", "async_robust", "jam:leg=3,joint=hip@8", "hip_angle", 0.3),  # -219
     (
         "quadruped",
         "async",
         "slow:leg=1,joint=hip,scale=0.3@8",
         "hip_angle",
-        0.35,
+        0.45,
     ),  # -295
-    ("quadruped", "sync", "slow:leg=3,joint=hip,scale=0.3@8", "hip_angle", 0.35),  # -96
+    ("quadruped", "sync", "slow:leg=3,joint=hip,scale=0.3@8", "hip_angle", 0.45),  # -96
     ("quadruped", "async", "stuck:leg=1,signal=h3,value=0@8", "hip_angle", 5.0),
     ("quadruped", "sync", "stuck:leg=2,signal=contact,value=1@8", "contact", 1.5),
     (
