@@ -461,7 +461,7 @@ bench-sim: sim ## host_sim real-time factor and step accuracy
 # fault-sweep: a study, not a test (not in make test; e2e runs a sample): bench/fault_sweep.py
 # runs host_sim --inject for every stuck sensed input x value x leg and the other injection
 # kinds under each controller, in parallel processes, on the crawl (quadruped) and on the
-# hexapod ripple, and writes the tables (docs/safety.md).  About 3 + 10 minutes on 2 cores.
+# hexapod ripple, and writes the tables (docs/safety.md).  About 3 + 12 minutes on 2 cores.
 fault-sweep: sim venv ## host_sim --inject over every single fault on the crawl and the hexapod ripple: build/fault-sweep{,-hexapod}.md, .json
 	$(VENV)/bin/python bench/fault_sweep.py --markdown $(BUILD)/fault-sweep.md \
 	    --json $(BUILD)/fault-sweep.json
