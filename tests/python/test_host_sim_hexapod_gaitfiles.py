@@ -15,9 +15,9 @@ from pathlib import Path
 from typing import Any
 
 import pytest
-
 from locomata.theory.core import Formula
 from locomata.theory.properties import is_connected, markov
+
 from tests.python.host_sim_binary import built
 
 #: name -> (beta, phi_2..phi_6), legs L1 R1 L2 R2 L3 R3; none of them a catalog gait
