@@ -321,7 +321,5 @@ def test_the_hexapod_check_wants_six_legs_and_the_ripples_rows(
     feet = [0.5] * 12
     feet[3] = 0.5 * 0.4
     fake_ripple(monkeypatch, check, ripple(feet, RIPPLE_PHI))
-    with pytest.raises(
-        check.CheckError, match=r"row 4 \(010010\) lasts 0.42 ticks"
-    ):
+    with pytest.raises(check.CheckError, match=r"row 4 \(010010\) lasts 0.42 ticks"):
         check.check_hexapod(str(hexapod_dir))
