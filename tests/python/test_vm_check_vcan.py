@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+from fractions import Fraction
 from pathlib import Path
 from types import ModuleType
 from typing import Any
@@ -113,9 +114,15 @@ def crawl_dir(tmp_path: Path) -> Path:
 
 
 def fake_analyze(
-    monkeypatch: pytest.MonkeyPatch, check: ModuleType, contact: dict[str, Any]
+    monkeypatch: pytest.MonkeyPatch,
+    check: ModuleType,
+    contact: dict[str, Any],
+    command: dict[str, Any] | None = None,
 ) -> None:
-    command = analysis(FIG1, [0.5, 0.25] * 4, [0.5, 0.75, 0.25])
+    """``analyze`` answering ``contact`` for the feet and ``command`` (default: Fig. 1's
+    crawl exactly) for the controller's rows."""
+    if command is None:
+        command = analysis(FIG1, [0.5, 0.25] * 4, [0.5, 0.75, 0.25])
     monkeypatch.setattr(
         check,
         "analyze",
@@ -247,21 +254,15 @@ def test_nocan_rejects_a_crash_or_an_unclear_message(
         check.check_nocan(fake_host_sim(tmp_path, message, status))
 
 
-RIPPLE = [
-    "000100",
-    "000110",
-    "000010",
-    "010010",
-    "010000",
-    "011000",
-    "001000",
-    "001001",
-    "000001",
-    "100001",
-    "100000",
-    "100100",
-]
-RIPPLE_PHI = [1 / 2, 2 / 3, 1 / 6, 1 / 3, 5 / 6]
+#: the catalog's hexapod ripple, as the check reads it (tools/locomata/data/catalog.json)
+_CATALOG = json.loads(
+    (
+        Path(__file__).resolve().parents[2] / "tools/locomata/data/catalog.json"
+    ).read_text(encoding="utf-8")
+)
+_RIPPLE = next(g for g in _CATALOG["gaits"] if g["name"] == "hexapod_ripple")
+RIPPLE: list[str] = _RIPPLE["matrix"]
+RIPPLE_PHI = [float(Fraction(p)) for p in _RIPPLE["phi"]]
 
 
 @pytest.fixture
@@ -286,12 +287,7 @@ def ripple(durations: list[float], phi: list[float]) -> dict[str, Any]:
 def fake_ripple(
     monkeypatch: pytest.MonkeyPatch, check: ModuleType, contact: dict[str, Any]
 ) -> None:
-    command = ripple([0.5] * 12, RIPPLE_PHI)
-    monkeypatch.setattr(
-        check,
-        "analyze",
-        lambda _dump, source: command if source == "command" else contact,
-    )
+    fake_analyze(monkeypatch, check, contact, ripple([0.5] * 12, RIPPLE_PHI))
 
 
 def test_the_hexapod_ripple_from_both_sources_passes(
