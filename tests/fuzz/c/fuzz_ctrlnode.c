@@ -424,11 +424,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
             break;
         }
     }
-    static int trace = -1;
-    if (trace < 0) {
-        trace = getenv("FUZZ_TRACE") != NULL;
-    }
-    if (trace) { /* FUZZ_TRACE=1 build/fuzz/fuzz_ctrlnode FILE: how the run ended */
+    if (fz_trace()) { /* FUZZ_TRACE=1 build/fuzz/fuzz_ctrlnode FILE: how the run ended */
         fprintf(stderr, "ctrlnode: %u steps, t = %u us, %s, controller %u, faults 0x%04x, "
                         "%u controller steps, %u cycles\n",
                 steps, (unsigned)now, lm_safety_state_name(lm_ctrlnode_get_state(&cn)),

@@ -278,11 +278,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
             break;
         }
     }
-    static int trace = -1;
-    if (trace < 0) {
-        trace = getenv("FUZZ_TRACE") != NULL;
-    }
-    if (trace) { /* FUZZ_TRACE=1 build/fuzz/fuzz_legnode FILE: how the run ended */
+    if (fz_trace()) { /* FUZZ_TRACE=1 build/fuzz/fuzz_legnode FILE: how the run ended */
         fprintf(stderr, "legnode: leg %u, %u steps, t = %u us, model state %u, %u holds\n", (unsigned)leg,
                 steps, (unsigned)now, (unsigned)md.state, (unsigned)md.holds);
     }

@@ -189,6 +189,15 @@ void lm_hal_assert_failed(const char *file, int line)
     abort();
 }
 
+bool fz_trace(void)
+{
+    static int trace = -1;
+    if (trace < 0) {
+        trace = getenv("FUZZ_TRACE") != NULL;
+    }
+    return trace != 0;
+}
+
 unsigned fz_env_limit(const char *name, unsigned max)
 {
     const char *v = getenv(name);

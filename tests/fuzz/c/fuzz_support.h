@@ -50,6 +50,10 @@ void fz_fail(const char *file, int line, const char *what) __attribute__((noretu
  *  value is an error: the harness says so and exits 2 (a mistyped limit never runs silently). */
 unsigned fz_env_limit(const char *name, unsigned max);
 
+/** Whether FUZZ_TRACE is set in the environment (read once): the node harnesses then print
+ *  how each run ended. */
+bool fz_trace(void);
+
 /* ---- the HAL: one port per node under test -------------------------------------------- */
 
 /** Frames a port can have waiting to be received (more are dropped, as by a full FIFO). */
