@@ -2,9 +2,11 @@
 
 from __future__ import annotations
 
+import json
 import subprocess
 from functools import cache
 from pathlib import Path
+from typing import Any
 
 ROOT = Path(__file__).resolve().parents[2]
 HOST_SIM = ROOT / "host_sim" / "host_sim"
@@ -15,3 +17,18 @@ def built() -> Path:
     """Build the simulator through the Makefile once per session (a no-op when up to date)."""
     subprocess.run(["make", "-s", "--no-print-directory", "sim"], cwd=ROOT, check=True)
     return HOST_SIM
+
+
+def logged_run(log: Path, *args: str) -> tuple[Path, dict[str, Any]]:
+    """Run host_sim with `args`, its candump log written to `log`; the log and the --json
+    summary (the run must succeed)."""
+    done = subprocess.run(
+        [str(built()), "--no-progress", *args, "--log", str(log), "--json"],
+        capture_output=True,
+        text=True,
+        check=False,
+        timeout=300,
+    )
+    assert done.returncode == 0, done.stderr
+    summary: dict[str, Any] = json.loads(done.stdout)
+    return log, summary

@@ -13,7 +13,6 @@ from __future__ import annotations
 import csv
 import json
 import random
-import subprocess
 from pathlib import Path
 from typing import Any
 
@@ -22,7 +21,7 @@ from locomata import cli, diagram, theory
 from locomata.theory.catalog import HEXAPOD_LEGS
 
 from tests.python import gaitgen
-from tests.python.host_sim_binary import built
+from tests.python.host_sim_binary import logged_run
 
 HEXAPOD_GAITS = [
     "hexapod_wave",
@@ -198,30 +197,11 @@ LOG_RUNS = [
 
 
 def simulate(d: Path, gait: str, controller: str) -> tuple[Path, dict[str, Any]]:
-    log = d / f"{gait}_{controller}.log"
-    done = subprocess.run(
-        [
-            str(built()),
-            "--no-progress",
-            "--machine",
-            "hexapod",
-            "--gait",
-            gait,
-            "--controller",
-            controller,
-            "--duration",
-            "32",
-            "--log",
-            str(log),
-            "--json",
-        ],
-        capture_output=True,
-        text=True,
-        check=False,
-        timeout=300,
+    return logged_run(
+        d / f"{gait}_{controller}.log",
+        *("--machine", "hexapod", "--gait", gait, "--controller", controller),
+        *("--duration", "32"),
     )
-    assert done.returncode == 0, done.stderr
-    return log, json.loads(done.stdout)
 
 
 @pytest.mark.parametrize(("gait", "controller", "options"), LOG_RUNS)

@@ -22,6 +22,8 @@ from typing import Any
 import pytest
 from locomata import cli
 
+from tests.python.host_sim_binary import logged_run
+
 ROOT = Path(__file__).resolve().parents[2]
 HOST_SIM = ROOT / "build" / "host_sim" / "host_sim"
 FIG1 = ["0000", "0001", "0000", "0100", "0000", "0010", "0000", "1000"]
@@ -43,25 +45,14 @@ def host_sim() -> Path:
 def crawl(
     host_sim: Path, tmp_path_factory: pytest.TempPathFactory
 ) -> tuple[Path, dict[str, Any]]:
-    log = tmp_path_factory.mktemp("sim") / "crawl.log"
-    done = subprocess.run(
-        [
-            str(host_sim),
-            "--gait",
-            "crawl",
-            "--duration",
-            "60",
-            "--log",
-            str(log),
-            "--json",
-        ],
-        capture_output=True,
-        text=True,
-        check=False,
-        timeout=300,
+    del host_sim  # built by its fixture
+    return logged_run(
+        tmp_path_factory.mktemp("sim") / "crawl.log",
+        "--gait",
+        "crawl",
+        "--duration",
+        "60",
     )
-    assert done.returncode == 0, done.stderr
-    return log, json.loads(done.stdout)
 
 
 def analyze(
