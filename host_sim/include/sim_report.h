@@ -61,6 +61,7 @@ typedef struct {
     unsigned long seed;
     double step_s;
     int iterations;
+    double control_period_s;
     double duration_s, settle_s; /**< --duration, --settle */
     bool realtime;
     uint64_t log_epoch_s;

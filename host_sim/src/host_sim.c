@@ -16,7 +16,7 @@
  *   sim_out      the output files: whole lines, checked writes, temporary file + rename
  *   sim_bus      the bus (in-process or SocketCAN) and the HAL
  *
- * One simulation step (role both), at simulation time t:
+ * One control tick (--control-period; role both), at simulation time t:
  *   0. with --inject: the injections active at t are applied (stuck inputs, port and bus
  *      faults, joint faults) and delayed frames that are due go onto the bus;
  *   1. each leg node: read its sensors from the model, lm_legnode_step(), drive the joints
@@ -25,9 +25,10 @@
  *   3. the operator sends its CTRL_CMD frames when their time comes; the walk begins (metrics
  *      start) when START has been sent, or in the plant role when the monitor has seen the
  *      controller report "running";
- *   4. ODE advances by one step;
+ *   4. on the last tick of each physics step (--step = ticks_per_step ticks), ODE advances
+ *      by one step; the sensors the nodes read change only then;
  *   5. the bus monitor is drained;
- *   6. metrics (and the trace) are recorded; with --inject, the safe state and the margin
+ *   6. after a physics step, metrics (and the trace) are recorded; with --inject, the safe state and the margin
  *      since each injection.
  * SIGINT/SIGTERM end the loop after the step in progress (the summary is printed).
  * Nodes learn about each other only through frames: the leg nodes see ACT_CMD, the
@@ -93,7 +94,7 @@ typedef struct {
     bool started;              /* the walk has begun (walk_begin) */
     double start_s;
     sim_metrics met;
-    size_t nsteps;             /* physics steps taken */
+    size_t nsteps;             /* control ticks taken (the physics steps every ticks_per_step) */
     uint8_t *replay;           /* --bench: recorded leg commands, one byte per leg per step */
     size_t replay_cap;
     double final_x;            /* CoM x at the end of the run */
@@ -257,6 +258,7 @@ static void collect_results(const sim_run *R, sim_results *r)
     r->seed = o->seed;
     r->step_s = o->step_s;
     r->iterations = o->iterations;
+    r->control_period_s = o->control_s;
     r->duration_s = o->duration_s;
     r->settle_s = o->settle_s;
     r->realtime = o->realtime;
@@ -345,7 +347,7 @@ static void collect_results(const sim_run *R, sim_results *r)
         b->bare_cpu_s = R->bare_cpu_s;
         b->bare_cpu_realtime_factor = R->bare_cpu_s > 0 ? sim_total / R->bare_cpu_s : 0.0;
         b->cpu_loop_over_bare = R->bare_cpu_s > 0 ? R->cpu_s / R->bare_cpu_s : 0.0;
-        b->steps = (double)R->nsteps;
+        b->steps = (double)(R->nsteps / R->opt.ticks_per_step);
         b->replay_final_x_m = R->bare_final_x;
         b->run_final_x_m = R->final_x;
         b->replay_reproduces_run = R->bare_final_x == R->final_x;
@@ -410,7 +412,9 @@ static int bare_replay(sim_run *R)
             lm_leg_cmd c = {(lm_joint_cmd)(b & 3u), (lm_joint_cmd)((b >> 2) & 3u)};
             sim_model_set_cmd((int)i, c);
         }
-        sim_model_step();
+        if (k % R->opt.ticks_per_step == R->opt.ticks_per_step - 1) {
+            sim_model_step();
+        }
     }
     R->bare_wall_s = wall_now() - t0;
     R->bare_cpu_s = cpu_now() - c0;
@@ -446,7 +450,10 @@ static int run(sim_run *R)
 {
     const sim_options *o = &R->opt;
     const int legs = R->machine.legs;
-    const uint64_t step_us = (uint64_t)llround(o->step_s * 1e6);
+    /* one pass of the loop is one control tick (--control-period); the physics steps every
+     * ticks_per_step ticks, on the last tick of its step */
+    const uint64_t tick_us = (uint64_t)llround(o->control_s * 1e6);
+    const size_t ticks = o->ticks_per_step;
     const uint64_t walk_us = (uint64_t)llround(o->duration_s * 1e6);
     sim_model_obs obs;
     memset(&obs, 0, sizeof obs);
@@ -508,11 +515,12 @@ static int run(sim_run *R)
         }
         double c = wall_now();
         R->w_bus += c - b;
-        /* 4. physics */
-        if (R->have_plant) {
+        /* 4. physics, on the last tick of its step */
+        const bool physics = R->nsteps % ticks == ticks - 1;
+        if (R->have_plant && physics) {
             sim_model_step();
         }
-        R->t_us += step_us;
+        R->t_us += tick_us;
         R->nsteps++;
         double d = wall_now();
         R->w_ode += d - c;
@@ -523,8 +531,8 @@ static int run(sim_run *R)
         }
         double e = wall_now();
         R->w_bus += e - d;
-        /* 6. metrics and trace */
-        if (R->have_plant && R->started) {
+        /* 6. metrics and trace, after each physics step */
+        if (R->have_plant && R->started && physics) {
             sim_model_observe(&obs);
             if (R->trace != NULL && sim_trace_row(R->trace, (double)R->t_us * 1e-6, &obs,
                                                   R->mon.act_cmd, R->mon.stage) != 0) {
@@ -676,7 +684,7 @@ static void setup(sim_run *R)
     open_bus(R);
     if (o->bench && R->have_plant) {
         /* one byte per leg per step: the commands the bare-physics replay applies */
-        size_t steps = (size_t)((o->settle_s + o->duration_s + 1.0) / o->step_s) + 16u;
+        size_t steps = (size_t)((o->settle_s + o->duration_s + 1.0) / o->control_s) + 16u;
         R->replay_cap = steps;
         R->replay = calloc(steps * (size_t)R->machine.legs, 1);
         if (R->replay == NULL) {

@@ -52,9 +52,13 @@ static void print_help(void)
     "  --settle SECONDS       standing time before START is sent, 0.2..60 (default %g s)\n"
     "  --seed N               random seed, 0..%llu, for ODE and --inject (default %lu);\n"
     "                         same arguments + seed = same log\n"
-    "  --step SECONDS         physics and control step, 0.0001..0.01 (default %g s)\n"
+    "  --step SECONDS         physics and control step, 0.0001..0.02 (default %g s)\n"
     "  --iterations N         0: ODE's direct solver dWorldStep; N = 1..1000: QuickStep with N\n"
     "                         iterations (faster, see docs/simulator.md \"Solver\") (default %d)\n"
+    "  --control-period SECONDS  the leg nodes', the controller node's and the bus's tick: the\n"
+    "                         firmware runs step/period times per physics step; a whole number\n"
+    "                         of microseconds that divides --step (default: --step split into\n"
+    "                         the fewest equal ticks of at most %g s)\n"
     "  --realtime             pace the simulation to the wall clock (default off: as fast as\n"
     "                         possible); implied for --role controller|plant\n"
     "  --bench                after the run, rebuild the same ODE world and replay the\n"
@@ -70,7 +74,7 @@ static void print_help(void)
     sim_machine_builtin_names(),
     SIM_MAX_DURATION_S, SIM_DEFAULT_DURATION_S, SIM_DEFAULT_SETTLE_S, SIM_MAX_SEED,
     SIM_DEFAULT_SEED, SIM_DEFAULT_STEP_S,
-    SIM_DEFAULT_ITERATIONS);
+    SIM_DEFAULT_ITERATIONS, SIM_DEFAULT_CONTROL_MAX_S);
     printf(
     "bus:\n"
     "  --log FILE             write every CAN frame to FILE in candump -l format, timestamps\n"
@@ -316,7 +320,10 @@ void sim_cli_parse(int argc, char **argv, sim_options *o)
             o->seed = (unsigned long)s;
         } else if (strcmp(name, "--step") == 0) {
             NEED_VALUE();
-            o->step_s = parse_seconds(name, val, 0.0001, 0.01);
+            o->step_s = parse_seconds(name, val, 0.0001, 0.02);
+        } else if (strcmp(name, "--control-period") == 0) {
+            NEED_VALUE();
+            o->control_s = parse_seconds(name, val, 0.0001, 0.02);
         } else if (strcmp(name, "--iterations") == 0) {
             NEED_VALUE();
             o->iterations = (int)parse_seconds(name, val, 0, 1000);
@@ -383,6 +390,26 @@ void sim_cli_parse(int argc, char **argv, sim_options *o)
         }
 #undef NEED_VALUE
     }
+    /* the control period: whole microseconds, a whole number of ticks per physics step */
+    const long step_us = lround(o->step_s * 1e6);
+    if (o->control_s > 0.0) {
+        const long tick_us = lround(o->control_s * 1e6);
+        if (tick_us > step_us || step_us % tick_us != 0 ||
+            fabs(o->control_s * 1e6 - (double)tick_us) > 1e-6) {
+            sim_usage_error("--control-period: %g s does not divide --step %g s into whole "
+                            "ticks (a whole number of microseconds, at most the step)",
+                            o->control_s, o->step_s);
+        }
+        o->ticks_per_step = (unsigned)(step_us / tick_us);
+    } else {
+        long n = (long)ceil((double)step_us / (SIM_DEFAULT_CONTROL_MAX_S * 1e6) - 1e-9);
+        n = n < 1 ? 1 : n;
+        while (step_us % n != 0) {
+            n++;
+        }
+        o->ticks_per_step = (unsigned)n;
+    }
+    o->control_s = (double)(step_us / (long)o->ticks_per_step) * 1e-6;
     if (o->gait_file != NULL && gait_given) {
         sim_usage_error("give --gait or --gait-file, not both");
     }

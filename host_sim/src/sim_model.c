@@ -52,11 +52,18 @@ static struct {
     bool torso_contact;
     sim_leg leg[SIM_MAX_LEGS];
     double soft_erp, soft_cfm;
+    double hold_rate_per_s; /* the locked joints' loop gain for this step (hold_velocity) */
     double shank_com_m;     /* knee to the shank body's centre of mass (shank + foot) */
     bool created;
 } M;
 
 static double cam_extension(const sim_machine *p, double th, double lift);
+
+/* The motor velocity that holds a joint at angle `held` (see hold_rate_per_s). */
+static double hold_velocity(double angle, double held)
+{
+    return -M.hold_rate_per_s * (angle - held);
+}
 static double foot_lift(const sim_leg *L, double th);
 
 
@@ -118,6 +125,11 @@ int sim_model_create(const sim_model_config *cfg)
     double h = cfg->step_s, k = p->foot_k_n_per_m, c = p->foot_c_ns_per_m;
     M.soft_erp = h * k / (h * k + c);
     M.soft_cfm = 1.0 / (h * k + c);
+    /* A locked joint's hold loop is the first-order decay d(err)/dt = -g err of
+     * hold_gain_per_s, discretised exactly for the step: the motor removes 1 - exp(-g h) of
+     * the error per step.  So the hold behaves the same at every step (at g h > 1 the plain
+     * v = -g err overshoots, and at g h >= 2 it diverges: 10 ms and more at g = 200/s). */
+    M.hold_rate_per_s = (1.0 - exp(-p->hold_gain_per_s * h)) / h;
 
     /* Standing height: the longest vertical reach plus a few mm to drop onto the pads. */
     double leg_len = p->thigh_len_m + p->shank_len_m;
@@ -229,8 +241,7 @@ void sim_model_set_joint_fault(int leg, int joint, double scale, bool jammed)
 static void jam_hold(const sim_leg *L, int joint)
 {
     dJointID j = joint == 0 ? L->hip : L->knee;
-    dJointSetHingeParam(j, dParamVel,
-                        -M.p->hold_gain_per_s * (dJointGetHingeAngle(j) - L->jam_rad[joint]));
+    dJointSetHingeParam(j, dParamVel, hold_velocity(dJointGetHingeAngle(j), L->jam_rad[joint]));
 }
 
 void sim_model_sense(int leg, lm_leg_feedback *fb)
@@ -335,12 +346,12 @@ static void near_callback(void *data, dGeomID o1, dGeomID o2)
 
 /* Ternary actuator: a velocity-controlled motor with a torque limit; locked = hold the angle
  * the joint had when the lock began (a stiff proportional velocity loop). */
-static void drive(dJointID j, lm_joint_cmd cmd, double hold, double fwd, double rear, double gain)
+static void drive(dJointID j, lm_joint_cmd cmd, double hold, double fwd, double rear)
 {
     double v = 0.0;
     switch (cmd) {
     case LM_JOINT_LOCKED:
-        v = -gain * (dJointGetHingeAngle(j) - hold);
+        v = hold_velocity(dJointGetHingeAngle(j), hold);
         break;
     case LM_JOINT_FORWARD:
         v = fwd;
@@ -422,7 +433,7 @@ static void knee_drive(const sim_leg *L)
     double kn = dJointGetHingeAngle(L->knee), v = 0.0;
     switch (L->cmd.knee) {
     case LM_JOINT_LOCKED:
-        v = -p->hold_gain_per_s * (kn - L->knee_hold);
+        v = hold_velocity(kn, L->knee_hold);
         break;
     case LM_JOINT_FORWARD:
         v = approach(kn, p->knee_raised_rad, p->knee_speed_rad_s * L->speed_scale[1],
@@ -452,7 +463,7 @@ void sim_model_step(void)
         set_foot(L, ext);
         /* hip FORWARD decreases the angle (foot forward), REARWARD increases it */
         drive(L->hip, L->cmd.hip, L->hip_hold, -M.cfg.hip_fwd_speed_rad_s[i] * L->speed_scale[0],
-              M.cfg.hip_rear_speed_rad_s[i] * L->speed_scale[0], p->hold_gain_per_s);
+              M.cfg.hip_rear_speed_rad_s[i] * L->speed_scale[0]);
         if (L->cmd.hip == LM_JOINT_FORWARD) {
             /* the swing: speeds up at no more than hip_accel_rad_s2 (a gentle start), and comes
              * to rest at hip_rest_rad, just past h1, where the leg node locks it

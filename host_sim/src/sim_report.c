@@ -104,6 +104,7 @@ cJSON *sim_report_json(const sim_results *r)
     cJSON_AddNumberToObject(j, "duration_s", r->duration_s);
     cJSON_AddNumberToObject(j, "settle_s", r->settle_s);
     cJSON_AddNumberToObject(j, "iterations", r->iterations);
+    cJSON_AddNumberToObject(j, "control_period_s", r->control_period_s);
     cJSON_AddBoolToObject(j, "realtime", r->realtime);
     cJSON_AddNumberToObject(j, "log_epoch_s", (double)r->log_epoch_s);
     cJSON_AddNumberToObject(j, "sim_time_s", r->sim_time_s);

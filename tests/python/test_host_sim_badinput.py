@@ -215,7 +215,7 @@ USAGE = [
     (["--trace", "--json"], "--trace needs a value, got the option '--json'"),
     (["--gait", "-h"], "--gait needs a value, got the option '-h'"),
     (["--settle", "100"], "--settle: 100 is outside 0.2..60"),
-    (["--step", "1"], "--step: 1 is outside 0.0001..0.01"),
+    (["--step", "1"], "--step: 1 is outside 0.0001..0.02"),
     (["--iterations", "5000"], "--iterations: 5000 is outside 0..1000"),
     (["--cycle-time", "100"], "--cycle-time: 100 is outside 0.1..65.535"),
     (["--hip-speed-scale", "30"], "--hip-speed-scale: 30 is outside 0.05..20"),
