@@ -25,6 +25,9 @@
 #define SIM_DEFAULT_SEED 1ul
 #define SIM_DEFAULT_STEP_S 0.004
 #define SIM_DEFAULT_ITERATIONS 0
+/** --time-every: the phases of every step are timed (docs/simulator.md "Where the time goes":
+ *  the clock reads cost about 1 % of a step) */
+#define SIM_DEFAULT_TIME_EVERY 1
 #define SIM_DEFAULT_SPEED_SCALE 1.0
 /** Log timestamps = this + simulation time (2023-11-14 22:13:20 UTC): a real epoch, so that
  *  can-utils' log2asc and other readers take the first frame as a date (at 0 log2asc treats
@@ -70,6 +73,7 @@ typedef struct {
     bool progress;               /**< live progress line (stderr is a TTY, not --no-progress) */
     double step_s;               /**< --step, physics step */
     int iterations;              /**< --iterations: 0 = dWorldStep, else QuickStep iterations */
+    int time_every;              /**< --time-every: time the phases of every Nth step, 0 none */
     double settle_s;             /**< --settle, standing time before START */
     const char *inject[SIM_MAX_INJECT_OPTS]; /**< --inject SPEC, in order (sim_inject.h) */
     int ninject;

@@ -68,6 +68,18 @@ void sim_model_sense(int leg, lm_leg_feedback *fb);
 /** Advance the physics by one step (collide, QuickStep, contacts). */
 void sim_model_step(void);
 
+/** The phases of one timed step (sim_model_step_timed), for host_sim's time split. */
+typedef struct {
+    double collision_s;  /**< dSpaceCollide and the near callback (the contact joints) */
+    double solver_s;     /**< dWorldStep / dWorldQuickStep */
+    int contacts;        /**< foot contact joints in this step's solve */
+    int rows;            /**< constraint rows of the hinges and those contacts (ODE's getInfo1) */
+} sim_model_step_times;
+
+/** sim_model_step(), with its collision and solver timed by now() (seconds, monotonic) into
+ *  *tm; the physics is the same as sim_model_step()'s. */
+void sim_model_step_timed(sim_model_step_times *tm, double (*now)(void));
+
 /** Observe the machine (for the metrics and the trace only: no node sees this). */
 void sim_model_observe(sim_model_obs *obs);
 

@@ -31,6 +31,40 @@ typedef struct {
     bool replay_reproduces_run;
 } sim_bench_results;
 
+/** The parts of a step (time_share, step_us), in this order. */
+enum { SIM_SPLIT_COLLISION, SIM_SPLIT_SOLVER, SIM_SPLIT_MODEL, SIM_SPLIT_FIRMWARE, SIM_SPLIT_BUS,
+       SIM_SPLIT_OTHER, SIM_SPLIT_PARTS };
+
+/** The solver's time in the steps with one number of foot contacts. */
+typedef struct {
+    int contacts;                /**< foot contact joints in the step's solve */
+    double steps;                /**< timed steps with that many */
+    double rows;                 /**< their mean constraint rows (hinges + contacts) */
+    double solver_us, collision_us; /**< their mean solver and collision time, us */
+    double solver_median_us;     /**< the median of their solver times, us */
+} sim_contact_bin;
+
+/** Where the time goes (--time-every N): the timed steps' wall time by part. */
+typedef struct {
+    bool present;                /**< some step was timed */
+    int every;                   /**< --time-every */
+    double timed_steps;
+    double share[SIM_SPLIT_PARTS];   /**< 0..1, summing to 1 */
+    double step_us[SIM_SPLIT_PARTS]; /**< mean per timed step, us */
+    double total_us;             /**< their sum */
+    double median_us[SIM_SPLIT_PARTS]; /**< the median per timed step, us (robust to the
+                                            scheduler's interruptions on a busy machine) */
+    double total_median_us;      /**< the median of the whole step */
+    sim_contact_bin bins[SIM_MAX_LEGS + 1];
+    int nbins;
+    double clock_read_us;        /**< one read of the monotonic clock, us (measured) */
+    double overhead;             /**< the clock reads' share of the loop's wall time */
+} sim_time_split;
+
+/** The run's phases (phase_s, phase_cpu_s), in this order. */
+enum { SIM_PH_TO_MAIN, SIM_PH_SETUP, SIM_PH_BUILD, SIM_PH_SETTLE, SIM_PH_WALK, SIM_PH_FINISH,
+       SIM_PHASES };
+
 /** One --inject and what followed it (sim_inject.h; docs/simulator.md "Fault injection"). */
 typedef struct {
     const char *spec;            /**< as given */
@@ -96,8 +130,9 @@ typedef struct {
     bool started;
     double start_s;
     unsigned operator_clear_faults;
-    /* wall time shares, 0..1 */
-    double share_ode, share_firmware, share_bus, share_other;
+    /* where the time goes */
+    sim_time_split split;
+    double phase_s[SIM_PHASES], phase_cpu_s[SIM_PHASES];
     sim_bench_results bench;
     /* fault injection */
     const sim_inject_result *injections;

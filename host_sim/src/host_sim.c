@@ -66,6 +66,42 @@
 /** Plant role: how long to wait for a controller to start walking, s (wall clock). */
 #define SIM_WAIT_CONTROLLER_S 120.0
 
+/** Bins of solver time by foot contacts: 0 .. SIM_CONTACT_BINS - 1 (more: the last). */
+#define SIM_CONTACT_BINS (SIM_MAX_LEGS + 1)
+
+/* A histogram of step times for their medians: a step the scheduler interrupted (milliseconds
+ * on a busy machine) moves a mean, not a median.  Buckets 1/16 octave wide from 0.125 us, so
+ * a median is within 2.2 % (the bucket's geometric middle); beyond 8 ms: the last. */
+#define SIM_HIST_BUCKETS 256
+#define SIM_HIST_LO_S 0.125e-6
+#define SIM_HIST_PER_OCTAVE 16.0
+
+typedef struct {
+    uint32_t n[SIM_HIST_BUCKETS];
+    uint64_t total;
+} sim_hist;
+
+static void hist_add(sim_hist *h, double s)
+{
+    double b = s > SIM_HIST_LO_S ? SIM_HIST_PER_OCTAVE * log2(s / SIM_HIST_LO_S) : 0.0;
+    size_t k = b < SIM_HIST_BUCKETS - 1 ? (size_t)b : SIM_HIST_BUCKETS - 1;
+    h->n[k]++;
+    h->total++;
+}
+
+/* The median, s (0 when empty): the middle of the bucket holding it. */
+static double hist_median(const sim_hist *h)
+{
+    uint64_t acc = 0;
+    for (size_t k = 0; k < SIM_HIST_BUCKETS && h->total > 0; k++) {
+        acc += h->n[k];
+        if (2 * acc >= h->total) {
+            return SIM_HIST_LO_S * exp2(((double)k + 0.5) / SIM_HIST_PER_OCTAVE);
+        }
+    }
+    return 0.0;
+}
+
 typedef struct {
     sim_options opt;
     sim_machine machine;
@@ -86,8 +122,19 @@ typedef struct {
     int ninj;
     sim_inject_result inj_res[SIM_MAX_INJECT];
     int interrupted;           /* the signal that stopped the run, 0: none */
-    /* time accounting, wall seconds */
-    double w_ode, w_fw, w_bus, w_other;
+    /* where the time goes (--time-every N): wall seconds of the timed steps, by phase; the
+     * solver's time and the steps by the number of foot contacts in the step's solve */
+    double w_collide, w_solve, w_model, w_fw, w_bus, w_other;
+    size_t timed_steps;
+    double bin_solve_s[SIM_CONTACT_BINS], bin_collide_s[SIM_CONTACT_BINS];
+    double bin_rows[SIM_CONTACT_BINS];
+    size_t bin_steps[SIM_CONTACT_BINS];
+    sim_hist h_part[SIM_SPLIT_PARTS], h_total, h_bin_solve[SIM_CONTACT_BINS];
+    double clock_read_s;       /* the cost of one wall_now(), measured at the start */
+    double clock_reads;        /* wall_now() calls in the loop */
+    /* the run's phases (phase_s, phase_cpu_s): [SIM_PH_*] */
+    double ph_wall[SIM_PHASES], ph_cpu[SIM_PHASES];
+    double mark_wall, mark_cpu;
     /* the walk */
     uint64_t t_us;
     bool started;              /* the walk has begun (walk_begin) */
@@ -116,6 +163,30 @@ static double wall_now(void)
     struct timespec ts;
     clock_gettime(CLOCK_MONOTONIC, &ts);
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+/* The run's phases: the time since the last mark goes to phase ph. */
+static void phase_mark(sim_run *R, int ph)
+{
+    double w = wall_now(), c = cpu_now();
+    if (ph >= 0) {
+        R->ph_wall[ph] += w - R->mark_wall;
+        R->ph_cpu[ph] += c - R->mark_cpu;
+    }
+    R->mark_wall = w;
+    R->mark_cpu = c;
+}
+
+/* The cost of one wall_now(), s: the timing's own overhead is this times the reads. */
+static double clock_read_cost(void)
+{
+    enum { N = 2000 };
+    double t0 = wall_now(), x = 0.0;
+    for (int i = 0; i < N; i++) {
+        x += wall_now();
+    }
+    double t1 = wall_now();
+    return x > 0.0 ? (t1 - t0) / N : 0.0;
 }
 
 static const char *role_name(sim_role r)
@@ -328,14 +399,43 @@ static void collect_results(const sim_run *R, sim_results *r)
     r->interrupted = R->interrupted == SIGINT    ? "SIGINT"
                      : R->interrupted == SIGTERM ? "SIGTERM"
                                                  : NULL;
-    double wsum = R->w_ode + R->w_fw + R->w_bus + R->w_other;
-    if (wsum <= 0) {
-        wsum = 1;
+    double wsum = R->w_collide + R->w_solve + R->w_model + R->w_fw + R->w_bus + R->w_other;
+    sim_time_split *ts = &r->split;
+    ts->present = R->timed_steps > 0 && wsum > 0;
+    ts->every = o->time_every;
+    ts->timed_steps = (double)R->timed_steps;
+    if (ts->present) {
+        double n = (double)R->timed_steps;
+        double w[SIM_SPLIT_PARTS] = {R->w_collide, R->w_solve, R->w_model,
+                                     R->w_fw,      R->w_bus,   R->w_other};
+        for (int k = 0; k < SIM_SPLIT_PARTS; k++) {
+            ts->share[k] = w[k] / wsum;
+            ts->step_us[k] = 1e6 * w[k] / n;
+            ts->median_us[k] = 1e6 * hist_median(&R->h_part[k]);
+        }
+        ts->total_us = 1e6 * wsum / n;
+        ts->total_median_us = 1e6 * hist_median(&R->h_total);
+        ts->nbins = 0;
+        for (int c = 0; c < SIM_CONTACT_BINS; c++) {
+            if (R->bin_steps[c] == 0) {
+                continue;
+            }
+            sim_contact_bin *b = &ts->bins[ts->nbins++];
+            double bn = (double)R->bin_steps[c];
+            b->contacts = c;
+            b->steps = bn;
+            b->rows = R->bin_rows[c] / bn;
+            b->solver_us = 1e6 * R->bin_solve_s[c] / bn;
+            b->solver_median_us = 1e6 * hist_median(&R->h_bin_solve[c]);
+            b->collision_us = 1e6 * R->bin_collide_s[c] / bn;
+        }
     }
-    r->share_ode = R->w_ode / wsum;
-    r->share_firmware = R->w_fw / wsum;
-    r->share_bus = R->w_bus / wsum;
-    r->share_other = R->w_other / wsum;
+    ts->clock_read_us = 1e6 * R->clock_read_s;
+    ts->overhead = wall_s > 0 ? R->clock_reads * R->clock_read_s / wall_s : 0.0;
+    for (int k = 0; k < SIM_PHASES; k++) {
+        r->phase_s[k] = R->ph_wall[k];
+        r->phase_cpu_s[k] = R->ph_cpu[k];
+    }
     if (R->replay != NULL) {
         sim_bench_results *b = &r->bench;
         b->present = true;
@@ -434,6 +534,7 @@ static void pace(double t0_wall, double sim_s)
 /* The walk begins: the one place where walking time and the metrics start. */
 static void walk_begin(sim_run *R, sim_model_obs *obs)
 {
+    phase_mark(R, SIM_PH_SETTLE);
     R->started = true;
     R->start_s = (double)R->t_us * 1e-6;
     if (R->have_plant) {
@@ -467,6 +568,8 @@ static int run(sim_run *R)
                           R->plan.cycle_s, o->settle_s);
     }
 
+    phase_mark(R, SIM_PH_BUILD);
+    const size_t every = (size_t)o->time_every;
     double t0 = wall_now(), last_progress = t0, c0 = cpu_now();
     double wait_deadline = t0 + SIM_WAIT_CONTROLLER_S;
     inject_begin(R);
@@ -475,7 +578,10 @@ static int run(sim_run *R)
             R->interrupted = (int)stop_signal;
             break;
         }
-        double a = wall_now();
+        /* --time-every: this step's phases are timed (9 clock reads, else 1); the clock is
+         * only read, so the physics and every output but the times are the same */
+        const bool timed = every > 0 && R->nsteps % every == 0;
+        double a = timed ? wall_now() : 0.0;
         /* 0. injected faults active now; delayed frames that are due */
         if (R->ninj > 0) {
             sim_bus_tick(&R->bus, R->t_us);
@@ -496,8 +602,7 @@ static int run(sim_run *R)
         if (R->have_ctrl) {
             sim_nodes_step_ctrl(&R->nodes, (uint32_t)R->t_us);
         }
-        double b = wall_now();
-        R->w_fw += b - a;
+        double b = timed ? wall_now() : 0.0;
         /* 3. operator; the walk begins at START (or, plant only, once the controller says
          *    it is running) */
         if (R->have_ctrl && sim_operator_step(&R->op, R->t_us, &R->mon) != 0) {
@@ -506,23 +611,25 @@ static int run(sim_run *R)
         if (!R->started && (R->have_ctrl ? R->op.start_sent : R->mon.running)) {
             walk_begin(R, &obs);
         }
-        double c = wall_now();
-        R->w_bus += c - b;
+        double c = timed ? wall_now() : 0.0;
         /* 4. physics */
+        sim_model_step_times st = {0.0, 0.0, 0, 0};
         if (R->have_plant) {
-            sim_model_step();
+            if (timed) {
+                sim_model_step_timed(&st, wall_now);
+            } else {
+                sim_model_step();
+            }
         }
         R->t_us += step_us;
         R->nsteps++;
-        double d = wall_now();
-        R->w_ode += d - c;
+        double d = timed ? wall_now() : 0.0;
         /* 5. bus monitor */
         sim_monitor_drain(&R->mon, R->t_us, R->started);
         if (R->mon.log_failed) {
             break; /* reported by the caller (sim_out_close) */
         }
-        double e = wall_now();
-        R->w_bus += e - d;
+        double e = timed ? wall_now() : 0.0;
         /* 6. metrics and trace */
         if (R->have_plant && R->started) {
             sim_model_observe(&obs);
@@ -537,7 +644,31 @@ static int run(sim_run *R)
             inject_track(R);
         }
         double f = wall_now();
-        R->w_other += f - e;
+        R->clock_reads += timed ? 9.0 : 1.0;
+        if (timed) {
+            R->timed_steps++;
+            double part[SIM_SPLIT_PARTS] = {st.collision_s, st.solver_s,
+                                            (d - c) - st.collision_s - st.solver_s,
+                                            b - a, (c - b) + (e - d), f - e};
+            R->w_collide += part[SIM_SPLIT_COLLISION];
+            R->w_solve += part[SIM_SPLIT_SOLVER];
+            R->w_model += part[SIM_SPLIT_MODEL];
+            R->w_fw += part[SIM_SPLIT_FIRMWARE];
+            R->w_bus += part[SIM_SPLIT_BUS];
+            R->w_other += part[SIM_SPLIT_OTHER];
+            for (int k = 0; k < SIM_SPLIT_PARTS; k++) {
+                hist_add(&R->h_part[k], part[k]);
+            }
+            hist_add(&R->h_total, f - a);
+            if (R->have_plant) {
+                int k = st.contacts < SIM_CONTACT_BINS ? st.contacts : SIM_CONTACT_BINS - 1;
+                R->bin_steps[k]++;
+                hist_add(&R->h_bin_solve[k], st.solver_s);
+                R->bin_solve_s[k] += st.solver_s;
+                R->bin_collide_s[k] += st.collision_s;
+                R->bin_rows[k] += st.rows;
+            }
+        }
         if (o->progress && f - last_progress > 0.2) {
             if (R->have_plant) {
                 sim_model_observe(&obs);
@@ -563,6 +694,7 @@ static int run(sim_run *R)
     }
     R->wall_s = wall_now() - t0;
     R->cpu_s = cpu_now() - c0;
+    phase_mark(R, R->started ? SIM_PH_WALK : SIM_PH_SETTLE);
     if (o->progress) {
         progress(R, &obs, true);
     }
@@ -704,6 +836,10 @@ int main(int argc, char **argv)
 {
     static sim_run R;
     memset(&R, 0, sizeof R);
+    /* phase_cpu_s.to_main: the CPU time the process took before main (exec, the dynamic
+     * linking of ODE, cJSON and libc, their initialisers) */
+    phase_mark(&R, -1);
+    R.ph_cpu[SIM_PH_TO_MAIN] = R.mark_cpu;
     sim_cli_parse(argc, argv, &R.opt);
     if (R.opt.list_gaits) {
         load_machine(R.opt.machine_path, &R.machine);
@@ -715,6 +851,8 @@ int main(int argc, char **argv)
     }
     catch_signals();
     setup(&R);
+    R.clock_read_s = clock_read_cost();
+    phase_mark(&R, SIM_PH_SETUP);
     int rc = run(&R);
     /* the outputs: committed (renamed into place) after a completed or interrupted run,
      * removed after an error; a failed write or close is an error (exit 1) */
@@ -731,6 +869,7 @@ int main(int argc, char **argv)
         (void)sim_out_close(R.trace, false, msg, sizeof msg);
     }
     if (rc == 0) {
+        phase_mark(&R, SIM_PH_FINISH);
         rc = print_summary(&R);
     }
     if (rc == 0 && R.interrupted != 0) {

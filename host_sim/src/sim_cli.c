@@ -61,6 +61,9 @@ static void print_help(void)
     "                         recorded leg commands with no firmware and no bus (bare ODE),\n"
     "                         and report both wall times (make bench uses it; not with\n"
     "                         --inject)\n"
+    "  --time-every N         time the phases of every Nth step (collision, solver, model,\n"
+    "                         firmware, bus, other: time_share and step_us in the summary),\n"
+    "                         0..1000000; 0: none (the physics is the same) (default %d)\n"
     "  --trace FILE           write the model state every step as CSV (hip/knee angles,\n"
     "                         contacts, foot forces, margin) with the ACT_CMD commands seen\n"
     "                         on the bus, for debugging\n"
@@ -70,7 +73,7 @@ static void print_help(void)
     sim_machine_builtin_names(),
     SIM_MAX_DURATION_S, SIM_DEFAULT_DURATION_S, SIM_DEFAULT_SETTLE_S, SIM_MAX_SEED,
     SIM_DEFAULT_SEED, SIM_DEFAULT_STEP_S,
-    SIM_DEFAULT_ITERATIONS);
+    SIM_DEFAULT_ITERATIONS, SIM_DEFAULT_TIME_EVERY);
     printf(
     "bus:\n"
     "  --log FILE             write every CAN frame to FILE in candump -l format, timestamps\n"
@@ -228,6 +231,7 @@ void sim_cli_parse(int argc, char **argv, sim_options *o)
     o->role = SIM_ROLE_BOTH;
     o->step_s = SIM_DEFAULT_STEP_S;
     o->iterations = SIM_DEFAULT_ITERATIONS;
+    o->time_every = SIM_DEFAULT_TIME_EVERY;
     o->settle_s = SIM_DEFAULT_SETTLE_S;
     o->log_epoch_s = SIM_DEFAULT_LOG_EPOCH_S;
     for (int i = 0; i < SIM_MAX_LEGS; i++) {
@@ -322,6 +326,12 @@ void sim_cli_parse(int argc, char **argv, sim_options *o)
             o->iterations = (int)parse_seconds(name, val, 0, 1000);
             if ((double)o->iterations != strtod(val, NULL)) {
                 sim_usage_error("--iterations: '%s' is not a whole number", val);
+            }
+        } else if (strcmp(name, "--time-every") == 0) {
+            NEED_VALUE();
+            o->time_every = (int)parse_seconds(name, val, 0, 1000000);
+            if ((double)o->time_every != strtod(val, NULL)) {
+                sim_usage_error("--time-every: '%s' is not a whole number", val);
             }
         } else if (strcmp(name, "--log") == 0) {
             NEED_VALUE();

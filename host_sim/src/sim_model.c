@@ -435,7 +435,35 @@ static void knee_drive(const sim_leg *L)
     dJointSetHingeParam(L->knee, dParamVel, v);
 }
 
+/* The constraint rows the direct solver sees this step (ODE 0.16's getInfo1): a hinge 5, plus
+ * one for its motor (FMax > 0) or an active limit (one row serves both); a contact 3 with
+ * friction (mu > 0: the normal and two friction rows, dContactApprox1 bounds them by the
+ * normal force) or 1 without. */
+static int hinge_rows(dJointID j)
+{
+    if (dJointGetHingeParam(j, dParamFMax) > 0) {
+        return 6;
+    }
+    double a = dJointGetHingeAngle(j);
+    double lo = dJointGetHingeParam(j, dParamLoStop), hi = dJointGetHingeParam(j, dParamHiStop);
+    return lo <= hi && (a <= lo || a >= hi) ? 6 : 5;
+}
+
+/* The step, timed when tm != NULL (host_sim --time-every): the collision (dSpaceCollide with
+ * the near callback that makes the contact joints) and the solver, read with now(). */
+static void model_step(sim_model_step_times *tm, double (*now)(void));
+
 void sim_model_step(void)
+{
+    model_step(NULL, NULL);
+}
+
+void sim_model_step_timed(sim_model_step_times *tm, double (*now)(void))
+{
+    model_step(tm, now);
+}
+
+static void model_step(sim_model_step_times *tm, double (*now)(void))
 {
     const sim_machine *p = M.p;
     for (int i = 0; i < M.p->legs; i++) {
@@ -475,13 +503,26 @@ void sim_model_step(void)
         L->sensed = false;
     }
     M.torso_contact = false;
+    double t_collide = tm != NULL ? now() : 0.0;
     dSpaceCollide(M.space, NULL, near_callback);
+    double t_solve = tm != NULL ? now() : 0.0;
     /* dWorldStep (a direct LCP solve) by default: QuickStep's iterative solver does not hold
      * the hip motors' speeds with four feet on the ground (docs/simulator.md, "Solver"). */
     if (M.cfg.iterations > 0) {
         dWorldQuickStep(M.world, M.cfg.step_s);
     } else {
         dWorldStep(M.world, M.cfg.step_s);
+    }
+    if (tm != NULL) {
+        tm->collision_s = t_solve - t_collide;
+        tm->solver_s = now() - t_solve;
+        tm->contacts = 0;
+        tm->rows = 0;
+        for (int i = 0; i < M.p->legs; i++) {
+            tm->contacts += M.leg[i].nfb;
+            tm->rows += hinge_rows(M.leg[i].hip) + hinge_rows(M.leg[i].knee);
+        }
+        tm->rows += (M.p->mu > 0 ? 3 : 1) * tm->contacts;
     }
     for (int i = 0; i < M.p->legs; i++) {
         sim_leg *L = &M.leg[i];

@@ -41,6 +41,57 @@ static cJSON *bench_json(const sim_bench_results *b)
     return o;
 }
 
+static const char *const split_names[SIM_SPLIT_PARTS] = {"collision", "solver",   "model",
+                                                          "firmware",  "bus",      "other"};
+static const char *const phase_names[SIM_PHASES] = {"to_main", "setup", "build",
+                                                    "settle",  "walk",  "finish"};
+
+/* time_share (fractions; "ode" = collision + solver + model, the key before the split),
+ * step_us (mean us per timed step), solver_by_contacts, timing; null / [] without timing */
+static void split_json(cJSON *j, const sim_time_split *t)
+{
+    if (t->present) {
+        cJSON *ts = cJSON_CreateObject(), *us = cJSON_CreateObject();
+        cJSON *md = cJSON_CreateObject();
+        for (int k = 0; k < SIM_SPLIT_PARTS; k++) {
+            cJSON_AddNumberToObject(ts, split_names[k], t->share[k]);
+            cJSON_AddNumberToObject(us, split_names[k], t->step_us[k]);
+            cJSON_AddNumberToObject(md, split_names[k], t->median_us[k]);
+        }
+        cJSON_AddNumberToObject(md, "total", t->total_median_us);
+        cJSON_AddNumberToObject(ts, "ode", t->share[SIM_SPLIT_COLLISION] +
+                                               t->share[SIM_SPLIT_SOLVER] +
+                                               t->share[SIM_SPLIT_MODEL]);
+        cJSON_AddNumberToObject(us, "total", t->total_us);
+        cJSON_AddItemToObject(j, "time_share", ts);
+        cJSON_AddItemToObject(j, "step_us", us);
+        cJSON_AddItemToObject(j, "step_median_us", md);
+    } else {
+        cJSON_AddNullToObject(j, "time_share");
+        cJSON_AddNullToObject(j, "step_us");
+        cJSON_AddNullToObject(j, "step_median_us");
+    }
+    cJSON *bins = cJSON_CreateArray();
+    for (int i = 0; i < t->nbins && t->present; i++) {
+        const sim_contact_bin *b = &t->bins[i];
+        cJSON *o = cJSON_CreateObject();
+        cJSON_AddNumberToObject(o, "contacts", b->contacts);
+        cJSON_AddNumberToObject(o, "steps", b->steps);
+        cJSON_AddNumberToObject(o, "rows", b->rows);
+        cJSON_AddNumberToObject(o, "solver_us", b->solver_us);
+        cJSON_AddNumberToObject(o, "solver_median_us", b->solver_median_us);
+        cJSON_AddNumberToObject(o, "collision_us", b->collision_us);
+        cJSON_AddItemToArray(bins, o);
+    }
+    cJSON_AddItemToObject(j, "solver_by_contacts", bins);
+    cJSON *tm = cJSON_CreateObject();
+    cJSON_AddNumberToObject(tm, "every", t->every);
+    cJSON_AddNumberToObject(tm, "timed_steps", t->timed_steps);
+    cJSON_AddNumberToObject(tm, "clock_read_us", t->clock_read_us);
+    cJSON_AddNumberToObject(tm, "overhead", t->overhead);
+    cJSON_AddItemToObject(j, "timing", tm);
+}
+
 static cJSON *fault_json(const sim_fault_rec *f)
 {
     cJSON *x = cJSON_CreateObject();
@@ -189,12 +240,16 @@ cJSON *sim_report_json(const sim_results *r)
     } else {
         cJSON_AddNullToObject(j, "interrupted");
     }
-    cJSON *ts = cJSON_CreateObject();
-    cJSON_AddNumberToObject(ts, "ode", r->share_ode);
-    cJSON_AddNumberToObject(ts, "firmware", r->share_firmware);
-    cJSON_AddNumberToObject(ts, "bus", r->share_bus);
-    cJSON_AddNumberToObject(ts, "other", r->share_other);
-    cJSON_AddItemToObject(j, "time_share", ts);
+    split_json(j, &r->split);
+    cJSON *ph = cJSON_CreateObject(), *pc = cJSON_CreateObject();
+    for (int k = 0; k < SIM_PHASES; k++) {
+        if (k != SIM_PH_TO_MAIN) {
+            cJSON_AddNumberToObject(ph, phase_names[k], r->phase_s[k]);
+        }
+        cJSON_AddNumberToObject(pc, phase_names[k], r->phase_cpu_s[k]);
+    }
+    cJSON_AddItemToObject(j, "phase_s", ph);
+    cJSON_AddItemToObject(j, "phase_cpu_s", pc);
     if (r->bench.present) {
         cJSON_AddItemToObject(j, "bench", bench_json(&r->bench));
     }
@@ -294,8 +349,17 @@ void sim_report_text(const sim_results *r, FILE *fp)
         fprintf(fp, "  %-28s by %s at t = %.3f s (the summary covers the run up to there)\n",
                 "interrupted", r->interrupted, r->sim_total_s);
     }
-    fprintf(fp, "  %-28s ODE %.0f %%, firmware %.0f %%, bus %.0f %%, other %.0f %%\n", "time share",
-            100 * r->share_ode, 100 * r->share_firmware, 100 * r->share_bus, 100 * r->share_other);
+    const sim_time_split *t = &r->split;
+    if (t->present) {
+        fprintf(fp,
+                "  %-28s collision %.0f %%, solver %.0f %%, model %.0f %%, firmware %.0f %%, bus "
+                "%.0f %%, other %.0f %% of %.1f us a step\n",
+                "time share", 100 * t->share[SIM_SPLIT_COLLISION], 100 * t->share[SIM_SPLIT_SOLVER],
+                100 * t->share[SIM_SPLIT_MODEL], 100 * t->share[SIM_SPLIT_FIRMWARE],
+                100 * t->share[SIM_SPLIT_BUS], 100 * t->share[SIM_SPLIT_OTHER], t->total_us);
+    } else {
+        fprintf(fp, "  %-28s not measured (--time-every 0)\n", "time share");
+    }
     if (r->bench.present) {
         const sim_bench_results *b = &r->bench;
         fprintf(fp, "  %-28s %.3f s wall (%.1fx real time); whole loop / bare = %.3f; replay %s\n",

@@ -100,6 +100,7 @@ CHECKS: dict[str, Callable[[str, dict[str, Any], str], None]] = {
     "--seed": lambda v, s, _: assert_eq(s["seed"], int(v)),
     "--step": lambda v, s, _: assert_eq(s["step_s"], seconds(v)),
     "--iterations": lambda v, s, _: assert_eq(s["iterations"], int(v)),
+    "--time-every": lambda v, s, _: assert_eq(s["timing"]["every"], int(v)),
     "--realtime": lambda v, s, _: assert_eq(s["realtime"], not v.startswith("off")),
     "--log-epoch": check_epoch,
     "--can": lambda v, s, _: assert_eq(s["bus"], v),
