@@ -68,7 +68,7 @@ VENV_STAMP := $(VENV)/.locomata-installed
 # (each one of TEST_SUITES below); the host simulator; benchmarks; cleaning.
 .PHONY: all help test tools deps apt venv unity catalog doc-examples \
         firmware firmware-cross unit unit-m0 firmware-m0 pytest scanner-asan lint e2e test-vcan \
-        sim sim-deps bench bench-firmware bench-analyze bench-sim fault-sweep walk-map fuzz fuzz-short \
+        sim sim-deps bench bench-firmware bench-analyze bench-sim bench-runs fault-sweep walk-map fuzz fuzz-short \
         fuzz-build fuzz-build-fast fuzz-deps clean distclean
 
 all: firmware unit ## the firmware's host build and the Unity tests (the default)
@@ -461,7 +461,7 @@ fuzz-short: fuzz-build ## suite: each fuzzer replays its seeds and regression in
 
 # ---------------------------------------------------------------------------
 # Benchmarks (bench/; measurements, not tests: nothing fails on a slow machine).
-bench: bench-firmware bench-analyze bench-sim ## all three benchmarks below
+bench: bench-firmware bench-analyze bench-sim bench-runs ## all four benchmarks below
 
 # bench-firmware: callgrind instruction counts of one step of each controller, the application
 # and a leg node, at two run lengths, the Cortex-M0 RAM/code sizes, and Cortex-M0 cycle counts
@@ -482,6 +482,12 @@ bench-analyze: venv ## locomata analyze on a 1,000,000-frame log
 # (docs/simulator.md).
 bench-sim: sim ## host_sim real-time factor and step accuracy
 	@bench/sim.sh
+
+# bench-runs: the cost of one short run end to end (process start, setup, model build, settle,
+# 10 s walking, exit), 50 runs of each machine: runs per CPU-second and per second with two
+# processes, for planning studies (bench/runs.py; docs/simulator.md "Runs per CPU-second").
+bench-runs: sim venv ## host_sim runs per CPU-second (studies' sizes)
+	$(VENV)/bin/python -m bench.runs
 
 # fault-sweep: a study, not a test (not in make test; e2e runs a sample): bench/fault_sweep.py
 # runs host_sim --inject for every stuck sensed input x value x leg and the other injection

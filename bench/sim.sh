@@ -8,8 +8,13 @@
 #     observed row durations must stay within 5 %;
 #  3. the hexapod (--machine hexapod, its default gait hexapod_ripple) the same way: its
 #     real-time factor and whole loop / bare ODE (target <= 1.25, as for the quadruped), and
-#     its 0.5 ms reference run.
-# Prints a table; writes the raw JSON to build/bench/host_sim-*.json.
+#     its 0.5 ms reference run;
+#  4. where the time goes (docs/simulator.md): each machine's step split into collision,
+#     solver, model, firmware, bus, other (host_sim times every step: --time-every 1), and
+#     the solver's time by the number of feet in contact and the constraint rows, from the
+#     runs above and from the hexapod's tripod and wave (3 and 6 feet down), with the
+#     exponent k of solver time ~ rows^k fitted over them.
+# Prints tables; writes the raw JSON to build/bench/host_sim-*.json.
 set -eu
 sim=${HOST_SIM:-host_sim/host_sim}
 out=${BENCH_OUT:-build/bench}
@@ -33,7 +38,7 @@ def pct(a, ref):
 print()
 print(f"  sim time                 {d['sim_total_s']:.1f} s ({d['steps'] if 'steps' in d else b['steps']:.0f} steps of {d['step_s']*1000:.1f} ms)")
 print(f"  whole loop               {d['wall_time_s']:.3f} s wall = {d['realtime_factor']:.1f}x real time; CPU {d['cpu_time_s']:.3f} s = {d['cpu_realtime_factor']:.1f}x")
-print(f"  time share               ODE {100*ts['ode']:.1f} %, firmware {100*ts['firmware']:.1f} %, bus {100*ts['bus']:.1f} %, other {100*ts['other']:.1f} %")
+print(f"  time share               ODE {100*ts['ode']:.1f} % (collision {100*ts['collision']:.1f} %, solver {100*ts['solver']:.1f} %, model {100*ts['model']:.1f} %), firmware {100*ts['firmware']:.1f} %, bus {100*ts['bus']:.1f} %, other {100*ts['other']:.1f} %")
 print(f"  bare ODE (same model)    {b['bare_wall_s']:.3f} s wall = {b['bare_realtime_factor']:.1f}x real time; CPU {b['bare_cpu_s']:.3f} s = {b['bare_cpu_realtime_factor']:.1f}x; replay reproduces the run: {b['replay_reproduces_run']}")
 print(f"  whole loop / bare ODE    {b['loop_over_bare']:.3f} wall, {b['cpu_loop_over_bare']:.3f} CPU   (target <= 1.25)")
 if d["machine"] == "quadruped":
@@ -64,3 +69,47 @@ echo "bench-sim: $sim --machine hexapod --duration 60 --bench (its default gait 
 echo "bench-sim: the same at the 0.5 ms reference step"
 "$sim" --machine hexapod --duration 60 --step 0.0005 --json --no-progress > "$out/host_sim-hexapod-ref.json"
 report "$out/host_sim-hexapod.json" "$out/host_sim-hexapod-ref.json"
+echo
+echo "bench-sim: where the time goes: the hexapod's tripod and wave for 3 and 6 feet down"
+"$sim" --machine hexapod --gait hexapod_tripod --duration 30 --json --no-progress > "$out/host_sim-hexapod-tripod.json"
+"$sim" --machine hexapod --gait hexapod_wave --duration 30 --json --no-progress > "$out/host_sim-hexapod-wave.json"
+"$py" - "$out/host_sim-default.json" "$out/host_sim-hexapod.json" "$out/host_sim-hexapod-tripod.json" "$out/host_sim-hexapod-wave.json" <<'PY'
+import json, math, sys
+runs = [json.load(open(f)) for f in sys.argv[1:]]
+parts = ["collision", "solver", "model", "firmware", "bus", "other"]
+print()
+print("  where the time goes, per step (every step timed; median and mean us, share of the loop)")
+print(f"    {'part':<10}" + "".join(f" {r['machine'] + ' ' + r['gait']:>34}" for r in runs[:2]))
+for k in parts + ["total"]:
+    cells = []
+    for r in runs[:2]:
+        md, mu = r["step_median_us"][k], r["step_us"][k]
+        sh = 100 * (r["time_share"][k] if k != "total" else 1.0)
+        cells.append(f"{md:9.2f} {mu:9.2f} us {sh:6.1f} %")
+    print(f"    {k:<10}" + "".join(f" {c:>34}" for c in cells))
+t = runs[0]["timing"]
+print(f"    timing: {t['clock_read_us'] * 1000:.0f} ns a clock read, 9 reads a step = {100 * t['overhead']:.2f} % of the quadruped's loop, {100 * runs[1]['timing']['overhead']:.2f} % of the hexapod's")
+print()
+print("  solver time by feet in contact (bins of >= 50 steps; rows = 6 a powered hinge + 3 a contact)")
+print(f"    {'machine':<10} {'gait':<16} {'feet':>4} {'rows':>5} {'steps':>6} {'solver median us':>17} {'mean us':>8}")
+pts = []
+for r in runs:
+    for b in r["solver_by_contacts"]:
+        if b["steps"] < 50:
+            continue
+        pts.append((r["machine"], b["rows"], b["solver_median_us"]))
+        print(f"    {r['machine']:<10} {r['gait']:<16} {b['contacts']:>4} {b['rows']:>5.0f} {b['steps']:>6.0f} {b['solver_median_us']:>17.1f} {b['solver_us']:>8.1f}")
+def fit(p):
+    xs = [math.log(x[1]) for x in p]
+    ys = [math.log(x[2]) for x in p]
+    n = len(xs)
+    if n < 2 or max(xs) == min(xs):
+        return float("nan")
+    mx, my = sum(xs) / n, sum(ys) / n
+    return sum((x - mx) * (y - my) for x, y in zip(xs, ys)) / sum((x - mx) ** 2 for x in xs)
+print()
+for name, sel in [("both machines", pts), ("quadruped", [p for p in pts if p[0] == "quadruped"]), ("hexapod", [p for p in pts if p[0] == "hexapod"])]:
+    print(f"  solver median ~ rows^k, {name:<14} k = {fit(sel):.2f} ({len(sel)} bins; a dense direct LCP solve is O(m^3): k = 3)")
+q, h = runs[0]["step_median_us"]["total"], runs[1]["step_median_us"]["total"]
+print(f"  hexapod / quadruped, median step: {h / q:.2f} (rows with the most feet down: {runs[1]['solver_by_contacts'][-1]['rows']:.0f} / {runs[0]['solver_by_contacts'][-1]['rows']:.0f})")
+PY
