@@ -90,26 +90,33 @@ for k in parts + ["total"]:
 t = runs[0]["timing"]
 print(f"    timing: {t['clock_read_us'] * 1000:.0f} ns a clock read, 9 reads a step = {100 * t['overhead']:.2f} % of the quadruped's loop, {100 * runs[1]['timing']['overhead']:.2f} % of the hexapod's")
 print()
-print("  solver time by feet in contact (bins of >= 50 steps; rows = 6 a powered hinge + 3 a contact)")
-print(f"    {'machine':<10} {'gait':<16} {'feet':>4} {'rows':>5} {'steps':>6} {'solver median us':>17} {'mean us':>8}")
+print("  solver time by feet in contact (bins of >= 50 steps).  Rows m: a powered hinge 6 (5 unbounded + 1 motor/limit),")
+print("  a contact 3 (normal + 2 friction, bounded); nb = the bounded rows (hinges + 3 x contacts), which dLCP adds one at a time")
 pts = []
 for r in runs:
+    hinges = 2 * r["legs"]
     for b in r["solver_by_contacts"]:
         if b["steps"] < 50:
             continue
-        pts.append((r["machine"], b["rows"], b["solver_median_us"]))
-        print(f"    {r['machine']:<10} {r['gait']:<16} {b['contacts']:>4} {b['rows']:>5.0f} {b['steps']:>6.0f} {b['solver_median_us']:>17.1f} {b['solver_us']:>8.1f}")
-def fit(p):
-    xs = [math.log(x[1]) for x in p]
-    ys = [math.log(x[2]) for x in p]
+        nb = hinges + 3 * b["contacts"]
+        pts.append((r, b, b["rows"], nb, b["solver_median_us"]))
+def lsq(xs, ys):
     n = len(xs)
-    if n < 2 or max(xs) == min(xs):
-        return float("nan")
     mx, my = sum(xs) / n, sum(ys) / n
-    return sum((x - mx) * (y - my) for x, y in zip(xs, ys)) / sum((x - mx) ** 2 for x in xs)
-print()
-for name, sel in [("both machines", pts), ("quadruped", [p for p in pts if p[0] == "quadruped"]), ("hexapod", [p for p in pts if p[0] == "hexapod"])]:
-    print(f"  solver median ~ rows^k, {name:<14} k = {fit(sel):.2f} ({len(sel)} bins; a dense direct LCP solve is O(m^3): k = 3)")
+    sxx = sum((x - mx) ** 2 for x in xs)
+    beta = sum((x - mx) * (y - my) for x, y in zip(xs, ys)) / sxx if sxx else float("nan")
+    return my - beta * mx, beta
+# cost model: the unbounded rows are factored once (O(nub^3), small here), each bounded row
+# costs O(m^2) (solving with the factor and updating it): T = a + b * nb * m^2
+a, bb = lsq([p[3] * p[2] ** 2 for p in pts], [p[4] for p in pts]) if len(pts) > 1 else (float("nan"), float("nan"))
+print(f"    {'machine':<10} {'gait':<16} {'feet':>4} {'rows m':>6} {'nb':>3} {'steps':>6} {'solver median us':>17} {'mean us':>8} {'a + b nb m^2':>13}")
+for r, b, m, nb, t in pts:
+    print(f"    {r['machine']:<10} {r['gait']:<16} {b['contacts']:>4} {m:>6.0f} {nb:>3} {b['steps']:>6.0f} {t:>17.1f} {b['solver_us']:>8.1f} {a + bb * nb * m * m:>13.1f}")
+print(f"  fit over the {len(pts)} bins: solver median = {a:.1f} us + {bb * 1000:.3f} ns x nb x m^2")
+for name, sel in [("both machines", pts), ("quadruped", [p for p in pts if p[0]["machine"] == "quadruped"]), ("hexapod", [p for p in pts if p[0]["machine"] == "hexapod"])]:
+    if len(sel) > 1:
+        k = lsq([math.log(p[2]) for p in sel], [math.log(p[4]) for p in sel])[1]
+        print(f"  solver median ~ m^k, {name:<14} k = {k:.2f} ({len(sel)} bins)")
 q, h = runs[0]["step_median_us"]["total"], runs[1]["step_median_us"]["total"]
 print(f"  hexapod / quadruped, median step: {h / q:.2f} (rows with the most feet down: {runs[1]['solver_by_contacts'][-1]['rows']:.0f} / {runs[0]['solver_by_contacts'][-1]['rows']:.0f})")
 PY
