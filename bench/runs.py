@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import resource
 import statistics
 import subprocess
@@ -135,7 +136,11 @@ def measure_machine(
         "phase_s": phase_wall,
     }
     if parallel > 1:
-        out["batch"] = parallel_batch(cmd, runs, parallel)
+        b = parallel_batch(cmd, runs, parallel)
+        # the same-minute ratio: what the parallel processes gained over one at a time
+        b["speedup"] = b["runs_per_s"] / out["runs_per_s_serial"]
+        out["batch"] = b
+    out["loadavg_1min"] = os.getloadavg()[0]
     return out
 
 
@@ -167,9 +172,13 @@ def print_table(res: dict[str, Any]) -> None:
         if "batch" in m:
             b = m["batch"]
             print(
-                f"    runs per second        {b['runs_per_s']:.2f} ({b['parallel']} in parallel;"
-                f" {b['runs_per_cpu_s']:.2f} per CPU-second in the batch)"
+                f"    runs per second        {b['runs_per_s']:.2f} ({b['parallel']} in parallel:"
+                f" {b['speedup']:.2f}x one at a time; {b['runs_per_cpu_s']:.2f} per CPU-second"
+                f" in the batch)"
             )
+        print(
+            f"    load average (1 min)   {m['loadavg_1min']:.2f} on {os.cpu_count()} cores"
+        )
         print(f"    {'phase (CPU)':<12} {'median':>11} {'share':>7}   what")
         for k, s in m["phase_cpu_s"].items():
             share = 100 * m["phase_share"][k]
