@@ -353,10 +353,11 @@ void sim_report_text(const sim_results *r, FILE *fp)
     if (t->present) {
         fprintf(fp,
                 "  %-28s collision %.0f %%, solver %.0f %%, model %.0f %%, firmware %.0f %%, bus "
-                "%.0f %%, other %.0f %% of %.1f us a step\n",
+                "%.0f %%, other %.0f %%; a step %.1f us (median %.1f)\n",
                 "time share", 100 * t->share[SIM_SPLIT_COLLISION], 100 * t->share[SIM_SPLIT_SOLVER],
                 100 * t->share[SIM_SPLIT_MODEL], 100 * t->share[SIM_SPLIT_FIRMWARE],
-                100 * t->share[SIM_SPLIT_BUS], 100 * t->share[SIM_SPLIT_OTHER], t->total_us);
+                100 * t->share[SIM_SPLIT_BUS], 100 * t->share[SIM_SPLIT_OTHER], t->total_us,
+                t->total_median_us);
     } else {
         fprintf(fp, "  %-28s not measured (--time-every 0)\n", "time share");
     }
