@@ -58,7 +58,7 @@ typedef struct {
     sim_contact_bin bins[SIM_MAX_LEGS + 1];
     int nbins;
     double clock_read_us;        /**< one read of the monotonic clock, us (measured) */
-    double overhead;             /**< the clock reads' share of the loop's wall time */
+    double overhead;             /**< the clock reads' share of the loop's CPU time */
 } sim_time_split;
 
 /** The run's phases (phase_s, phase_cpu_s), in this order. */

@@ -431,7 +431,7 @@ static void collect_results(const sim_run *R, sim_results *r)
         }
     }
     ts->clock_read_us = 1e6 * R->clock_read_s;
-    ts->overhead = wall_s > 0 ? R->clock_reads * R->clock_read_s / wall_s : 0.0;
+    ts->overhead = R->cpu_s > 0 ? R->clock_reads * R->clock_read_s / R->cpu_s : 0.0;
     for (int k = 0; k < SIM_PHASES; k++) {
         r->phase_s[k] = R->ph_wall[k];
         r->phase_cpu_s[k] = R->ph_cpu[k];
