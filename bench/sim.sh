@@ -88,7 +88,7 @@ for k in parts + ["total"]:
         cells.append(f"{md:9.2f} {mu:9.2f} us {sh:6.1f} %")
     print(f"    {k:<10}" + "".join(f" {c:>34}" for c in cells))
 t = runs[0]["timing"]
-print(f"    timing: {t['clock_read_us'] * 1000:.0f} ns a clock read, 9 reads a step = {100 * t['overhead']:.2f} % of the quadruped's loop CPU time, {100 * runs[1]['timing']['overhead']:.2f} % of the hexapod's")
+print(f"    timing: {t['clock_read_us'] * 1000:.0f} ns a clock read, 9-11 reads a timed step = {100 * t['overhead']:.2f} % of the quadruped's loop CPU time, {100 * runs[1]['timing']['overhead']:.2f} % of the hexapod's")
 print()
 print("  solver time by feet in contact (bins of >= 50 steps).  Rows m: a powered hinge 6 (5 unbounded + 1 motor/limit),")
 print("  a contact 3 (normal + 2 friction, bounded); nb = the bounded rows (hinges + 3 x contacts), which dLCP adds one at a time")

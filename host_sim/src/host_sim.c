@@ -578,8 +578,9 @@ static int run(sim_run *R)
             R->interrupted = (int)stop_signal;
             break;
         }
-        /* --time-every: this step's phases are timed (9 clock reads, else 1); the clock is
-         * only read, so the physics and every output but the times are the same */
+        /* --time-every: this step's phases are timed (9 clock reads, 11 when walking, else 1);
+         * the clock is only read, so the physics and every output but the times are the
+         * same */
         const bool timed = every > 0 && R->nsteps % every == 0;
         double a = timed ? wall_now() : 0.0;
         /* 0. injected faults active now; delayed frames that are due */
@@ -630,9 +631,15 @@ static int run(sim_run *R)
             break; /* reported by the caller (sim_out_close) */
         }
         double e = timed ? wall_now() : 0.0;
-        /* 6. metrics and trace */
+        /* 6. metrics and trace (the observation is the model's: timed apart) */
+        double observe_s = 0.0;
         if (R->have_plant && R->started) {
+            double o0 = timed ? wall_now() : 0.0;
             sim_model_observe(&obs);
+            if (timed) {
+                observe_s = wall_now() - o0;
+                R->clock_reads += 2.0;
+            }
             if (R->trace != NULL && sim_trace_row(R->trace, (double)R->t_us * 1e-6, &obs,
                                                   R->mon.act_cmd, R->mon.stage) != 0) {
                 break; /* reported by the caller (sim_out_close) */
@@ -648,8 +655,8 @@ static int run(sim_run *R)
         if (timed) {
             R->timed_steps++;
             double part[SIM_SPLIT_PARTS] = {st.collision_s, st.solver_s,
-                                            (d - c) - st.collision_s - st.solver_s,
-                                            b - a, (c - b) + (e - d), f - e};
+                                            (d - c) - st.collision_s - st.solver_s + observe_s,
+                                            b - a, (c - b) + (e - d), (f - e) - observe_s};
             R->w_collide += part[SIM_SPLIT_COLLISION];
             R->w_solve += part[SIM_SPLIT_SOLVER];
             R->w_model += part[SIM_SPLIT_MODEL];
