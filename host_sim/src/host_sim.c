@@ -29,6 +29,10 @@
  *   5. the bus monitor is drained;
  *   6. metrics (and the trace) are recorded; with --inject, the safe state and the margin
  *      since each injection.
+ * With --time-every N the parts of every Nth step are timed with the monotonic clock
+ * (collision and solver inside sim_model_step_timed, the model, the firmware, the bus, the
+ * rest) and the run's phases (start, setup, build, settle, walk, finish) are timed in wall and
+ * CPU time: docs/simulator.md "Where the time goes" and "Runs per CPU-second".
  * SIGINT/SIGTERM end the loop after the step in progress (the summary is printed).
  * Nodes learn about each other only through frames: the leg nodes see ACT_CMD, the
  * controller sees LEG_FB and HEARTBEAT.  The metrics read the model directly, but nothing
