@@ -503,6 +503,10 @@ static void model_step(sim_model_step_times *tm, double (*now)(void))
         L->sensed = false;
     }
     M.torso_contact = false;
+    int hinge_rows_now = 0; /* the angles before the step, as the solver's getInfo1 sees them */
+    for (int i = 0; tm != NULL && i < M.p->legs; i++) {
+        hinge_rows_now += hinge_rows(M.leg[i].hip) + hinge_rows(M.leg[i].knee);
+    }
     double t_collide = tm != NULL ? now() : 0.0;
     dSpaceCollide(M.space, NULL, near_callback);
     double t_solve = tm != NULL ? now() : 0.0;
@@ -517,12 +521,10 @@ static void model_step(sim_model_step_times *tm, double (*now)(void))
         tm->collision_s = t_solve - t_collide;
         tm->solver_s = now() - t_solve;
         tm->contacts = 0;
-        tm->rows = 0;
         for (int i = 0; i < M.p->legs; i++) {
             tm->contacts += M.leg[i].nfb;
-            tm->rows += hinge_rows(M.leg[i].hip) + hinge_rows(M.leg[i].knee);
         }
-        tm->rows += (M.p->mu > 0 ? 3 : 1) * tm->contacts;
+        tm->rows = hinge_rows_now + (M.p->mu > 0 ? 3 : 1) * tm->contacts;
     }
     for (int i = 0; i < M.p->legs; i++) {
         sim_leg *L = &M.leg[i];
