@@ -3,13 +3,15 @@ times the phases of every Nth step -- collision, solver, model, firmware, bus, o
 the summary reports their shares, the microseconds per step, the solver's time by the number
 of foot contacts with the constraint rows, and the run's phases (phase_s, phase_cpu_s).  The
 timing only reads a clock: the walk, the log and the trace are the same with it and without
-it.  No assertion here is about speed (speeds are measured in make bench)."""
+it.  And bench/runs.py (make bench-runs), which reads those phases: its options and data.  No
+assertion here is about speed (speeds are measured in make bench)."""
 
 from __future__ import annotations
 
 import json
 import math
 import subprocess
+import sys
 from functools import cache
 from pathlib import Path
 from typing import Any
@@ -17,6 +19,8 @@ from typing import Any
 import pytest
 
 from tests.python.host_sim_binary import built
+
+ROOT = Path(__file__).resolve().parents[2]
 
 PARTS = ["collision", "solver", "model", "firmware", "bus", "other"]
 PHASES = ["setup", "build", "settle", "walk", "finish"]
@@ -155,3 +159,78 @@ def test_a_bad_time_every_is_a_usage_error(bad: str) -> None:
     )
     assert done.returncode == 2
     assert "--time-every" in json.loads(done.stdout)["error"]
+
+
+# bench/runs.py (make bench-runs; docs/simulator.md "Runs per CPU-second"): its options and
+# its data, on a few very short runs (what it measures is not checked: no timed assertions)
+
+
+def bench_runs(*args: str) -> subprocess.CompletedProcess[str]:
+    return subprocess.run(
+        [sys.executable, "-m", "bench.runs", "--host-sim", str(built()), *args],
+        capture_output=True,
+        text=True,
+        check=False,
+        timeout=120,
+        cwd=ROOT,
+    )
+
+
+def test_bench_runs_reports_each_machine_with_its_phases() -> None:
+    done = bench_runs(
+        "--runs", "3", "--duration", "0.5", "--machine", "quadruped", "--json"
+    )
+    assert done.returncode == 0, done.stderr
+    d = json.loads(done.stdout)
+    assert d["runs"] == 3 and d["duration_s"] == 0.5
+    assert d["empty_process"]["cpu_s"]["n"] == 3
+    [m] = d["machines"]
+    assert m["machine"] == "quadruped" and "--duration 0.5" in m["command"]
+    assert set(m["phase_cpu_s"]) == {"to_main", *PHASES, "exit"}
+    assert (
+        m["cpu_s"]["n"] == 3
+        and m["cpu_s"]["q1"] <= m["cpu_s"]["median"] <= m["cpu_s"]["q3"]
+    )
+    assert m["runs_per_cpu_s"] == pytest.approx(1 / m["cpu_s"]["median"])
+    assert m["runs_per_s_serial"] == pytest.approx(1 / m["wall_s"]["median"])
+    b = m["batch"]  # --parallel 2 by default
+    assert b["parallel"] == 2 and b["runs"] == 3
+    assert b["runs_per_s"] == pytest.approx(3 / b["wall_s"])
+    assert b["speedup"] == pytest.approx(b["runs_per_s"] / m["runs_per_s_serial"])
+
+
+def test_bench_runs_table_and_parallel_one() -> None:
+    done = bench_runs(
+        "--runs", "1", "--duration", "0", "--machine", "hexapod", "--parallel", "1"
+    )
+    assert done.returncode == 0, done.stderr
+    assert "hexapod:" in done.stdout and "runs per CPU-second" in done.stdout
+    assert "in parallel" not in done.stdout  # --parallel 1: no batch
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (["--runs", "0"], "--runs"),
+        (["--parallel", "0"], "--parallel"),
+        (["--machine", "octopod"], "octopod"),
+    ],
+)
+def test_bench_runs_bad_arguments_are_named(args: list[str], message: str) -> None:
+    done = bench_runs("--duration", "0", "--runs", "1", *args)
+    assert done.returncode != 0 and message in done.stderr
+    assert "Traceback" not in done.stderr
+
+
+def test_bench_runs_help() -> None:
+    done = bench_runs("--help")
+    assert done.returncode == 0
+    for opt in (
+        "--host-sim",
+        "--machine",
+        "--runs",
+        "--duration",
+        "--parallel",
+        "--json",
+    ):
+        assert opt in done.stdout
