@@ -5,7 +5,7 @@
  *        rendering computes anything: a value printed in both is the same number.
  *
  * Key convention (docs/simulator.md "Summary keys"): measured or physical quantities carry
- * their SI unit in the key (_s, _m, _mps), fractions are 0..1 without a suffix (bus_load,
+ * their SI unit in the key (_s, _us, _m, _mps), fractions are 0..1 without a suffix (bus_load,
  * time_share), ratios without a unit have none (realtime_factor, distance_ratio).
  */
 #ifndef HOST_SIM_REPORT_H
