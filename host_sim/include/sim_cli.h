@@ -23,8 +23,10 @@
 #define SIM_DEFAULT_DURATION_S 60.0
 #define SIM_DEFAULT_SETTLE_S 0.5
 #define SIM_DEFAULT_SEED 1ul
-#define SIM_DEFAULT_STEP_S 0.004
 #define SIM_DEFAULT_ITERATIONS 0
+/** --step's range (its default is the machine description's sim_step_s) */
+#define SIM_STEP_MIN_S 0.0001
+#define SIM_STEP_MAX_S 0.02
 /** The default control period: the physics step split into the fewest whole-microsecond
  *  ticks of at most this (docs/simulator.md "Control period"). */
 #define SIM_DEFAULT_CONTROL_MAX_S 0.002
@@ -74,7 +76,7 @@ typedef struct {
     bool bench;                  /**< --bench: also time a bare-ODE replay */
     const char *trace_path;      /**< --trace, or NULL */
     bool progress;               /**< live progress line (stderr is a TTY, not --no-progress) */
-    double step_s;               /**< --step, physics step */
+    double step_s;               /**< --step, physics step (0 until sim_cli_timing: the machine's) */
     int iterations;              /**< --iterations: 0 = dWorldStep, else QuickStep iterations */
     double control_s;            /**< --control-period: firmware and bus tick (divides step_s) */
     unsigned ticks_per_step;     /**< step_s / control_s, >= 1 */
@@ -95,6 +97,14 @@ void sim_cli_parse(int argc, char **argv, sim_options *o);
  * exit 2, names a leg outside 1..legs).
  */
 void sim_cli_speed_scale(sim_options *o, int legs);
+
+/**
+ * The physics step and the control period, once the machine is known: --step, or the machine
+ * description's sim_step_s (@p machine_step_s); --control-period, or the step split into the
+ * fewest equal whole-microsecond ticks of at most SIM_DEFAULT_CONTROL_MAX_S.  A period that
+ * does not divide the step, or a machine step outside --step's range, is a usage error.
+ */
+void sim_cli_timing(sim_options *o, double machine_step_s, const char *machine_name);
 
 /** Print a usage error ("host_sim: ...") and exit 2. */
 void sim_usage_error(const char *fmt, ...) __attribute__((format(printf, 1, 2), noreturn));

@@ -63,6 +63,9 @@ typedef struct {
     double knee_decel_rad_s2;         /**< [knee.decel_radps2]: deceleration into its targets */
     double knee_torque_nm;            /**< [knee.torque_nm] */
     double hold_gain_per_s;           /**< [hold_gain_per_s]: locked = motor velocity -gain * (angle - held angle) */
+    double sim_step_s;                /**< [sim_step_s]: host_sim's default --step for this machine:
+                                           the largest step at which its walking gaits keep
+                                           issue 12's bounds against a 0.5 ms step */
     double min_support_legs;          /**< [min_support_legs]: the fewest feet down a row of a gait may
                                            have on this machine, a whole number 0..legs (3: it walks
                                            statically; lm_ctrlnode_config.min_support_legs) */

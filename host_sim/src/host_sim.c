@@ -813,6 +813,7 @@ static void setup(sim_run *R)
     const sim_options *o = &R->opt;
     load_machine(o->machine_path, &R->machine);
     sim_cli_speed_scale(&R->opt, R->machine.legs);
+    sim_cli_timing(&R->opt, R->machine.sim_step_s, R->machine.name);
     const char *gait_name = o->gait_name;
     if (gait_name == NULL && o->gait_file == NULL) {
         gait_name = sim_gaits_default(&R->machine);

@@ -52,7 +52,8 @@ static void print_help(void)
     "  --settle SECONDS       standing time before START is sent, 0.2..60 (default %g s)\n"
     "  --seed N               random seed, 0..%llu, for ODE and --inject (default %lu);\n"
     "                         same arguments + seed = same log\n"
-    "  --step SECONDS         physics step, 0.0001..0.02 (default %g s)\n"
+    "  --step SECONDS         physics step, 0.0001..0.02 (default: the machine description's\n"
+    "                         sim_step_s, 0.012 s for the quadruped, 0.008 s for the hexapod)\n"
     "  --iterations N         0: ODE's direct solver dWorldStep; N = 1..1000: QuickStep with N\n"
     "                         iterations (faster, see docs/simulator.md \"Solver\") (default %d)\n"
     "  --control-period SECONDS  the leg nodes', the controller node's and the bus's tick: the\n"
@@ -76,7 +77,7 @@ static void print_help(void)
     sim_ctrl_name(SIM_DEFAULT_CONTROLLER), SIM_DEFAULT_CYCLE_S, SIM_DEFAULT_SPEED_SCALE,
     sim_machine_builtin_names(),
     SIM_MAX_DURATION_S, SIM_DEFAULT_DURATION_S, SIM_DEFAULT_SETTLE_S, SIM_MAX_SEED,
-    SIM_DEFAULT_SEED, SIM_DEFAULT_STEP_S,
+    SIM_DEFAULT_SEED,
     SIM_DEFAULT_ITERATIONS, SIM_DEFAULT_CONTROL_MAX_S, SIM_DEFAULT_TIME_EVERY);
     printf(
     "bus:\n"
@@ -173,6 +174,37 @@ static double parse_seconds(const char *opt, const char *v, double lo, double hi
     return x;
 }
 
+void sim_cli_timing(sim_options *o, double machine_step_s, const char *machine_name)
+{
+    if (o->step_s <= 0.0) {
+        if (!(machine_step_s >= SIM_STEP_MIN_S && machine_step_s <= SIM_STEP_MAX_S)) {
+            sim_usage_error("machine '%s': sim_step_s %g is outside --step's range %g..%g",
+                            machine_name, machine_step_s, SIM_STEP_MIN_S, SIM_STEP_MAX_S);
+        }
+        o->step_s = machine_step_s;
+    }
+    /* the control period: whole microseconds, a whole number of ticks per physics step */
+    const long step_us = lround(o->step_s * 1e6);
+    if (o->control_s > 0.0) {
+        const long tick_us = lround(o->control_s * 1e6);
+        if (tick_us > step_us || step_us % tick_us != 0 ||
+            fabs(o->control_s * 1e6 - (double)tick_us) > 1e-6) {
+            sim_usage_error("--control-period: %g s does not divide --step %g s into whole "
+                            "ticks (a whole number of microseconds, at most the step)",
+                            o->control_s, o->step_s);
+        }
+        o->ticks_per_step = (unsigned)(step_us / tick_us);
+    } else {
+        long n = (long)ceil((double)step_us / (SIM_DEFAULT_CONTROL_MAX_S * 1e6) - 1e-9);
+        n = n < 1 ? 1 : n;
+        while (step_us % n != 0) {
+            n++;
+        }
+        o->ticks_per_step = (unsigned)n;
+    }
+    o->control_s = (double)(step_us / (long)o->ticks_per_step) * 1e-6;
+}
+
 void sim_cli_speed_scale(sim_options *o, int legs)
 {
     const double lo = 0.05, hi = 20.0;
@@ -233,7 +265,7 @@ void sim_cli_parse(int argc, char **argv, sim_options *o)
     o->cycle_s = SIM_DEFAULT_CYCLE_S;
     o->seed = SIM_DEFAULT_SEED;
     o->role = SIM_ROLE_BOTH;
-    o->step_s = SIM_DEFAULT_STEP_S;
+    o->step_s = 0.0; /* the machine's sim_step_s (sim_cli_timing) */
     o->iterations = SIM_DEFAULT_ITERATIONS;
     o->time_every = SIM_DEFAULT_TIME_EVERY;
     o->settle_s = SIM_DEFAULT_SETTLE_S;
@@ -324,7 +356,7 @@ void sim_cli_parse(int argc, char **argv, sim_options *o)
             o->seed = (unsigned long)s;
         } else if (strcmp(name, "--step") == 0) {
             NEED_VALUE();
-            o->step_s = parse_seconds(name, val, 0.0001, 0.02);
+            o->step_s = parse_seconds(name, val, SIM_STEP_MIN_S, SIM_STEP_MAX_S);
         } else if (strcmp(name, "--control-period") == 0) {
             NEED_VALUE();
             o->control_s = parse_seconds(name, val, 0.0001, 0.02);
@@ -400,26 +432,6 @@ void sim_cli_parse(int argc, char **argv, sim_options *o)
         }
 #undef NEED_VALUE
     }
-    /* the control period: whole microseconds, a whole number of ticks per physics step */
-    const long step_us = lround(o->step_s * 1e6);
-    if (o->control_s > 0.0) {
-        const long tick_us = lround(o->control_s * 1e6);
-        if (tick_us > step_us || step_us % tick_us != 0 ||
-            fabs(o->control_s * 1e6 - (double)tick_us) > 1e-6) {
-            sim_usage_error("--control-period: %g s does not divide --step %g s into whole "
-                            "ticks (a whole number of microseconds, at most the step)",
-                            o->control_s, o->step_s);
-        }
-        o->ticks_per_step = (unsigned)(step_us / tick_us);
-    } else {
-        long n = (long)ceil((double)step_us / (SIM_DEFAULT_CONTROL_MAX_S * 1e6) - 1e-9);
-        n = n < 1 ? 1 : n;
-        while (step_us % n != 0) {
-            n++;
-        }
-        o->ticks_per_step = (unsigned)n;
-    }
-    o->control_s = (double)(step_us / (long)o->ticks_per_step) * 1e-6;
     if (o->gait_file != NULL && gait_given) {
         sim_usage_error("give --gait or --gait-file, not both");
     }

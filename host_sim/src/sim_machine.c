@@ -122,6 +122,7 @@ static const field fields[] = {
     F("knee", "torque_nm", knee_torque_nm, POS),
     F(NULL, "hold_gain_per_s", hold_gain_per_s, POS),
     F(NULL, "min_support_legs", min_support_legs, NONNEG),
+    F(NULL, "sim_step_s", sim_step_s, POS),
 };
 #undef F
 #define NFIELDS (sizeof fields / sizeof fields[0])
