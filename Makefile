@@ -68,7 +68,7 @@ VENV_STAMP := $(VENV)/.locomata-installed
 # (each one of TEST_SUITES below); the host simulator; benchmarks; cleaning.
 .PHONY: all help test tools deps apt venv unity catalog doc-examples \
         firmware firmware-cross unit unit-m0 firmware-m0 pytest scanner-asan lint e2e test-vcan \
-        sim sim-deps bench bench-firmware bench-analyze bench-sim fault-sweep walk-map fuzz fuzz-short \
+        sim sim-deps bench bench-firmware bench-analyze bench-sim bench-mujoco fault-sweep walk-map fuzz fuzz-short \
         fuzz-build fuzz-build-fast fuzz-deps clean distclean
 
 all: firmware unit ## the firmware's host build and the Unity tests (the default)
@@ -461,7 +461,7 @@ fuzz-short: fuzz-build ## suite: each fuzzer replays its seeds and regression in
 
 # ---------------------------------------------------------------------------
 # Benchmarks (bench/; measurements, not tests: nothing fails on a slow machine).
-bench: bench-firmware bench-analyze bench-sim ## all three benchmarks below
+bench: bench-firmware bench-analyze bench-sim bench-mujoco ## all four benchmarks below
 
 # bench-firmware: callgrind instruction counts of one step of each controller, the application
 # and a leg node, at two run lengths, the Cortex-M0 RAM/code sizes, and Cortex-M0 cycle counts
@@ -482,6 +482,21 @@ bench-analyze: venv ## locomata analyze on a 1,000,000-frame log
 # (docs/simulator.md).
 bench-sim: sim ## host_sim real-time factor and step accuracy
 	@bench/sim.sh
+
+# bench-mujoco: the same machine in MuJoCo (bench/mujoco/), stepped with the leg commands of a
+# host_sim run the way --bench replays them to bare ODE: time per simulated second of each and
+# the distance each replay walks, quadruped and hexapod (docs/simulator.md, "MuJoCo side by
+# side").  The pinned wheel goes into its own venv, $(MJ_VENV): the simulator never links or
+# imports MuJoCo and no suite of make test needs it.
+MJ_VENV := $(BUILD)/mujoco-venv
+$(MJ_VENV)/.installed: bench/mujoco/requirements.lock
+	@scripts/ensure-apt.sh python3-venv
+	@test -x $(MJ_VENV)/bin/python || $(PYTHON) -m venv $(MJ_VENV)
+	$(MJ_VENV)/bin/python -m pip install --quiet --disable-pip-version-check -r $<
+	@touch $@
+bench-mujoco: sim $(MJ_VENV)/.installed ## MuJoCo side by side: the replay's cost and distance against bare ODE
+	$(MJ_VENV)/bin/python -m bench.mujoco.run --machine quadruped --machine hexapod \
+	    --markdown $(BENCH_DIR)/mujoco.md --json $(BENCH_DIR)/mujoco.json
 
 # fault-sweep: a study, not a test (not in make test; e2e runs a sample): bench/fault_sweep.py
 # runs host_sim --inject for every stuck sensed input x value x leg and the other injection
