@@ -116,7 +116,9 @@ def commands_from_trace(
 @dataclass
 class MjRun:
     loop_cpu_s: float  # the whole Python loop (drive law + mj_step), CPU s
-    loop_step_s: float  # the mj_step calls in it, wall s (perf_counter around each)
+    loop_step_s: (
+        float  # the mj_step calls in it, CPU s (this thread's clock read around each)
+    )
     rollout_cpu_s: float  # the same steps by mujoco.rollout, CPU s
     rollout_same: bool  # rollout ended in exactly the loop's final state
     distance_m: float  # CoM x at the end - at the walk's start
@@ -124,6 +126,7 @@ class MjRun:
     fell: bool
     torso_z_m: float
     steps: int
+    feet_down: int  # feet touching the ground at the end
 
 
 def build_model(m: Machine, plan: Plan, step_s: float, actuator: str) -> Any:
@@ -158,7 +161,7 @@ def mujoco_replay(
     n = len(cmds)
     ctrls = np.empty((n, model.nu))
     step = mujoco.mj_step
-    clock = time.perf_counter
+    clock = time.thread_time
     in_step = 0.0
     x0 = 0.0
     c0 = time.process_time()
@@ -184,6 +187,8 @@ def mujoco_replay(
     mujoco.mj_getState(model, data, final, spec)
     x = float(data.subtree_com[torso][0])
     z = float(qp[2])
+    feet = {model.geom(f"{leg.name}_foot").id for leg in m.legs}
+    touching = {int(g) for c in range(data.ncon) for g in data.contact[c].geom}
 
     rdata = mujoco.MjData(model)
     with rollout.Rollout(nthread=0) as r:
@@ -198,8 +203,38 @@ def mujoco_replay(
         roll_cpu = time.process_time() - c0
     same = bool(np.array_equal(states[0, -1], final))
     return MjRun(
-        loop_cpu, in_step, roll_cpu, same, x - x0, x, z < 0.5 * m.leg_len_m, z, n
+        loop_cpu,
+        in_step,
+        roll_cpu,
+        same,
+        x - x0,
+        x,
+        z < 0.5 * m.leg_len_m,
+        z,
+        n,
+        len(touching & feet),
     )
+
+
+def stand(machine_path: Path, seconds: float, step_s: float = 0.004) -> dict[str, Any]:
+    """The machine standing on its straight legs, every hip at h1 (all legs in support), all
+    joints LOCKED, for ``seconds``: its torso height and the feet on the ground at the end
+    (tests/python/test_mujoco_mjcf.py)."""
+    m = load_machine(machine_path)
+    legs = len(m.legs)
+    plan = make_plan(m, ["0" * legs], [1.0], 1.0)
+    model = build_model(m, plan, step_s, "motor")
+    run = mujoco_replay(
+        model, m, plan, step_s, [bytes(legs)] * round(seconds / step_s), 0
+    )
+    return {
+        "torso_z_m": run.torso_z_m,
+        "fell": run.fell,
+        "rollout_reproduces_loop": run.rollout_same,
+        "feet_down": run.feet_down,
+        "bodies": int(model.nbody),
+        "mass_kg": float(model.body_subtreemass[model.body("torso").id]),
+    }
 
 
 # ---- the report -----------------------------------------------------------------------------
@@ -291,7 +326,7 @@ def bench_machine(args: argparse.Namespace, machine_arg: str) -> dict[str, Any]:
             "nu": int(models[a].nu),
             "rollout_cpu_s": spread(mj[a]["rollout"]),
             "loop_cpu_s": spread(mj[a]["loop"]),
-            "loop_mj_step_wall_s": spread(mj[a]["in_step"]),
+            "loop_mj_step_cpu_s": spread(mj[a]["in_step"]),
             "rollout_reproduces_loop": r.rollout_same,
             "distance_m": r.distance_m,
             "fell": r.fell,
@@ -340,8 +375,8 @@ def table(res: dict[str, Any]) -> list[str]:
         out.append(row(f"MuJoCo ({a}), mujoco.rollout", r["rollout_cpu_s"], d))
         out.append(
             row(
-                f"MuJoCo ({a}), in mj_step (wall, Python loop)",
-                r["loop_mj_step_wall_s"],
+                f"MuJoCo ({a}), in mj_step (Python loop, clock read per call)",
+                r["loop_mj_step_cpu_s"],
                 "same replay",
             )
         )
