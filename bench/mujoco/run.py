@@ -47,35 +47,25 @@ class BenchError(RuntimeError):
     """A failed step, with what failed."""
 
 
-@dataclass
-class HostRun:
-    summary: dict[str, Any]
-    commands: list[bytes]  # per step, one byte per leg (host_sim's --bench record)
-    walk_start_step: int  # the step at which the walk began (metrics start)
-
-
 def run_host_sim(
-    host_sim: Path,
-    machine_arg: str,
-    gait: str | None,
-    duration_s: float,
-    step_s: float,
-    trace: Path | None,
+    opts: argparse.Namespace, machine_arg: str, trace: Path | None
 ) -> dict[str, Any]:
+    """One ``host_sim --bench --json`` run (with ``--trace`` when given): its summary."""
     args = [
-        str(host_sim),
+        str(opts.host_sim),
         "--machine",
         machine_arg,
         "--duration",
-        f"{duration_s:g}",
+        f"{opts.duration:g}",
         "--step",
-        f"{step_s:g}",
+        f"{opts.step:g}",
         "--bench",
         "--json",
         "--no-progress",
+        *opts.host_sim_arg,
     ]
-    if gait is not None:
-        args += ["--gait", gait]
+    if opts.gait is not None:
+        args += ["--gait", opts.gait]
     if trace is not None:
         args += ["--trace", str(trace)]
     done = subprocess.run(
@@ -253,9 +243,7 @@ def bench_machine(args: argparse.Namespace, machine_arg: str) -> dict[str, Any]:
     m = load_machine(path)
     with tempfile.TemporaryDirectory() as tmp:
         trace = Path(tmp) / "trace.csv"
-        summary = run_host_sim(
-            args.host_sim, machine_arg, args.gait, args.duration, args.step, trace
-        )
+        summary = run_host_sim(args, machine_arg, trace)
         cmds, k0 = commands_from_trace(trace, len(m.legs), args.step)
     steps = int(summary["bench"]["steps"])
     if len(cmds) != steps:
@@ -292,13 +280,7 @@ def bench_machine(args: argparse.Namespace, machine_arg: str) -> dict[str, Any]:
     }
     last: dict[str, MjRun] = {}
     for rep in range(args.reps):
-        s = (
-            summary
-            if rep == 0
-            else run_host_sim(
-                args.host_sim, machine_arg, args.gait, args.duration, args.step, None
-            )
-        )
+        s = summary if rep == 0 else run_host_sim(args, machine_arg, None)
         ode_bare.append(float(s["bench"]["bare_cpu_s"]))
         ode_loop.append(float(s["cpu_time_s"]))
         for a in args.actuator:
@@ -428,6 +410,14 @@ def main(argv: list[str] | None = None) -> int:
         type=Path,
         default=HOST_SIM,
         help=f"the host_sim binary (default {HOST_SIM.relative_to(ROOT)})",
+    )
+    ap.add_argument(
+        "--host-sim-arg",
+        action="append",
+        default=[],
+        metavar="ARG",
+        help="one more argument for every host_sim run, e.g. --host-sim-arg=--iterations=20 "
+        "(repeatable; default none: host_sim's own solver settings)",
     )
     ap.add_argument("--json", type=Path, default=None, help="write the results as JSON")
     ap.add_argument(

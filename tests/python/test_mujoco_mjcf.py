@@ -446,3 +446,63 @@ def test_models_compile_and_stand() -> None:
         reach = d["thigh"]["length_m"] + d["shank"]["length_m"] + d["foot"]["radius_m"]
         assert reach - 0.005 < r["torso_z_m"] < reach
         assert r["rollout_reproduces_loop"]
+
+
+def test_bench_command_short_run(tmp_path: Path) -> None:
+    """The benchmark's own command, one short repetition: its JSON and Markdown, the replay's
+    step count against host_sim's, rollout = the Python loop, and both walk."""
+    py = mujoco_python()
+    if py is None:
+        pytest.skip(
+            "no MuJoCo wheel (make bench-mujoco installs it in build/mujoco-venv)"
+        )
+    from tests.python.host_sim_binary import built
+
+    built()
+    out_json, out_md = tmp_path / "r.json", tmp_path / "r.md"
+    args = ["--duration", "4", "--reps", "2", "--actuator", "motor", "--step", "0.004"]
+    args += [
+        "--host-sim-arg=--seed=1",
+        "--json",
+        str(out_json),
+        "--markdown",
+        str(out_md),
+    ]
+    done = subprocess.run(
+        [py, "-m", "bench.mujoco.run", *args],
+        check=False,
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert done.returncode == 0, done.stderr
+    (res,) = json.loads(out_json.read_text())
+    assert res["machine"] == "quadruped" and res["gait"] == "crawl"
+    # settle 0.5 s + 4 s walking at 4 ms, as host_sim --bench counts them; walk from step 125
+    assert res["steps"] == 1125 and res["walk_start_step"] == 125
+    assert list(res["mujoco"]) == ["motor"]
+    r = res["mujoco"]["motor"]
+    assert r["rollout_reproduces_loop"] and not r["fell"]
+    assert r["distance_m"] == pytest.approx(res["host_sim"]["distance_m"], rel=0.05)
+    assert res["ode_bare_cpu_s"]["min"] <= res["ode_bare_cpu_s"]["median"]
+    assert "| MuJoCo (motor), mujoco.rollout |" in out_md.read_text()
+    assert "| MuJoCo (motor), mujoco.rollout |" in done.stdout
+
+
+def test_bench_command_without_the_wheel() -> None:
+    if importlib.util.find_spec("mujoco") is not None:
+        pytest.skip("the wheel is installed in this interpreter")
+    done = subprocess.run(
+        [sys.executable, "-m", "bench.mujoco.run", "--reps", "1"],
+        check=False,
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
+    assert done.returncode == 2
+    assert (
+        "the mujoco wheel is not installed (make bench-mujoco installs it)"
+        in done.stderr
+    )
