@@ -14,13 +14,25 @@ The model, body by body (frames x forward, y left, z up; every joint about +y):
           mass.  host_sim's foot is a massless geom moved along the shank by an ideal cam, its
           mass lumped at the shank's end, and the cam's motion given to the contact as surface
           velocity; MuJoCo has no surface velocity, so here the cam is a real degree of freedom
-          whose velocity the contact sees, driven by a stiff velocity servo (no force limit: an
-          ideal cam).  The only difference in the mass distribution: the foot's 0.02 kg sits
+          whose velocity the contact sees, driven like the joints below to where the cam law
+          puts the foot each step (a force limit, 1000 N, that no load reaches: an ideal cam).  The only difference in the mass distribution: the foot's 0.02 kg sits
           where the cam puts the foot (0..60 mm further down the shank) instead of at its end.
 
-Actuators, three per leg (ctrl = target velocity, rad/s or m/s): ``velocity`` servos with
-``forcerange`` = the machine's hip and knee torques, the stand-in for ODE's velocity motor
-(dParamVel with dParamFMax); drive.py computes the target velocities with host_sim's drive law.
+Actuators, three per leg (hip, knee, cam; ctrl = target velocity, rad/s or m/s), in one of two
+forms (``actuator=``):
+
+  "motor"     ODE's joint motor itself (dParamVel with dParamFMax: a velocity constraint whose
+              force is bounded by the torque limit): a fixed tendon ``joint - reference`` with
+              ``frictionloss`` = the torque limit, the reference a free-standing heavy joint
+              (armature) whose velocity a stiff, unlimited ``velocity`` servo sets to ctrl.  The
+              friction-loss row holds the joint's velocity at the reference's, with at most the
+              torque limit, and its reaction acts on the reference, not on the machine.
+  "velocity"  MuJoCo ``velocity`` servos on the joints, kv and ``forcerange`` = the torque
+              limit: what a MuJoCo user would write.  At a 4 ms step they do not hold this
+              machine (see HIP_KV below; docs/simulator.md, "MuJoCo side by side").
+
+drive.py computes the target velocities with host_sim's drive law.  The integrator is MuJoCo's
+``discrete`` (constraint solve and implicit update in one, the analogue of ODE's dWorldStep).
 
 The foot pad (spring k, damper c, friction mu): see :func:`pad_solref`.
 """
