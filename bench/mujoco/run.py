@@ -88,13 +88,24 @@ def commands_from_trace(
         rows = list(csv.DictReader(f))
     if not rows:
         raise BenchError(f"{trace}: no rows")
+    missing = [
+        c for c in ["t_s"] + [f"cmd{i + 1}" for i in range(legs)] if c not in rows[0]
+    ]
+    if missing:
+        raise BenchError(
+            f"{trace}: no column {', '.join(missing)} (not a host_sim --trace?)"
+        )
     first = round(float(rows[0]["t_s"]) / step_s)  # the row after step `first - 1`
     k0 = first - 1
     cmds = [bytes(legs)] * (k0 + 1)  # before and in the walk's first step: all LOCKED
-    for r in rows[:-1]:
+    for line, r in enumerate(rows[:-1], start=2):
         b = bytearray(legs)
         for i in range(legs):
             c = r[f"cmd{i + 1}"]
+            if len(c) != 2 or c[0] not in "012" or c[1] not in "012":
+                raise BenchError(
+                    f"{trace}: line {line}: cmd{i + 1} '{c}' is not two digits 0..2"
+                )
             b[i] = int(c[0]) | (int(c[1]) << 2)
         cmds.append(bytes(b))
     return cmds, k0
@@ -368,7 +379,8 @@ def table(res: dict[str, Any]) -> list[str]:
     return out
 
 
-def main(argv: list[str] | None = None) -> int:
+def parse_args(argv: list[str] | None) -> argparse.Namespace:
+    """The command line, defaults filled in (a usage error exits 2)."""
     ap = argparse.ArgumentParser(
         prog="python -m bench.mujoco.run",
         description="The machine of a host_sim run replayed in MuJoCo with the run's leg "
@@ -428,6 +440,11 @@ def main(argv: list[str] | None = None) -> int:
     args.actuator = args.actuator or ["motor", "velocity"]
     if args.reps < 1 or args.duration <= 0 or not 0.0001 <= args.step <= 0.01:
         ap.error("--reps >= 1, --duration > 0, --step 0.0001..0.01")
+    return args
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = parse_args(argv)
     try:
         import mujoco
     except ImportError:

@@ -506,3 +506,42 @@ def test_bench_command_without_the_wheel() -> None:
         "the mujoco wheel is not installed (make bench-mujoco installs it)"
         in done.stderr
     )
+
+
+def test_bench_command_defaults_and_bad_arguments(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    a = run.parse_args([])
+    assert (
+        a.machine == ["quadruped"]
+        and a.gait is None
+        and a.actuator == ["motor", "velocity"]
+    )
+    assert (a.duration, a.step, a.reps) == (60.0, 0.004, 5)
+    assert a.host_sim == ROOT / "host_sim" / "host_sim" and a.host_sim_arg == []
+    assert a.json is None and a.markdown is None
+    a = run.parse_args(
+        ["--machine", "hexapod", "--machine", "quadruped", "--actuator", "velocity"]
+    )
+    assert a.machine == ["hexapod", "quadruped"] and a.actuator == ["velocity"]
+    for bad in (
+        ["--reps", "0"],
+        ["--step", "0.02"],
+        ["--duration", "0"],
+        ["--actuator", "x"],
+    ):
+        with pytest.raises(SystemExit) as e:
+            run.parse_args(bad)
+        assert e.value.code == 2
+    assert "--reps >= 1" in capsys.readouterr().err
+
+
+def test_commands_from_a_bad_trace(tmp_path: Path) -> None:
+    trace = tmp_path / "t.csv"
+    trace.write_text("t_s,cmd1\n0.016,00\n0.020,30\n0.024,00\n")
+    with pytest.raises(
+        run.BenchError, match=r"t\.csv: line 3: cmd1 '30' is not two digits"
+    ):
+        run.commands_from_trace(trace, 1, 0.004)
+    with pytest.raises(run.BenchError, match=r"t\.csv: no column cmd2"):
+        run.commands_from_trace(trace, 2, 0.004)
