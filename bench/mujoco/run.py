@@ -80,10 +80,11 @@ def run_host_sim(
 
 
 def commands_from_trace(
-    trace: Path, legs: int, step_s: float
+    trace: Path, legs: int, step_s: float, steps: int
 ) -> tuple[list[bytes], int]:
-    """The leg nodes' joint commands of every step of a run, from its --trace, and the step at
-    which the walk began."""
+    """The leg nodes' joint commands of every step of a run of ``steps`` steps (host_sim's
+    ``bench.steps``), from its --trace, and the step at which the walk began: the trace has a
+    row for every step from that one on (its first time, to the trace's 1 ms, must agree)."""
     with trace.open(newline="") as f:
         rows = list(csv.DictReader(f))
     if not rows:
@@ -95,8 +96,12 @@ def commands_from_trace(
         raise BenchError(
             f"{trace}: no column {', '.join(missing)} (not a host_sim --trace?)"
         )
-    first = round(float(rows[0]["t_s"]) / step_s)  # the row after step `first - 1`
-    k0 = first - 1
+    k0 = steps - len(rows)  # the rows are those of steps k0 .. steps - 1
+    if k0 < 0 or abs(float(rows[0]["t_s"]) - (k0 + 1) * step_s) > 0.0006:
+        raise BenchError(
+            f"{trace}: {len(rows)} rows from t = {rows[0]['t_s']} s do not end a run of "
+            f"{steps} steps of {step_s:g} s"
+        )
     cmds = [bytes(legs)] * (k0 + 1)  # before and in the walk's first step: all LOCKED
     for line, r in enumerate(rows[:-1], start=2):
         b = bytearray(legs)
@@ -255,12 +260,8 @@ def bench_machine(args: argparse.Namespace, machine_arg: str) -> dict[str, Any]:
     with tempfile.TemporaryDirectory() as tmp:
         trace = Path(tmp) / "trace.csv"
         summary = run_host_sim(args, machine_arg, trace)
-        cmds, k0 = commands_from_trace(trace, len(m.legs), args.step)
-    steps = int(summary["bench"]["steps"])
-    if len(cmds) != steps:
-        raise BenchError(
-            f"the trace gives {len(cmds)} steps, host_sim's --bench {steps}"
-        )
+        steps = int(summary["bench"]["steps"])
+        cmds, k0 = commands_from_trace(trace, len(m.legs), args.step, steps)
     plan = make_plan(
         m,
         summary["commanded_matrix"],

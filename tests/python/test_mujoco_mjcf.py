@@ -374,7 +374,12 @@ def test_commands_from_trace(tmp_path: Path) -> None:
         "0.028,0,0,0.5,11,0,0,21,0,0,12",
     ]
     trace.write_text(cols + "\n" + "\n".join(rows) + "\n")
-    cmds, k0 = run.commands_from_trace(trace, 2, 0.004)
+    cmds, k0 = run.commands_from_trace(trace, 2, 0.004, 7)
+    # a trace that does not end the run host_sim says it made
+    with pytest.raises(
+        run.BenchError, match="4 rows from t = 0.016 s do not end a run of 8"
+    ):
+        run.commands_from_trace(trace, 2, 0.004, 8)
     assert k0 == 3
     assert len(cmds) == 7  # steps 0..6, as host_sim's --bench records them
     assert cmds[:4] == [bytes(2)] * 4
@@ -542,6 +547,6 @@ def test_commands_from_a_bad_trace(tmp_path: Path) -> None:
     with pytest.raises(
         run.BenchError, match=r"t\.csv: line 3: cmd1 '30' is not two digits"
     ):
-        run.commands_from_trace(trace, 1, 0.004)
+        run.commands_from_trace(trace, 1, 0.004, 6)
     with pytest.raises(run.BenchError, match=r"t\.csv: no column cmd2"):
-        run.commands_from_trace(trace, 2, 0.004)
+        run.commands_from_trace(trace, 2, 0.004, 6)
