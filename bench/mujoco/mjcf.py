@@ -16,7 +16,7 @@ The model, body by body (frames x forward, y left, z up; every joint about +y):
           velocity; MuJoCo has no surface velocity, so here the cam is a real degree of freedom
           whose velocity the contact sees, driven like the joints below to where the cam law
           puts the foot each step (a force limit, 1000 N, that no load reaches: an ideal cam).  The only difference in the mass distribution: the foot's 0.02 kg sits
-          where the cam puts the foot (0..60 mm further down the shank) instead of at its end.
+          where the cam puts the foot (0..56 mm further down the shank) instead of at its end.
 
 Actuators, three per leg (hip, knee, cam; ctrl = target velocity, rad/s or m/s), in one of two
 forms (``actuator=``):
@@ -377,14 +377,15 @@ def pad_solref(
     host_sim gives ODE the pad as ERP = h k / (h k + c), CFM = 1 / (h k + c): a true
     spring-damper, force per metre of penetration and per m/s.  MuJoCo's constraints are
     mass-normalised: a contact row follows  a + d (b v + k' r) = (1 - d) a0  with, in the direct
-    format, b = damping / d_w and k' = stiffness d(r) / d_w^2 (docs: "Solver parameters").  With
-    a constant impedance d = d0 = d_w (solimp "d d ..."), small, the row is the unit-mass
-    spring-damper  a = a0 - damping v - stiffness r  to within d, and the force that the solver
-    gives it is that acceleration over the row's approximate inverse mass A (MuJoCo's
+    format, b = damping / d_w and k' = stiffness d(r) / d_w^2 (docs: "Solver parameters"); with
+    a constant impedance d = d0 = d_w (pad_solimp) the force the solver gives the row is about
+    (stiffness r + damping v) / ((1 - d) A), A the row's approximate inverse mass (MuJoCo's
     efc_diagApprox: for a foot-ground contact, body_invweight0 of the foot's body).  So
-    stiffness = k A and damping = c A give the pad's k and c in newtons.  ``inv_mass_per_kg``
-    is that A, read from the compiled model (run.py), or any estimate (1 / the mass one foot
-    carries) without it.
+    stiffness = k A and damping = c A give the pad's k and c in newtons, to within d (small:
+    the row is the pad, not a stiffened constraint).  ``inv_mass_per_kg`` is that A, read from
+    the compiled model (run.build_model: 26.46 /kg on both machines), or an estimate without it.
+    Measured (docs/simulator.md): standing, the quadruped's feet carry 7.7-10.0 N at
+    1.27-1.65 mm, k x deflection, as in ODE.
     """
     if inv_mass_per_kg <= 0:
         raise ValueError("the contact's inverse mass must be positive")
