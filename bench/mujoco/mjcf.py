@@ -383,7 +383,7 @@ def pad_solref(
     efc_diagApprox: for a foot-ground contact, body_invweight0 of the foot's body).  So
     stiffness = k A and damping = c A give the pad's k and c in newtons, to within d (small:
     the row is the pad, not a stiffened constraint).  ``inv_mass_per_kg`` is that A, read from
-    the compiled model (run.build_model: 26.46 /kg on both machines), or an estimate without it.
+    the compiled model (run.build_model: 26.46 /kg quadruped, 26.32 /kg hexapod), or an estimate.
     Measured (docs/simulator.md): standing, the quadruped's feet carry 7.7-10.0 N at
     1.27-1.65 mm, k x deflection, as in ODE.
     """
