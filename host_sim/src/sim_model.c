@@ -52,11 +52,18 @@ static struct {
     bool torso_contact;
     sim_leg leg[SIM_MAX_LEGS];
     double soft_erp, soft_cfm;
+    double hold_rate_per_s; /* the locked joints' loop gain for this step (hold_velocity) */
     double shank_com_m;     /* knee to the shank body's centre of mass (shank + foot) */
     bool created;
 } M;
 
 static double cam_extension(const sim_machine *p, double th, double lift);
+
+/* The motor velocity that holds a joint at angle `held` (see hold_rate_per_s). */
+static double hold_velocity(double angle, double held)
+{
+    return -M.hold_rate_per_s * (angle - held);
+}
 static double foot_lift(const sim_leg *L, double th);
 
 
@@ -118,6 +125,11 @@ int sim_model_create(const sim_model_config *cfg)
     double h = cfg->step_s, k = p->foot_k_n_per_m, c = p->foot_c_ns_per_m;
     M.soft_erp = h * k / (h * k + c);
     M.soft_cfm = 1.0 / (h * k + c);
+    /* A locked joint's hold loop is the first-order decay d(err)/dt = -g err of
+     * hold_gain_per_s, discretised exactly for the step: the motor removes 1 - exp(-g h) of
+     * the error per step.  So the hold behaves the same at every step (at g h > 1 the plain
+     * v = -g err overshoots, and at g h >= 2 it diverges: 10 ms and more at g = 200/s). */
+    M.hold_rate_per_s = (1.0 - exp(-p->hold_gain_per_s * h)) / h;
 
     /* Standing height: the longest vertical reach plus a few mm to drop onto the pads. */
     double leg_len = p->thigh_len_m + p->shank_len_m;
@@ -229,8 +241,7 @@ void sim_model_set_joint_fault(int leg, int joint, double scale, bool jammed)
 static void jam_hold(const sim_leg *L, int joint)
 {
     dJointID j = joint == 0 ? L->hip : L->knee;
-    dJointSetHingeParam(j, dParamVel,
-                        -M.p->hold_gain_per_s * (dJointGetHingeAngle(j) - L->jam_rad[joint]));
+    dJointSetHingeParam(j, dParamVel, hold_velocity(dJointGetHingeAngle(j), L->jam_rad[joint]));
 }
 
 void sim_model_sense(int leg, lm_leg_feedback *fb)
@@ -335,12 +346,12 @@ static void near_callback(void *data, dGeomID o1, dGeomID o2)
 
 /* Ternary actuator: a velocity-controlled motor with a torque limit; locked = hold the angle
  * the joint had when the lock began (a stiff proportional velocity loop). */
-static void drive(dJointID j, lm_joint_cmd cmd, double hold, double fwd, double rear, double gain)
+static void drive(dJointID j, lm_joint_cmd cmd, double hold, double fwd, double rear)
 {
     double v = 0.0;
     switch (cmd) {
     case LM_JOINT_LOCKED:
-        v = -gain * (dJointGetHingeAngle(j) - hold);
+        v = hold_velocity(dJointGetHingeAngle(j), hold);
         break;
     case LM_JOINT_FORWARD:
         v = fwd;
@@ -422,7 +433,7 @@ static void knee_drive(const sim_leg *L)
     double kn = dJointGetHingeAngle(L->knee), v = 0.0;
     switch (L->cmd.knee) {
     case LM_JOINT_LOCKED:
-        v = -p->hold_gain_per_s * (kn - L->knee_hold);
+        v = hold_velocity(kn, L->knee_hold);
         break;
     case LM_JOINT_FORWARD:
         v = approach(kn, p->knee_raised_rad, p->knee_speed_rad_s * L->speed_scale[1],
@@ -435,7 +446,35 @@ static void knee_drive(const sim_leg *L)
     dJointSetHingeParam(L->knee, dParamVel, v);
 }
 
+/* The constraint rows the direct solver sees this step (ODE 0.16's getInfo1): a hinge 5, plus
+ * one for its motor (FMax > 0) or an active limit (one row serves both); a contact 3 with
+ * friction (mu > 0: the normal and two friction rows, dContactApprox1 bounds them by the
+ * normal force) or 1 without. */
+static int hinge_rows(dJointID j)
+{
+    if (dJointGetHingeParam(j, dParamFMax) > 0) {
+        return 6;
+    }
+    double a = dJointGetHingeAngle(j);
+    double lo = dJointGetHingeParam(j, dParamLoStop), hi = dJointGetHingeParam(j, dParamHiStop);
+    return lo <= hi && (a <= lo || a >= hi) ? 6 : 5;
+}
+
+/* The step, timed when tm != NULL (host_sim --time-every): the collision (dSpaceCollide with
+ * the near callback that makes the contact joints) and the solver, read with now(). */
+static void model_step(sim_model_step_times *tm, double (*now)(void));
+
 void sim_model_step(void)
+{
+    model_step(NULL, NULL);
+}
+
+void sim_model_step_timed(sim_model_step_times *tm, double (*now)(void))
+{
+    model_step(tm, now);
+}
+
+static void model_step(sim_model_step_times *tm, double (*now)(void))
 {
     const sim_machine *p = M.p;
     for (int i = 0; i < M.p->legs; i++) {
@@ -452,7 +491,7 @@ void sim_model_step(void)
         set_foot(L, ext);
         /* hip FORWARD decreases the angle (foot forward), REARWARD increases it */
         drive(L->hip, L->cmd.hip, L->hip_hold, -M.cfg.hip_fwd_speed_rad_s[i] * L->speed_scale[0],
-              M.cfg.hip_rear_speed_rad_s[i] * L->speed_scale[0], p->hold_gain_per_s);
+              M.cfg.hip_rear_speed_rad_s[i] * L->speed_scale[0]);
         if (L->cmd.hip == LM_JOINT_FORWARD) {
             /* the swing: speeds up at no more than hip_accel_rad_s2 (a gentle start), and comes
              * to rest at hip_rest_rad, just past h1, where the leg node locks it
@@ -475,13 +514,28 @@ void sim_model_step(void)
         L->sensed = false;
     }
     M.torso_contact = false;
+    int hinge_rows_now = 0; /* the angles before the step, as the solver's getInfo1 sees them */
+    for (int i = 0; tm != NULL && i < M.p->legs; i++) {
+        hinge_rows_now += hinge_rows(M.leg[i].hip) + hinge_rows(M.leg[i].knee);
+    }
+    double t_collide = tm != NULL ? now() : 0.0;
     dSpaceCollide(M.space, NULL, near_callback);
+    double t_solve = tm != NULL ? now() : 0.0;
     /* dWorldStep (a direct LCP solve) by default: QuickStep's iterative solver does not hold
      * the hip motors' speeds with four feet on the ground (docs/simulator.md, "Solver"). */
     if (M.cfg.iterations > 0) {
         dWorldQuickStep(M.world, M.cfg.step_s);
     } else {
         dWorldStep(M.world, M.cfg.step_s);
+    }
+    if (tm != NULL) {
+        tm->collision_s = t_solve - t_collide;
+        tm->solver_s = now() - t_solve;
+        tm->contacts = 0;
+        for (int i = 0; i < M.p->legs; i++) {
+            tm->contacts += M.leg[i].nfb;
+        }
+        tm->rows = hinge_rows_now + (M.p->mu > 0 ? 3 : 1) * tm->contacts;
     }
     for (int i = 0; i < M.p->legs; i++) {
         sim_leg *L = &M.leg[i];
