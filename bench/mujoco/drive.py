@@ -4,7 +4,9 @@ sim_model_step).  Pure Python: it computes target velocities, whoever steps the 
 
 A leg command is host_sim's byte (bits 0-1 hip, bits 2-3 knee; 0 LOCKED, 1 FORWARD, 2 REARWARD):
 
-  LOCKED    hold the angle the joint had when the lock began: velocity -gain (angle - held)
+  LOCKED    hold the angle the joint had when the lock began: velocity -rate (angle - held),
+            rate = (1 - exp(-gain h)) / h, the first-order hold of ``hold_gain_per_s``
+            discretised exactly for the step h (sim_model.c hold_velocity)
   FORWARD   hip: the swing, foot forward, to the rest angle (decelerating into it, accelerating
             out of rest no faster than the swing's acceleration limit); knee: raise to its stop
   REARWARD  hip: the support stroke at the gait's speed; knee: lower to straight
@@ -59,6 +61,8 @@ class Drive:
         self.m = m
         self.plan = plan
         self.step_s = step_s
+        #: the locked joints' loop: 1 - exp(-g h) of the error removed per step
+        self.hold_rate_per_s = (1.0 - math.exp(-m.hold_gain_per_s * step_s)) / step_s
         self.legs: list[LegDrive] = []
         for th in plan.init_hip_rad:
             rel = initial_release_rad(m, th)
@@ -105,7 +109,7 @@ class Drive:
             return max(v, -vmax)
         if leg.hip_cmd == REARWARD:
             return self.plan.hip_rear_speed_radps[i]
-        return -m.hold_gain_per_s * (th - leg.hip_hold)
+        return -self.hold_rate_per_s * (th - leg.hip_hold)
 
     def knee_velocity(self, i: int, kn: float) -> float:
         """The knee motor's target velocity, rad/s."""
@@ -122,4 +126,4 @@ class Drive:
             return approach(
                 kn, 0.0, -m.knee_speed_radps, m.knee_decel_radps2, self.step_s
             )
-        return -m.hold_gain_per_s * (kn - leg.knee_hold)
+        return -self.hold_rate_per_s * (kn - leg.knee_hold)

@@ -59,6 +59,11 @@ def run_host_sim(
         f"{opts.duration:g}",
         "--step",
         f"{opts.step:g}",
+        # one control tick per physics step: a leg node's command then drives the next step
+        # exactly as the trace shows it (with two ticks a step, a command sent on a step's
+        # first tick drives that same step, one the trace shows only after it)
+        "--control-period",
+        f"{opts.step:g}",
         "--bench",
         "--json",
         "--no-progress",
@@ -437,6 +442,10 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
         "--markdown", type=Path, default=None, help="write the tables as Markdown"
     )
     args = ap.parse_args(argv)
+    if any(a.startswith("--control-period") for a in args.host_sim_arg):
+        ap.error(
+            "--host-sim-arg: the bench sets host_sim's --control-period (= --step) itself"
+        )
     args.machine = args.machine or ["quadruped"]
     args.actuator = args.actuator or ["motor", "velocity"]
     if args.reps < 1 or args.duration <= 0 or not 0.0001 <= args.step <= 0.01:

@@ -323,13 +323,20 @@ def test_drive_commands() -> None:
     m = mjcf.load_machine(ROOT / "machines" / "quadruped.json")
     plan = mjcf.Plan((0.0, 0.1, 0.2, -0.401), (3.5,) * 4, (0.15,) * 4)
     dv = drive.Drive(m, plan, 0.004)
-    # LOCKED from the start holds the plan's angle: velocity -200/s * error
-    assert dv.hip_velocity(0, 0.01, 0.0) == pytest.approx(-2.0)
+    # LOCKED from the start holds the plan's angle: the 200/s first-order hold discretised for
+    # the 4 ms step removes 1 - exp(-0.8) = 55 % of the error per step: velocity -137.7/s * error
+    rate = (1.0 - math.exp(-200.0 * 0.004)) / 0.004
+    assert rate == pytest.approx(137.67, abs=0.01)
+    assert dv.hip_velocity(0, 0.01, 0.0) == pytest.approx(-0.01 * rate)
     # REARWARD: the support speed; then LOCKED again holds where the lock began
     dv.set_cmd(0, drive.REARWARD, 0.05, 0.0)
     assert dv.hip_velocity(0, 0.05, 0.15) == 0.15
     dv.set_cmd(0, drive.LOCKED, 0.07, 0.0)
-    assert dv.hip_velocity(0, 0.08, 0.0) == pytest.approx(-2.0)
+    assert dv.hip_velocity(0, 0.08, 0.0) == pytest.approx(-0.01 * rate)
+    assert dv.knee_velocity(0, 0.02) == pytest.approx(-0.02 * rate)
+    # at a 0.5 ms step the hold is nearly the continuous one (1 - exp(-0.1)) / 0.0005 = 190.3/s
+    fine = drive.Drive(m, plan, 0.0005)
+    assert fine.hip_velocity(0, 0.01, 0.0) == pytest.approx(-0.01 * 190.325, rel=1e-5)
     # FORWARD (the swing) from rest: no faster than 100 rad/s^2 allows in one step
     dv.set_cmd(1, drive.FORWARD, 0.1, 0.0)
     assert dv.hip_velocity(1, 0.1, 0.0) == pytest.approx(-0.4)
