@@ -53,7 +53,7 @@ static void print_help(void)
     "  --seed N               random seed, 0..%llu, for ODE and --inject (default %lu);\n"
     "                         same arguments + seed = same log\n"
     "  --step SECONDS         physics step, 0.0001..0.02 (default: the machine description's\n"
-    "                         sim_step_s, 0.012 s for the quadruped, 0.008 s for the hexapod)\n"
+    "                         sim_step_s, 0.01 s for the quadruped, 0.008 s for the hexapod)\n"
     "  --iterations N         0: ODE's direct solver dWorldStep; N = 1..1000: QuickStep with N\n"
     "                         iterations (faster, see docs/simulator.md \"Solver\") (default %d)\n"
     "  --control-period SECONDS  the leg nodes', the controller node's and the bus's tick: the\n"

@@ -209,6 +209,17 @@ int sim_model_create(const sim_model_config *cfg)
         L->speed_scale[0] = 1.0;
         L->speed_scale[1] = 1.0;
     }
+    /* The foot switches as they read at power-up: a foot placed on (or within the plunger's
+     * travel of) the ground reads contact from the first step, as a leg node reading its
+     * switch at boot would; no debounce from a made-up "no contact" before the first step
+     * (with a 12 ms step that was one step of every foot lifted, which locomata analyze
+     * took for a landing of every leg). */
+    for (int i = 0; i < M.p->legs; i++) {
+        dContactGeom g;
+        sim_leg *L = &M.leg[i];
+        L->raw_contact = dCollide(L->sensor, M.ground, 1, &g, (int)sizeof g) > 0;
+        L->contact = L->raw_contact;
+    }
     M.created = true;
     return 0;
 }

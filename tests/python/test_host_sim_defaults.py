@@ -72,8 +72,9 @@ def seconds(v: str) -> float:
 def check_epoch(v: str, s: dict[str, Any], first_line: str) -> None:
     epoch = int(v.split()[0])
     assert s["log_epoch_s"] == epoch
-    # the log's first frame: (EPOCH.004000) -- the epoch plus the first step
-    assert first_line.startswith(f"({epoch:010d}.004000) ")
+    # the log's first frame: (EPOCH.002000) -- the epoch plus the first control tick
+    assert s["control_period_s"] == 0.002
+    assert first_line.startswith(f"({epoch:010d}.002000) ")
     # and the date the help gives for it is that epoch's
     date = datetime.datetime.fromtimestamp(epoch, datetime.UTC)
     assert date.strftime("%Y-%m-%d %H:%M:%S UTC") in v
@@ -98,7 +99,6 @@ CHECKS: dict[str, Callable[[str, dict[str, Any], str], None]] = {
         assert_eq(s["start_s"], pytest.approx(seconds(v), abs=s["step_s"])),
     ),
     "--seed": lambda v, s, _: assert_eq(s["seed"], int(v)),
-    "--step": lambda v, s, _: assert_eq(s["step_s"], seconds(v)),
     "--iterations": lambda v, s, _: assert_eq(s["iterations"], int(v)),
     "--time-every": lambda v, s, _: assert_eq(s["timing"]["every"], int(v)),
     "--realtime": lambda v, s, _: assert_eq(s["realtime"], not v.startswith("off")),

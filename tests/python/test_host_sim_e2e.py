@@ -170,7 +170,7 @@ def test_log_is_candump_format_read_by_python_can_and_decoded_by_the_dbc(
         ).stdout
     )
     first = log.read_text().splitlines()[0]
-    # (1700000000.004000) vcan0 181#...: the default epoch + simulation time, 3-hex-digit id
+    # (1700000000.002000) vcan0 181#...: the default epoch + simulation time, 3-hex-digit id
     assert first.startswith("(1700000000.")
     assert " vcan0 " in first and first.split()[2][3] == "#"
     n = 0

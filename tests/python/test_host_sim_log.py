@@ -63,9 +63,14 @@ def test_timestamps_are_the_default_epoch_plus_simulation_time(tmp: str) -> None
     assert s["log_epoch_s"] == 1_700_000_000
     f = frames(log)
     assert len(f) == s["frames"]
-    # the first frames go out in the first step (4 ms), the last in the last one
-    assert f[0][0] == 1_700_000_000 * 1_000_000 + 4_000
-    assert f[-1][0] == 1_700_000_000 * 1_000_000 + round(s["sim_total_s"] * 1e6)
+    # the first frames go out at the first control tick (2 ms: the default 10 ms step in five
+    # ticks), the last in the last one
+    assert s["control_period_s"] == 0.002
+    assert f[0][0] == 1_700_000_000 * 1_000_000 + 2_000
+    # the last within the last physics step (each physics step has frames; its last ticks
+    # may have none)
+    end = 1_700_000_000 * 1_000_000 + round(s["sim_total_s"] * 1e6)
+    assert end - round(s["step_s"] * 1e6) < f[-1][0] <= end
 
 
 @pytest.mark.parametrize("epoch", ["0", "1234567890", "9000000000"])
@@ -134,7 +139,7 @@ def test_analyze_of_the_asc_is_analyze_of_the_log(
     # what differs is the reader and where time 0 is: log2asc keeps the start as a date
     # banner of whole seconds and writes times relative to the first frame, and python-can's
     # ASC reader returns those relative times; every measured quantity is the same
-    assert a["t0_s"] == pytest.approx(1_700_000_000.004)
+    assert a["t0_s"] == pytest.approx(1_700_000_000.002)
     assert b["t0_s"] == 0.0
     assert {k for k in a if a[k] != b.get(k)} <= {"reader", "file", "input", "t0_s"}
     assert a["cycles"] == b["cycles"] > 0

@@ -70,6 +70,49 @@ def test_help_states_the_control_period_default_this_test_checks() -> None:
     assert "(default: --step split into the fewest equal ticks of at most 0.002 s)" in text
 
 
+MACHINES = Path(__file__).resolve().parents[2] / "machines"
+
+
+@pytest.mark.parametrize(("machine", "step"), [("quadruped", 0.010), ("hexapod", 0.008)])
+def test_the_default_step_is_the_machine_descriptions_as_help_says(
+    machine: str, step: float
+) -> None:
+    text = " ".join(help_text().split())
+    assert (
+        "(default: the machine description's sim_step_s, 0.01 s for the quadruped, "
+        "0.008 s for the hexapod)" in text
+    )
+    assert json.loads((MACHINES / f"{machine}.json").read_text())["sim_step_s"] == step
+    s = summary("--machine", machine, "--duration", "0")
+    assert s["step_s"] == step and s["control_period_s"] == 0.002
+    # and an explicit --step wins over the description
+    assert summary("--machine", machine, "--duration", "0", "--step", "0.004")["step_s"] == 0.004
+
+
+def test_a_machine_file_with_a_step_out_of_range_is_a_usage_error(tmp_path: Path) -> None:
+    d = json.loads((MACHINES / "quadruped.json").read_text())
+    d["sim_step_s"] = 0.05
+    f = tmp_path / "m.json"
+    f.write_text(json.dumps(d))
+    done = subprocess.run(
+        [str(built()), "--no-progress", "--machine", str(f), "--duration", "0"],
+        capture_output=True,
+        text=True,
+        check=False,
+    )
+    assert done.returncode == 2
+    assert "sim_step_s 0.05 is outside --step's range 0.0001..0.02" in done.stderr
+    del d["sim_step_s"]
+    f.write_text(json.dumps(d))
+    done = subprocess.run(
+        [str(built()), "--no-progress", "--machine", str(f), "--duration", "0"],
+        capture_output=True,
+        text=True,
+        check=False,
+    )
+    assert done.returncode == 2 and "sim_step_s" in done.stderr
+
+
 @pytest.mark.parametrize(
     ("args", "message"),
     [
