@@ -68,7 +68,7 @@ VENV_STAMP := $(VENV)/.locomata-installed
 # (each one of TEST_SUITES below); the host simulator; benchmarks; cleaning.
 .PHONY: all help test tools deps apt venv unity catalog doc-examples \
         firmware firmware-cross unit unit-m0 firmware-m0 pytest scanner-asan lint e2e test-vcan \
-        sim sim-deps bench bench-firmware bench-analyze bench-sim bench-runs bench-mujoco fault-sweep walk-map fuzz fuzz-short \
+        sim sim-deps bench bench-firmware bench-analyze bench-sim bench-step bench-runs bench-mujoco fault-sweep walk-map fuzz fuzz-short \
         fuzz-build fuzz-build-fast fuzz-deps clean distclean
 
 all: firmware unit ## the firmware's host build and the Unity tests (the default)
@@ -461,7 +461,7 @@ fuzz-short: fuzz-build ## suite: each fuzzer replays its seeds and regression in
 
 # ---------------------------------------------------------------------------
 # Benchmarks (bench/; measurements, not tests: nothing fails on a slow machine).
-bench: bench-firmware bench-analyze bench-sim bench-runs bench-mujoco ## all five benchmarks below
+bench: bench-firmware bench-analyze bench-sim bench-step bench-runs bench-mujoco ## all six benchmarks below
 
 # bench-firmware: callgrind instruction counts of one step of each controller, the application
 # and a leg node, at two run lengths, the Cortex-M0 RAM/code sizes, and Cortex-M0 cycle counts
@@ -482,6 +482,15 @@ bench-analyze: venv ## locomata analyze on a 1,000,000-frame log
 # (docs/simulator.md).
 bench-sim: sim ## host_sim real-time factor and step accuracy
 	@bench/sim.sh
+
+# bench-step: the default step and solver against the yardsticks of issue 12, in one run: every
+# walking cell of the walk map at the defaults, at the old default (--step 0.004 --iterations 0
+# --control-period 0.004: speed) and at a 0.5 ms direct-solver step (accuracy); the bounds and
+# the CPU-time speed-up (docs/simulator.md "Solver, step and speed").  About 10 minutes.
+BENCH_STEP_ARGS ?= --repeat 3
+bench-step: sim venv ## the default step against the old default and the 0.5 ms reference
+	@mkdir -p $(BENCH_DIR)
+	$(VENV)/bin/python bench/step_accuracy.py $(BENCH_STEP_ARGS) --markdown $(BENCH_DIR)/step-accuracy.md
 
 # bench-runs: the cost of one short run end to end (process start, setup, model build, settle,
 # 10 s walking, exit), 50 runs of each machine: runs per CPU-second and per second with two

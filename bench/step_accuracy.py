@@ -129,7 +129,9 @@ def compare(
     if abs(c.distance_err) > DISTANCE_BOUND:
         c.misses.append(f"distance {c.distance_err:+.1%}")
     if not c.same_matrix:
-        c.misses.append(f"observed matrix {cand['observed_matrix']} != {ref['observed_matrix']}")
+        c.misses.append(
+            f"observed matrix {cand['observed_matrix']} != {ref['observed_matrix']}"
+        )
     elif abs(c.worst_row_err) > ROW_BOUND:
         c.misses.append(f"worst row {c.worst_row_err:+.1%}")
     if abs(c.margin_err_m) > MARGIN_BOUND_M:
@@ -142,7 +144,10 @@ def compare(
 
 
 def measure_cell(
-    cell: tuple[str, str, str], candidates: list[list[str]], duration: float, repeat: int
+    cell: tuple[str, str, str],
+    candidates: list[list[str]],
+    duration: float,
+    repeat: int,
 ) -> dict[str, Any]:
     machine, gait, controller = cell
     base = ["--machine", machine, "--gait", gait, "--controller", controller]
@@ -153,7 +158,10 @@ def measure_cell(
         "machine": machine,
         "gait": gait,
         "controller": controller,
-        "reference": {k: ref.get(k) for k in ("distance_m", "min_stability_margin_m", "cpu_time_s")},
+        "reference": {
+            k: ref.get(k)
+            for k in ("distance_m", "min_stability_margin_m", "cpu_time_s")
+        },
         "old": compare(" ".join(OLD_DEFAULT), ref, old, 1.0).as_json(),
         "candidates": [],
     }
@@ -177,18 +185,24 @@ def measure_cell(
 
 def markdown(results: list[dict[str, Any]]) -> str:
     lines = [
-        "| machine | gait | controller | settings | distance | worst row | margin | G | "
-        "CPU speed-up vs 4 ms | meets the bounds |",
+        (
+            "| machine | gait | controller | settings | distance | worst row | margin | G | "
+            "CPU speed-up vs 4 ms | meets the bounds |"
+        ),
         "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |",
     ]
     for r in results:
         if "error" in r:
-            lines.append(f"| {r['machine']} | `{r['gait']}` | {r['controller']} | reference | "
-                         f"{r['error']} | | | | | |")
+            lines.append(
+                f"| {r['machine']} | `{r['gait']}` | {r['controller']} | reference | "
+                f"{r['error']} | | | | | |"
+            )
             continue
         for c in [r["old"], *r["candidates"]]:
             ok = "yes" if not c["misses"] else "no: " + "; ".join(c["misses"])
-            speed = f"{c['speedup_vs_old']:.2f}x" if c is not r["old"] else "1 (yardstick)"
+            speed = (
+                f"{c['speedup_vs_old']:.2f}x" if c is not r["old"] else "1 (yardstick)"
+            )
             lines.append(
                 f"| {r['machine']} | `{r['gait']}` | {r['controller']} | `{c['settings']}` | "
                 f"{c['distance_err']:+.1%} | {c['worst_row_err']:+.1%} | "
@@ -219,7 +233,10 @@ def main(argv: list[str] | None = None) -> int:
         "host_sim's own defaults)",
     )
     ap.add_argument(
-        "--duration", type=float, default=60.0, help="walking time of every run, s (default 60)"
+        "--duration",
+        type=float,
+        default=60.0,
+        help="walking time of every run, s (default 60)",
     )
     ap.add_argument(
         "--repeat",
@@ -227,7 +244,9 @@ def main(argv: list[str] | None = None) -> int:
         default=1,
         help="speed: the median CPU-time ratio over N old/candidate pairs (default 1)",
     )
-    ap.add_argument("--jobs", type=int, default=2, help="cells run in parallel (default 2)")
+    ap.add_argument(
+        "--jobs", type=int, default=2, help="cells run in parallel (default 2)"
+    )
     ap.add_argument(
         "--min-speedup",
         type=float,
@@ -251,7 +270,9 @@ def main(argv: list[str] | None = None) -> int:
         print(f"{HOST_SIM}: not built (make sim)", file=sys.stderr)
         return 2
     with ThreadPoolExecutor(max_workers=a.jobs) as ex:
-        results = list(ex.map(lambda c: measure_cell(c, candidates, a.duration, a.repeat), cells))
+        results = list(
+            ex.map(lambda c: measure_cell(c, candidates, a.duration, a.repeat), cells)
+        )
     failed = False
     for r in results:
         if "error" in r:
@@ -266,7 +287,11 @@ def main(argv: list[str] | None = None) -> int:
         print(json.dumps({"results": results, "ok": not failed}, indent=2))
     else:
         print(table, end="")
-        print("every candidate within the bounds" if not failed else "some candidate misses a bound")
+        print(
+            "every candidate within the bounds"
+            if not failed
+            else "some candidate misses a bound"
+        )
     return 1 if failed else 0
 
 

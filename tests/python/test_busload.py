@@ -441,7 +441,8 @@ def test_a_simulated_hexapod_ripple_stays_under_the_model_and_fifteen_percent(
 @pytest.mark.skipif(not HOST_SIM.exists(), reason="host_sim not built (make sim)")
 def test_the_doc_measurement_of_the_simulator_default_run(tmp_path: Path) -> None:
     """The figures docs/can_protocol.md quotes for `host_sim --gait crawl --controller sync
-    --duration 30 --log run.log` (tau 6 s, 4 ms step: the simulator's defaults)."""
+    --duration 30 --log run.log` (tau 6 s, the quadruped's 10 ms step and 2 ms control tick:
+    the simulator's defaults)."""
     log = tmp_path / "run.log"
     sim = subprocess.run(
         [str(HOST_SIM), "--gait", "crawl", "--controller", "sync", "--duration", "30",
@@ -449,7 +450,7 @@ def test_the_doc_measurement_of_the_simulator_default_run(tmp_path: Path) -> Non
         capture_output=True, text=True, check=True,
     )  # fmt: skip
     summary = json.loads(sim.stdout)
-    assert summary["step_s"] == 0.004
+    assert summary["step_s"] == 0.010 and summary["control_period_s"] == 0.002
     assert summary.get("tau_s", summary.get("cycle_time_s")) == 6
     load = bl.measure_log(str(log))
     text = DOC.read_text(encoding="utf-8")

@@ -67,13 +67,17 @@ def test_the_default_control_period_splits_the_step_into_ticks_of_at_most_2_ms(
 def test_help_states_the_control_period_default_this_test_checks() -> None:
     text = " ".join(help_text().split())
     assert "--control-period SECONDS" in text
-    assert "(default: --step split into the fewest equal ticks of at most 0.002 s)" in text
+    assert (
+        "(default: --step split into the fewest equal ticks of at most 0.002 s)" in text
+    )
 
 
 MACHINES = Path(__file__).resolve().parents[2] / "machines"
 
 
-@pytest.mark.parametrize(("machine", "step"), [("quadruped", 0.010), ("hexapod", 0.008)])
+@pytest.mark.parametrize(
+    ("machine", "step"), [("quadruped", 0.010), ("hexapod", 0.008)]
+)
 def test_the_default_step_is_the_machine_descriptions_as_help_says(
     machine: str, step: float
 ) -> None:
@@ -86,10 +90,15 @@ def test_the_default_step_is_the_machine_descriptions_as_help_says(
     s = summary("--machine", machine, "--duration", "0")
     assert s["step_s"] == step and s["control_period_s"] == 0.002
     # and an explicit --step wins over the description
-    assert summary("--machine", machine, "--duration", "0", "--step", "0.004")["step_s"] == 0.004
+    assert (
+        summary("--machine", machine, "--duration", "0", "--step", "0.004")["step_s"]
+        == 0.004
+    )
 
 
-def test_a_machine_file_with_a_step_out_of_range_is_a_usage_error(tmp_path: Path) -> None:
+def test_a_machine_file_with_a_step_out_of_range_is_a_usage_error(
+    tmp_path: Path,
+) -> None:
     d = json.loads((MACHINES / "quadruped.json").read_text())
     d["sim_step_s"] = 0.05
     f = tmp_path / "m.json"
@@ -116,8 +125,14 @@ def test_a_machine_file_with_a_step_out_of_range_is_a_usage_error(tmp_path: Path
 @pytest.mark.parametrize(
     ("args", "message"),
     [
-        (["--step", "0.008", "--control-period", "0.003"], "does not divide --step 0.008 s"),
-        (["--step", "0.004", "--control-period", "0.008"], "does not divide --step 0.004 s"),
+        (
+            ["--step", "0.008", "--control-period", "0.003"],
+            "does not divide --step 0.008 s",
+        ),
+        (
+            ["--step", "0.004", "--control-period", "0.008"],
+            "does not divide --step 0.004 s",
+        ),
         (["--control-period", "0.00000001"], "--control-period"),
         (["--control-period", "x"], "--control-period"),
     ],
@@ -126,7 +141,10 @@ def test_a_control_period_that_does_not_divide_the_step_is_a_usage_error(
     args: list[str], message: str
 ) -> None:
     done = subprocess.run(
-        [str(built()), "--no-progress", *args], capture_output=True, text=True, check=False
+        [str(built()), "--no-progress", *args],
+        capture_output=True,
+        text=True,
+        check=False,
     )
     assert done.returncode == 2
     assert message in done.stderr
@@ -142,7 +160,9 @@ def frame_times_us(log: Path) -> list[int]:
 
 
 @pytest.mark.parametrize("period_us", [2000, 8000])
-def test_frames_go_out_on_the_control_period_grid(tmp_path: Path, period_us: int) -> None:
+def test_frames_go_out_on_the_control_period_grid(
+    tmp_path: Path, period_us: int
+) -> None:
     # the nodes send only when they tick: every frame's time is a whole number of ticks
     log, s = logged_run(
         tmp_path / "run.log",
@@ -185,11 +205,17 @@ def test_the_default_run_is_within_issue_12s_bounds_of_the_half_millisecond_refe
 ) -> None:
     machine, gait = cell
     base = ["--machine", machine, "--gait", gait, "--duration", "20"]
-    ref = summary(*base, "--step", "0.0005", "--iterations", "0", "--control-period", "0.0005")
+    ref = summary(
+        *base, "--step", "0.0005", "--iterations", "0", "--control-period", "0.0005"
+    )
     run = summary(*base)
     assert run["observed_matrix"] == ref["observed_matrix"]
     assert run["faults_total"] == 0 and ref["faults_total"] == 0
     assert run["distance_m"] == pytest.approx(ref["distance_m"], rel=0.05)
-    for got, want in zip(run["observed_durations_s"], ref["observed_durations_s"], strict=True):
+    for got, want in zip(
+        run["observed_durations_s"], ref["observed_durations_s"], strict=True
+    ):
         assert got == pytest.approx(want, rel=0.05)
-    assert run["min_stability_margin_m"] == pytest.approx(ref["min_stability_margin_m"], abs=0.002)
+    assert run["min_stability_margin_m"] == pytest.approx(
+        ref["min_stability_margin_m"], abs=0.002
+    )
