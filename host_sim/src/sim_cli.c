@@ -53,8 +53,11 @@ static void print_help(void)
     "  --seed N               random seed, 0..%llu, for ODE and --inject (default %lu);\n"
     "                         same arguments + seed = same log\n"
     "  --step SECONDS         physics and control step, 0.0001..0.01 (default %g s)\n"
-    "  --iterations N         0: ODE's direct solver dWorldStep; N = 1..1000: QuickStep with N\n"
-    "                         iterations (faster, see docs/simulator.md \"Solver\") (default %d)\n"
+    "  --iterations N         0: ODE's direct solver dWorldStep; N = 1..1000: ODE's iterative\n"
+    "                         QuickStep with N iterations, NOT for walking: it does not hold\n"
+    "                         this machine's motors and feet (at 4 ms, 20 or 50 iterations\n"
+    "                         the crawl faults within 2 s; where it walks it costs more than\n"
+    "                         dWorldStep), docs/simulator.md \"Solver\" (default %d)\n"
     "  --realtime             pace the simulation to the wall clock (default off: as fast as\n"
     "                         possible); implied for --role controller|plant\n"
     "  --bench                after the run, rebuild the same ODE world and replay the\n"
@@ -316,7 +319,7 @@ void sim_cli_parse(int argc, char **argv, sim_options *o)
             o->seed = (unsigned long)s;
         } else if (strcmp(name, "--step") == 0) {
             NEED_VALUE();
-            o->step_s = parse_seconds(name, val, 0.0001, 0.01);
+            o->step_s = parse_seconds(name, val, 0.0001, 0.02);
         } else if (strcmp(name, "--iterations") == 0) {
             NEED_VALUE();
             o->iterations = (int)parse_seconds(name, val, 0, 1000);
