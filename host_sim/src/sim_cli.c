@@ -319,7 +319,7 @@ void sim_cli_parse(int argc, char **argv, sim_options *o)
             o->seed = (unsigned long)s;
         } else if (strcmp(name, "--step") == 0) {
             NEED_VALUE();
-            o->step_s = parse_seconds(name, val, 0.0001, 0.02);
+            o->step_s = parse_seconds(name, val, 0.0001, 0.01);
         } else if (strcmp(name, "--iterations") == 0) {
             NEED_VALUE();
             o->iterations = (int)parse_seconds(name, val, 0, 1000);
