@@ -59,6 +59,22 @@ static struct {
 static double cam_extension(const sim_machine *p, double th, double lift);
 static double foot_lift(const sim_leg *L, double th);
 
+/* QuickStep only (--iterations N > 0): the thigh's and the shank's inertia tensors times these
+ * factors, an armature such as a geared servo's rotor adds.  ODE 0.16's QuickStep starts every
+ * step from zero constraint forces and converges slowly where a 3 kg torso stands on 50-80 g
+ * links; the heavier-turning links let it hold the support legs in 20-30 iterations, and
+ * change a dWorldStep run very little (docs/simulator.md, "Solver, step and speed").  The
+ * shank's factor is bounded by the knee's torque (it must still stop the raised shank). */
+#define QS_THIGH_INERTIA_SCALE 20.0
+#define QS_SHANK_INERTIA_SCALE 3.0
+
+static void scale_inertia(dMass *m, double f)
+{
+    for (int k = 0; k < 12; k++) {
+        m->I[k] *= f;
+    }
+}
+
 
 /* Place a leg's bodies for hip angle th and knee angle kn (rotation about +y). */
 /* The cam foot: the foot (and the switch's plunger) sits on the shank axis, ext below the
@@ -143,6 +159,9 @@ int sim_model_create(const sim_model_config *cfg)
         double hip[3] = {p->leg[i].hip_x_m - p->com_ahead_m, p->leg[i].hip_y_m, z_hip};
         L->thigh = dBodyCreate(M.world);
         dMassSetCapsuleTotal(&m, p->thigh_mass_kg, 3, p->thigh_radius_m, p->thigh_len_m);
+        if (cfg->iterations > 0) {
+            scale_inertia(&m, QS_THIGH_INERTIA_SCALE);
+        }
         dBodySetMass(L->thigh, &m);
         /* shank + foot as one body (the foot is a massless cam follower, its mass is
          * lumped at the shank's end), with the body origin at their centre of mass */
@@ -155,6 +174,9 @@ int sim_model_create(const sim_model_config *cfg)
         dMassAdd(&m, &mf);
         M.shank_com_m = -m.c[2];
         dMassTranslate(&m, 0, 0, M.shank_com_m);
+        if (cfg->iterations > 0) {
+            scale_inertia(&m, QS_SHANK_INERTIA_SCALE);
+        }
         dBodySetMass(L->shank, &m);
         L->foot = dCreateSphere(M.space, p->foot_radius_m);
         dGeomSetBody(L->foot, L->shank);
@@ -476,8 +498,9 @@ void sim_model_step(void)
     }
     M.torso_contact = false;
     dSpaceCollide(M.space, NULL, near_callback);
-    /* dWorldStep (a direct LCP solve) by default: QuickStep's iterative solver does not hold
-     * the hip motors' speeds with four feet on the ground (docs/simulator.md, "Solver"). */
+    /* dWorldStep (a direct LCP solve) by default: QuickStep's iterative solver holds the
+     * support legs only with the armature above, and not every gait (docs/simulator.md,
+     * "Solver, step and speed"). */
     if (M.cfg.iterations > 0) {
         dWorldQuickStep(M.world, M.cfg.step_s);
     } else {
