@@ -64,9 +64,10 @@ static double foot_lift(const sim_leg *L, double th);
  * step from zero constraint forces and converges slowly where a 3 kg torso stands on 50-80 g
  * links; the heavier-turning links let it hold the support legs in 20-30 iterations, and
  * change a dWorldStep run very little (docs/simulator.md, "Solver, step and speed").  The
- * shank's factor is bounded by the knee's torque (it must still stop the raised shank). */
+ * shank's factor is bounded by the knee's torque: at 2.5 the hexapod tripod's knee can no
+ * longer raise its shank in time (knee_timeout, with dWorldStep as with QuickStep). */
 #define QS_THIGH_INERTIA_SCALE 20.0
-#define QS_SHANK_INERTIA_SCALE 3.0
+#define QS_SHANK_INERTIA_SCALE 2.0
 
 static void scale_inertia(dMass *m, double f)
 {

@@ -3,7 +3,7 @@ issue 12 item 1: what `--help` and docs/simulator.md ("Solver, step and speed") 
 
 ODE 0.16's QuickStep starts every step from zero constraint forces; on this machine (a 3 kg
 torso on 50-80 g links, support legs near their torque limits) it does not converge, so with
-QuickStep the model gives the links an armature (their inertia tensors x20 thigh, x3 shank,
+QuickStep the model gives the links an armature (their inertia tensors x20 thigh, x2 shank,
 sim_model.c), which dWorldStep runs never get.  The doc states what that buys, and these tests
 check it on a sample: at the default 4 ms step, 30 iterations walk the quadruped's synchronous
 crawl and the hexapod's tripod and ripple like dWorldStep at the same step (distance and every
