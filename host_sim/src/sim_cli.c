@@ -46,7 +46,11 @@ static void print_help(void)
     "                         speeds, h-bit angles, legs and where they are mounted): a built-in\n"
     "                         name, %s (machines/NAME.json, built in), or a JSON file\n"
     "                         (default quadruped)\n"
-    "\n"
+    "\n",
+    sim_machine_default_path, SIM_DEFAULT_GAIT, SIM_DEFAULT_GAIT_HEXAPOD,
+    sim_ctrl_name(SIM_DEFAULT_CONTROLLER), SIM_DEFAULT_CYCLE_S, SIM_DEFAULT_SPEED_SCALE,
+    sim_machine_builtin_names());
+    printf(
     "run:\n"
     "  --duration SECONDS     simulated walking time after START, 0..%g (default %g s)\n"
     "  --settle SECONDS       standing time before START is sent, 0.2..60 (default %g s)\n"
@@ -54,8 +58,12 @@ static void print_help(void)
     "                         same arguments + seed = same log\n"
     "  --step SECONDS         physics step, 0.0001..0.02 (default: the machine description's\n"
     "                         sim_step_s, 0.01 s for the quadruped, 0.008 s for the hexapod)\n"
-    "  --iterations N         0: ODE's direct solver dWorldStep; N = 1..1000: QuickStep with N\n"
-    "                         iterations (faster, see docs/simulator.md \"Solver\") (default %d)\n"
+    "  --iterations N         0: ODE's direct solver dWorldStep; N = 1..1000: ODE's iterative\n"
+    "                         QuickStep with N iterations, with an armature on the legs' links\n"
+    "                         that it needs to converge: at 4 ms, 30 iterations walk the\n"
+    "                         hexapod's gaits and the quadruped's synchronous crawl like\n"
+    "                         dWorldStep, but not the quadruped's asynchronous gaits; see\n"
+    "                         docs/simulator.md \"Solver, step and speed\" (default %d)\n"
     "  --control-period SECONDS  the leg nodes', the controller node's and the bus's tick: the\n"
     "                         firmware runs step/period times per physics step; a whole number\n"
     "                         of microseconds that divides --step (default: --step split into\n"
@@ -73,9 +81,6 @@ static void print_help(void)
     "                         contacts, foot forces, margin) with the ACT_CMD commands seen\n"
     "                         on the bus, for debugging\n"
     "\n",
-    sim_machine_default_path, SIM_DEFAULT_GAIT, SIM_DEFAULT_GAIT_HEXAPOD,
-    sim_ctrl_name(SIM_DEFAULT_CONTROLLER), SIM_DEFAULT_CYCLE_S, SIM_DEFAULT_SPEED_SCALE,
-    sim_machine_builtin_names(),
     SIM_MAX_DURATION_S, SIM_DEFAULT_DURATION_S, SIM_DEFAULT_SETTLE_S, SIM_MAX_SEED,
     SIM_DEFAULT_SEED,
     SIM_DEFAULT_ITERATIONS, SIM_DEFAULT_CONTROL_MAX_S, SIM_DEFAULT_TIME_EVERY);
