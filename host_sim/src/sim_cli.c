@@ -61,7 +61,7 @@ static void print_help(void)
     "  --iterations N         0: ODE's direct solver dWorldStep; N = 1..1000: ODE's iterative\n"
     "                         QuickStep with N iterations, with an armature on the legs' links\n"
     "                         that it needs to converge: at 4 ms, 30 iterations walk the\n"
-    "                         hexapod's gaits and the quadruped's synchronous crawl like\n"
+    "                         hexapod's gaits and 50 the quadruped's synchronous crawl like\n"
     "                         dWorldStep, but not the quadruped's asynchronous gaits; see\n"
     "                         docs/simulator.md \"Solver, step and speed\" (default %d)\n"
     "  --control-period SECONDS  the leg nodes', the controller node's and the bus's tick: the\n"

@@ -5,8 +5,8 @@ ODE 0.16's QuickStep starts every step from zero constraint forces; on this mach
 torso on 50-80 g links, support legs near their torque limits) it does not converge, so with
 QuickStep the model gives the links an armature (their inertia tensors x20 thigh, x2 shank,
 sim_model.c), which dWorldStep runs never get.  The doc states what that buys, and these tests
-check it on a sample: at the default 4 ms step, 30 iterations walk the quadruped's synchronous
-crawl and the hexapod's tripod and ripple like dWorldStep at the same step (distance and every
+check it on a sample: at a 4 ms step and tick, 50 iterations walk the quadruped's synchronous
+crawl and 30 the hexapod's tripod and ripple like dWorldStep at the same step (distance and every
 observed row within 5 %, minimum stability margin within 2 mm, the same gait matrix, no
 fault); the quadruped's asynchronous crawl does not keep its gait (the limitation the help
 states); and QuickStep runs stay repeatable: the seed sets its constraint order, so the same
@@ -75,20 +75,33 @@ def differences(run: dict[str, Any], ref: dict[str, Any]) -> list[str]:
 
 
 @pytest.mark.parametrize(
-    ("machine", "gait"),
+    ("machine", "gait", "iterations"),
     [
-        ("quadruped", "crawl"),
-        ("hexapod", "hexapod_tripod"),
-        ("hexapod", "hexapod_ripple"),
+        # 30 iterations: crawl distance +5.0 %, margin -2.7 mm (out of the bound) once the
+        # hold loop became step-exact; 50: +2.5 %, -1.1 mm
+        ("quadruped", "crawl", "50"),
+        ("hexapod", "hexapod_tripod", "30"),
+        ("hexapod", "hexapod_ripple", "30"),
     ],
 )
-def test_quickstep_30_walks_like_dworldstep_at_the_same_step(
-    machine: str, gait: str
+def test_quickstep_walks_like_dworldstep_at_the_same_step(
+    machine: str, gait: str, iterations: str
 ) -> None:
-    args = ("--machine", machine, "--gait", gait, "--duration", "20", "--step", "0.004")
+    args = (
+        "--machine",
+        machine,
+        "--gait",
+        gait,
+        "--duration",
+        "20",
+        "--step",
+        "0.004",
+        "--control-period",
+        "0.004",
+    )
     direct = summary(*args, "--iterations", "0")
-    quick = summary(*args, "--iterations", "30")
-    assert direct["iterations"] == 0 and quick["iterations"] == 30
+    quick = summary(*args, "--iterations", iterations)
+    assert direct["iterations"] == 0 and quick["iterations"] == int(iterations)
     assert (
         differences(direct, direct) == []
     )  # the bound itself: a run is within it of itself
@@ -96,7 +109,16 @@ def test_quickstep_30_walks_like_dworldstep_at_the_same_step(
 
 
 def test_quickstep_does_not_keep_the_quadrupeds_asynchronous_crawl() -> None:
-    args = ("--controller", "async", "--duration", "30")
+    args = (
+        "--controller",
+        "async",
+        "--duration",
+        "30",
+        "--step",
+        "0.004",
+        "--control-period",
+        "0.004",
+    )
     direct = summary(*args, "--iterations", "0")
     quick = summary(*args, "--iterations", "30")
     assert differences(direct, direct) == []
@@ -118,7 +140,16 @@ def test_dworldstep_runs_do_not_depend_on_the_seed(tmp_path: Path) -> None:
 
 
 def test_quickstep_runs_are_repeatable_and_the_seed_sets_them(tmp_path: Path) -> None:
-    args = ("--duration", "10", "--iterations", "30")
+    args = (
+        "--duration",
+        "10",
+        "--iterations",
+        "30",
+        "--step",
+        "0.004",
+        "--control-period",
+        "0.004",
+    )
     a, sa = logged_run(tmp_path / "a.log", *args)
     b, sb = logged_run(tmp_path / "b.log", *args)
     assert sa["iterations"] == 30 and sa["seed"] == 1
