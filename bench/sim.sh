@@ -1,7 +1,7 @@
 #!/bin/sh
 # make bench-sim: measure host_sim (a measurement, not a test).
 #  1. the default run, headless: ./host_sim --gait crawl --duration 60 (sync controller,
-#     4 ms step, dWorldStep) with --bench, which afterwards rebuilds the same ODE world and replays the
+#     the machine's default step (sim_step_s: 10 ms, 2 ms control tick), dWorldStep) with --bench, which afterwards rebuilds the same ODE world and replays the
 #     recorded leg commands with no firmware and no bus: real-time factor of the whole loop,
 #     share of time in ODE / firmware / bus, and the bare-ODE real-time factor;
 #  2. the accuracy check for the step: the same run at a 0.5 ms reference step; distance and
@@ -20,10 +20,10 @@ sim=${HOST_SIM:-host_sim/host_sim}
 out=${BENCH_OUT:-build/bench}
 mkdir -p "$out"
 py=${PYTHON:-python3}
-echo "bench-sim: $sim --gait crawl --duration 60 --bench (default 4 ms step)"
+echo "bench-sim: $sim --gait crawl --duration 60 --bench (the machine's default step)"
 "$sim" --gait crawl --duration 60 --bench --json --no-progress > "$out/host_sim-default.json"
 echo "bench-sim: the same at the 0.5 ms reference step"
-"$sim" --gait crawl --duration 60 --step 0.0005 --json --no-progress > "$out/host_sim-ref.json"
+"$sim" --gait crawl --duration 60 --step 0.0005 --control-period 0.0005 --json --no-progress > "$out/host_sim-ref.json"
 report() {
 "$py" - "$1" "$2" <<'PY'
 import json, sys
@@ -36,7 +36,7 @@ ts = d["time_share"]
 def pct(a, ref):
     return 100.0 * (a - ref) / ref if ref else float("nan")
 print()
-print(f"  sim time                 {d['sim_total_s']:.1f} s ({d['steps'] if 'steps' in d else b['steps']:.0f} steps of {d['step_s']*1000:.1f} ms)")
+print(f"  sim time                 {d['sim_total_s']:.1f} s ({d['steps'] if 'steps' in d else b['steps']:.0f} steps of {d['step_s']*1000:.1f} ms, control tick {d['control_period_s']*1000:.2f} ms)")
 print(f"  whole loop               {d['wall_time_s']:.3f} s wall = {d['realtime_factor']:.1f}x real time; CPU {d['cpu_time_s']:.3f} s = {d['cpu_realtime_factor']:.1f}x")
 print(f"  time share               ODE {100*ts['ode']:.1f} % (collision {100*ts['collision']:.1f} %, solver {100*ts['solver']:.1f} %, model {100*ts['model']:.1f} %), firmware {100*ts['firmware']:.1f} %, bus {100*ts['bus']:.1f} %, other {100*ts['other']:.1f} %")
 print(f"  bare ODE (same model)    {b['bare_wall_s']:.3f} s wall = {b['bare_realtime_factor']:.1f}x real time; CPU {b['bare_cpu_s']:.3f} s = {b['bare_cpu_realtime_factor']:.1f}x; replay reproduces the run: {b['replay_reproduces_run']}")
@@ -67,7 +67,7 @@ echo
 echo "bench-sim: $sim --machine hexapod --duration 60 --bench (its default gait hexapod_ripple)"
 "$sim" --machine hexapod --duration 60 --bench --json --no-progress > "$out/host_sim-hexapod.json"
 echo "bench-sim: the same at the 0.5 ms reference step"
-"$sim" --machine hexapod --duration 60 --step 0.0005 --json --no-progress > "$out/host_sim-hexapod-ref.json"
+"$sim" --machine hexapod --duration 60 --step 0.0005 --control-period 0.0005 --json --no-progress > "$out/host_sim-hexapod-ref.json"
 report "$out/host_sim-hexapod.json" "$out/host_sim-hexapod-ref.json"
 echo
 echo "bench-sim: where the time goes: the hexapod's tripod and wave for 3 and 6 feet down"

@@ -124,7 +124,9 @@ def compare(
     c.same_matrix = cand["observed_matrix"] == ref["observed_matrix"]
     c.faults = int(cand["faults_total"])
     rd, cd = ref["observed_durations_s"], cand["observed_durations_s"]
-    if c.same_matrix and len(rd) == len(cd):
+    if ref["observed_matrix"] is None or ref["faults_total"]:
+        c.misses.append("the reference itself does not walk")
+    if c.same_matrix and rd is not None and cd is not None and len(rd) == len(cd):
         c.worst_row_err = max((b / a - 1.0 for a, b in zip(rd, cd)), key=abs)
     if abs(c.distance_err) > DISTANCE_BOUND:
         c.misses.append(f"distance {c.distance_err:+.1%}")
