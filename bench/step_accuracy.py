@@ -126,6 +126,8 @@ def compare(
     rd, cd = ref["observed_durations_s"], cand["observed_durations_s"]
     if ref["observed_matrix"] is None or ref["faults_total"]:
         c.misses.append("the reference itself does not walk")
+    elif not ref["observed_matches_commanded"]:
+        c.misses.append("the reference itself does not keep the commanded gait")
     if c.same_matrix and rd is not None and cd is not None and len(rd) == len(cd):
         c.worst_row_err = max((b / a - 1.0 for a, b in zip(rd, cd)), key=abs)
     if abs(c.distance_err) > DISTANCE_BOUND:
