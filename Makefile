@@ -490,7 +490,8 @@ bench-sim: sim ## host_sim real-time factor and step accuracy
 BENCH_STEP_ARGS ?= --repeat 3
 bench-step: sim venv ## the default step against the old default and the 0.5 ms reference
 	@mkdir -p $(BENCH_DIR)
-	$(VENV)/bin/python bench/step_accuracy.py $(BENCH_STEP_ARGS) --markdown $(BENCH_DIR)/step-accuracy.md
+	$(VENV)/bin/python bench/step_accuracy.py $(BENCH_STEP_ARGS) --markdown $(BENCH_DIR)/step-accuracy.md \
+	    --doc docs/simulator.md
 
 # bench-runs: the cost of one short run end to end (process start, setup, model build, settle,
 # 10 s walking, exit), 50 runs of each machine: runs per CPU-second and per second with two

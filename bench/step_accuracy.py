@@ -216,6 +216,29 @@ def markdown(results: list[dict[str, Any]]) -> str:
     return "\n".join(lines) + "\n"
 
 
+BEGIN = "<!-- bench-step: begin -->"
+END = "<!-- bench-step: end -->"
+
+
+def write_doc(doc: Path, table: str, a: argparse.Namespace) -> None:
+    """Replace what is between the markers of `doc` with the table and its provenance."""
+    text = doc.read_text()
+    i, j = text.find(BEGIN), text.find(END)
+    if i < 0 or j < i:
+        raise ValueError(f"{doc}: no {BEGIN} ... {END} section")
+    cmd = "bench/step_accuracy.py"
+    for c in a.candidate:
+        cmd += f' --candidate "{c}"'
+    cmd += f" --duration {a.duration:g} --repeat {a.repeat}"
+    body = (
+        f"{BEGIN}\n\n<!-- from: make bench-step ({cmd}); the speed-ups move with the load "
+        "of the machine, the rest does not: host_sim is deterministic -->\n"
+        + table
+        + "\n"
+    )
+    doc.write_text(text[:i] + body + text[j:])
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(
         description="host_sim's step and solver against the 0.5 ms direct-solver reference "
@@ -258,6 +281,12 @@ def main(argv: list[str] | None = None) -> int:
         help="also fail a candidate slower than X times the old default (default 0: no check)",
     )
     ap.add_argument("--markdown", type=Path, help="also write the table to this file")
+    ap.add_argument(
+        "--doc",
+        type=Path,
+        help="rewrite the table between the <!-- bench-step: begin --> and <!-- bench-step: "
+        "end --> markers of this file (docs/simulator.md)",
+    )
     ap.add_argument("--json", action="store_true", help="print the results as JSON")
     a = ap.parse_args(argv)
     if a.repeat < 1 or a.jobs < 1 or a.duration <= 0:
@@ -287,6 +316,12 @@ def main(argv: list[str] | None = None) -> int:
     table = markdown(results)
     if a.markdown:
         a.markdown.write_text(table)
+    if a.doc:
+        try:
+            write_doc(a.doc, table, a)
+        except ValueError as e:
+            print(f"step_accuracy: {e}", file=sys.stderr)
+            return 2
     if a.json:
         print(json.dumps({"results": results, "ok": not failed}, indent=2))
     else:
