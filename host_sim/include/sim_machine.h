@@ -61,7 +61,8 @@ typedef struct {
     double knee_overtravel_rad;       /**< [knee.overtravel_rad]: the extended stop sits this far beyond straight */
     double knee_speed_rad_s;          /**< [knee.speed_radps] */
     double knee_decel_rad_s2;         /**< [knee.decel_radps2]: deceleration into its targets */
-    double knee_torque_nm;            /**< [knee.torque_nm] */
+    double knee_torque_nm;            /**< [knee.torque_nm]: the motor's torque limit while it drives */
+    double knee_hold_torque_nm;       /**< [knee.hold_torque_nm]: the torque limit of a locked knee */
     double hold_gain_per_s;           /**< [hold_gain_per_s]: locked = motor velocity -gain * (angle - held angle) */
     double min_support_legs;          /**< [min_support_legs]: the fewest feet down a row of a gait may
                                            have on this machine, a whole number 0..legs (3: it walks

@@ -120,6 +120,7 @@ static const field fields[] = {
     F("knee", "speed_radps", knee_speed_rad_s, POS),
     F("knee", "decel_radps2", knee_decel_rad_s2, POS),
     F("knee", "torque_nm", knee_torque_nm, POS),
+    F("knee", "hold_torque_nm", knee_hold_torque_nm, POS),
     F(NULL, "hold_gain_per_s", hold_gain_per_s, POS),
     F(NULL, "min_support_legs", min_support_legs, NONNEG),
 };

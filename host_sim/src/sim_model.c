@@ -28,6 +28,7 @@ typedef struct {
     bool sensed;            /* the plunger touches the ground this step */
     lm_leg_cmd cmd;
     double hip_hold, knee_hold;
+    bool knee_braked;       /* a locked knee has come to rest: its brake holds (knee_drive) */
     bool raw_contact;       /* foot switch state before debouncing */
     double normal_n;        /* ground normal force on the foot this step, N */
     int nfb;                /* contact joints of this foot this step */
@@ -209,6 +210,7 @@ void sim_model_set_cmd(int leg, lm_leg_cmd cmd)
     }
     if (cmd.knee == LM_JOINT_LOCKED && L->cmd.knee != LM_JOINT_LOCKED) {
         L->knee_hold = dJointGetHingeAngle(L->knee);
+        L->knee_braked = false;
     }
     L->cmd = cmd;
 }
@@ -225,12 +227,15 @@ void sim_model_set_joint_fault(int leg, int joint, double scale, bool jammed)
 }
 
 /* A jammed joint: held where the jam caught it (the hold loop of "locked", within the
- * joint's torque limit), whatever it is commanded. */
+ * joint's torque limit when locked), whatever it is commanded. */
 static void jam_hold(const sim_leg *L, int joint)
 {
     dJointID j = joint == 0 ? L->hip : L->knee;
     dJointSetHingeParam(j, dParamVel,
                         -M.p->hold_gain_per_s * (dJointGetHingeAngle(j) - L->jam_rad[joint]));
+    if (joint == 1) {
+        dJointSetHingeParam(j, dParamFMax, M.p->knee_hold_torque_nm);
+    }
 }
 
 void sim_model_sense(int leg, lm_leg_feedback *fb)
@@ -413,13 +418,25 @@ static double approach(double angle, double target, double speed, double decel)
     return d < 0 ? -v : v;
 }
 
+/* A locked knee turning slower than this has come to rest (its brake engages). */
+#define KNEE_REST_RAD_S 0.05
+
 /* The knee: FORWARD runs to the raised stop, REARWARD to straight (0); the extended stop
  * sits knee_overtravel_rad beyond straight, a backstop the drive does not reach.  LOCKED
- * holds the angle the lock began at, as the hip does. */
-static void knee_drive(const sim_leg *L)
+ * holds the angle the lock began at, as the hip does: the motor (knee.torque_nm) stops the
+ * knee, and once it is at rest a holding brake (knee.hold_torque_nm) keeps it there until the
+ * next command moves it (docs/simulator.md, "Actuators"). */
+static void knee_drive(sim_leg *L)
 {
     const sim_machine *p = M.p;
     double kn = dJointGetHingeAngle(L->knee), v = 0.0;
+    if (L->cmd.knee == LM_JOINT_LOCKED && !L->knee_braked &&
+        fabs(dJointGetHingeAngleRate(L->knee)) < KNEE_REST_RAD_S) {
+        L->knee_braked = true;
+    }
+    dJointSetHingeParam(L->knee, dParamFMax,
+                        L->cmd.knee == LM_JOINT_LOCKED && L->knee_braked ? p->knee_hold_torque_nm
+                                                                         : p->knee_torque_nm);
     switch (L->cmd.knee) {
     case LM_JOINT_LOCKED:
         v = -p->hold_gain_per_s * (kn - L->knee_hold);
