@@ -434,9 +434,13 @@ static void knee_drive(sim_leg *L)
         fabs(dJointGetHingeAngleRate(L->knee)) < KNEE_REST_RAD_S) {
         L->knee_braked = true;
     }
+    /* at a stop ODE applies a powered joint's whole torque limit as an explicit torque (its
+     * "fudge factor" case), a kick that grows with the step: the stop carries the knee there */
+    bool at_stop = kn >= p->knee_raised_rad || kn <= -p->knee_overtravel_rad;
     dJointSetHingeParam(L->knee, dParamFMax,
-                        L->cmd.knee == LM_JOINT_LOCKED && L->knee_braked ? p->knee_hold_torque_nm
-                                                                         : p->knee_torque_nm);
+                        L->cmd.knee == LM_JOINT_LOCKED && L->knee_braked && !at_stop
+                            ? p->knee_hold_torque_nm
+                            : p->knee_torque_nm);
     switch (L->cmd.knee) {
     case LM_JOINT_LOCKED:
         v = -p->hold_gain_per_s * (kn - L->knee_hold);
