@@ -150,9 +150,26 @@ def test_the_tripods_triangle_holds_the_centre_of_mass_by_77_mm() -> None:
 
 def test_the_hexapod_shares_the_quadrupeds_legs() -> None:
     q, h = machine("quadruped"), machine("hexapod")
-    for group in ("thigh", "shank", "foot", "hip", "knee"):
+    for group in ("thigh", "shank", "foot", "hip"):
         assert h[group] == q[group], group
-    # but the foot's lift fades over 30 mrad, not 10: three feet land at once at up to 1.8x
+    # but its locked knees hold with a 5 N*m brake: the tripod's middle leg carries half the
+    # weight, 3.0 N*m on its knee at the end of the stroke (docs/simulator.md, "The hexapod")
+    assert {k: v for k, v in h["knee"].items() if k != "hold_torque_nm"} == {
+        k: v for k, v in q["knee"].items() if k != "hold_torque_nm"
+    }
+    assert q["knee"]["hold_torque_nm"] == q["knee"]["torque_nm"] == 2.5
+    assert h["knee"]["hold_torque_nm"] == 5.0
+    weight = 9.81 * (
+        h["torso"]["mass_kg"]
+        + 6 * sum(h[g]["mass_kg"] for g in ("thigh", "shank", "foot"))
+    )
+    reach = h["shank"]["length_m"] + (
+        h["thigh"]["length_m"] + h["shank"]["length_m"]
+    ) * (1 / math.cos(0.4) - 1)
+    middle_knee_nm = weight / 2 * reach * math.sin(0.4)
+    assert middle_knee_nm == pytest.approx(3.0, abs=0.05)
+    assert h["knee"]["torque_nm"] < middle_knee_nm < h["knee"]["hold_torque_nm"]
+    # and the foot's lift fades over 30 mrad, not 10: three feet land at once at up to 1.8x
     # the crawl's support speed (docs/simulator.md, "The hexapod")
     assert {k: v for k, v in h["cam"].items() if k != "lift_fade_hip_rad"} == {
         k: v for k, v in q["cam"].items() if k != "lift_fade_hip_rad"
@@ -413,6 +430,49 @@ def test_every_hexapod_gait_walks_under_each_controller_that_takes_it(
         )
     )
     assert s["distance_ratio"] == pytest.approx(1.0, abs=0.2)
+
+
+# ---- the 0.5 ms reference step (issue 12) ---------------------------------------------
+
+
+def reference_tripod(machine_arg: str, duration: str) -> dict[str, Any]:
+    proc = run(
+        "--machine", machine_arg, "--gait", "hexapod_tripod", "--step", "0.0005",
+        "--duration", duration, "--json",
+    )  # fmt: skip
+    assert proc.returncode == 0, proc.stderr
+    data = json.loads(proc.stdout)
+    assert isinstance(data, dict)
+    return data
+
+
+def test_the_tripod_walks_at_the_half_millisecond_reference_step() -> None:
+    """Issue 12 measures every gait against a 0.5 ms direct-solver run, so the tripod must
+    walk at 0.5 ms too (with the quadruped's knee it stopped at 6.5 s: the next test)."""
+    s = reference_tripod("hexapod", "20")
+    assert s["step_s"] == 0.0005 and s["iterations"] == 0
+    assert s["faults"] == [] and s["fell"] is False
+    assert s["observed_matrix"] == s["commanded_matrix"] == HEXAPOD_GAITS["tripod"]
+    # the static margin is 77 mm at the ends of the stroke; the walk keeps most of it
+    assert s["min_stability_margin_m"] > 0.05
+    assert s["distance_ratio"] == pytest.approx(1.0, abs=0.1)
+
+
+def test_without_the_knee_brake_the_reference_tripod_touches_a_raised_foot(
+    tmp_path: Path,
+) -> None:
+    """The hexapod with the quadruped's knee (a locked knee holds only with the motor's
+    2.5 N*m): the support knees yield under the tripod's load, the front of the machine
+    sinks, a landing knee locks bent and the raised foot of L1 touches the ground."""
+    m = json.loads(json.dumps(machine("hexapod")))
+    m["knee"]["hold_torque_nm"] = m["knee"]["torque_nm"]
+    p = tmp_path / "hexapod_no_brake.json"
+    p.write_text(json.dumps(m))
+    s = reference_tripod(str(p), "8")
+    first = s["faults"][0]
+    # 14 CONTACT, detail 1 << 12 | ms: a foot at its raised limit reports contact
+    assert (first["name"], first["leg"], first["detail"] >> 12) == ("contact", 1, 1)
+    assert first["t_s"] == pytest.approx(6.47, abs=0.05)
 
 
 def test_the_other_controllers_are_refused_for_each_hexapod_gait(
