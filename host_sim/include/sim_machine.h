@@ -55,10 +55,10 @@ typedef struct {
     double hip_accel_rad_s2;          /**< [hip.swing_accel_radps2]: acceleration limit of the swing */
     double hip_decel_rad_s2;          /**< [hip.swing_decel_radps2]: deceleration into the rest angle */
     double hip_torque_nm;             /**< [hip.torque_nm] */
-    double knee_raised_rad;           /**< [knee.raised_rad]: flexed stop: foot raised */
-    double knee_switch_rad;           /**< [knee.raised_switch_rad]: the "raised" switch closes this far from the raised stop */
+    double knee_raised_rad;           /**< [knee.raised_rad]: where a raise ends (the stop sits overtravel_rad beyond) */
+    double knee_switch_rad;           /**< [knee.raised_switch_rad]: the "raised" switch closes this far below raised_rad */
     double knee_lowered_switch_rad;   /**< [knee.lowered_switch_rad]: the "lowered" switch closes below this flexion */
-    double knee_overtravel_rad;       /**< [knee.overtravel_rad]: the extended stop sits this far beyond straight */
+    double knee_overtravel_rad;       /**< [knee.overtravel_rad]: both stops sit this far beyond straight and raised_rad */
     double knee_speed_rad_s;          /**< [knee.speed_radps] */
     double knee_decel_rad_s2;         /**< [knee.decel_radps2]: deceleration into its targets */
     double knee_torque_nm;            /**< [knee.torque_nm]: the motor's torque limit while it drives */

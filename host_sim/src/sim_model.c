@@ -181,7 +181,7 @@ int sim_model_create(const sim_model_config *cfg)
         dJointSetHingeAnchor(L->knee, hip[0], hip[1], hip[2] - p->thigh_len_m);
         dJointSetHingeAxis(L->knee, 0, 1, 0); /* positive = flexed = shank rearward */
         dJointSetHingeParam(L->knee, dParamLoStop, -p->knee_overtravel_rad);
-        dJointSetHingeParam(L->knee, dParamHiStop, p->knee_raised_rad);
+        dJointSetHingeParam(L->knee, dParamHiStop, p->knee_raised_rad + p->knee_overtravel_rad);
         dJointSetHingeParam(L->knee, dParamFMax, p->knee_torque_nm);
         dJointSetHingeParam(L->knee, dParamBounce, 0.0);
         /* a leg placed at the swing's rest angle is raised: its lift is full and fades as
@@ -421,8 +421,8 @@ static double approach(double angle, double target, double speed, double decel)
 /* A locked knee turning slower than this has come to rest (its brake engages). */
 #define KNEE_REST_RAD_S 0.05
 
-/* The knee: FORWARD runs to the raised stop, REARWARD to straight (0); the extended stop
- * sits knee_overtravel_rad beyond straight, a backstop the drive does not reach.  LOCKED
+/* The knee: FORWARD runs to knee_raised_rad, REARWARD to straight (0); both stops sit
+ * knee_overtravel_rad beyond those ends, backstops the drive does not reach.  LOCKED
  * holds the angle the lock began at, as the hip does: the motor (knee.torque_nm) stops the
  * knee, and once it is at rest a holding brake (knee.hold_torque_nm) keeps it there until the
  * next command moves it (docs/simulator.md, "Actuators"). */
@@ -436,7 +436,7 @@ static void knee_drive(sim_leg *L)
     }
     /* at a stop ODE applies a powered joint's whole torque limit as an explicit torque (its
      * "fudge factor" case), a kick that grows with the step: the stop carries the knee there */
-    bool at_stop = kn >= p->knee_raised_rad || kn <= -p->knee_overtravel_rad;
+    bool at_stop = kn >= p->knee_raised_rad + p->knee_overtravel_rad || kn <= -p->knee_overtravel_rad;
     dJointSetHingeParam(L->knee, dParamFMax,
                         L->cmd.knee == LM_JOINT_LOCKED && L->knee_braked && !at_stop
                             ? p->knee_hold_torque_nm
