@@ -814,6 +814,14 @@ static void setup(sim_run *R)
     load_machine(o->machine_path, &R->machine);
     sim_cli_speed_scale(&R->opt, R->machine.legs);
     sim_cli_timing(&R->opt, R->machine.sim_step_s, R->machine.name);
+    if (o->iterations > 0) {
+        /* QuickStep is a research switch, not in --help (docs/simulator.md, "Solver, step and
+         * speed"): it does not hold most of this project's walks */
+        fprintf(stderr, "host_sim: warning: --iterations %d (QuickStep) does not hold most walking "
+                        "gaits of these machines: a fault or a different walk is QuickStep's, "
+                        "not the firmware's (docs/simulator.md, \"Solver, step and speed\")\n",
+                o->iterations);
+    }
     const char *gait_name = o->gait_name;
     if (gait_name == NULL && o->gait_file == NULL) {
         gait_name = sim_gaits_default(&R->machine);

@@ -58,12 +58,6 @@ static void print_help(void)
     "                         same arguments + seed = same log\n"
     "  --step SECONDS         physics step, 0.0001..0.02 (default: the machine description's\n"
     "                         sim_step_s, 0.01 s for the quadruped, 0.008 s for the hexapod)\n"
-    "  --iterations N         0: ODE's direct solver dWorldStep; N = 1..1000: ODE's iterative\n"
-    "                         QuickStep with N iterations, with an armature on the legs' links\n"
-    "                         that it needs to converge: at 4 ms, 30 iterations walk the\n"
-    "                         hexapod's gaits and 50 the quadruped's synchronous crawl like\n"
-    "                         dWorldStep, but not the quadruped's asynchronous gaits; see\n"
-    "                         docs/simulator.md \"Solver, step and speed\" (default %d)\n"
     "  --control-period SECONDS  the leg nodes', the controller node's and the bus's tick: the\n"
     "                         firmware runs step/period times per physics step; a whole number\n"
     "                         of microseconds that divides --step (default: --step split into\n"
@@ -83,7 +77,7 @@ static void print_help(void)
     "\n",
     SIM_MAX_DURATION_S, SIM_DEFAULT_DURATION_S, SIM_DEFAULT_SETTLE_S, SIM_MAX_SEED,
     SIM_DEFAULT_SEED,
-    SIM_DEFAULT_ITERATIONS, SIM_DEFAULT_CONTROL_MAX_S, SIM_DEFAULT_TIME_EVERY);
+    SIM_DEFAULT_CONTROL_MAX_S, SIM_DEFAULT_TIME_EVERY);
     printf(
     "bus:\n"
     "  --log FILE             write every CAN frame to FILE in candump -l format, timestamps\n"

@@ -99,7 +99,6 @@ CHECKS: dict[str, Callable[[str, dict[str, Any], str], None]] = {
         assert_eq(s["start_s"], pytest.approx(seconds(v), abs=s["step_s"])),
     ),
     "--seed": lambda v, s, _: assert_eq(s["seed"], int(v)),
-    "--iterations": lambda v, s, _: assert_eq(s["iterations"], int(v)),
     "--time-every": lambda v, s, _: assert_eq(s["timing"]["every"], int(v)),
     "--realtime": lambda v, s, _: assert_eq(s["realtime"], not v.startswith("off")),
     "--log-epoch": check_epoch,

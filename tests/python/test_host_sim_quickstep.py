@@ -1,20 +1,20 @@
 """host_sim's `--iterations N` (ODE's iterative QuickStep instead of the direct dWorldStep),
-issue 12 item 1: what `--help` and docs/simulator.md ("Solver, step and speed") say of it.
+issue 12 item 1.
 
-ODE 0.16's QuickStep starts every step from zero constraint forces; on this machine (a 3 kg
-torso on 50-80 g links, support legs near their torque limits) it does not converge, so with
-QuickStep the model gives the links an armature (their inertia tensors x20 thigh, x2 shank,
-sim_model.c), which dWorldStep runs never get.  The doc states what that buys, and these tests
-check it on a sample: at a 4 ms step and tick, 50 iterations walk the quadruped's synchronous
-crawl and 30 the hexapod's tripod and ripple like dWorldStep at the same step (distance and every
-observed row within 5 %, minimum stability margin within 2 mm, the same gait matrix, no
-fault); the quadruped's asynchronous crawl does not keep its gait (the limitation the help
-states); and QuickStep runs stay repeatable: the seed sets its constraint order, so the same
-arguments and seed give the same log, another seed another one.
-
-The comparison is with dWorldStep at the same step, not with the 0.5 ms reference of
-issue 12: that is the step's error, which the doc measures for each solver (and the hexapod
-tripod's 0.5 ms run itself faults)."""
+ODE 0.16's QuickStep starts every step from zero constraint forces; on these machines (a 3 kg
+torso on 50-80 g links, support legs near their torque limits) it does not converge.  With the
+armature the model gives the links under QuickStep (inertia x20 thigh, x2 shank, sim_model.c)
+it held the hexapod's gaits at 30 iterations, until the hexapod's locked knees got their 5 N m
+brake (the tripod's middle knee carries 3.0 N m, more than its 2.5 N m motor): since then it
+holds only the quadruped's synchronous crawl (50 iterations) and the hexapod's synchronous
+ripple (30) like dWorldStep, and stops the other hexapod gaits with hip_angle faults.  So the
+option is out of --help (issue 12: "take the option out of the help") and host_sim warns when
+it is used; docs/simulator.md ("Solver, step and speed") has the measurements.  These tests
+check exactly that, at a 4 ms step and tick: the help does not offer it, its use warns, the two
+walks it holds are within issue 12's bound of dWorldStep at the same step (distance and every
+observed row within 5 %, margin within 2 mm, the same matrix, no fault), the tripod and the
+asynchronous crawl are not, and QuickStep runs stay repeatable (the seed sets its constraint
+order)."""
 
 from __future__ import annotations
 
@@ -74,13 +74,37 @@ def differences(run: dict[str, Any], ref: dict[str, Any]) -> list[str]:
     return out
 
 
+def test_help_does_not_offer_quickstep_and_using_it_warns() -> None:
+    text = subprocess.run(
+        [str(built()), "--help"], capture_output=True, text=True, check=True
+    ).stdout
+    assert "--iterations" not in text and "QuickStep" not in text
+    done = subprocess.run(
+        [str(built()), "--no-progress", "--duration", "0", "--iterations", "30"],
+        capture_output=True,
+        text=True,
+        check=False,
+    )
+    assert done.returncode == 0
+    assert (
+        "warning: --iterations 30 (QuickStep) does not hold most walking gaits"
+        in done.stderr
+    )
+    quiet = subprocess.run(
+        [str(built()), "--no-progress", "--duration", "0"],
+        capture_output=True,
+        text=True,
+        check=False,
+    )
+    assert "warning" not in quiet.stderr
+
+
 @pytest.mark.parametrize(
     ("machine", "gait", "iterations"),
     [
-        # 30 iterations: crawl distance +5.0 %, margin -2.7 mm (out of the bound) once the
-        # hold loop became step-exact; 50: +2.5 %, -1.1 mm
+        # 30 iterations: crawl distance +4.3 %, margin -2.5 mm (out of the bound); 50: +2.5 %,
+        # -1.4 mm
         ("quadruped", "crawl", "50"),
-        ("hexapod", "hexapod_tripod", "30"),
         ("hexapod", "hexapod_ripple", "30"),
     ],
 )
@@ -106,6 +130,16 @@ def test_quickstep_walks_like_dworldstep_at_the_same_step(
         differences(direct, direct) == []
     )  # the bound itself: a run is within it of itself
     assert differences(quick, direct) == []
+
+
+def test_quickstep_stops_the_hexapod_tripod_since_the_knee_brake() -> None:
+    args = ("--machine", "hexapod", "--gait", "hexapod_tripod", "--duration", "20")
+    args += ("--step", "0.004", "--control-period", "0.004")
+    direct = summary(*args, "--iterations", "0")
+    assert differences(direct, direct) == []
+    for n in ("30", "50"):
+        quick = summary(*args, "--iterations", n)
+        assert "hip_angle" in {f["name"] for f in quick["faults"]}, n
 
 
 def test_quickstep_does_not_keep_the_quadrupeds_asynchronous_crawl() -> None:
