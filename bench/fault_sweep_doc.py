@@ -98,12 +98,17 @@ def summary_table(runs: list[dict[str, Any]]) -> str:
     return "\n".join(lines) + "\n"
 
 
-def stuck_table(runs: list[dict[str, Any]], names: list[str]) -> str:
-    ctrls = controllers_of(runs)
-    lines = [
-        "| stuck | " + " | ".join(ctrls) + " |",
+def head(first: str, ctrls: list[str]) -> list[str]:
+    """A table's header: the first column, then one per controller."""
+    return [
+        f"| {first} | " + " | ".join(ctrls) + " |",
         "| --- | " + " | ".join("---" for _ in ctrls) + " |",
     ]
+
+
+def stuck_table(runs: list[dict[str, Any]], names: list[str]) -> str:
+    ctrls = controllers_of(runs)
+    lines = head("stuck", ctrls)
     cells: dict[tuple[str, str, str], list[str]] = {}
     for r in runs:
         m = STUCK.match(r["spec"])
@@ -128,10 +133,7 @@ def stuck_table(runs: list[dict[str, Any]], names: list[str]) -> str:
 
 def other_table(runs: list[dict[str, Any]], names: list[str]) -> str:
     ctrls = controllers_of(runs)
-    lines = [
-        "| injection | " + " | ".join(ctrls) + " |",
-        "| --- | " + " | ".join("---" for _ in ctrls) + " |",
-    ]
+    lines = head("injection", ctrls)
     specs: list[str] = []
     by: dict[tuple[str, str], dict[str, Any]] = {}
     for r in runs:

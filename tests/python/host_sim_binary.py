@@ -32,3 +32,17 @@ def logged_run(log: Path, *args: str) -> tuple[Path, dict[str, Any]]:
     assert done.returncode == 0, done.stderr
     summary: dict[str, Any] = json.loads(done.stdout)
     return log, summary
+
+
+def summary(*args: str, timeout: float = 300) -> dict[str, Any]:
+    """Run host_sim with `args` and --json; its summary (the run must succeed)."""
+    done = subprocess.run(
+        [str(built()), "--no-progress", *args, "--json"],
+        capture_output=True,
+        text=True,
+        check=False,
+        timeout=timeout,
+    )
+    assert done.returncode == 0, done.stderr
+    out: dict[str, Any] = json.loads(done.stdout)
+    return out

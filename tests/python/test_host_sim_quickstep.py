@@ -18,32 +18,18 @@ order)."""
 
 from __future__ import annotations
 
-import json
 import subprocess
 from pathlib import Path
 from typing import Any
 
 import pytest
 
-from tests.python.host_sim_binary import built, logged_run
+from tests.python.host_sim_binary import built, logged_run, summary
 
 #: issue 12's bound
 DISTANCE = 0.05
 ROW = 0.05
 MARGIN_M = 0.002
-
-
-def summary(*args: str) -> dict[str, Any]:
-    done = subprocess.run(
-        [str(built()), "--no-progress", *args, "--json"],
-        capture_output=True,
-        text=True,
-        check=False,
-        timeout=120,
-    )
-    assert done.returncode == 0, done.stderr
-    out: dict[str, Any] = json.loads(done.stdout)
-    return out
 
 
 def differences(run: dict[str, Any], ref: dict[str, Any]) -> list[str]:

@@ -20,22 +20,9 @@ from typing import Any
 
 import pytest
 
-from tests.python.host_sim_binary import built, logged_run
+from tests.python.host_sim_binary import built, logged_run, summary
 
 FRAME_TIME = re.compile(r"^\((\d+)\.(\d{6})\) ")
-
-
-def summary(*args: str) -> dict[str, Any]:
-    done = subprocess.run(
-        [str(built()), "--no-progress", "--json", *args],
-        capture_output=True,
-        text=True,
-        check=False,
-        timeout=300,
-    )
-    assert done.returncode == 0, done.stderr
-    out: dict[str, Any] = json.loads(done.stdout)
-    return out
 
 
 def help_text() -> str:
@@ -102,24 +89,21 @@ def test_a_machine_file_with_a_step_out_of_range_is_a_usage_error(
     d = json.loads((MACHINES / "quadruped.json").read_text())
     d["sim_step_s"] = 0.05
     f = tmp_path / "m.json"
-    f.write_text(json.dumps(d))
-    done = subprocess.run(
-        [str(built()), "--no-progress", "--machine", str(f), "--duration", "0"],
-        capture_output=True,
-        text=True,
-        check=False,
-    )
-    assert done.returncode == 2
-    assert "sim_step_s 0.05 is outside --step's range 0.0001..0.02" in done.stderr
+
+    def refused(description: dict[str, Any]) -> str:
+        f.write_text(json.dumps(description))
+        done = subprocess.run(
+            [str(built()), "--no-progress", "--machine", str(f), "--duration", "0"],
+            capture_output=True,
+            text=True,
+            check=False,
+        )
+        assert done.returncode == 2
+        return done.stderr
+
+    assert "sim_step_s 0.05 is outside --step's range 0.0001..0.02" in refused(d)
     del d["sim_step_s"]
-    f.write_text(json.dumps(d))
-    done = subprocess.run(
-        [str(built()), "--no-progress", "--machine", str(f), "--duration", "0"],
-        capture_output=True,
-        text=True,
-        check=False,
-    )
-    assert done.returncode == 2 and "sim_step_s" in done.stderr
+    assert "sim_step_s" in refused(d)
 
 
 @pytest.mark.parametrize(
