@@ -1,5 +1,5 @@
 """``locomata theory``: McGhee's gait theory, exact (convert, classify, enumerate, hildebrand,
-catalog).  See docs/theory.md."""
+catalog, stability).  See docs/theory.md."""
 
 from __future__ import annotations
 
@@ -402,6 +402,125 @@ def _catalog(args: argparse.Namespace) -> int:
     return _emit(args, data, table)
 
 
+# ---- stability -------------------------------------------------------------------------
+
+
+def _stability_gait(args: argparse.Namespace) -> Realization | None:
+    """The gait of ``theory stability``: --gait NAME, --matrix/--durations or --beta/--phi
+    (the forms of ``theory catalog`` and ``theory convert``); None when none is given."""
+    forms = [args.gait is not None, args.matrix is not None, args.beta is not None]
+    if sum(forms) > 1:
+        raise UsageError("give one gait: --gait NAME, --matrix/--durations or --beta/--phi")
+    if args.gait is not None:
+        e = cat.find(args.gait)
+        if e is None:
+            raise UsageError(
+                f"--gait {args.gait!r}: no catalog gait of that name (see `locomata theory "
+                "catalog`)"
+            )
+        return e.realization
+    if args.matrix is not None:
+        if args.durations is None:
+            raise UsageError("--matrix needs --durations (one positive number per row)")
+        return Realization.make(
+            _rows(args.matrix), _numbers(args.durations, "--durations", "duration t")
+        )
+    if args.durations is not None:
+        raise UsageError("--durations goes with --matrix")
+    if args.beta is not None:
+        f = Formula.make(
+            _numbers(args.beta, "--beta", "beta"), _numbers(args.phi or "", "--phi", "phi", 2)
+        )
+        return f.realize(f.min_whole_tau())
+    if args.phi is not None:
+        raise UsageError("--phi goes with --beta")
+    return None
+
+
+def _stability(args: argparse.Namespace) -> int:
+    from locomata.theory import stability as st
+
+    if args.samples < 0:
+        raise UsageError(f"--samples {args.samples}: give 0 or more")
+    try:
+        machine = st.load_machine(args.machine)
+        u = _stability_gait(args)
+        if u is None and not args.map:
+            raise UsageError(
+                "give a gait (--gait NAME, --matrix ROWS --durations T or --beta B --phi P) "
+                "or --map FILE"
+            )
+        if args.map:
+            try:
+                pictures.picture_format(args.map, "--map")
+            except pictures.PictureError as exc:
+                raise UsageError(str(exc)) from exc
+            if machine.legs != 4:
+                raise st.MachineError(
+                    f"--map draws quadruped gaits; the machine '{machine.name}' "
+                    f"({machine.source}) has {machine.legs} legs"
+                )
+        res = st.analyse(machine, u, args.samples) if u is not None else None
+    except st.MachineError as exc:
+        raise UsageError(str(exc)) from exc
+    tau_s = _tau(args.tau) if args.tau is not None else (u.tau if u is not None else Fraction(1))
+    if args.map:
+        try:
+            st.plot_margin_map(machine, args.map, dpi=args.dpi)
+        except OSError as exc:
+            raise UsageError(f"cannot write map {args.map!r}: {exc.strerror}") from exc
+    data: dict[str, Any] = st.result_json(res, tau_s) if res is not None else {}
+    if args.map:
+        data["map"] = {"file": args.map, "grid": st.MAP_GRID, "margin": "static"}
+
+    def table() -> str:
+        lines: list[str] = []
+        if res is not None:
+            m = res.machine
+            lines.append(
+                f"machine {m.name} ({m.source}): {m.legs} legs, stride {m.stride_m:.4f} m, "
+                "centre of mass at (0, 0)"
+            )
+            lines.append(
+                f"gait G = {','.join(data['matrix'])}, t = {_fr(res.realization.durations)}; "
+                f"tau = {float(tau_s):g} s"
+            )
+            lines.append(
+                f"{'row':<{m.legs}}  {'from':>6} {'to':>6}  feet  static (m) start/end   "
+                "longitudinal (m) start/end"
+            )
+
+            def mm(x: float | None) -> str:
+                return "   none" if x is None else f"{x:+.4f}"
+
+            for r in data["rows"]:
+                lines.append(
+                    f"{r['row']:<{m.legs}}  {r['start']!s:>6} {r['end']!s:>6}  "
+                    f"{len(r['feet_down']):>4}  {mm(r['static_margin_start_m'])} "
+                    f"{mm(r['static_margin_end_m'])}    {mm(r['longitudinal_margin_start_m'])} "
+                    f"{mm(r['longitudinal_margin_end_m'])}"
+                )
+            for label, key in (("static", "static"), ("longitudinal", "longitudinal")):
+                v = data[f"min_{key}_margin_m"]
+                w = data[f"min_{key}_margin_at"]
+                value = "none (no support polygon)" if v is None else f"{v:+.4f} m"
+                lines.append(
+                    f"least {label} margin {value} at {w['fraction']} of the cycle "
+                    f"({w['time_s']:.4g} s), row {w['row']} ({w['side']})"
+                )
+            how = (
+                "exact (regular gait: both sides of every event)"
+                if res.regular
+                else f"both sides of every event + {res.samples_per_cycle} samples per cycle"
+            )
+            lines.append(f"evaluated: {how}")
+        if args.map:
+            lines.append(f"map written to {args.map} ({st.MAP_GRID} x {st.MAP_GRID} grid)")
+        return "\n".join(lines) + "\n"
+
+    return _emit(args, data, table)
+
+
 # ---- registration ----------------------------------------------------------------------
 
 
@@ -409,7 +528,8 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     """Add ``theory`` and its sub-commands to the ``locomata`` parser."""
     p = subparsers.add_parser(
         "theory",
-        help="McGhee's gait theory, exact: convert, classify, enumerate, hildebrand, catalog",
+        help="McGhee's gait theory, exact: convert, classify, enumerate, hildebrand, catalog, "
+        "stability",
         description="McGhee's 1968 gait theory with exact fractions. Numbers are p/q, decimals or "
         "integers. See docs/theory.md.",
     )
@@ -512,3 +632,55 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     )
     common(g)
     g.set_defaults(func=_guard(_catalog))
+
+    s = sub.add_parser(
+        "stability",
+        help="static and longitudinal stability margins of a gait on a machine (McGhee & "
+        "Frank's ideal machine)",
+        description="The support polygon, the centre of mass and the static stability margin "
+        "(shortest distance from the centre of mass to the polygon's edges, host_sim's sign "
+        "convention: negative outside, -1 with no foot down) and the longitudinal margin "
+        "(along the direction of travel) over one cycle of a gait, for the ideal machine of "
+        "McGhee & Frank 1968: massless legs, constant body speed, supporting feet fixed on the "
+        "ground, each moving rearward relative to the body over its stroke h1 -> h3 in its "
+        "support time beta_i tau. Both sides of every event are evaluated (a foot lifting or "
+        "landing at t is off/on from t on); for a regular gait this is exact. See "
+        "docs/theory.md.",
+    )
+    s.add_argument(
+        "--machine",
+        metavar="NAME|FILE",
+        default="quadruped",
+        help="quadruped, hexapod (machines/NAME.json) or a machine description file, the "
+        "format host_sim reads (default quadruped)",
+    )
+    s.add_argument("--gait", metavar="NAME", help="a catalog gait (`locomata theory catalog`)")
+    s.add_argument("--matrix", metavar="ROWS", help=ROWS_HELP + " (with --durations)")
+    s.add_argument("--durations", metavar="T", help="row durations, comma-separated, each > 0")
+    s.add_argument("--beta", metavar="B", help="duty factors beta_1..beta_k, each in (0,1)")
+    s.add_argument("--phi", metavar="P", help="phases phi_2..phi_k, each in [0,1) (equation 4)")
+    s.add_argument(
+        "--tau",
+        metavar="S",
+        help="cycle time in seconds for the times reported (default: the gait's own tau, its "
+        "durations read as seconds; a formula's smallest whole tau)",
+    )
+    s.add_argument(
+        "--samples",
+        metavar="N",
+        type=int,
+        default=1000,
+        help="evenly spaced instants per cycle evaluated besides both sides of every event "
+        "(default 1000; only a gait with unequal duty factors needs them)",
+    )
+    s.add_argument(
+        "--map",
+        metavar="FILE",
+        help="also draw the least static margin over the (beta, phi_3) plane of regular "
+        "symmetric quadruped gaits (a 60 x 60 grid, beta in [1/2,1), phi_3 in [0,1)) beside "
+        "Hildebrand's regions, the crawl marked, to FILE (.png, .svg or .pdf); a quadruped "
+        "machine only; no gait needed",
+    )
+    pictures.add_picture_args(s, default_dpi=pictures.HILDEBRAND_DPI)
+    common(s)
+    s.set_defaults(func=_guard(_stability))
