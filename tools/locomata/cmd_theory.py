@@ -515,7 +515,10 @@ def _stability(args: argparse.Namespace) -> int:
             )
             lines.append(f"evaluated: {how}")
         if args.map:
-            lines.append(f"map written to {args.map} ({st.MAP_GRID} x {st.MAP_GRID} grid)")
+            lines.append(
+                f"map written to {args.map} ({st.MAP_GRID} x {st.MAP_GRID} grid, least static "
+                "margin)"
+            )
         return "\n".join(lines) + "\n"
 
     return _emit(args, data, table)

@@ -471,7 +471,7 @@ def margin_map(machine: Machine, grid: int = MAP_GRID) -> list[list[float]]:
     return out
 
 
-def plot_margin_map(machine: Machine, path: str, dpi: int, grid: int = MAP_GRID) -> None:
+def plot_margin_map(machine: Machine, path: str, dpi: int, grid: int | None = None) -> None:
     """Two panels: the least static margin over (beta, phi_3) with the critical lines and the
     zero contour, and Hildebrand's partition beside it; the crawl marked on both."""
     from locomata import pictures
@@ -479,6 +479,7 @@ def plot_margin_map(machine: Machine, path: str, dpi: int, grid: int = MAP_GRID)
     from locomata.theory.plot import _segment, draw_hildebrand
 
     pictures.picture_format(path, "--map")
+    grid = MAP_GRID if grid is None else grid
     values = margin_map(machine, grid)
     plt = pictures.pyplot()
     fig, (ax, bx) = plt.subplots(1, 2, figsize=(18, 9))
