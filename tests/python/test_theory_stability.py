@@ -279,6 +279,9 @@ def test_table_output(capsys: pytest.CaptureFixture[str]) -> None:
         (["--gait", "crawl", "--tau", "0"], "--tau '0'"),
         (["--map", "m.gif"], "--map 'm.gif': unknown picture suffix"),
         (["--machine", "hexapod", "--map", "m.png"], "--map draws quadruped gaits"),
+        (["--matrix", "0000", "--durations", "1"], "row 1 0000 equals row 1"),
+        (["--matrix", "01,10", "--durations", "1,0"], "duration t_2 = 0 of row 2"),
+        (["--beta", "3/2", "--phi", ""], "outside the open interval (0,1)"),
     ],
 )
 def test_errors(
@@ -351,3 +354,14 @@ def test_map_is_written(
     d = run_json(capsys, "--gait", "crawl", "--map", str(out_file))
     assert d["map"] == {"file": str(out_file), "grid": 6, "margin": "static"}
     assert d["min_static_margin_m"] == pytest.approx(0.029831, abs=2e-6)
+
+
+def test_map_write_failure_is_an_error(
+    capsys: pytest.CaptureFixture[str], tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    monkeypatch.setattr(st, "MAP_GRID", 2)
+    target = tmp_path / "missing" / "map.png"
+    status, out, _ = run(capsys, "--map", str(target), "--json")
+    assert status == 2
+    assert json.loads(out)["error"].startswith(f"cannot write map {str(target)!r}")
+    assert not target.exists()

@@ -286,16 +286,15 @@ class StabilityResult:
 
 def _feet(
     machine: Machine,
-    u: Realization,
-    row: int,
+    betas: dict[int, Fraction],
     elapsed: dict[int, Fraction],
     dt: Fraction,
 ) -> tuple[tuple[int, Point], ...]:
-    """Feet down in ``row`` at ``dt`` (fraction of the cycle) after the row's start."""
+    """Feet down at ``dt`` (fraction of the cycle) after a row's start; ``elapsed``: the
+    support time (fraction of the cycle) each foot down has had at the row's start."""
     out = []
     for leg, e0 in elapsed.items():
-        beta = u.support_time(leg) / u.tau
-        s = float((e0 + dt) / beta)  # 0 at landing, 1 at lift
+        s = float((e0 + dt) / betas[leg])  # 0 at landing, 1 at lift
         hx, hy = machine.hips[leg - 1]
         x = hx + machine.reach_ahead_m - s * machine.stride_m
         out.append((leg, (x, hy)))
@@ -315,9 +314,13 @@ def analyse(machine: Machine, u: Realization, samples: int = DEFAULT_SAMPLES) ->
     tau = u.tau
     g = u.matrix
     landing = {leg: u.row_start(g.landing_row(leg)) / tau for leg in range(1, u.legs + 1)}
+    betas = {leg: u.support_time(leg) / tau for leg in range(1, u.legs + 1)}
+    starts = [Fraction(0)]
+    for t in u.durations[:-1]:
+        starts.append(starts[-1] + t / tau)
     out: list[Sample] = []
     for r in range(g.n):
-        start = u.row_start(r) / tau
+        start = starts[r]
         length = u.durations[r] / tau
         elapsed = {
             leg: (start - landing[leg]) % 1 for leg in range(1, u.legs + 1) if g.state(r, leg) == 0
@@ -331,7 +334,7 @@ def analyse(machine: Machine, u: Realization, samples: int = DEFAULT_SAMPLES) ->
                 k += 1
         points.append((length, "end"))
         for dt, side in points:
-            feet = _feet(machine, u, r, elapsed, dt)
+            feet = _feet(machine, betas, elapsed, dt)
             pts = [p for _, p in feet]
             out.append(
                 Sample(
@@ -350,7 +353,6 @@ def analyse(machine: Machine, u: Realization, samples: int = DEFAULT_SAMPLES) ->
     else:
         first = min(out, key=lambda s: s.longitudinal_m if s.longitudinal_m is not None else 0.0)
         lmin = Extremum(first.longitudinal_m, first)
-    betas = {u.support_time(leg) for leg in range(1, u.legs + 1)}
     return StabilityResult(
         machine=machine,
         realization=u,
@@ -358,7 +360,7 @@ def analyse(machine: Machine, u: Realization, samples: int = DEFAULT_SAMPLES) ->
         samples=tuple(out),
         min_static=Extremum(smin.static_m, smin),
         min_longitudinal=lmin,
-        regular=len(betas) == 1,
+        regular=len(set(betas.values())) == 1,
     )
 
 
