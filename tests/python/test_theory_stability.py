@@ -365,3 +365,53 @@ def test_map_write_failure_is_an_error(
     assert status == 2
     assert json.loads(out)["error"].startswith(f"cannot write map {str(target)!r}")
     assert not target.exists()
+
+
+def test_json_follows_docs_json(capsys: pytest.CaptureFixture[str]) -> None:
+    """Exact theory values stay exact (one element type per list), physical values are
+    floats with the unit in the key, and every key docs/json.md lists is printed."""
+    import re
+    from fractions import Fraction
+
+    d = run_json(capsys, "--gait", "pace", "--tau", "0.8")
+    assert d["beta"] == ["1/2"] * 4 and d["phi"] == ["1/2", "0", "1/2"]
+    assert d["tau_s"] == 0.8 and d["min_static_margin_at"]["time_s"] == 0.0
+    assert d["durations"] == [1, 1]
+
+    def walk(x: Any, key: str = "") -> None:
+        if isinstance(x, dict):
+            for k, v in x.items():
+                walk(v, k)
+        elif isinstance(x, list) and key not in ("polygon_start_m", "polygon_end_m"):
+            for v in x:
+                walk(v, key)
+        elif isinstance(x, float):
+            assert key.endswith(("_m", "_s", "_mps")), key
+
+    walk(d)
+    for key in ("beta", "phi", "durations"):
+        xs = d[key]
+        assert all(isinstance(x, int) for x in xs) or all(
+            isinstance(x, str) for x in xs
+        )
+    assert isinstance(d["rows"][0]["end"], str) and Fraction(
+        d["rows"][0]["end"]
+    ) == Fraction(1, 2)
+    doc = (ROOT / "docs" / "json.md").read_text(encoding="utf-8")
+    line = next(
+        ln for ln in doc.splitlines() if ln.startswith("| `theory stability` |")
+    )
+    listed = set(re.findall(r"`([a-z_0-9]+)`", line.split("|", 2)[2]))
+    printed: set[str] = set()
+
+    def keys(x: Any) -> None:
+        if isinstance(x, dict):
+            for k, v in x.items():
+                printed.add(k)
+                keys(v)
+        elif isinstance(x, list):
+            for v in x:
+                keys(v)
+
+    keys(d)
+    assert not listed - printed, sorted(listed - printed)

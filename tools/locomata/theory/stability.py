@@ -43,7 +43,7 @@ from fractions import Fraction
 from pathlib import Path
 from typing import Any
 
-from locomata.theory.core import Realization, exact_json
+from locomata.theory.core import Realization, exact_json, exact_list_json
 
 #: The built-in machine descriptions (host_sim's --machine NAME), in the repository.
 MACHINES_DIR = Path(__file__).resolve().parents[3] / "machines"
@@ -426,9 +426,9 @@ def result_json(res: StabilityResult, tau_s: Fraction) -> dict[str, Any]:
         "leg_length_m": _r(m.leg_length_m),
         "stride_m": _r(m.stride_m),
         "matrix": u.matrix.strings(),
-        "durations": [exact_json(t) for t in u.durations],
-        "beta": [str(b) for b in f.beta],
-        "phi": [str(p) for p in f.phi],
+        "durations": exact_list_json(u.durations),
+        "beta": exact_list_json(f.beta),
+        "phi": exact_list_json(f.phi),
         "tau_s": float(tau_s),
         "regular": res.regular,
         "body_speed_mps": _r(m.stride_m / float(beta * tau_s)) if res.regular else None,
