@@ -186,7 +186,7 @@ def test_help_lists_every_option(capsys: pytest.CaptureFixture[str]) -> None:
         "--dpi",
         "--json",
         "60 x 60",
-        "default 1000",
+        "0..100000, default 1000",
         "default quadruped",
     ):
         assert opt in out, opt
@@ -254,7 +254,11 @@ def test_samples_option(capsys: pytest.CaptureFixture[str]) -> None:
     d = run_json(capsys, "--gait", "crawl", "--samples", "0")
     assert d["samples_per_cycle"] == 0
     status, out, _ = run(capsys, "--gait", "crawl", "--samples", "-1", "--json")
-    assert status == 2 and "--samples -1" in json.loads(out)["error"]
+    assert status == 2 and "--samples -1: give 0..100000" in json.loads(out)["error"]
+    status, out, _ = run(capsys, "--gait", "crawl", "--samples", "100001", "--json")
+    assert status == 2 and "--samples 100001" in json.loads(out)["error"]
+    d = run_json(capsys, "--gait", "crawl", "--samples", "100000")
+    assert d["samples_per_cycle"] == 100000
 
 
 def test_table_output(capsys: pytest.CaptureFixture[str]) -> None:

@@ -440,8 +440,8 @@ def _stability_gait(args: argparse.Namespace) -> Realization | None:
 def _stability(args: argparse.Namespace) -> int:
     from locomata.theory import stability as st
 
-    if args.samples < 0:
-        raise UsageError(f"--samples {args.samples}: give 0 or more")
+    if not 0 <= args.samples <= 100_000:
+        raise UsageError(f"--samples {args.samples}: give 0..100000")
     try:
         machine = st.load_machine(args.machine)
         u = _stability_gait(args)
@@ -674,7 +674,7 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
         type=int,
         default=1000,
         help="evenly spaced instants per cycle evaluated besides both sides of every event "
-        "(default 1000; only a gait with unequal duty factors needs them)",
+        "(0..100000, default 1000; only a gait with unequal duty factors needs them)",
     )
     s.add_argument(
         "--map",
