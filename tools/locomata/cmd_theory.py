@@ -437,6 +437,14 @@ def _stability_gait(args: argparse.Namespace) -> Realization | None:
     return None
 
 
+def gait_form_args(p: argparse.ArgumentParser, rows_help: str) -> None:
+    """A gait given as a matrix and its durations, or as a formula (convert, stability)."""
+    p.add_argument("--matrix", metavar="ROWS", help=rows_help)
+    p.add_argument("--durations", metavar="T", help="row durations, comma-separated, each > 0")
+    p.add_argument("--beta", metavar="B", help="duty factors beta_1..beta_k, each in (0,1)")
+    p.add_argument("--phi", metavar="P", help="phases phi_2..phi_k, each in [0,1) (equation 4)")
+
+
 def _stability(args: argparse.Namespace) -> int:
     from locomata.theory import stability as st
 
@@ -553,10 +561,7 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
         f"which makes every duration a whole number). Numbers: {NUMBER_HELP}. Durations and "
         "tau are in whatever unit you give them (ticks, seconds).",
     )
-    c.add_argument("--matrix", metavar="ROWS", help=ROWS_HELP)
-    c.add_argument("--durations", metavar="T", help="row durations, comma-separated, each > 0")
-    c.add_argument("--beta", metavar="B", help="duty factors beta_1..beta_k, each in (0,1)")
-    c.add_argument("--phi", metavar="P", help="phases phi_2..phi_k, each in [0,1) (equation 4)")
+    gait_form_args(c, ROWS_HELP)
     c.add_argument(
         "--tau",
         metavar="T",
@@ -658,10 +663,7 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
         "format host_sim reads (default quadruped)",
     )
     s.add_argument("--gait", metavar="NAME", help="a catalog gait (`locomata theory catalog`)")
-    s.add_argument("--matrix", metavar="ROWS", help=ROWS_HELP + " (with --durations)")
-    s.add_argument("--durations", metavar="T", help="row durations, comma-separated, each > 0")
-    s.add_argument("--beta", metavar="B", help="duty factors beta_1..beta_k, each in (0,1)")
-    s.add_argument("--phi", metavar="P", help="phases phi_2..phi_k, each in [0,1) (equation 4)")
+    gait_form_args(s, ROWS_HELP + " (with --durations)")
     s.add_argument(
         "--tau",
         metavar="S",
