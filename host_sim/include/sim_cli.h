@@ -64,6 +64,9 @@ typedef struct {
     double cycle_s;              /**< --cycle-time, seconds */
     const char *speed_scale_arg; /**< --hip-speed-scale as given (NULL: 1 for every leg) */
     double speed_scale[SIM_MAX_LEGS]; /**< its values per leg: sim_cli_speed_scale() */
+    const char *transfer_scale_arg; /**< --transfer-speed-scale as given (NULL: 1 for every leg) */
+    double transfer_scale[SIM_MAX_LEGS]; /**< its values per leg: sim_cli_speed_scale() */
+    const char *rate_profile;    /**< --hip-rate-profile SPEC (NULL: none, r = 1; sim_rate.h) */
     unsigned long seed;          /**< --seed */
     const char *log_path;        /**< --log */
     uint64_t log_epoch_s;        /**< --log-epoch: log timestamps = this + simulation time */
@@ -93,8 +96,9 @@ typedef struct {
 void sim_cli_parse(int argc, char **argv, sim_options *o);
 
 /**
- * Fill o->speed_scale for a machine of `legs` legs from --hip-speed-scale (a usage error,
- * exit 2, names a leg outside 1..legs).
+ * Fill o->speed_scale and o->transfer_scale for a machine of `legs` legs from
+ * --hip-speed-scale and --transfer-speed-scale (a usage error, exit 2, names a leg outside
+ * 1..legs or a scale outside 0.05..20).
  */
 void sim_cli_speed_scale(sim_options *o, int legs);
 

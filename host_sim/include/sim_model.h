@@ -27,7 +27,13 @@ typedef struct {
     double step_s;                        /**< physics step */
     int iterations;                       /**< QuickStep iterations; 0 = dWorldStep */
     unsigned long seed;                   /**< ODE random seed (QuickStep constraint order) */
-    double hip_fwd_speed_rad_s[SIM_MAX_LEGS]; /**< hip FORWARD speed per leg (transfer) */
+    double hip_fwd_speed_rad_s[SIM_MAX_LEGS]; /**< hip FORWARD speed per leg (transfer), with
+                                                   the leg's transfer scale in it */
+    double transfer_scale[SIM_MAX_LEGS];      /**< --transfer-speed-scale per leg: the knee's
+                                                   speeds times it, the hip swing's
+                                                   acceleration and the drives' deceleration
+                                                   times its square (the transfer motion run
+                                                   that many times as fast) */
     double hip_rear_speed_rad_s[SIM_MAX_LEGS];/**< hip REARWARD speed per leg (support) */
     double hip_h2_rad[SIM_MAX_LEGS];          /**< h2 threshold per leg */
     double init_hip_rad[SIM_MAX_LEGS];        /**< initial hip angles (knees straight) */
@@ -61,6 +67,12 @@ void sim_model_set_cmd(int leg, lm_leg_cmd cmd);
  * began, whatever its command.  Healthy: scale 1, not jammed (the model's state at create).
  */
 void sim_model_set_joint_fault(int leg, int joint, double scale, bool jammed);
+
+/**
+ * The common support rate (--hip-rate-profile, sim_rate.h): every leg's REARWARD hip speed is
+ * hip_rear_speed_rad_s[i] times this (1 at create); applies from the next step.
+ */
+void sim_model_set_support_rate(double r);
 
 /** Read a leg's sensors as the leg node's hardware would. */
 void sim_model_sense(int leg, lm_leg_feedback *fb);

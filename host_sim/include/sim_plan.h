@@ -35,11 +35,13 @@ int sim_plan_make(const lm_gait *g, double cycle_s, sim_plan *plan);
 
 /**
  * Fill the model configuration's gait-dependent fields (support speeds scaled by
- * speed_scale[i], the machine's transfer speed times the same scale, h2 thresholds,
- * initial hip angles) for the plan's legs.
+ * speed_scale[i] (--hip-speed-scale), the machine's forward (transfer) hip speed times
+ * speed_scale[i] * transfer_scale[i] (--transfer-speed-scale, which also goes to the model
+ * for the knee), h2 thresholds, initial hip angles) for the plan's legs.
  */
 void sim_plan_configure(const sim_plan *plan, const sim_machine *p,
-                        const double speed_scale[SIM_MAX_LEGS], sim_model_config *cfg);
+                        const double speed_scale[SIM_MAX_LEGS],
+                        const double transfer_scale[SIM_MAX_LEGS], sim_model_config *cfg);
 
 /** Nominal stride: horizontal foot travel relative to the hip from the forward limit to h3. */
 double sim_plan_stride_m(const sim_machine *p);

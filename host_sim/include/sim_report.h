@@ -92,6 +92,9 @@ typedef struct {
     int legs;
     double tau_s;                /**< commanded cycle time */
     double hip_speed_scale[SIM_MAX_LEGS];
+    double transfer_speed_scale[SIM_MAX_LEGS]; /**< --transfer-speed-scale per leg */
+    const char *hip_rate_profile; /**< --hip-rate-profile SPEC, or NULL */
+    double hip_rate_min, hip_rate_max, hip_rate_mean; /**< r over the walk (1 without) */
     unsigned long seed;
     double step_s;
     int iterations;

@@ -13,6 +13,7 @@
  *   sim_trace    --trace CSV (the model and the bus)
  *   sim_report   the results struct rendered as JSON and as text
  *   sim_inject   --inject: faults put into the sensing, the bus and the actuators
+ *   sim_rate     --hip-rate-profile: the common support rate r(t)
  *   sim_out      the output files: whole lines, checked writes, temporary file + rename
  *   sim_bus      the bus (in-process or SocketCAN) and the HAL
  *
@@ -65,6 +66,7 @@
 #include "sim_operator.h"
 #include "sim_out.h"
 #include "sim_plan.h"
+#include "sim_rate.h"
 #include "sim_report.h"
 #include "sim_trace.h"
 
@@ -126,6 +128,10 @@ typedef struct {
     sim_injection inj[SIM_MAX_INJECT];
     int ninj;
     sim_inject_result inj_res[SIM_MAX_INJECT];
+    /* --hip-rate-profile: r(t), and r over the walk's physics steps */
+    sim_rate rate;
+    double rate_min, rate_max, rate_sum;
+    size_t rate_steps;
     int interrupted;           /* the signal that stopped the run, 0: none */
     /* where the time goes (--time-every N): wall seconds of the timed steps, by phase; the
      * solver's time and the steps by the number of foot contacts in the step's solve */
@@ -330,6 +336,11 @@ static void collect_results(const sim_run *R, sim_results *r)
     r->legs = R->machine.legs;
     r->tau_s = R->plan.cycle_s;
     memcpy(r->hip_speed_scale, o->speed_scale, sizeof r->hip_speed_scale);
+    memcpy(r->transfer_speed_scale, o->transfer_scale, sizeof r->transfer_speed_scale);
+    r->hip_rate_profile = o->rate_profile;
+    r->hip_rate_min = R->rate_steps > 0 ? R->rate_min : 1.0;
+    r->hip_rate_max = R->rate_steps > 0 ? R->rate_max : 1.0;
+    r->hip_rate_mean = R->rate_steps > 0 ? R->rate_sum / (double)R->rate_steps : 1.0;
     r->seed = o->seed;
     r->step_s = o->step_s;
     r->iterations = o->iterations;
@@ -509,6 +520,8 @@ static int bare_replay(sim_run *R)
         return -1;
     }
     size_t n = R->nsteps < R->replay_cap ? R->nsteps : R->replay_cap;
+    const uint64_t tick_us = (uint64_t)llround(R->opt.control_s * 1e6);
+    sim_rate_reset(&R->rate);
     double t0 = wall_now(), c0 = cpu_now();
     for (size_t k = 0; k < n; k++) {
         for (size_t i = 0; i < legs; i++) {
@@ -517,6 +530,10 @@ static int bare_replay(sim_run *R)
             sim_model_set_cmd((int)i, c);
         }
         if (k % R->opt.ticks_per_step == R->opt.ticks_per_step - 1) {
+            if (R->rate.kind != SIM_RATE_NONE) {
+                /* the run's r(t) at the same tick (the run's clock: tick k at k ticks) */
+                sim_model_set_support_rate(sim_rate_at(&R->rate, (double)(k * tick_us) * 1e-6));
+            }
             sim_model_step();
         }
     }
@@ -628,6 +645,17 @@ static int run(sim_run *R)
         /* 4. physics, on the last tick of its step */
         const bool physics = R->nsteps % ticks == ticks - 1;
         sim_model_step_times st = {0.0, 0.0, 0, 0};
+        if (R->have_plant && physics && R->rate.kind != SIM_RATE_NONE) {
+            /* --hip-rate-profile: r at this step's start, on the clock of the log and --inject */
+            double rate = sim_rate_at(&R->rate, (double)R->t_us * 1e-6);
+            sim_model_set_support_rate(rate);
+            if (R->started) {
+                R->rate_min = R->rate_steps == 0 || rate < R->rate_min ? rate : R->rate_min;
+                R->rate_max = R->rate_steps == 0 || rate > R->rate_max ? rate : R->rate_max;
+                R->rate_sum += rate;
+                R->rate_steps++;
+            }
+        }
         if (R->have_plant && physics) {
             if (timed) {
                 sim_model_step_timed(&st, wall_now);
@@ -813,6 +841,12 @@ static void setup(sim_run *R)
     const sim_options *o = &R->opt;
     load_machine(o->machine_path, &R->machine);
     sim_cli_speed_scale(&R->opt, R->machine.legs);
+    if (o->rate_profile != NULL) {
+        char rerr[512];
+        if (sim_rate_parse(o->rate_profile, o->seed, &R->rate, rerr, sizeof rerr) != 0) {
+            sim_usage_error("%s", rerr);
+        }
+    }
     sim_cli_timing(&R->opt, R->machine.sim_step_s, R->machine.name);
     if (o->iterations > 0) {
         /* QuickStep is a research switch, not in --help (docs/simulator.md, "Solver, step and
@@ -846,7 +880,7 @@ static void setup(sim_run *R)
     R->mcfg.step_s = o->step_s;
     R->mcfg.iterations = o->iterations;
     R->mcfg.seed = o->seed;
-    sim_plan_configure(&R->plan, &R->machine, o->speed_scale, &R->mcfg);
+    sim_plan_configure(&R->plan, &R->machine, o->speed_scale, o->transfer_scale, &R->mcfg);
     open_bus(R);
     if (o->bench && R->have_plant) {
         /* one byte per leg per step: the commands the bare-physics replay applies */

@@ -37,7 +37,26 @@ static void print_help(void)
     "  --cycle-time SECONDS   gait cycle time tau, 0.1..65.535 (default %g s); sets the hip's\n"
     "                         support-phase speed and the synchronous controllers' clock\n"
     "  --hip-speed-scale S    scale the hip rotation speeds of all legs by S, or per leg:\n"
-    "                         LEG:S[,LEG:S...] e.g. 1:0.7,3:1.3; S in 0.05..20 (default %g)\n"
+    "                         LEG:S[,LEG:S...] e.g. 1:0.7,3:1.3; S in 0.05..20 (default %g);\n"
+    "                         both the support (rearward) and the transfer (forward) speed\n"
+    "  --transfer-speed-scale S  scale the TRANSFER phase of all legs by S, or per leg:\n"
+    "                         LEG:S[,LEG:S...]: the hip's forward swing (times\n"
+    "                         --hip-speed-scale) and the knee's raise and lower; the support\n"
+    "                         speed is unchanged; S in 0.05..20 (default %g)\n"
+    "  --hip-rate-profile SPEC  the common support rate r(t): every leg's support (rearward)\n"
+    "                         hip speed times r at simulation time t (the clock of the log\n"
+    "                         and of --inject), on top of --hip-speed-scale; the transfer\n"
+    "                         speeds are unchanged (default none: r = 1).  SPEC one of:\n"
+    "      steps:T=S[,T=S...]            r = S from T seconds on (the first T 0, the Ts\n"
+    "                                    increasing), e.g. steps:0=1,10=1.3,20=0.8\n"
+    "      sine:mean=M,amp=A,period=P[,phase=F]  r = M + A sin(2 pi (t/P + F)), P in s,\n"
+    "                                    F in cycles 0..1 (default 0)\n"
+    "      walk:lo=L,hi=H,sigma=S,dt=D[,start=X][,seed=N]  a random walk: r = X (default\n"
+    "                                    (L+H)/2) for D s, then every D s a normal(0, S)\n"
+    "                                    step, reflected into [L, H]; its own generator,\n"
+    "                                    seeded by N (default --seed): same SPEC, same r(t)\n"
+    "                         every rate (S, M-A..M+A, L, H, X) within 0.05..20; the summary\n"
+    "                         gives r's min, max and mean over the walk (hip_rate_*)\n"
     "  --list-gaits           list the catalog gaits with the machine's number of legs, and\n"
     "                         the controllers that take each, and exit (with --json: as JSON)\n"
     "\n"
@@ -49,6 +68,7 @@ static void print_help(void)
     "\n",
     sim_machine_default_path, SIM_DEFAULT_GAIT, SIM_DEFAULT_GAIT_HEXAPOD,
     sim_ctrl_name(SIM_DEFAULT_CONTROLLER), SIM_DEFAULT_CYCLE_S, SIM_DEFAULT_SPEED_SCALE,
+    SIM_DEFAULT_SPEED_SCALE,
     sim_machine_builtin_names());
     printf(
     "run:\n"
@@ -204,42 +224,48 @@ void sim_cli_timing(sim_options *o, double machine_step_s, const char *machine_n
     o->control_s = (double)(step_us / (long)o->ticks_per_step) * 1e-6;
 }
 
-void sim_cli_speed_scale(sim_options *o, int legs)
+/* A per-leg scale option: S for every leg, or LEG:S[,LEG:S...] (the others 1). */
+static void per_leg_scale(const char *opt, const char *v, int legs, double out[SIM_MAX_LEGS])
 {
     const double lo = 0.05, hi = 20.0;
-    const char *v = o->speed_scale_arg;
     for (int i = 0; i < SIM_MAX_LEGS; i++) {
-        o->speed_scale[i] = SIM_DEFAULT_SPEED_SCALE;
+        out[i] = SIM_DEFAULT_SPEED_SCALE;
     }
     if (v == NULL) {
         return;
     }
     if (strchr(v, ':') == NULL) {
-        double s = parse_seconds("--hip-speed-scale", v, lo, hi);
+        double s = parse_seconds(opt, v, lo, hi);
         for (int i = 0; i < SIM_MAX_LEGS; i++) {
-            o->speed_scale[i] = s;
+            out[i] = s;
         }
         return;
     }
     char buf[256];
     if (strlen(v) >= sizeof buf) {
-        sim_usage_error("--hip-speed-scale: argument too long");
+        sim_usage_error("%s: argument too long", opt);
     }
     strcpy(buf, v);
     char *save = NULL;
     for (char *tok = strtok_r(buf, ",", &save); tok != NULL; tok = strtok_r(NULL, ",", &save)) {
         char *colon = strchr(tok, ':');
         if (colon == NULL) {
-            sim_usage_error("--hip-speed-scale: '%s' is not LEG:SCALE", tok);
+            sim_usage_error("%s: '%s' is not LEG:SCALE", opt, tok);
         }
         *colon = '\0';
         char *end = NULL;
         long leg = strtol(tok, &end, 10);
         if (end == tok || *end != '\0' || leg < 1 || leg > legs) {
-            sim_usage_error("--hip-speed-scale: leg '%s' is not 1..%d", tok, legs);
+            sim_usage_error("%s: leg '%s' is not 1..%d", opt, tok, legs);
         }
-        o->speed_scale[leg - 1] = parse_seconds("--hip-speed-scale", colon + 1, lo, hi);
+        out[leg - 1] = parse_seconds(opt, colon + 1, lo, hi);
     }
+}
+
+void sim_cli_speed_scale(sim_options *o, int legs)
+{
+    per_leg_scale("--hip-speed-scale", o->speed_scale_arg, legs, o->speed_scale);
+    per_leg_scale("--transfer-speed-scale", o->transfer_scale_arg, legs, o->transfer_scale);
 }
 
 /* A separate value that is an option: "--x" or "-x" (a letter), not a number like "-5". */
@@ -271,6 +297,7 @@ void sim_cli_parse(int argc, char **argv, sim_options *o)
     o->log_epoch_s = SIM_DEFAULT_LOG_EPOCH_S;
     for (int i = 0; i < SIM_MAX_LEGS; i++) {
         o->speed_scale[i] = SIM_DEFAULT_SPEED_SCALE;
+        o->transfer_scale[i] = SIM_DEFAULT_SPEED_SCALE;
     }
     bool gait_given = false, no_progress = false;
     for (int i = 1; i < argc; i++) {
@@ -341,6 +368,12 @@ void sim_cli_parse(int argc, char **argv, sim_options *o)
         } else if (strcmp(name, "--hip-speed-scale") == 0) {
             NEED_VALUE();
             o->speed_scale_arg = val; /* read by sim_cli_speed_scale once the machine is known */
+        } else if (strcmp(name, "--transfer-speed-scale") == 0) {
+            NEED_VALUE();
+            o->transfer_scale_arg = val; /* read by sim_cli_speed_scale, as above */
+        } else if (strcmp(name, "--hip-rate-profile") == 0) {
+            NEED_VALUE();
+            o->rate_profile = val; /* parsed once --seed is known (sim_rate.h) */
         } else if (strcmp(name, "--seed") == 0) {
             NEED_VALUE();
             char *end = NULL;

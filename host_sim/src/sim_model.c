@@ -55,6 +55,7 @@ static struct {
     double soft_erp, soft_cfm;
     double hold_rate_per_s; /* the locked joints' loop gain for this step (hold_velocity) */
     double shank_com_m;     /* knee to the shank body's centre of mass (shank + foot) */
+    double support_rate;    /* sim_model_set_support_rate: the REARWARD hip speeds' factor */
     bool created;
 } M;
 
@@ -123,6 +124,7 @@ int sim_model_create(const sim_model_config *cfg)
     memset(&M, 0, sizeof M);
     M.cfg = *cfg;
     M.p = p;
+    M.support_rate = 1.0;
     if (!dInitODE2(0)) {
         sim_err("dInitODE2 failed");
         return -1;
@@ -259,6 +261,11 @@ void sim_model_set_cmd(int leg, lm_leg_cmd cmd)
         L->knee_braked = false;
     }
     L->cmd = cmd;
+}
+
+void sim_model_set_support_rate(double r)
+{
+    M.support_rate = r;
 }
 
 void sim_model_set_joint_fault(int leg, int joint, double scale, bool jammed)
@@ -471,10 +478,13 @@ static double approach(double angle, double target, double speed, double decel)
  * holds the angle the lock began at, as the hip does: the motor (knee.torque_nm) stops the
  * knee, and once it is at rest a holding brake (knee.hold_torque_nm) keeps it there until the
  * next command moves it (docs/simulator.md, "Actuators"). */
-static void knee_drive(sim_leg *L)
+static void knee_drive(sim_leg *L, double transfer_scale)
 {
     const sim_machine *p = M.p;
     double kn = dJointGetHingeAngle(L->knee), v = 0.0;
+    /* --transfer-speed-scale: the knee's travel run transfer_scale times as fast */
+    const double speed = p->knee_speed_rad_s * L->speed_scale[1] * transfer_scale;
+    const double decel = p->knee_decel_rad_s2 * (transfer_scale * transfer_scale);
     if (L->cmd.knee == LM_JOINT_LOCKED && !L->knee_braked &&
         fabs(dJointGetHingeAngleRate(L->knee)) < KNEE_REST_RAD_S) {
         L->knee_braked = true;
@@ -491,11 +501,10 @@ static void knee_drive(sim_leg *L)
         v = hold_velocity(kn, L->knee_hold);
         break;
     case LM_JOINT_FORWARD:
-        v = approach(kn, p->knee_raised_rad, p->knee_speed_rad_s * L->speed_scale[1],
-                     p->knee_decel_rad_s2);
+        v = approach(kn, p->knee_raised_rad, speed, decel);
         break;
     case LM_JOINT_REARWARD:
-        v = approach(kn, 0.0, -p->knee_speed_rad_s * L->speed_scale[1], p->knee_decel_rad_s2);
+        v = approach(kn, 0.0, -speed, decel);
         break;
     }
     dJointSetHingeParam(L->knee, dParamVel, v);
@@ -545,8 +554,10 @@ static void model_step(sim_model_step_times *tm, double (*now)(void))
         L->ext_rate = (ext - L->ext) / M.cfg.step_s;
         set_foot(L, ext);
         /* hip FORWARD decreases the angle (foot forward), REARWARD increases it */
+        /* the support speed times the common support rate (--hip-rate-profile) */
         drive(L->hip, L->cmd.hip, L->hip_hold, -M.cfg.hip_fwd_speed_rad_s[i] * L->speed_scale[0],
-              M.cfg.hip_rear_speed_rad_s[i] * L->speed_scale[0]);
+              M.cfg.hip_rear_speed_rad_s[i] * L->speed_scale[0] * M.support_rate);
+        const double ts = M.cfg.transfer_scale[i], ts2 = ts * ts;
         if (L->cmd.hip == LM_JOINT_FORWARD) {
             /* the swing: speeds up at no more than hip_accel_rad_s2 (a gentle start), and comes
              * to rest at hip_rest_rad, just past h1, where the leg node locks it
@@ -554,12 +565,13 @@ static void model_step(sim_model_step_times *tm, double (*now)(void))
              * the step (the forward stop is a backstop) */
             double v = approach(th, p->hip_rest_rad,
                                 -M.cfg.hip_fwd_speed_rad_s[i] * L->speed_scale[0],
-                                p->hip_decel_rad_s2);
-            double vmax = fabs(dJointGetHingeAngleRate(L->hip)) + p->hip_accel_rad_s2 * M.cfg.step_s;
+                                p->hip_decel_rad_s2 * ts2);
+            double vmax = fabs(dJointGetHingeAngleRate(L->hip)) +
+                          p->hip_accel_rad_s2 * ts2 * M.cfg.step_s;
             v = v < -vmax ? -vmax : v;
             dJointSetHingeParam(L->hip, dParamVel, v);
         }
-        knee_drive(L);
+        knee_drive(L, ts);
         for (int j = 0; j < 2; j++) {
             if (L->jammed[j]) {
                 jam_hold(L, j);

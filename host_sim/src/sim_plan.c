@@ -74,14 +74,18 @@ double sim_plan_stride_m(const sim_machine *p)
 }
 
 void sim_plan_configure(const sim_plan *plan, const sim_machine *p,
-                        const double speed_scale[SIM_MAX_LEGS], sim_model_config *cfg)
+                        const double speed_scale[SIM_MAX_LEGS],
+                        const double transfer_scale[SIM_MAX_LEGS], sim_model_config *cfg)
 {
     double stroke = p->hip_h3_rad - p->hip_rest_rad;
     for (int i = 0; i < plan->legs; i++) {
         double support_s = plan->beta[i] * plan->cycle_s;
         double nominal = stroke / support_s;
         cfg->hip_rear_speed_rad_s[i] = nominal * speed_scale[i];
-        cfg->hip_fwd_speed_rad_s[i] = p->hip_fwd_speed_rad_s * speed_scale[i];
+        /* the transfer: --hip-speed-scale times --transfer-speed-scale (h2 below is an angle
+         * of the support stroke: neither the transfer scale nor the support rate moves it) */
+        cfg->hip_fwd_speed_rad_s[i] = p->hip_fwd_speed_rad_s * speed_scale[i] * transfer_scale[i];
+        cfg->transfer_scale[i] = transfer_scale[i];
         /* h2: where this leg is (at nominal speed) when its follower touches down; kept
          * strictly between h1 and h3 so the three switches close in the paper's order. */
         double h2 = p->hip_rest_rad + nominal * plan->follower_delay_s[i] + p->h2_margin_rad;

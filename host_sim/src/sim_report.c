@@ -147,6 +147,16 @@ cJSON *sim_report_json(const sim_results *r)
     cJSON_AddStringToObject(j, "bus", r->bus);
     cJSON_AddNumberToObject(j, "tau_s", r->tau_s);
     cJSON_AddItemToObject(j, "hip_speed_scale", numbers_json(r->hip_speed_scale, (unsigned)r->legs));
+    cJSON_AddItemToObject(j, "transfer_speed_scale",
+                          numbers_json(r->transfer_speed_scale, (unsigned)r->legs));
+    if (r->hip_rate_profile != NULL) {
+        cJSON_AddStringToObject(j, "hip_rate_profile", r->hip_rate_profile);
+    } else {
+        cJSON_AddNullToObject(j, "hip_rate_profile");
+    }
+    cJSON_AddNumberToObject(j, "hip_rate_min", r->hip_rate_min);
+    cJSON_AddNumberToObject(j, "hip_rate_max", r->hip_rate_max);
+    cJSON_AddNumberToObject(j, "hip_rate_mean", r->hip_rate_mean);
     cJSON_AddNumberToObject(j, "seed", (double)r->seed);
     cJSON_AddNumberToObject(j, "step_s", r->step_s);
     cJSON_AddStringToObject(j, "machine", r->machine);
@@ -271,6 +281,22 @@ void sim_report_text(const sim_results *r, FILE *fp)
     fprintf(fp, "host_sim: %s, %s controller, %s bus\n", r->gait, r->controller, r->bus);
     fprintf(fp, "  %-28s %.3f s walking (%.3f s total), %.3f s wall, %.1fx real time\n", "time",
             r->sim_time_s, r->sim_total_s, r->wall_time_s, r->realtime_factor);
+    if (r->hip_rate_profile != NULL) {
+        fprintf(fp, "  %-28s %s: min %.4f, max %.4f, mean %.4f over the walk\n",
+                "hip rate profile", r->hip_rate_profile, r->hip_rate_min, r->hip_rate_max,
+                r->hip_rate_mean);
+    }
+    bool transfer_scaled = false;
+    for (int i = 0; i < r->legs; i++) {
+        transfer_scaled = transfer_scaled || r->transfer_speed_scale[i] != 1.0;
+    }
+    if (transfer_scaled) {
+        fprintf(fp, "  %-28s", "transfer speed scale");
+        for (int i = 0; i < r->legs; i++) {
+            fprintf(fp, "%s leg %d %g", i ? "," : "", i + 1, r->transfer_speed_scale[i]);
+        }
+        fprintf(fp, "\n");
+    }
     if (r->have_plant) {
         fprintf(fp, "  %-28s %.3f m (%.4f m/s)\n", "distance", r->distance_m, r->mean_speed_mps);
         fprintf(fp,
