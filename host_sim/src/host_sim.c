@@ -646,7 +646,8 @@ static int run(sim_run *R)
         const bool physics = R->nsteps % ticks == ticks - 1;
         sim_model_step_times st = {0.0, 0.0, 0, 0};
         if (R->have_plant && physics && R->rate.kind != SIM_RATE_NONE) {
-            /* --hip-rate-profile: r at this step's start, on the clock of the log and --inject */
+            /* --hip-rate-profile: r at this tick (the step's last), on the clock of the log
+             * and --inject */
             double rate = sim_rate_at(&R->rate, (double)R->t_us * 1e-6);
             sim_model_set_support_rate(rate);
             if (R->started) {
