@@ -148,18 +148,10 @@ def test_walk_stays_within_its_bounds_and_is_reproducible_by_seed() -> None:
     # seed= defaults to --seed
     assert rate_stats("--hip-rate-profile", spec, "--seed", "7") == a
     # before its first step (dt = 30 s) the walk is at start= (default (lo + hi) / 2)
-    assert rate_stats("--hip-rate-profile", "walk:lo=0.8,hi=1.2,sigma=1,dt=30") == (
-        1,
-        1,
-        1,
-    )
-    assert rate_stats(
-        "--hip-rate-profile", "walk:lo=0.8,hi=1.2,sigma=1,dt=30,start=0.9"
-    ) == (
-        pytest.approx(0.9),
-        pytest.approx(0.9),
-        pytest.approx(0.9),
-    )
+    mid = rate_stats("--hip-rate-profile", "walk:lo=0.8,hi=1.2,sigma=1,dt=30")
+    assert mid == (1, 1, 1)
+    low = rate_stats("--hip-rate-profile", "walk:lo=0.8,hi=1.2,sigma=1,dt=30,start=0.9")
+    assert low == pytest.approx((0.9, 0.9, 0.9))
 
 
 def test_the_same_walk_writes_the_same_log(tmp_path: Path) -> None:
