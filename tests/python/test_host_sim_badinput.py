@@ -219,6 +219,18 @@ USAGE = [
     (["--iterations", "5000"], "--iterations: 5000 is outside 0..1000"),
     (["--cycle-time", "100"], "--cycle-time: 100 is outside 0.1..65.535"),
     (["--hip-speed-scale", "30"], "--hip-speed-scale: 30 is outside 0.05..20"),
+    (
+        ["--transfer-speed-scale", "30"],
+        "--transfer-speed-scale: 30 is outside 0.05..20",
+    ),
+    (
+        ["--hip-rate-profile", "--json"],
+        "--hip-rate-profile needs a value, got the option",
+    ),
+    (
+        ["--hip-rate-profile", "steps:0=0"],
+        "--hip-rate-profile 'steps:0=0': step 1 rate 0",
+    ),
 ]
 
 

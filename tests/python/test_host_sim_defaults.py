@@ -88,6 +88,16 @@ CHECKS: dict[str, Callable[[str, dict[str, Any], str], None]] = {
     "--hip-speed-scale": lambda v, s, _: assert_eq(
         s["hip_speed_scale"], [seconds(v)] * s["legs"]
     ),
+    "--transfer-speed-scale": lambda v, s, _: assert_eq(
+        s["transfer_speed_scale"], [seconds(v)] * s["legs"]
+    ),
+    "--hip-rate-profile": lambda v, s, _: (
+        assert_eq(v, "none: r = 1"),
+        assert_eq(s["hip_rate_profile"], None),
+        assert_eq(
+            (s["hip_rate_min"], s["hip_rate_max"], s["hip_rate_mean"]), (1, 1, 1)
+        ),
+    ),
     "--machine": lambda v, s, _: assert_eq(s["machine"], v),
     "--duration": lambda v, s, _: (
         assert_eq(s["duration_s"], seconds(v)),

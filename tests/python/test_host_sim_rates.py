@@ -413,6 +413,20 @@ def test_a_bad_spec_is_a_usage_error_naming_the_field(
     assert message in json.loads(js.stdout)["error"]
 
 
+def test_the_help_gives_both_options_and_the_three_forms() -> None:
+    text = subprocess.run(
+        [str(built()), "--help"], capture_output=True, text=True, check=True
+    ).stdout
+    assert "--transfer-speed-scale S  scale the TRANSFER phase of all legs by S" in text
+    assert "--hip-rate-profile SPEC  the common support rate r(t)" in text
+    for form in (
+        "steps:T=S[,T=S...]",
+        "sine:mean=M,amp=A,period=P[,phase=F]",
+        "walk:lo=L,hi=H,sigma=S,dt=D[,start=X][,seed=N]",
+    ):
+        assert form in text
+
+
 def test_the_hexapods_sixth_leg_takes_a_transfer_scale() -> None:
     s = summary(
         "--machine", "hexapod", "--duration", "1", "--transfer-speed-scale", "6:0.8"
