@@ -11,11 +11,12 @@
  *                             r = M + A sin(2 pi (t / P + F)); A >= 0, P > 0 s, F in 0..1
  *                             cycles; M - A and M + A within SIM_RATE_MIN..SIM_RATE_MAX
  *   walk:lo=L,hi=H,sigma=S,dt=D[,start=X][,seed=N]
- *                             a seeded random walk: r = X (default (L + H) / 2) on [0, D),
- *                             and on every later interval [k D, (k+1) D) the previous value
- *                             plus a normal(0, S) draw, reflected into [L, H]; the draws come
- *                             from the walk's own generator (splitmix64 + Box-Muller), seeded
- *                             by N (default --seed): same SPEC and seed, same r(t)
+ *                             a seeded random walk: points r_k at t = k D, r_0 = X (default
+ *                             (L + H) / 2), each r_(k+1) = r_k plus a normal(0, S) draw,
+ *                             reflected into [L, H]; r(t) is linear between the points (a
+ *                             continuous rate); the draws come from the walk's own generator
+ *                             (splitmix64 + Box-Muller), seeded by N (default --seed): same
+ *                             SPEC and seed, same r(t)
  * Every rate (S, M +- A, L, H, X) lies in SIM_RATE_MIN..SIM_RATE_MAX.
  */
 #ifndef HOST_SIM_RATE_H
@@ -48,8 +49,8 @@ typedef struct {
     uint64_t seed;                      /**< walk: seed= or --seed */
     /* walk state */
     uint64_t rng;
-    uint64_t k;                         /**< the interval r holds for */
-    double r;
+    uint64_t k;                         /**< the interval [k dt, (k+1) dt) r is in */
+    double r, r_next;                   /**< the walk's points r_k and r_(k+1) */
 } sim_rate;
 
 /**

@@ -279,6 +279,12 @@ static double reflect(double x, double lo, double hi)
     return x < lo ? lo : (x > hi ? hi : x);
 }
 
+/* the walk's next point: the last one plus a normal(0, sigma) step, reflected into [lo, hi] */
+static double walk_next(sim_rate *p, double from)
+{
+    return reflect(from + p->sigma * normal(&p->rng), p->lo, p->hi);
+}
+
 void sim_rate_reset(sim_rate *p)
 {
     /* the walk's stream: its seed mixed once, so that seeds 0, 1, 2 ... start far apart */
@@ -286,6 +292,7 @@ void sim_rate_reset(sim_rate *p)
     (void)splitmix64(&p->rng);
     p->k = 0;
     p->r = p->start;
+    p->r_next = p->kind == SIM_RATE_WALK ? walk_next(p, p->start) : p->start;
 }
 
 double sim_rate_at(sim_rate *p, double t_s)
@@ -303,13 +310,18 @@ double sim_rate_at(sim_rate *p, double t_s)
     case SIM_RATE_SINE:
         return p->mean + p->amp * sin(6.283185307179586 * (t_s / p->period + p->phase));
     case SIM_RATE_WALK: {
-        double f = t_s > 0.0 ? floor(t_s / p->dt) : 0.0;
-        uint64_t k = f < 1.8e19 ? (uint64_t)f : UINT64_MAX;
+        /* the walk's points r_k at t = k dt, r linear between them: a continuous rate (a
+         * jump of the support speed is a jolt the machine feels, docs/simulator.md) */
+        double f = t_s > 0.0 ? t_s / p->dt : 0.0;
+        double kf = floor(f);
+        uint64_t k = kf < 1.8e19 ? (uint64_t)kf : UINT64_MAX;
         while (p->k < k) {
-            p->r = reflect(p->r + p->sigma * normal(&p->rng), p->lo, p->hi);
+            p->r = p->r_next;
+            p->r_next = walk_next(p, p->r);
             p->k++;
         }
-        return p->r;
+        double x = p->r + (p->r_next - p->r) * (f - kf);
+        return x < p->lo ? p->lo : (x > p->hi ? p->hi : x);
     }
     }
     return 1.0;

@@ -147,11 +147,21 @@ def test_walk_stays_within_its_bounds_and_is_reproducible_by_seed() -> None:
     assert rate_stats("--hip-rate-profile", f"{spec},seed=8") != a
     # seed= defaults to --seed
     assert rate_stats("--hip-rate-profile", spec, "--seed", "7") == a
-    # before its first step (dt = 30 s) the walk is at start= (default (lo + hi) / 2)
-    mid = rate_stats("--hip-rate-profile", "walk:lo=0.8,hi=1.2,sigma=1,dt=30")
+    # with sigma 0 the walk stays at start= (default (lo + hi) / 2)
+    mid = rate_stats("--hip-rate-profile", "walk:lo=0.8,hi=1.2,sigma=0,dt=3")
     assert mid == (1, 1, 1)
-    low = rate_stats("--hip-rate-profile", "walk:lo=0.8,hi=1.2,sigma=1,dt=30,start=0.9")
+    low = rate_stats("--hip-rate-profile", "walk:lo=0.8,hi=1.2,sigma=0,dt=3,start=0.9")
     assert low == pytest.approx((0.9, 0.9, 0.9))
+
+
+def test_walk_is_linear_between_its_points() -> None:
+    # dt = 200 s: the 10 s walk lies on the first segment, r_0 = 1 to r_1 (a draw of sigma 5
+    # reflected into [0.5, 1.5]): r moves linearly, so its mean is the middle of its range
+    lo, hi, mean = rate_stats(
+        "--hip-rate-profile", "walk:lo=0.5,hi=1.5,sigma=5,dt=200,seed=2"
+    )
+    assert hi - lo > 1e-3
+    assert mean == pytest.approx((lo + hi) / 2, abs=1e-6)
 
 
 def test_the_same_walk_writes_the_same_log(tmp_path: Path) -> None:
