@@ -178,6 +178,16 @@ def test_the_same_walk_writes_the_same_log(tmp_path: Path) -> None:
     assert log1.read_bytes() != log3.read_bytes()
 
 
+def test_the_bench_replay_applies_the_same_profile() -> None:
+    # --bench replays the recorded leg commands to bare ODE: with r(t) replayed at the same
+    # ticks it must end where the run ended (without it the support speeds would differ)
+    s = summary(
+        *("--duration", "8", "--bench", "--transfer-speed-scale", "2:0.8"),
+        *("--hip-rate-profile", "walk:lo=0.75,hi=1.3,sigma=0.2,dt=1"),
+    )
+    assert s["bench"]["replay_reproduces_run"]
+
+
 # ---- --transfer-speed-scale -------------------------------------------------------------
 
 
