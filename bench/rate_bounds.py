@@ -3,10 +3,13 @@ host_sim --trace, each transfer's parts -- knee raise, hip swing to the forward 
 lower -- and the time from the lift-off command to the landing (support) command.
 
     .venv/bin/python bench/rate_bounds.py [--duration S] [--json]
+    .venv/bin/python bench/rate_bounds.py --check N [--sigma S] [--dt D] [--seed K]
 
 prints, for the crawl (tau = 6 s) and the hexapod wave and ripple under the asynchronous
 controller, tau_r at transfer scales 0.5 .. 2 and the lift-to-landing-command time at
-support rates 0.6 .. 1.6 (each the median over the run's transfers; min in brackets).
+support rates 0.6 .. 1.6 (each the median over the run's transfers, and the least); with
+--check, N random profiles inside the documented bounds on those gaits under async,
+async_robust and sync, and how many walk with the commanded gait.
 """
 
 from __future__ import annotations
@@ -14,6 +17,7 @@ from __future__ import annotations
 import argparse
 import csv
 import json
+import random
 import statistics
 import subprocess
 import sys
@@ -123,13 +127,76 @@ def run(
         return transfers(trace, int(summary["legs"])), summary
 
 
+#: docs/simulator.md "The tau_r condition on this plant": the bounds
+RATE_BOUNDS = (0.75, 1.3)
+TRANSFER_BOUNDS = (0.8, 1.2)
+
+
+def check_bounds(
+    samples: int, sigma: float, dt: float, seed: int, duration: float
+) -> int:
+    """Random profiles inside the bounds: per sample a walk of the common rate (its seed
+    drawn) and per-leg transfer scales uniform in TRANSFER_BOUNDS, on every cell under the
+    asynchronous controllers and the synchronous one; one line per run, then the counts."""
+    rng = random.Random(seed)
+    counts: dict[tuple[str, str], list[int]] = {}
+    lo, hi = RATE_BOUNDS
+    for k in range(samples):
+        walk_seed = rng.randrange(1, 10**6)
+        scales = [round(rng.uniform(*TRANSFER_BOUNDS), 3) for _ in range(6)]
+        for machine, gait in CELLS:
+            legs = 4 if machine == "quadruped" else 6
+            for ctrl in ("async", "async_robust", "sync"):
+                done = subprocess.run(
+                    [str(HOST_SIM), "--machine", machine, "--gait", gait, "--controller", ctrl,
+                     "--duration", str(duration), "--no-progress", "--json",
+                     "--hip-rate-profile",
+                     f"walk:lo={lo},hi={hi},sigma={sigma},dt={dt},seed={walk_seed}",
+                     "--transfer-speed-scale",
+                     ",".join(f"{i + 1}:{scales[i]}" for i in range(legs))],
+                    capture_output=True, text=True, check=True,
+                )  # fmt: skip
+                d = json.loads(done.stdout)
+                ok = (
+                    d["observed_matches_commanded"]
+                    and d["matching_cycles"] == d["steady_cycles"]
+                    and not d["faults"]
+                    and not d["fell"]
+                )
+                c = counts.setdefault((gait, ctrl), [0, 0])
+                c[0 if ok else 1] += 1
+                faults = [f["name"] for f in d["faults"][:1]]
+                print(
+                    f"{k} {walk_seed} {gait} {ctrl} {'OK' if ok else 'FAIL'} "
+                    f"{d['matching_cycles']}/{d['steady_cycles']} {faults}"
+                    f"{' fell' if d['fell'] else ''}",
+                    flush=True,
+                )
+    for (gait, ctrl), (good, bad) in counts.items():
+        print(f"{gait} {ctrl}: {good} walk with G = commanded, {bad} do not")
+    return 0
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument(
         "--duration", type=float, default=30.0, help="walking time per run, s"
     )
     ap.add_argument("--json", action="store_true", help="the measurements as JSON")
+    ap.add_argument(
+        "--check",
+        type=int,
+        metavar="N",
+        help="instead: N random profiles inside the bounds (--sigma, --dt, --seed)",
+    )
+    ap.add_argument(
+        "--sigma", type=float, default=0.1, help="--check: the walk's sigma"
+    )
+    ap.add_argument("--dt", type=float, default=2.0, help="--check: the walk's dt, s")
+    ap.add_argument("--seed", type=int, default=2026, help="--check: the draws' seed")
     a = ap.parse_args()
+    if a.check is not None:
+        return check_bounds(a.check, a.sigma, a.dt, a.seed, a.duration)
     result: dict[str, dict[str, dict[str, object]]] = {}
     for machine, gait in CELLS:
         cell: dict[str, dict[str, object]] = {"tau_r": {}, "lift_to_land": {}}
