@@ -1,5 +1,5 @@
 """``locomata theory``: McGhee's gait theory, exact (convert, classify, enumerate, hildebrand,
-catalog, stability).  See docs/theory.md."""
+catalog, stability, transition).  See docs/theory.md."""
 
 from __future__ import annotations
 
@@ -437,12 +437,19 @@ def _stability_gait(args: argparse.Namespace) -> Realization | None:
     return None
 
 
-def gait_form_args(p: argparse.ArgumentParser, rows_help: str) -> None:
-    """A gait given as a matrix and its durations, or as a formula (convert, stability)."""
-    p.add_argument("--matrix", metavar="ROWS", help=rows_help)
-    p.add_argument("--durations", metavar="T", help="row durations, comma-separated, each > 0")
-    p.add_argument("--beta", metavar="B", help="duty factors beta_1..beta_k, each in (0,1)")
-    p.add_argument("--phi", metavar="P", help="phases phi_2..phi_k, each in [0,1) (equation 4)")
+def gait_form_args(p: argparse.ArgumentParser, rows_help: str, prefix: str = "") -> None:
+    """A gait given as a matrix and its durations, or as a formula (convert, stability;
+    transition with ``prefix`` "from-" / "to-": --from-matrix, ..., dest from_matrix, ...)."""
+    p.add_argument(f"--{prefix}matrix", metavar="ROWS", help=rows_help)
+    p.add_argument(
+        f"--{prefix}durations", metavar="T", help="row durations, comma-separated, each > 0"
+    )
+    p.add_argument(
+        f"--{prefix}beta", metavar="B", help="duty factors beta_1..beta_k, each in (0,1)"
+    )
+    p.add_argument(
+        f"--{prefix}phi", metavar="P", help="phases phi_2..phi_k, each in [0,1) (equation 4)"
+    )
 
 
 def _stability(args: argparse.Namespace) -> int:
@@ -532,6 +539,132 @@ def _stability(args: argparse.Namespace) -> int:
     return _emit(args, data, table)
 
 
+# ---- transition ------------------------------------------------------------------------
+
+
+def _transition_gait(args: argparse.Namespace, side: str) -> tuple[str, Realization]:
+    """--{side} NAME, --{side}-matrix/--{side}-durations or --{side}-beta/--{side}-phi."""
+    name = getattr(args, f"{side}_gait")
+    matrix = getattr(args, f"{side}_matrix")
+    durations = getattr(args, f"{side}_durations")
+    beta = getattr(args, f"{side}_beta")
+    phi = getattr(args, f"{side}_phi")
+    forms = [name is not None, matrix is not None, beta is not None]
+    one = (
+        f"--{side} NAME, --{side}-matrix ROWS --{side}-durations T or --{side}-beta B "
+        f"--{side}-phi P"
+    )
+    if sum(forms) > 1:
+        raise UsageError(f"give one {side} gait: {one}")
+    if name is not None:
+        e = cat.find(name)
+        if e is None:
+            raise UsageError(
+                f"--{side} {name!r}: no catalog gait of that name (see `locomata theory catalog`)"
+            )
+        return e.name, e.realization
+    if matrix is not None:
+        if durations is None:
+            raise UsageError(
+                f"--{side}-matrix needs --{side}-durations (one positive number per row)"
+            )
+        if phi is not None:
+            raise UsageError(f"--{side}-phi goes with --{side}-beta, not with --{side}-matrix")
+        try:
+            u = Realization.make(
+                _rows(matrix), _numbers(durations, f"--{side}-durations", "duration t")
+            )
+        except GaitError as exc:
+            raise UsageError(f"--{side}-matrix/--{side}-durations: {exc}") from exc
+        return f"the {side}-matrix gait", u
+    if durations is not None:
+        raise UsageError(f"--{side}-durations goes with --{side}-matrix")
+    if beta is not None:
+        try:
+            f = Formula.make(
+                _numbers(beta, f"--{side}-beta", "beta"),
+                _numbers(phi or "", f"--{side}-phi", "phi", 2),
+            )
+        except GaitError as exc:
+            raise UsageError(f"--{side}-beta/--{side}-phi: {exc}") from exc
+        return f"the {side}-formula gait", f.realize(f.min_whole_tau())
+    if phi is not None:
+        raise UsageError(f"--{side}-phi goes with --{side}-beta")
+    raise UsageError(f"give the {side} gait: {one}")
+
+
+def _side_tau(text: str | None, side: str) -> Fraction | None:
+    if text is None:
+        return None
+    try:
+        tau = parse_fraction(text, f"--{side}-tau")
+    except GaitError as exc:
+        raise UsageError(str(exc)) from exc
+    if tau <= 0:
+        raise UsageError(f"--{side}-tau {text!r}: the cycle time must be positive")
+    return tau
+
+
+#: ``theory transition --machine`` default by number of legs.
+TRANSITION_MACHINES = {4: "quadruped", 6: "hexapod"}
+
+
+def _transition(args: argparse.Namespace) -> int:
+    import math
+
+    from locomata.theory import stability as st
+    from locomata.theory import transition as tr
+
+    a_label, ua = _transition_gait(args, "from")
+    b_label, ub = _transition_gait(args, "to")
+    a = tr.gait_in_seconds(a_label, ua, _side_tau(args.from_tau, "from"))
+    b = tr.gait_in_seconds(b_label, ub, _side_tau(args.to_tau, "to"))
+    if ua.legs != ub.legs:
+        raise UsageError(
+            f"the gaits have different numbers of legs: --from {a_label} has {ua.legs}, --to "
+            f"{b_label} has {ub.legs}"
+        )
+    machine = args.machine
+    if machine is None:
+        machine = TRANSITION_MACHINES.get(ua.legs)
+        if machine is None:
+            raise UsageError(
+                f"the gaits have {ua.legs} legs and no built-in machine does: give --machine FILE"
+            )
+    try:
+        margin = float(args.min_margin)
+    except ValueError:
+        raise UsageError(f"--min-margin {args.min_margin!r}: not a number (metres)") from None
+    if not math.isfinite(margin):
+        raise UsageError(f"--min-margin {args.min_margin!r}: not a finite number (metres)")
+    after = None if args.after_row is None else args.after_row - 1
+    if args.plot:
+        try:
+            pictures.picture_format(args.plot, "--plot")
+        except pictures.PictureError as exc:
+            raise UsageError(str(exc)) from exc
+    try:
+        res = tr.plan_transition(machine, a, b, margin, after)
+    except (st.MachineError, tr.TransitionError) as exc:
+        raise UsageError(str(exc)) from exc
+    data = tr.result_json(res)
+    if args.plot and res.plan is not None:
+        try:
+            tr.plot_transition(res, res.plan, args.plot, args.dpi)
+        except OSError as exc:
+            raise UsageError(f"cannot write plot {args.plot!r}: {exc.strerror}") from exc
+        data["plot"] = args.plot
+    if res.plan is None:
+        msg = res.reason["message"] if res.reason else "no admissible transition"
+        print(f"locomata: {msg}", file=sys.stderr)
+        if args.json:
+            json.dump(data, sys.stdout, indent=2)
+            sys.stdout.write("\n")
+        return 1
+    _emit(args, data, lambda: tr.result_table(res))
+    return 0
+
+
 # ---- registration ----------------------------------------------------------------------
 
 
@@ -540,7 +673,7 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     p = subparsers.add_parser(
         "theory",
         help="McGhee's gait theory, exact: convert, classify, enumerate, hildebrand, catalog, "
-        "stability",
+        "stability, transition",
         description="McGhee's 1968 gait theory with exact fractions. Numbers are p/q, decimals or "
         "integers. See docs/theory.md.",
     )
@@ -689,3 +822,63 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     pictures.add_picture_args(s, default_dpi=pictures.HILDEBRAND_DPI)
     common(s)
     s.set_defaults(func=_guard(_stability))
+
+    tt = sub.add_parser(
+        "transition",
+        help="the shortest admissible transition between two gaits on a machine (rows, "
+        "durations, margins)",
+        description="Plan a change of gait while walking: the rows and their exact durations "
+        "(seconds) from the end of a row of the first gait to a row of the second on which "
+        "every leg stays a two-state machine, every support stroke stays within the leg's "
+        "reach, every transfer lasts at least the machine's return time and every row has "
+        "at least the machine's min_support_legs feet down and a static margin above "
+        "--min-margin on the ideal machine of `theory stability`. Among those the shortest "
+        "(least time from the switch to the entry) is printed, and the shortest from every "
+        "row end of the first gait (--json: by_row). Exit 0 with a plan, 1 when no admissible "
+        "transition exists (the reason is printed; --json: the reason object), 2 for bad "
+        "input. Cycle times default to the gait's own (its durations read as seconds). See "
+        "docs/theory.md, 'Gait transitions'.",
+    )
+    for side in ("from", "to"):
+        tt.add_argument(
+            f"--{side}",
+            dest=f"{side}_gait",
+            metavar="NAME",
+            help=f"the {'first' if side == 'from' else 'second'} gait by catalog name "
+            "(`locomata theory catalog`)",
+        )
+        gait_form_args(tt, ROWS_HELP + f" (with --{side}-durations)", prefix=f"{side}-")
+        tt.add_argument(
+            f"--{side}-tau",
+            metavar="S",
+            help="its cycle time in seconds (default: the gait's own tau, its durations read "
+            "as seconds; a formula's smallest whole tau)",
+        )
+    tt.add_argument(
+        "--machine",
+        metavar="NAME|FILE",
+        help="quadruped, hexapod (machines/NAME.json) or a machine description file "
+        "(default: quadruped for 4-legged gaits, hexapod for 6-legged ones)",
+    )
+    tt.add_argument(
+        "--min-margin",
+        metavar="M",
+        default="0",
+        help="every row's static margin must exceed M metres (default 0)",
+    )
+    tt.add_argument(
+        "--after-row",
+        metavar="R",
+        type=int,
+        help="switch only at the end of row R (1-based) of the first gait (default: every "
+        "row end is tried and the shortest plan printed)",
+    )
+    tt.add_argument(
+        "--plot",
+        metavar="FILE",
+        help="draw the gait diagram of the plan (a cycle of the first gait, the transition, "
+        "a cycle of the second) to FILE (.png, .svg or .pdf)",
+    )
+    pictures.add_picture_args(tt, default_dpi=pictures.DIAGRAM_DPI)
+    common(tt)
+    tt.set_defaults(func=_guard(_transition))

@@ -63,7 +63,6 @@ from locomata.theory.stability import (
     Machine,
     MachineError,
     analyse,
-    convex_hull,
     load_machine,
     machine_path,
     static_margin,
@@ -284,6 +283,10 @@ class _Planner:
         self.uA = self.lat * self.A.s_per_stride  # seconds per lattice unit, before the switch
         self.uT = self.lat * self.sps  # ... during the transition
         self.uB = self.lat * self.B.s_per_stride  # ... after the entry
+        # times as whole multiples of g seconds; a transfer needs at least tmin_g of them
+        self.g = _gcd([self.uA, self.uT, self.uB])
+        self.wA, self.wT, self.wB = (int(w / self.g) for w in (self.uA, self.uT, self.uB))
+        self.tmin_g = math.ceil(self.min_transfer_s / self.g)
         self.one = self._units(Fraction(1))
         self.ca = self._units(self.A.cycle)
         self.cb = self._units(self.B.cycle)
@@ -293,8 +296,9 @@ class _Planner:
         # B: per entry row kb and leg, the first landing at or after the entry, less D.
         self.a_l0 = [
             [
-                self._units(((self.A.landing[leg] - self.A.starts[(r + 1) % self.A.n]) % 1)
-                            * self.A.cycle)
+                self._units(
+                    ((self.A.landing[leg] - self.A.starts[(r + 1) % self.A.n]) % 1) * self.A.cycle
+                )
                 for leg in range(self.k)
             ]
             for r in range(self.A.n)
@@ -306,7 +310,7 @@ class _Planner:
             ]
             for kb in range(self.B.n)
         ]
-        self.feet_cache: dict[tuple[int, int], tuple[float, float]] = {}
+        self.margin_cache: dict[tuple[tuple[int, int], ...], float] = {}
 
     def _units(self, x: Fraction) -> int:
         v = x / self.lat
@@ -316,14 +320,15 @@ class _Planner:
 
     # -- times --
 
-    def time(self, x: int, d: int) -> Fraction:
-        """Seconds from the switch to travel ``x`` units: before the switch at A's speed, from
-        the switch to the entry (travel ``d``) at the transition's, after it at B's."""
+    def time(self, x: int, d: int) -> int:
+        """Time from the switch to travel ``x`` units, in units of ``self.g`` seconds: before
+        the switch at A's speed, from the switch to the entry (travel ``d``) at the
+        transition's, after it at B's."""
         if x < 0:
-            return x * self.uA
+            return x * self.wA
         if x <= d:
-            return x * self.uT
-        return d * self.uT + (x - d) * self.uB
+            return x * self.wT
+        return d * self.wT + (x - d) * self.wB
 
     # -- one leg --
 
@@ -374,15 +379,15 @@ class _Planner:
         landings = [m for m in b_sup if 0 <= m <= d]
         if airborne_at_end:
             landings.append(m0)
-        best_key: tuple[Fraction, int, int] | None = None
+        best_key: tuple[int, int, int] | None = None
         best: tuple[int, int, int | None] | None = None
-        tmin = self.min_transfer_s
+        tmin = self.tmin_g
         for mu in landings:
             t_mu = self.time(mu, d)
             cands: list[tuple[int, int | None]] = []
             if airborne_at_start:
                 cands.append((l0 - ca + one, None))  # its A lift, before the switch
-            latest = math.floor((t_mu - tmin) / self.uT)
+            latest = (t_mu - tmin) // self.wT
             for ell in a_sup:
                 lift = ell + one
                 if 0 <= lift <= d:
@@ -413,18 +418,18 @@ class _Planner:
 
     # -- one candidate --
 
-    def _margin(self, feet: Sequence[tuple[int, int]]) -> float:
+    def _margin(self, feet: tuple[tuple[int, int], ...]) -> float:
+        got = self.margin_cache.get(feet)
+        if got is not None:
+            return got
+        m = self.machine
         pts = []
         for leg, s in feet:
-            key = (leg, s)
-            pt = self.feet_cache.get(key)
-            if pt is None:
-                m = self.machine
-                hx, hy = m.hips[leg - 1]
-                pt = (hx + m.reach_ahead_m - s / self.one * m.stride_m, hy)
-                self.feet_cache[key] = pt
-            pts.append(pt)
-        return static_margin(pts)
+            hx, hy = m.hips[leg - 1]
+            pts.append((hx + m.reach_ahead_m - s / self.one * m.stride_m, hy))
+        got = static_margin(pts)
+        self.margin_cache[feet] = got
+        return got
 
     def candidate(self, r: int, kb: int, d: int, fails: Failures) -> Plan | None:
         fails.candidates += 1
@@ -465,9 +470,9 @@ class _Planner:
         marks = sorted(x for x, g in evs.items() if g)
         if not marks or marks[0] != 0:
             marks.insert(0, 0)
-        steps: list[Step] = []
-        transfers: list[tuple[int, Fraction, Fraction]] = []
-        t_min = self.min_transfer_s
+        raw: list[Any] = []
+        transfers: list[tuple[int, int, int]] = []
+        t_min = self.tmin_g
         entry: tuple[Change, ...] = ()
         lat = self.lat
         for i, x in enumerate(marks):
@@ -502,7 +507,7 @@ class _Planner:
                     if self.time(x, d) - self.time(lift, d) < t_min:
                         fails.add("short_transfer")
                         return None
-                    transfers.append((c.leg, lift * lat, x * lat))
+                    transfers.append((c.leg, lift, x))
                     state &= ~bit
                     landed[c.leg] = x
             if x == d:
@@ -512,8 +517,8 @@ class _Planner:
             if len(landed) < self.limits.min_support_legs:
                 fails.add("too_few_feet")
                 return None
-            s0 = [(leg, x - ell) for leg, ell in sorted(landed.items())]
-            s1 = [(leg, end - ell) for leg, ell in sorted(landed.items())]
+            s0 = tuple((leg, x - ell) for leg, ell in sorted(landed.items()))
+            s1 = tuple((leg, end - ell) for leg, ell in sorted(landed.items()))
             m0 = self._margin(s0)
             m1 = self._margin(s1)
             mm = min(m0, m1)
@@ -526,18 +531,7 @@ class _Planner:
                         f"second in {frac_str(d * self.uT)} s, row {row_string(state, k)}"
                     )
                 return None
-            steps.append(
-                Step(
-                    state,
-                    x * lat,
-                    (end - x) * lat,
-                    tuple(changes),
-                    tuple((leg, s * lat) for leg, s in s0),
-                    tuple((leg, s * lat) for leg, s in s1),
-                    m0,
-                    m1,
-                )
-            )
+            raw.append((state, x, end, tuple(changes), s0, s1, m0, m1))
         # the entry: B's row kb with its feet where B puts them
         if state != self.B.u.matrix.rows[kb]:  # pragma: no cover - by construction
             raise AssertionError("the plan does not end in the entry row")
@@ -550,8 +544,22 @@ class _Planner:
             if self.time(land, d) - self.time(lift, d) < t_min:
                 fails.add("short_transfer")
                 return None
-            transfers.append((leg, lift * lat, land * lat))
-        return Plan(r, kb, d * lat, tuple(steps), entry, tuple(sorted(transfers)))
+            transfers.append((leg, lift, land))
+        steps = tuple(
+            Step(
+                st,
+                x * lat,
+                (end - x) * lat,
+                ch,
+                tuple((leg, v * lat) for leg, v in s0),
+                tuple((leg, v * lat) for leg, v in s1),
+                m0,
+                m1,
+            )
+            for st, x, end, ch, s0, s1, m0, m1 in raw
+        )
+        trs = tuple((leg, a * lat, b * lat) for leg, a, b in sorted(transfers))
+        return Plan(r, kb, d * lat, steps, entry, trs)
 
     # -- the search --
 
@@ -565,7 +573,9 @@ class _Planner:
                 if r in best:
                     continue
                 found = [
-                    p for kb in range(self.B.n) if (p := self.candidate(r, kb, d, fails)) is not None
+                    p
+                    for kb in range(self.B.n)
+                    if (p := self.candidate(r, kb, d, fails)) is not None
                 ]
                 if found:
                     best[r] = min(found, key=Plan.rank)
@@ -619,8 +629,21 @@ def plan_transition(
 
     def result(plans: dict[int, Plan], plan: Plan | None, reason: dict[str, Any] | None) -> Any:
         return TransitionResult(
-            machine, limits, a, b, min_margin_m, pl.lat, pl.sps, pl.min_transfer_s,
-            pl.d_max * pl.lat, plans, plan, reason, a_min, b_min, pl.B.s_per_stride,
+            machine,
+            limits,
+            a,
+            b,
+            min_margin_m,
+            pl.lat,
+            pl.sps,
+            pl.min_transfer_s,
+            pl.d_max * pl.lat,
+            plans,
+            plan,
+            reason,
+            a_min,
+            b_min,
+            pl.B.s_per_stride,
         )
 
     if not b_min > min_margin_m:
@@ -647,8 +670,9 @@ def plan_transition(
         msg = (
             f"no admissible transition from {a.label} to {b.label} on the machine "
             f"'{machine.name}': none of the {fails.candidates} candidate plans (every row end "
-            f"of the first gait x every row of the second x switch lengths 0..{frac_str(pl.d_max * pl.lat)} "
-            f"strides in steps of {frac_str(pl.lat)}) is admissible: " + "; ".join(parts)
+            f"of the first gait x every row of the second x switch lengths "
+            f"0..{frac_str(pl.d_max * pl.lat)} strides in steps of {frac_str(pl.lat)}) is "
+            "admissible: " + "; ".join(parts)
         )
         if fails.best_margin_m is not None:
             msg += (
@@ -814,3 +838,142 @@ def result_json(res: TransitionResult) -> dict[str, Any]:
     if res.reason is not None:
         out["error"] = res.reason["message"]
     return out
+
+
+# ---- text ---------------------------------------------------------------------------------
+
+
+def _change_text(c: Change, names: Sequence[str]) -> str:
+    return f"{names[c.leg - 1]} {'lifts' if c.to == 1 else 'lands'} ({c.scheduled_by})"
+
+
+def result_table(res: TransitionResult) -> str:
+    """The text output of ``locomata theory transition`` (a plan exists)."""
+    p = res.plan
+    assert p is not None
+    m = res.machine
+    names = m.leg_names
+    k = m.legs
+    ga, gb = res.a.realization, res.b.realization
+    sps = res.seconds_per_stride
+    fa, fb = ga.formula(), gb.formula()
+    lines = [
+        f"machine {m.name} ({m.source}): return time {res.limits.return_time_s:.4f} s "
+        f"(transfers >= {float(res.min_transfer_s):.4f} s), at least "
+        f"{res.limits.min_support_legs} feet down, static margin > {res.min_margin_m:g} m",
+        f"from {res.a.label}: G = {','.join(ga.matrix.strings())}, tau = "
+        f"{frac_str(ga.tau)} s, beta = {frac_str(fa.beta[0])}",
+        f"to   {res.b.label}: G = {','.join(gb.matrix.strings())}, tau = "
+        f"{frac_str(gb.tau)} s, beta = {frac_str(fb.beta[0])}",
+        f"switch at the end of row {p.after_row + 1} ({ga.matrix.strings()[p.after_row]}) of "
+        f"{res.a.label}; {len(p.steps)} rows, {frac_str(p.distance * sps)} s "
+        f"({frac_str(p.distance)} strides at {frac_str(sps)} s per stride, "
+        f"{m.stride_m / float(sps):.4f} m/s); enter row {p.entry_row + 1} "
+        f"({gb.matrix.strings()[p.entry_row]}) of {res.b.label}",
+        f"{'step':>4}  {'row':<{k}}  {'start (s)':>9}  {'duration (s)':>12}  "
+        "margin start/end (m)  changes at its start",
+    ]
+    for i, s in enumerate(p.steps):
+        ch = ", ".join(_change_text(c, names) for c in s.changes) or "(none: continues)"
+        w = why(s.changes, res.a.label, res.b.label)
+        lines.append(
+            f"{i + 1:>4}  {row_string(s.row, k)}  {frac_str(s.start * sps):>9}  "
+            f"{frac_str(s.length * sps):>12}  {s.margin_start_m:+.4f} {s.margin_end_m:+.4f}"
+            f"      {ch}{f' [{w}]' if w else ''}"
+        )
+    ch = ", ".join(_change_text(c, names) for c in p.entry_changes) or "(none)"
+    w = why(p.entry_changes, res.a.label, res.b.label)
+    lines.append(
+        f"{'entry':>4} {gb.matrix.strings()[p.entry_row]}  {frac_str(p.distance * sps):>9}"
+        f"  {'':>12}  {'':>20}  {ch}{f' [{w}]' if w else ''}"
+    )
+    mm = p.min_margin_m
+    lines.append(
+        "least static margin "
+        + ("(no rows: a re-timing at the row boundary)" if mm is None else f"{mm:+.4f} m")
+    )
+    parts = []
+    for r in range(ga.matrix.n):
+        q = res.plans.get(r)
+        parts.append(f"{r + 1}: " + ("none" if q is None else f"{frac_str(q.distance * sps)} s"))
+    lines.append("shortest from the end of each row of the first gait: " + ", ".join(parts))
+    return "\n".join(lines) + "\n"
+
+
+# ---- gait diagram ---------------------------------------------------------------------------
+
+
+def timeline(res: TransitionResult, p: Plan) -> list[tuple[int, Fraction, Fraction, str]]:
+    """(row mask, start s, end s, part) from one cycle of the first gait before the switch
+    (time 0) through the plan to one cycle of the second gait after the entry; part is
+    "from", "plan" or "to"."""
+    ga, gb = res.a.realization, res.b.realization
+    out: list[tuple[int, Fraction, Fraction, str]] = []
+    t = -ga.tau
+    for i in range(ga.matrix.n):
+        r = (p.after_row + 1 + i) % ga.matrix.n
+        out.append((ga.matrix.rows[r], t, t + ga.durations[r], "from"))
+        t += ga.durations[r]
+    for s in p.steps:
+        out.append(
+            (
+                s.row,
+                s.start * res.seconds_per_stride,
+                (s.start + s.length) * res.seconds_per_stride,
+                "plan",
+            )
+        )
+    t = p.distance * res.seconds_per_stride
+    for i in range(gb.matrix.n):
+        r = (p.entry_row + i) % gb.matrix.n
+        out.append((gb.matrix.rows[r], t, t + gb.durations[r], "to"))
+        t += gb.durations[r]
+    return out
+
+
+def plot_transition(res: TransitionResult, p: Plan, path: str, dpi: int) -> None:
+    """Hildebrand's gait diagram of the transition: a bar for every support phase of every
+    leg over a cycle of the first gait, the plan (shaded) and a cycle of the second."""
+    from locomata import pictures
+    from locomata.diagram import leg_name, leg_order
+
+    pictures.picture_format(path, "--plot")
+    k = res.machine.legs
+    order = leg_order(k)
+    tl = timeline(res, p)
+    plt = pictures.pyplot()
+    fig, ax = plt.subplots(figsize=(12, 1.0 + 0.45 * k))
+    try:
+        colours = {"from": "#4c72b0", "plan": "#c44e52", "to": "#55a868"}
+        for y, leg in enumerate(order):
+            for mask, t0, t1, part in tl:
+                if not (mask >> (leg - 1)) & 1:
+                    ax.broken_barh(
+                        [(float(t0), float(t1 - t0))],
+                        (k - 1 - y - 0.35, 0.7),
+                        facecolors=colours[part],
+                        edgecolor="none",
+                    )
+        end = float(p.distance * res.seconds_per_stride)
+        ax.axvspan(0, max(end, 1e-9), color="#f3d9d9", zorder=0)
+        ax.axvline(0, color="black", linewidth=1)
+        ax.axvline(end, color="black", linewidth=1, linestyle="--")
+        ax.set_yticks(range(k))
+        ax.set_yticklabels([leg_name(leg, k) for leg in reversed(order)])
+        ax.set_xlabel("time from the switch (s)")
+        mm = p.min_margin_m
+        ax.set_title(
+            f"{res.a.label} (tau {frac_str(res.a.realization.tau)} s, blue) -> "
+            f"{res.b.label} (tau {frac_str(res.b.realization.tau)} s, green) on "
+            f"'{res.machine.name}': {len(p.steps)} rows (red) in "
+            f"{frac_str(p.distance * res.seconds_per_stride)} s"
+            + ("" if mm is None else f", least static margin {mm * 1000:.1f} mm")
+            + "\nbars: foot on the ground; solid line: switch (end of row "
+            f"{p.after_row + 1}), dashed: entry (row {p.entry_row + 1})",
+            fontsize=10,
+        )
+        ax.set_xlim(float(tl[0][1]), float(tl[-1][2]))
+        fig.tight_layout()
+        pictures.save_figure(fig, path, dpi)
+    finally:
+        plt.close(fig)
