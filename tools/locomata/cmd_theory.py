@@ -576,7 +576,7 @@ def _transition_gait(args: argparse.Namespace, side: str) -> tuple[str, Realizat
             )
         except GaitError as exc:
             raise UsageError(f"--{side}-matrix/--{side}-durations: {exc}") from exc
-        return f"the {side}-matrix gait", u
+        return f"--{side}-matrix", u
     if durations is not None:
         raise UsageError(f"--{side}-durations goes with --{side}-matrix")
     if beta is not None:
@@ -587,7 +587,7 @@ def _transition_gait(args: argparse.Namespace, side: str) -> tuple[str, Realizat
             )
         except GaitError as exc:
             raise UsageError(f"--{side}-beta/--{side}-phi: {exc}") from exc
-        return f"the {side}-formula gait", f.realize(f.min_whole_tau())
+        return f"--{side}-beta/--{side}-phi", f.realize(f.min_whole_tau())
     if phi is not None:
         raise UsageError(f"--{side}-phi goes with --{side}-beta")
     raise UsageError(f"give the {side} gait: {one}")
@@ -621,8 +621,8 @@ def _transition(args: argparse.Namespace) -> int:
     b = tr.gait_in_seconds(b_label, ub, _side_tau(args.to_tau, "to"))
     if ua.legs != ub.legs:
         raise UsageError(
-            f"the gaits have different numbers of legs: --from {a_label} has {ua.legs}, --to "
-            f"{b_label} has {ub.legs}"
+            f"the gaits have different numbers of legs: the from gait ({a_label}) has "
+            f"{ua.legs}, the to gait ({b_label}) has {ub.legs}"
         )
     machine = args.machine
     if machine is None:

@@ -51,6 +51,7 @@ The model (the ideal machine of :mod:`locomata.theory.stability`, McGhee & Frank
 
 from __future__ import annotations
 
+import functools
 import json
 import math
 from collections.abc import Sequence
@@ -62,6 +63,7 @@ from locomata.theory.core import Realization, exact_json, exact_list_json, frac_
 from locomata.theory.stability import (
     Machine,
     MachineError,
+    Sample,
     analyse,
     load_machine,
     machine_path,
@@ -157,9 +159,10 @@ def _gait(spec: GaitSpec, which: str) -> _Gait:
     f = u.formula()
     if len(set(f.beta)) != 1:
         raise TransitionError(
-            f"{which} gait {spec.label}: duty factors {', '.join(frac_str(b) for b in f.beta)} "
-            "are not all equal; the transition model needs a regular gait (Definition 10: one "
-            "body speed for every supporting foot, Definition 17)"
+            f"the {which} gait ({spec.label}): duty factors "
+            f"{', '.join(frac_str(b) for b in f.beta)} are not all equal; the transition "
+            "model needs a regular gait (Definition 10: one body speed for every supporting "
+            "foot, Definition 17)"
         )
     beta = f.beta[0]
     tau = u.tau
@@ -257,8 +260,8 @@ class _Planner:
     ) -> None:
         if a.realization.legs != b.realization.legs:
             raise TransitionError(
-                f"the gaits have different numbers of legs: from {a.label} has "
-                f"{a.realization.legs}, to {b.label} has {b.realization.legs}"
+                f"the gaits have different numbers of legs: the from gait ({a.label}) has "
+                f"{a.realization.legs}, the to gait ({b.label}) has {b.realization.legs}"
             )
         if machine.legs != a.realization.legs:
             raise TransitionError(
@@ -605,6 +608,13 @@ class TransitionResult:
     to_seconds_per_stride: Fraction  # after the entry, at B's speed
 
 
+@functools.lru_cache(maxsize=256)
+def _least_margin(machine: Machine, u: Realization) -> Sample:
+    """The sample of least static margin over a cycle (both sides of every event: exact for
+    the regular gaits the planner takes)."""
+    return analyse(machine, u, 0).min_static.sample
+
+
 def plan_transition(
     machine_arg: str,
     a: GaitSpec,
@@ -623,9 +633,9 @@ def plan_transition(
         raise TransitionError(
             f"--after-row {after_row + 1}: the first gait {a.label} has rows 1..{pl.A.n}"
         )
-    a_min = analyse(machine, a.realization, 0).min_static.sample.static_m
-    b_res = analyse(machine, b.realization, 0)
-    b_min = b_res.min_static.sample.static_m
+    a_min = _least_margin(machine, a.realization).static_m
+    b_sample = _least_margin(machine, b.realization)
+    b_min = b_sample.static_m
 
     def result(plans: dict[int, Plan], plan: Plan | None, reason: dict[str, Any] | None) -> Any:
         return TransitionResult(
@@ -647,8 +657,7 @@ def plan_transition(
         )
 
     if not b_min > min_margin_m:
-        s = b_res.min_static.sample
-        row = b.realization.matrix.strings()[s.row]
+        row = b.realization.matrix.strings()[b_sample.row]
         return result(
             {},
             None,
@@ -818,7 +827,7 @@ def result_json(res: TransitionResult) -> dict[str, Any]:
         "lattice_s": exact_json(res.lattice * res.seconds_per_stride),
         "lattice_strides": exact_json(res.lattice),
         "max_distance_strides": exact_json(res.d_max),
-        "min_transfer_s": exact_json(res.min_transfer_s),
+        "min_transfer_s": _r(float(res.min_transfer_s)),
         "return_time_s": _r(res.limits.return_time_s),
         "min_support_legs": res.limits.min_support_legs,
         "min_margin_m": res.min_margin_m,
