@@ -811,7 +811,6 @@ def gait_json(g: GaitSpec) -> dict[str, Any]:
 def result_json(res: TransitionResult) -> dict[str, Any]:
     """The ``--json`` object of ``locomata theory transition`` (docs/theory.md)."""
     m = res.machine
-    fb = res.b.realization.formula()
     speed = m.stride_m / float(res.seconds_per_stride)
     out: dict[str, Any] = {
         "machine": m.name,
@@ -821,9 +820,8 @@ def result_json(res: TransitionResult) -> dict[str, Any]:
         "from_min_static_margin_m": _r(res.a_min_margin_m),
         "to_min_static_margin_m": _r(res.b_min_margin_m),
         "stride_m": _r(m.stride_m),
-        "body_speed_mps": _r(speed),
+        "transition_speed_mps": _r(speed),
         "seconds_per_stride": exact_json(res.seconds_per_stride),
-        "to_duty_factor": exact_json(fb.beta[0]),
         "lattice_s": exact_json(res.lattice * res.seconds_per_stride),
         "lattice_strides": exact_json(res.lattice),
         "max_distance_strides": exact_json(res.d_max),
@@ -876,7 +874,8 @@ def result_table(res: TransitionResult) -> str:
         f"{frac_str(gb.tau)} s, beta = {frac_str(fb.beta[0])}",
         f"switch at the end of row {p.after_row + 1} ({ga.matrix.strings()[p.after_row]}) of "
         f"{res.a.label}; {len(p.steps)} rows, {frac_str(p.distance * sps)} s "
-        f"({frac_str(p.distance)} strides at {frac_str(sps)} s per stride, "
+        f"({frac_str(p.distance)} stride{'' if p.distance == 1 else 's'} at {frac_str(sps)} s "
+        "per stride, "
         f"{m.stride_m / float(sps):.4f} m/s); enter row {p.entry_row + 1} "
         f"({gb.matrix.strings()[p.entry_row]}) of {res.b.label}",
         f"{'step':>4}  {'row':<{k}}  {'start (s)':>9}  {'duration (s)':>12}  "
