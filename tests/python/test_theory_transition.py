@@ -365,13 +365,37 @@ def _check_result(d: dict[str, Any]) -> str:
     return "plan"
 
 
+def _doc_table() -> dict[tuple[str, str], str]:
+    """docs/theory.md's table of the hexapod pairs: (from, to) -> cell."""
+    text = (ROOT / "docs" / "theory.md").read_text(encoding="utf-8")
+    lines = text[text.index("| from \\ to | wave |") :].splitlines()
+    heads = [c.strip() for c in lines[0].strip("|").split("|")][1:]
+    out = {}
+    for line in lines[2:]:
+        if not line.startswith("|"):
+            break
+        cells = [c.strip() for c in line.strip("|").split("|")]
+        for head, cell in zip(heads, cells[1:], strict=True):
+            out[("hexapod_" + cells[0], "hexapod_" + head)] = cell
+    return out
+
+
+DOC_TABLE = _doc_table()
+
+
 @pytest.mark.parametrize("a", HEXAPODS)
 def test_every_hexapod_pair_has_a_checked_plan(a: str) -> None:
     for b in HEXAPODS:
         d = plan_for(a, b)
         assert _check_result(d) == "plan", (a, b, d["reason"])
+        p = d["plan"]
         if a == b:
-            assert d["plan"]["total_s"] == 0
+            assert p["total_s"] == 0
+            want = "0 (re-timing)"
+        else:
+            mm = p["min_static_margin_m"] * 1000
+            want = f"{p['total_s']} s, {len(p['steps'])} rows, {mm:.1f} mm"
+        assert DOC_TABLE[(a, b)] == want, (a, b)
 
 
 def test_every_quadruped_pair_into_an_unstable_gait_is_refused() -> None:
