@@ -20,7 +20,8 @@ Invalid input raises :class:`GaitError` whose ``code`` names the broken rule.
 
 Modules: core (tables, validation, canonical form, Theorem 3), properties (Definitions
 10-15), lp (exact simplex), realize (Theorems 7 and 8), enumerate (Theorem 5), hildebrand
-(the 44 regular symmetric quadruped matrices), catalog (named gaits, nearest gait).
+(the 44 regular symmetric quadruped matrices), catalog (named gaits, nearest gait), stability
+(margins of the ideal machine), transition (gait transitions on it: plan_transition).
 """
 
 from locomata.theory.catalog import (

@@ -246,6 +246,10 @@ FAILURE_TEXT = {
 }
 
 
+#: The most candidates (A rows x B rows x lattice lengths) a search may try (a few minutes).
+MAX_CANDIDATES = 500_000
+
+
 class _Planner:
     """The search.  Internally every position is a whole number of lattice units (q/2
     strides): A's and B's events, their cycles and the stride itself are whole multiples."""
@@ -295,6 +299,13 @@ class _Planner:
         self.cb = self._units(self.B.cycle)
         top = 1 + self.B.cycle + self.min_transfer_s / self.sps
         self.d_max = math.ceil(top / self.lat)
+        work = self.A.n * self.B.n * (self.d_max + 1)
+        if work > MAX_CANDIDATES:
+            raise TransitionError(
+                f"the gaits' row lengths have no common measure coarser than "
+                f"{frac_str(self.q)} stride: the search would try {work} candidate plans "
+                f"(limit {MAX_CANDIDATES}); give durations with smaller denominators"
+            )
         # A: per switch row r and leg, the first landing at or after the switch;
         # B: per entry row kb and leg, the first landing at or after the entry, less D.
         self.a_l0 = [
