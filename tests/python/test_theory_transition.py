@@ -599,6 +599,17 @@ def test_cli_plot(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
             ["--from-beta", "1/2,3/2", "--from-phi", "1/2", "--to", "crawl"],
             "--from-beta",
         ),
+        (
+            [
+                "--from",
+                "crawl",
+                "--to-matrix",
+                "0000,0001,0000,0100,0000,0010,0000,1000",
+                "--to-durations",
+                "2.0001,1,2.0001,1,2.0001,1,2.0001,1",
+            ],
+            "no common measure coarser than",
+        ),
     ],
 )
 def test_cli_bad_input(
