@@ -278,7 +278,29 @@ def test_crawl_duty_factor_change_by_hand() -> None:
     check_plan(d, p)
     row4 = next(x["plan"] for x in d["by_row"] if x["after_row_number"] == 4)
     assert row4["steps"][0]["stroke_start"] == {"1": "6/11", "3": "9/11", "4": "3/11"}
-    assert p["total_s"] == "34/7" and len(p["steps"]) == 4
+    # By hand (11 s per stride, the crawl's): entry row 8 (1000) of the beta = 7/8 gait (7 s
+    # per stride, landings of LF, RH, RF, LH at 0, 2, 4, 6 s of 8) wants RF at 3/7, LH at 1/7,
+    # RH at 5/7 and LF lifting.  RH keeps its foothold: 3/11 + D = 5/7, D = 34/77 stride =
+    # 34/7 s.  RF lands 3/7 stride before the entry (1/7 s); LH (9/11 = 63/77) reaches
+    # s = 1 after 14/77 stride (2 s), lifts, and lands 1/7 stride before the entry (23/7 s);
+    # LF (6/11) would reach s = 1 at 35/77 stride, after the entry, so it lifts at the entry.
+    assert p["after_row_number"] == 4 and p["entry_row"] == "1000"
+    assert [(s["row"], fr(s["duration_s"])) for s in p["steps"]] == [
+        ("0100", F(1, 7)),
+        ("0000", F(13, 7)),
+        ("0010", F(9, 7)),
+        ("0000", F(11, 7)),
+    ]
+    assert p["total_s"] == "34/7"
+    assert [(c["leg"], c["event"], c["scheduled_by"]) for c in p["entry_changes"]] == [
+        (1, "lift", "plan")
+    ]
+    assert p["steps"][-1]["stroke_end"] == {
+        "1": "76/77",
+        "2": "3/7",
+        "3": "1/7",
+        "4": "5/7",
+    }
     # the same gait given as a formula: beta 7/8, phi 1/2, 3/4, 1/4 (smallest whole tau 8)
     e = cat.find("rs_walk_lateral_43")
     assert e is not None and e.formula.beta[0] == F(7, 8)
