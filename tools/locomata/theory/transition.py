@@ -689,8 +689,13 @@ def plan_transition(
         parts = [f"{n} {FAILURE_TEXT[kd]}" for kd, n in sorted(fails.counts.items())]
         msg = (
             f"no admissible transition from {a.label} to {b.label} on the machine "
-            f"'{machine.name}': none of the {fails.candidates} candidate plans (every row end "
-            f"of the first gait x every row of the second x switch lengths "
+            f"'{machine.name}': none of the {fails.candidates} candidate plans ("
+            + (
+                "every row end of the first gait"
+                if after_row is None
+                else f"the end of row {after_row + 1} of the first gait"
+            )
+            + " x every row of the second x switch lengths "
             f"0..{frac_str(pl.d_max * pl.lat)} strides in steps of {frac_str(pl.lat)}) is "
             "admissible: " + "; ".join(parts)
         )
