@@ -549,7 +549,9 @@ def test_cli_refusal_exit_1_with_reason(capsys: pytest.CaptureFixture[str]) -> N
     assert d["admissible"] is False and d["reason"]["code"] == "no_admissible_plan"
     assert d["error"] == d["reason"]["message"]
     assert "every row end of the first gait" in d["error"] and d["by_row"] == []
-    e = run_json(capsys, "--from", "trot", "--to", "crawl", "--after-row", "1", status=1)
+    e = run_json(
+        capsys, "--from", "trot", "--to", "crawl", "--after-row", "1", status=1
+    )
     assert "the end of row 1 of the first gait" in e["error"]
     assert e["reason"]["candidates"] == d["reason"]["candidates"] // 2
 
