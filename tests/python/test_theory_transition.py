@@ -569,6 +569,11 @@ def test_cli_plot(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
     )
     assert d["plot"] == str(out)
     assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    none = tmp_path / "none.png"  # no plan, no picture
+    e = run_json(
+        capsys, "--from", "crawl", "--to", "trot", "--plot", str(none), status=1
+    )
+    assert "plot" not in e and not none.exists()
 
 
 @pytest.mark.parametrize(
