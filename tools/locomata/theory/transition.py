@@ -13,10 +13,12 @@ The model (the ideal machine of :mod:`locomata.theory.stability`, McGhee & Frank
   Only regular gaits have one body speed for all feet (support-phase synchronisation,
   Definition 17), so both gaits must be regular.
 * Gait A is walked up to the end of one of its rows (the *switch*, body travel 0); from the
-  switch on the body moves at gait B's speed (the new cycle time takes effect at the switch);
-  at travel D gait B starts at one of its rows (the *entry row*) and is walked from then on,
-  with its feet where B's cycle puts them at that row.  The plan is the rows in between and
-  their durations; total time D * beta_B * tau_B.
+  switch on the body moves at the slower of the two gaits' speeds, max(beta_A tau_A,
+  beta_B tau_B) seconds per stride (decelerate at the switch, accelerate at the entry: no
+  transfer either gait schedules gets shorter than in that gait); at travel D gait B starts
+  at one of its rows (the *entry row*) at its own speed, with its feet where B's cycle puts
+  them at that row.  The plan is the rows in between and their durations; total time D
+  times that many seconds per stride.
 * Each leg does one of: (continuation) its A support stroke *is* a B support stroke (the same
   foothold), it follows A up to that stroke and B after it, with no extra event; or (switch)
   it follows A up to a lift at lambda (A's own lift at s = 1, or an earlier lift, s < 1: a
@@ -25,8 +27,9 @@ The model (the ideal machine of :mod:`locomata.theory.stability`, McGhee & Frank
   follows B.  A leg already raised at the switch may stay raised (lambda is its A lift,
   before the switch).  Each transfer must last at least the machine's return time (below).
   Per leg the choice is the one with the least time in the air (continuation: none), ties
-  to the later lift; an early lift is placed at the latest instant of the lattice (below)
-  that leaves a full return time before the landing and meets no other event.
+  to no early lift, then to the later lift; an early lift is placed at the latest instant of
+  the lattice (below) that leaves a full return time before the landing, moved earlier
+  within its stroke if another leg changes at that instant.
 * Event instants lie on a lattice: A's events at whole multiples of q after the switch, B's
   at whole multiples of q before the entry, q the greatest common divisor of the row lengths
   of both gaits (in strides); D and early lifts run over multiples of q/2, so that D = (n +
