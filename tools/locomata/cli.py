@@ -31,6 +31,7 @@ COMMAND_MODULES: tuple[str, ...] = (
     "locomata.cmd_analyze",
     "locomata.cmd_diagram",
     "locomata.cmd_busload",
+    "locomata.cmd_sweep",
 )
 
 
