@@ -83,6 +83,15 @@ def client_for(scheduler: str | None, workers: int | None) -> Iterator[Any]:
         cluster.close()
 
 
+def _end_line(path: Path) -> None:
+    """End a last line cut short (a killed sweep) so that the next record starts a line."""
+    if path.exists() and path.stat().st_size:
+        with path.open("rb+") as f:
+            f.seek(-1, os.SEEK_END)
+            if f.read(1) != b"\n":
+                f.write(b"\n")
+
+
 def _progress(total: int, show: bool) -> Any:
     if not show:
         return None
@@ -141,6 +150,7 @@ def run_study(
             ): r
             for r in todo
         }
+        _end_line(records_path)
         with records_path.open("a") as f:
             try:
                 for fut in as_completed(futures):
