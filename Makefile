@@ -68,7 +68,7 @@ VENV_STAMP := $(VENV)/.locomata-installed
 # (each one of TEST_SUITES below); the host simulator; benchmarks; cleaning.
 .PHONY: all help test tools deps apt venv unity catalog doc-examples \
         firmware firmware-cross unit unit-m0 firmware-m0 pytest scanner-asan lint e2e test-vcan \
-        sim sim-deps bench bench-firmware bench-analyze bench-sim bench-step bench-runs bench-mujoco fault-sweep walk-map fuzz fuzz-short \
+        sim sim-deps bench bench-firmware bench-analyze bench-sim bench-step bench-runs bench-mujoco bench-sweep fault-sweep walk-map fuzz fuzz-short \
         fuzz-build fuzz-build-fast fuzz-deps clean distclean
 
 all: firmware unit ## the firmware's host build and the Unity tests (the default)
@@ -461,7 +461,7 @@ fuzz-short: fuzz-build ## suite: each fuzzer replays its seeds and regression in
 
 # ---------------------------------------------------------------------------
 # Benchmarks (bench/; measurements, not tests: nothing fails on a slow machine).
-bench: bench-firmware bench-analyze bench-sim bench-step bench-runs bench-mujoco ## all six benchmarks below
+bench: bench-firmware bench-analyze bench-sim bench-step bench-runs bench-mujoco bench-sweep ## all seven benchmarks below
 
 # bench-firmware: callgrind instruction counts of one step of each controller, the application
 # and a leg node, at two run lengths, the Cortex-M0 RAM/code sizes, and Cortex-M0 cycle counts
@@ -498,6 +498,14 @@ bench-step: sim venv ## the default step against the old default and the 0.5 ms 
 # processes, for planning studies (bench/runs.py; docs/simulator.md "Runs per CPU-second").
 bench-runs: sim venv ## host_sim runs per CPU-second (studies' sizes)
 	$(VENV)/bin/python -m bench.runs
+
+# bench-sweep: locomata sweep's throughput through a real dask scheduler with one worker and with
+# two, alternated (bench/sweep_throughput.py; docs/studies.md "Throughput").  About 3 minutes.
+BENCH_SWEEP_ARGS ?=
+bench-sweep: sim venv ## locomata sweep: runs per second with 1 and 2 dask workers
+	@mkdir -p $(BENCH_DIR)
+	$(VENV)/bin/python -m bench.sweep_throughput $(BENCH_SWEEP_ARGS) \
+	    --markdown $(BENCH_DIR)/sweep-throughput.md --json $(BENCH_DIR)/sweep-throughput.json
 
 # bench-mujoco: the same machine in MuJoCo (bench/mujoco/), stepped with the leg commands of a
 # host_sim run the way --bench replays them to bare ODE: time per simulated second of each and

@@ -8,9 +8,7 @@ from __future__ import annotations
 
 import json
 import os
-import signal
 import subprocess
-import time
 from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
@@ -21,6 +19,7 @@ from locomata.sweep import expand as ex
 from locomata.sweep import results as res
 from locomata.sweep import spec as sp
 
+from bench.sweep_cluster import local_processes
 from tests.python.host_sim_binary import built
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -61,67 +60,13 @@ cycle_time = [2, 3, 4, 5, 6]
 """
 
 
-def _stop(procs: list[subprocess.Popen[bytes]]) -> None:
-    """SIGTERM each process group we started (the worker's nanny and its worker process),
-    then SIGKILL what is left."""
-    for p in reversed(procs):
-        if p.poll() is None:
-            os.killpg(p.pid, signal.SIGTERM)
-    for p in reversed(procs):
-        try:
-            p.wait(timeout=20)
-        except subprocess.TimeoutExpired:
-            os.killpg(p.pid, signal.SIGKILL)
-            p.wait(timeout=20)
-
-
 @pytest.fixture(scope="module")
 def cluster(
     tmp_path_factory: pytest.TempPathFactory,
 ) -> Iterator[tuple[str, list[str]]]:
     """A scheduler and two workers on localhost: (the scheduler's address, the workers')."""
-    d = tmp_path_factory.mktemp("dask")
-    sched_file = d / "scheduler.json"
-    procs: list[subprocess.Popen[bytes]] = []
-    logs = []
-
-    def start(*args: str, name: str) -> None:
-        log = (d / f"{name}.log").open("wb")
-        logs.append(log)
-        procs.append(
-            subprocess.Popen(
-                [str(BIN / "dask"), *args], stdout=log, stderr=subprocess.STDOUT,
-                stdin=subprocess.DEVNULL, start_new_session=True, cwd=d,
-            )
-        )  # fmt: skip
-
-    try:
-        start("scheduler", "--host", "127.0.0.1", "--port", "0", "--no-dashboard",
-              "--scheduler-file", str(sched_file), name="scheduler")  # fmt: skip
-        deadline = time.monotonic() + 60
-        while not sched_file.exists() or not sched_file.read_text().strip():
-            assert procs[0].poll() is None, (d / "scheduler.log").read_text()
-            assert time.monotonic() < deadline, "the scheduler did not start"
-            time.sleep(0.2)
-        time.sleep(0.2)
-        address = json.loads(sched_file.read_text())["address"]
-        for n in (1, 2):
-            start("worker", address, "--nthreads", "1", "--nworkers", "1", "--no-dashboard",
-                  "--host", "127.0.0.1", "--name", f"w{n}", "--local-directory",
-                  str(d / f"w{n}"), name=f"worker{n}")  # fmt: skip
-        from distributed import Client
-
-        client = Client(address, timeout="30s")
-        try:
-            client.wait_for_workers(2, timeout=60)
-            workers = sorted(client.scheduler_info()["workers"])
-        finally:
-            client.close()
-        yield address, workers
-    finally:
-        _stop(procs)
-        for log in logs:
-            log.close()
+    with local_processes(2, tmp_path_factory.mktemp("dask")) as got:
+        yield got
 
 
 def sweep(spec: Path, out: Path, *extra: str) -> dict[str, Any]:

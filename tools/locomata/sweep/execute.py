@@ -126,7 +126,6 @@ def run_study(
         return outcome
     from distributed import as_completed
 
-    start = time.monotonic()
     host_sim = str(study.host_sim)
     bar = _progress(len(todo), progress)
     with client_for(scheduler, workers) as client:
@@ -138,6 +137,9 @@ def run_study(
         outcome.scheduler = str(client.scheduler.address)
         outcome.workers = len(client.scheduler_info().get("workers", {}))
         token = uuid.uuid4().hex[:8]
+        # the sweep's time: from the first task submitted to the last row (the cluster's
+        # start and the connection are not counted)
+        start = time.monotonic()
         futures = {
             client.submit(
                 task.run_host_sim,
