@@ -500,7 +500,7 @@ bench-runs: sim venv ## host_sim runs per CPU-second (studies' sizes)
 	$(VENV)/bin/python -m bench.runs
 
 # bench-sweep: locomata sweep's throughput through a real dask scheduler with one worker and with
-# two, alternated (bench/sweep_throughput.py; docs/studies.md "Throughput").  About 3 minutes.
+# two, alternated three times (bench/sweep_throughput.py; docs/studies.md "Throughput").  About 4 minutes.
 BENCH_SWEEP_ARGS ?=
 bench-sweep: sim venv ## locomata sweep: runs per second with 1 and 2 dask workers
 	@mkdir -p $(BENCH_DIR)

@@ -81,7 +81,7 @@ def measure(spec: Path, workers: int, tmp: Path) -> dict[str, Any]:
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument(
-        "--runs", type=int, default=200, help="runs of the study (default 200)"
+        "--runs", type=int, default=100, help="runs of the study (default 100)"
     )
     ap.add_argument(
         "--duration",

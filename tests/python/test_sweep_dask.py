@@ -69,6 +69,14 @@ def cluster(
         yield got
 
 
+def _locomata_modules() -> list[str]:
+    import sys
+
+    return sorted(
+        m for m in sys.modules if m == "locomata" or m.startswith("locomata.")
+    )
+
+
 def sweep(spec: Path, out: Path, *extra: str) -> dict[str, Any]:
     done = subprocess.run(
         [str(BIN / "locomata"), "sweep", str(spec), "-o", str(out), "--json", *extra],
@@ -144,6 +152,20 @@ def test_scheduler_and_two_workers_give_the_rows_of_a_local_cluster_and_of_direc
     # the formula gait's file reached the workers: its runs walked a gait-file gait
     formula = [r for r in runs if r.cell == 2]
     assert all(rrec[r.hash]["summary"]["gait"].startswith("gait-") for r in formula)
+    # the task module travelled by value: the workers never imported locomata
+    from distributed import Client
+
+    client = Client(address, timeout="30s")
+    try:
+        # a lambda travels by value (a function of this module would need it on the workers)
+        loaded = client.run(
+            lambda: sorted(
+                m for m in __import__("sys").modules if m.split(".")[0] == "locomata"
+            )
+        )
+    finally:
+        client.close()
+    assert loaded == {w: [] for w in workers}
     # resuming through the scheduler runs nothing again
     again = sweep(spec, tmp_path / "remote", "--scheduler", address)
     assert (again["ran"], again["skipped"]) == (0, 40)

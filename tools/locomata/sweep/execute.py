@@ -20,6 +20,7 @@ import logging
 import os
 import sys
 import time
+import types
 import uuid
 from collections.abc import Iterator
 from dataclasses import dataclass, field
@@ -83,6 +84,14 @@ def client_for(scheduler: str | None, workers: int | None) -> Iterator[Any]:
         cluster.close()
 
 
+def _by_value(fn: Any) -> Any:
+    """A copy of ``fn`` that plain pickle cannot find by its name: distributed then
+    serialises the task with cloudpickle, which sends the code of a module registered by value
+    (locomata.sweep.task and what it uses) instead of a reference the worker would have to
+    import."""
+    return types.FunctionType(fn.__code__, fn.__globals__, fn.__name__, fn.__defaults__)
+
+
 def _end_line(path: Path) -> None:
     """End a last line cut short (a killed sweep) so that the next record starts a line."""
     if path.exists() and path.stat().st_size:
@@ -134,6 +143,7 @@ def run_study(
         from locomata.sweep import task
 
         cloudpickle.register_pickle_by_value(task)
+        run_host_sim = _by_value(task.run_host_sim)
         outcome.scheduler = str(client.scheduler.address)
         outcome.workers = len(client.scheduler_info().get("workers", {}))
         token = uuid.uuid4().hex[:8]
@@ -142,7 +152,7 @@ def run_study(
         start = time.monotonic()
         futures = {
             client.submit(
-                task.run_host_sim,
+                run_host_sim,
                 host_sim,
                 list(r.argv),
                 r.files,
