@@ -9,9 +9,11 @@ import fcntl
 import json
 import os
 import pty
+import signal
 import struct
 import subprocess
 import termios
+import time
 from pathlib import Path
 from typing import Any
 
@@ -612,6 +614,35 @@ def test_progress_only_on_a_terminal(tmp_path: Path) -> None:
     err = b"".join(chunks).decode(errors="replace")
     assert p.returncode == 0
     assert "3/3" in err and "run/s" in err
+    for quiet in ("--json", "--no-progress"):
+        assert "3/3" not in on_a_terminal(
+            [str(LOCOMATA), "sweep", str(spec), "-o", str(tmp_path / "b"), "--workers", "1",
+             "--no-resume", quiet]
+        )  # fmt: skip
+
+
+def on_a_terminal(cmd: list[str]) -> str:
+    """What ``cmd`` writes on stderr when stderr is a terminal (100 columns)."""
+    main, sub = pty.openpty()
+    fcntl.ioctl(sub, termios.TIOCSWINSZ, struct.pack("HHHH", 24, 100, 0, 0))
+    try:
+        p = subprocess.run(
+            cmd, stdout=subprocess.PIPE, stderr=sub, timeout=300, check=False
+        )
+        os.close(sub)
+        chunks = []
+        while True:
+            try:
+                data = os.read(main, 65536)
+            except OSError:
+                break
+            if not data:
+                break
+            chunks.append(data)
+    finally:
+        os.close(main)
+    assert p.returncode == 0
+    return b"".join(chunks).decode(errors="replace")
 
 
 def test_help_states_the_defaults() -> None:
@@ -622,3 +653,104 @@ def test_help_states_the_defaults() -> None:
     assert sp.DEFAULT_HOST_SIM == ROOT / "host_sim" / "host_sim"
     text = " ".join(locomata("sweep-plot", "--help").stdout.split())
     assert "default mean" in text and "(default 110)" in text
+
+
+def test_study_defaults(tmp_path: Path) -> None:
+    s = study_of(tmp_path, "", name="plain.toml")
+    assert (s.name, s.seed, s.timeout_s, s.description) == ("plain", 0, 600.0, "")
+    assert s.keep == (
+        "distance_m", "mean_speed_mps", "fell", "observed_matches_commanded", "faults_walking",
+        "min_stability_margin_m", "cycles",
+    )  # fmt: skip
+    assert s.host_sim == ROOT / "host_sim" / "host_sim"
+    (run,) = ex.expand(s)
+    assert run.argv == ("--time-every", "0", "--json", "--no-progress")
+    s = study_of(tmp_path, '[study]\nhost_sim = "bin/hs"\n', host_sim=None)
+    assert s.host_sim == tmp_path / "bin" / "hs"
+    # --host-sim (the argument of load) wins over the study's
+    s = study_of(tmp_path, '[study]\nhost_sim = "bin/hs"\n', host_sim=NO_HOST_SIM)
+    assert s.host_sim == NO_HOST_SIM
+    # uniform draws keep 4 decimals by default
+    s = study_of(
+        tmp_path, "[random]\nsamples = 50\ncycle_time = { uniform = [1, 9] }\n"
+    )
+    assert all(
+        round(r.columns["cycle_time"], 4) == r.columns["cycle_time"]
+        for r in ex.expand(s)
+    )
+    assert any(
+        round(r.columns["cycle_time"], 3) != r.columns["cycle_time"]
+        for r in ex.expand(s)
+    )
+
+
+def test_timeout_is_an_error_row(tmp_path: Path) -> None:
+    slow = tmp_path / "slow"
+    slow.write_text('#!/bin/sh\ncase "$1" in --help) exit 0;; esac\nsleep 30\n')
+    slow.chmod(0o755)
+    spec = tmp_path / "s.toml"
+    spec.write_text(
+        f'[study]\nhost_sim = "{slow}"\ntimeout_s = 0.5\n[fixed]\nduration = 1\n'
+    )
+    done = locomata(
+        "sweep", str(spec), "-o", str(tmp_path / "o"), "--workers", "1", "--json"
+    )
+    assert done.returncode == 1
+    doc = json.loads(done.stdout)
+    assert doc["errors"] == 1 and doc["error_messages"] == [
+        "run 0: timed out after 0.5 s"
+    ]
+
+
+def test_interrupted_sweep_keeps_its_rows_and_resumes(tmp_path: Path) -> None:
+    built()
+    spec = tmp_path / "s.toml"
+    spec.write_text(
+        "[fixed]\nduration = 120\n[grid]\nseed = [1, 2, 3, 4, 5, 6, 7, 8, 9, 10]\n"
+    )
+    out = tmp_path / "out"
+    p = subprocess.Popen(
+        [str(LOCOMATA), "sweep", str(spec), "-o", str(out), "--workers", "1"],
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+    )  # fmt: skip
+    try:
+        records = out / res.RECORDS
+        deadline = time.monotonic() + 120
+        while not (records.exists() and records.read_text().count("\n") >= 2):
+            assert p.poll() is None and time.monotonic() < deadline, p.communicate()
+            time.sleep(0.05)
+        p.send_signal(signal.SIGINT)
+        _, err = p.communicate(timeout=120)
+    finally:
+        if p.poll() is None:
+            p.kill()
+            p.wait()
+    assert p.returncode == 130, err
+    assert "interrupted: " in err and "run the same command again to resume" in err
+    kept = res.read_table(out).to_pylist()
+    assert 2 <= len(kept) < 10 and all(r["status"] == "ok" for r in kept)
+    done = locomata("sweep", str(spec), "-o", str(out), "--workers", "1", "--json")
+    doc = json.loads(done.stdout)
+    assert (
+        done.returncode == 0
+        and doc["skipped"] == len(kept)
+        and doc["ran"] == 10 - len(kept)
+    )
+    assert len(res.read_table(out)) == 10
+
+
+def test_scheduler_that_is_not_there(tmp_path: Path) -> None:
+    built()
+    done = locomata("sweep", str(EXAMPLE), "-o", str(tmp_path / "o"), "--scheduler",
+                    "tcp://127.0.0.1:9", "--json")  # fmt: skip
+    assert done.returncode == 1
+    assert json.loads(done.stdout)["error"] == (
+        "cannot connect to the scheduler tcp://127.0.0.1:9: Connection refused"
+    )
+    done = locomata(
+        "sweep", str(EXAMPLE), "-o", str(tmp_path / "o"), "--scheduler", "here"
+    )
+    assert (
+        done.returncode == 1
+        and "'here': give an address such as tcp://HOST:8786" in done.stderr
+    )

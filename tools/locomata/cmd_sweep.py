@@ -64,8 +64,8 @@ def cmd_sweep(args: argparse.Namespace) -> int:
             "--host-sim or [study] host_sim)",
             file=args.spec,
         )
-    if args.scheduler is not None and not args.scheduler.strip():
-        raise UsageError("--scheduler: give an address, e.g. tcp://127.0.0.1:8786")
+    if args.scheduler is not None and "://" not in args.scheduler:
+        raise UsageError(f"--scheduler {args.scheduler!r}: give an address such as tcp://HOST:8786")
     out = Path(args.output)
     try:
         out.mkdir(parents=True, exist_ok=True)
@@ -142,12 +142,15 @@ def _sweep(args: argparse.Namespace, study: Any, runs: list[Any], out: Path) -> 
         print(json.dumps(doc, indent=2))
     else:
         rate = f", {doc['run_rate_hz']:.2f} runs/s" if doc["run_rate_hz"] else ""
-        print(
-            f"{study.name}: {outcome.runs} runs ({outcome.unique} distinct), {outcome.skipped} "
-            f"already recorded, {outcome.ran} run now on {outcome.workers} workers "
-            f"in {outcome.wall_s:.1f} s{rate}: {outcome.ok} ok, {outcome.failed} failed "
-            f"(host_sim exit 2/3), {outcome.errors} errors"
-        )
+        head = f"{study.name}: {outcome.runs} runs ({outcome.unique} distinct), "
+        if outcome.ran == 0 and not outcome.errors:
+            print(head + f"all {outcome.skipped} already recorded: nothing to run")
+        else:
+            print(
+                head + f"{outcome.skipped} already recorded, {outcome.ran} run now on "
+                f"{outcome.workers} workers in {outcome.wall_s:.1f} s{rate}: {outcome.ok} ok, "
+                f"{outcome.failed} failed (host_sim exit 2/3), {outcome.errors} errors"
+            )
         print(f"results: {doc['parquet']}, {doc['csv']}")
         for p in drawn:
             print(f"plot: {p}")

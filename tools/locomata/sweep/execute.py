@@ -18,6 +18,8 @@ from __future__ import annotations
 import contextlib
 import logging
 import os
+import re
+import socket
 import sys
 import time
 import types
@@ -51,14 +53,32 @@ class Outcome:
     error_messages: list[str] = field(default_factory=list)
 
 
+def _reachable(address: str) -> None:
+    """A tcp:// address must accept a connection (distributed itself would retry a refused
+    one until its timeout)."""
+    m = re.fullmatch(r"tcp://\[?([^\]]+?)\]?:(\d+)", address.strip())
+    if m is None:
+        if "://" not in address:
+            raise SweepError(f"--scheduler {address!r}: give an address such as tcp://HOST:8786")
+        return  # another protocol (tls://, ucx://, ...): distributed's own connection
+    try:
+        with socket.create_connection((m.group(1), int(m.group(2))), timeout=10):
+            pass
+    except OSError as exc:
+        raise SweepError(
+            f"cannot connect to the scheduler {address}: {exc.strerror or exc}"
+        ) from None
+
+
 @contextlib.contextmanager
 def client_for(scheduler: str | None, workers: int | None) -> Iterator[Any]:
     """A distributed.Client of ``scheduler``, or of a LocalCluster of ``workers`` processes."""
     from distributed import Client, LocalCluster
 
     if scheduler is not None:
+        _reachable(scheduler)
         try:
-            client = Client(scheduler, timeout="15s")
+            client = Client(scheduler, timeout="30s")
         except (OSError, TimeoutError) as exc:
             raise SweepError(f"cannot connect to the scheduler {scheduler}: {exc}") from None
         try:
