@@ -751,6 +751,6 @@ def test_scheduler_that_is_not_there(tmp_path: Path) -> None:
         "sweep", str(EXAMPLE), "-o", str(tmp_path / "o"), "--scheduler", "here"
     )
     assert (
-        done.returncode == 1
+        done.returncode == 2
         and "'here': give an address such as tcp://HOST:8786" in done.stderr
     )
