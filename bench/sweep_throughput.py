@@ -7,8 +7,11 @@ processes (bench/sweep_cluster.py) with ``--scheduler ADDRESS --no-resume``; thr
 runs per wall second of the sweep (``run_rate_hz``: from the first task submitted to the
 last row).  One and two workers alternate --repeat times, so each ratio compares two
 measurements made within the same minute on a machine that others share; the load average
-before each measurement and the mean CPU time of a run (the runs' own ``cpu_time_s``: it
-grows when the cores are contended) are reported beside it.
+before each measurement and the mean CPU time of a run (the runs' own ``cpu_time_s``) are
+reported beside it.  As a control, each pair also runs the same runs without Dask -- the
+task's own function (locomata.sweep.task.run_host_sim) called from 1 and from 2 threads, each
+a host_sim child -- so the table shows what the machine gave two processes in the same minute
+(``direct``) beside what the sweep got (``sweep``).
 
     .venv/bin/python -m bench.sweep_throughput                 # the table
     .venv/bin/python -m bench.sweep_throughput --runs 40 --repeat 1 --json out.json
@@ -23,6 +26,7 @@ import statistics
 import subprocess
 import sys
 import tempfile
+import time
 from pathlib import Path
 from typing import Any
 
@@ -52,7 +56,41 @@ seed = {seeds}
 """
 
 
+def measure_direct(spec: Path, workers: int) -> dict[str, Any]:
+    """The study's runs without Dask: the task function from ``workers`` threads."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    from locomata.sweep import expand, task
+    from locomata.sweep import spec as sp
+
+    study = sp.load(spec)
+    runs = expand.expand(study)
+    load = os.getloadavg()[0]
+    start = time.monotonic()
+
+    def one(r: Any) -> dict[str, Any]:
+        return task.run_host_sim(
+            str(study.host_sim), list(r.argv), r.files, study.timeout_s
+        )
+
+    with ThreadPoolExecutor(max_workers=workers) as pool:
+        got = list(pool.map(one, runs))
+    wall = time.monotonic() - start
+    if any(g["status"] != "ok" for g in got):
+        raise SystemExit("bench-sweep: a direct run failed")
+    return {
+        "mode": "direct",
+        "workers": workers,
+        "runs": len(runs),
+        "wall_time_s": wall,
+        "run_rate_hz": len(runs) / wall,
+        "run_cpu_time_s": statistics.fmean(g["summary"]["cpu_time_s"] for g in got),
+        "load_before": load,
+    }
+
+
 def measure(spec: Path, workers: int, tmp: Path) -> dict[str, Any]:
+    """The study through a real scheduler with ``workers`` dask workers."""
     load = os.getloadavg()[0]
     with local_processes(workers, tmp / f"cluster{workers}") as (address, _):
         out = tmp / f"out{workers}"
@@ -69,6 +107,7 @@ def measure(spec: Path, workers: int, tmp: Path) -> dict[str, Any]:
         for line in (out / "runs.jsonl").read_text().splitlines()
     ]
     return {
+        "mode": "sweep",
         "workers": workers,
         "runs": doc["ran"],
         "wall_time_s": doc["wall_time_s"],
@@ -81,7 +120,7 @@ def measure(spec: Path, workers: int, tmp: Path) -> dict[str, Any]:
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument(
-        "--runs", type=int, default=100, help="runs of the study (default 100)"
+        "--runs", type=int, default=80, help="runs of the study (default 80)"
     )
     ap.add_argument(
         "--duration",
@@ -90,7 +129,7 @@ def main(argv: list[str] | None = None) -> int:
         help="simulated walking s per run (default 20)",
     )
     ap.add_argument(
-        "--repeat", type=int, default=3, help="1-then-2-worker pairs (default 3)"
+        "--repeat", type=int, default=4, help="measurement rounds (default 4)"
     )
     ap.add_argument("--json", metavar="FILE", help="also write the results as JSON")
     ap.add_argument(
@@ -107,42 +146,51 @@ def main(argv: list[str] | None = None) -> int:
                 duration=args.duration, seeds=list(range(1, args.runs // 2 + 1))
             )
         )
-        pairs = []
+        rounds = []
         for _ in range(args.repeat):
-            one = measure(spec, 1, tmp)
-            two = measure(spec, 2, tmp)
-            pairs.append(
+            d1 = measure_direct(spec, 1)
+            s1 = measure(spec, 1, tmp)
+            d2 = measure_direct(spec, 2)
+            s2 = measure(spec, 2, tmp)
+            rounds.append(
                 {
-                    "one": one,
-                    "two": two,
-                    "ratio": two["run_rate_hz"] / one["run_rate_hz"],
+                    "direct": [d1, d2],
+                    "sweep": [s1, s2],
+                    "direct_ratio": d2["run_rate_hz"] / d1["run_rate_hz"],
+                    "sweep_ratio": s2["run_rate_hz"] / s1["run_rate_hz"],
                 }
             )
-    ratios = [p["ratio"] for p in pairs]
     result = {
         "runs": args.runs,
         "duration_s": args.duration,
         "cores": os.cpu_count(),
-        "pairs": pairs,
-        "median_ratio": statistics.median(ratios),
+        "rounds": rounds,
+        "median_sweep_ratio": statistics.median(r["sweep_ratio"] for r in rounds),
+        "median_direct_ratio": statistics.median(r["direct_ratio"] for r in rounds),
     }
     lines = [
-        (
-            f"`locomata sweep --scheduler` throughput, {args.runs} runs of "
-            f"{args.duration:g} s walking, {os.cpu_count()} cores:"
-        ),
+        (f"`locomata sweep --scheduler` throughput, {args.runs} runs of {args.duration:g} s "
+        f"walking, {os.cpu_count()} cores:"),
         "",
-        "| pair | workers | runs/s | wall s | CPU s per run | load before | ratio 2/1 |",
-        "| ---: | ---: | ---: | ---: | ---: | ---: | ---: |",
+        "| round | how | workers | runs/s | wall s | CPU s per run | load before | ratio 2/1 |",
+        "| ---: | --- | ---: | ---: | ---: | ---: | ---: | ---: |",
+    ]  # fmt: skip
+    for i, r in enumerate(rounds, 1):
+        for mode in ("direct", "sweep"):
+            for m in r[mode]:
+                ratio = f"{r[mode + '_ratio']:.2f}" if m["workers"] == 2 else ""
+                lines.append(
+                    f"| {i} | {mode} | {m['workers']} | {m['run_rate_hz']:.2f} | "
+                    f"{m['wall_time_s']:.1f} | {m['run_cpu_time_s']:.3f} | "
+                    f"{m['load_before']:.2f} | {ratio} |"
+                )
+    lines += [
+        "",
+        (
+            f"median ratio, two workers / one: sweep {result['median_sweep_ratio']:.2f}, "
+            f"direct (no Dask) {result['median_direct_ratio']:.2f}"
+        ),
     ]
-    for i, p in enumerate(pairs, 1):
-        for m in (p["one"], p["two"]):
-            ratio = f"{p['ratio']:.2f}" if m is p["two"] else ""
-            lines.append(
-                f"| {i} | {m['workers']} | {m['run_rate_hz']:.2f} | {m['wall_time_s']:.1f} | "
-                f"{m['run_cpu_time_s']:.3f} | {m['load_before']:.2f} | {ratio} |"
-            )
-    lines += ["", f"median ratio (two workers / one): {result['median_ratio']:.2f}"]
     text = "\n".join(lines) + "\n"
     sys.stdout.write(text)
     if args.markdown:
