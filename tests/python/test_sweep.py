@@ -754,3 +754,17 @@ def test_scheduler_that_is_not_there(tmp_path: Path) -> None:
         done.returncode == 2
         and "'here': give an address such as tcp://HOST:8786" in done.stderr
     )
+
+
+def test_options_not_in_help_are_probed(tmp_path: Path) -> None:
+    """host_sim takes --iterations without listing it in --help: asked directly, it is an
+    option (one that takes a value); --bogus is not."""
+    built()
+    s = study_of(tmp_path, "[fixed]\niterations = 0\n[grid]\nbench = [true, false]\n")
+    assert [r.argv[:3] for r in ex.expand(s)] == [
+        ("--bench", "--iterations", "0"), ("--iterations", "0", "--time-every"),
+    ]  # fmt: skip
+    with pytest.raises(
+        SweepError, match=r"fixed\.iterations: true: --iterations takes a value"
+    ):
+        study_of(tmp_path, "[fixed]\niterations = true\n")

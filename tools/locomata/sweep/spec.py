@@ -201,6 +201,24 @@ def host_sim_options(host_sim: Path) -> dict[str, bool] | None:
     return found or None
 
 
+@cache
+def probe_option(host_sim: Path, key: str) -> bool | None:
+    """Whether host_sim takes ``--KEY`` although --help does not list it (``--iterations``):
+    ``host_sim --KEY --help`` names an unknown option; True when it takes a value, False for
+    a flag, None when there is no such option."""
+    opt = option_name(key)
+    try:
+        done = subprocess.run(
+            [str(host_sim), opt, "--help"], capture_output=True, text=True, timeout=30,
+            check=False,
+        )  # fmt: skip
+    except OSError:
+        return None
+    if f"unknown option '{opt}'" in done.stderr:
+        return None
+    return done.returncode != 0
+
+
 def machine_legs(machine: str, study: Study) -> int:
     """The number of legs of a machine value (a built-in name or a file given in the study)."""
     if machine in study.file_texts:
@@ -211,8 +229,10 @@ def machine_legs(machine: str, study: Study) -> int:
 
 
 class _Reader:
-    def __init__(self, path: Path) -> None:
+    def __init__(self, path: Path, host_sim: Path | None = None) -> None:
         self.path = path
+        #: the program whose options the keys must be (None: not checked)
+        self.host_sim = host_sim
         #: contents of the files named in the study (gait files, machine descriptions)
         self.files: dict[str, str] = {}
 
@@ -295,6 +315,10 @@ class _Reader:
         if key in SPECIAL:
             return
         if options is not None and key not in options:
+            takes = probe_option(self.host_sim, key) if self.host_sim else None
+            if takes is not None:
+                options[key] = takes
+                return
             raise self.fail(
                 where,
                 f"host_sim has no option {option_name(key)} (host_sim --help lists its "
@@ -555,6 +579,9 @@ def parse(doc: dict[str, Any], path: Path, host_sim: Path | None = None) -> Stud
     if not _is_number(timeout) or not timeout > 0:
         raise r.fail("study.timeout_s", f"{_show(timeout)}: give a positive number of seconds")
     options = host_sim_options(host_sim)
+    if options is not None:
+        options = dict(options)  # options probed for this study are added to the copy
+        r.host_sim = host_sim
 
     seen: dict[str, str] = {}
 
