@@ -578,6 +578,11 @@ def test_failed_and_error_runs_are_rows(tmp_path: Path) -> None:
     assert done.returncode == 1
     doc = json.loads(done.stdout)
     assert doc["errors"] == 2 and "not a JSON summary" in doc["error_messages"][0]
+    assert (
+        doc["error"]
+        == "2 runs could not be made (status error; a resumed sweep runs them again)"
+    )
+    assert doc["error"] in done.stderr
     assert [r["status"] for r in res.read_table(out2).to_pylist()] == ["error", "error"]
     done = locomata("sweep", str(spec), "-o", str(out2), "--workers", "1", "--json")
     doc = json.loads(done.stdout)

@@ -120,12 +120,13 @@ def test_scheduler_and_two_workers_give_the_rows_of_a_local_cluster_and_of_direc
     assert {rrec[r.hash]["worker"] for r in runs} == set(workers)
     statuses = {rrec[r.hash]["status"] for r in runs}
     assert "ok" in statuses and "error" not in statuses
-    alone_dir = tmp_path / "alone"
-    alone_dir.mkdir()
+    # run alone where the docs say a row can be repeated: in DIR/files, with the row's argv
+    alone_dir = tmp_path / "remote" / "files"
+    assert sorted(p.name for p in alone_dir.iterdir()) == sorted(
+        {n for r in runs for n in r.files}
+    )
     for r in runs:
         assert deterministic(rrec[r.hash]) == deterministic(lrec[r.hash]), r.index
-        for name, text in r.files.items():
-            (alone_dir / name).write_text(text)
         done = subprocess.run(
             [str(built()), *r.argv], capture_output=True, text=True, cwd=alone_dir,
             timeout=300, check=False,

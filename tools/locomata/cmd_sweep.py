@@ -138,6 +138,14 @@ def _sweep(args: argparse.Namespace, study: Any, runs: list[Any], out: Path) -> 
         "plots": drawn,
         "error_messages": outcome.error_messages,
     }
+    failure = (
+        f"{outcome.errors} runs could not be made (status error; a resumed sweep runs them again)"
+        if outcome.errors
+        else None
+    )
+    if failure is not None:
+        # under --json an exit 1 carries "error" too (docs/json.md), beside what was done
+        doc = {"error": failure, **doc}
     if args.json:
         print(json.dumps(doc, indent=2))
     else:
@@ -154,14 +162,10 @@ def _sweep(args: argparse.Namespace, study: Any, runs: list[Any], out: Path) -> 
         print(f"results: {doc['parquet']}, {doc['csv']}")
         for p in drawn:
             print(f"plot: {p}")
-    if outcome.errors:
+    if failure is not None:
         for m in outcome.error_messages:
             print(f"locomata: {m}", file=sys.stderr)
-        print(
-            f"locomata: {outcome.errors} runs could not be made (status error; a resumed "
-            "sweep runs them again)",
-            file=sys.stderr,
-        )
+        print(f"locomata: {failure}", file=sys.stderr)
         return 1
     return 0
 
