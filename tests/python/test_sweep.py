@@ -109,6 +109,7 @@ def test_gait_formula_is_what_theory_convert_prints(tmp_path: Path) -> None:
         '[grid]\ngait_formula = { beta = ["3/4", "11/12"], phi_3 = ["1/4", "1/2"] }\n',
     )
     runs = ex.expand(s)
+    assert s.varied_columns() == ["gait_beta", "gait_phi_3"]
     assert [(r.columns["gait_beta"], r.columns["gait_phi_3"]) for r in runs] == [
         ("3/4", "1/4"), ("3/4", "1/2"), ("11/12", "1/4"), ("11/12", "1/2"),
     ]  # fmt: skip

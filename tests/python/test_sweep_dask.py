@@ -152,6 +152,9 @@ def test_scheduler_and_two_workers_give_the_rows_of_a_local_cluster_and_of_direc
     assert strip(rt) == strip(lt)
     # the formula gait's file reached the workers: its runs walked a gait-file gait
     formula = [r for r in runs if r.cell == 2]
+    assert {
+        (row["gait_beta"], row["gait_phi_3"]) for row in rt if row["cell"] == 2
+    } == {("5/6", "1/4")}
     assert all(rrec[r.hash]["summary"]["gait"].startswith("gait-") for r in formula)
     # the task module travelled by value: the workers never imported locomata
     from distributed import Client

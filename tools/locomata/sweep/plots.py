@@ -313,10 +313,18 @@ def draw(
     n_max = max(max(c) for c in g["runs"])
     per = f"{n_min}" if n_min == n_max else f"{n_min}-{n_max}"
     sub = f"{len(rows)} runs" + (f" of {total} (where {where})" if where else "")
+    if success is None and any(
+        v is None and n
+        for vr, cr in zip(g["values"], g["runs"], strict=True)
+        for v, n in zip(vr, cr, strict=True)
+    ):
+        note = f"; n/a (N): N runs, none with a value of {key}"
+    else:
+        note = ""
     import textwrap
 
     wrapped = textwrap.fill(head, width=max(30, int(width * 9)))
-    ax.set_title(f"{wrapped}\n{sub}, {per} per cell", fontsize=10)
+    ax.set_title(f"{wrapped}\n{sub}, {per} per cell{note}", fontsize=10)
     pictures.save_figure(fig, str(output), dpi)
     plt.close(fig)
     return {

@@ -143,19 +143,24 @@ class Study:
         """The argument columns of a result row: the varied keys, in file order."""
         cols: list[str] = []
 
-        def add(key: str) -> None:
-            name = column_name(key)
-            if name not in cols:
-                cols.append(name)
+        def add(key: str, values: list[Any]) -> None:
+            if key == "gait_formula":  # one column per formula field given
+                names = [f"gait_formula.{f}" for f in FORMULA_FIELDS if any(f in v for v in values)]
+            else:
+                names = [key]
+            for n in names:
+                name = column_name(n)
+                if name not in cols:
+                    cols.append(name)
 
         for cell in self.cells:
             for opts in cell:
-                for k in opts:
-                    add(k)
-        for k, _ in self.grid:
-            add(k)
+                for k, v in opts.items():
+                    add(k, [v])
+        for k, alts in self.grid:
+            add(k, alts)
         for k in self.draws:
-            add(k)
+            add(k, [])
         return cols
 
     def columns(self) -> list[str]:
