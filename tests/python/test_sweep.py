@@ -9,6 +9,7 @@ import fcntl
 import json
 import os
 import pty
+import re
 import signal
 import struct
 import subprocess
@@ -774,3 +775,89 @@ def test_options_not_in_help_are_probed(tmp_path: Path) -> None:
         SweepError, match=r"fixed\.iterations: true: --iterations takes a value"
     ):
         study_of(tmp_path, "[fixed]\niterations = true\n")
+
+
+def test_conditions() -> None:
+    from locomata.sweep import plots
+
+    cols = ["fell", "ok", "n", "name", "x"]
+    rows = [
+        {"fell": False, "ok": True, "n": 0, "name": "async", "x": 1.5},
+        {"fell": True, "ok": True, "n": 2, "name": "sync", "x": None},
+        {"fell": None, "ok": None, "n": None, "name": "sync", "x": None},  # no summary
+    ]
+
+    def hits(text: str) -> list[int]:
+        p = plots.parse_condition(text, cols)
+        return [i for i, r in enumerate(rows) if p(r)]
+
+    assert hits("not fell") == [0]  # null is neither true nor false
+    assert hits("fell") == [1]
+    assert hits("not fell and ok") == [0]
+    assert hits("fell or n == 0") == [0, 1]
+    assert hits("n != 0") == [1]  # a comparison with null is false
+    assert hits("n >= 0 and n < 2") == [0]
+    assert hits("n > 0 or n <= 0") == [0, 1]
+    assert hits("name == sync") == [1, 2]
+    assert hits("name == 'async'") == [0]
+    assert hits('name == "sync" and not fell') == []
+    assert hits("x == null") == [1, 2]
+    assert hits("ok == true and fell == false") == [0]
+    for bad, msg in [
+        ("", "an empty condition"),
+        ("fel", "no column 'fel'"),
+        ("fell and", "expected a column name, got the end"),
+        ("n ==", "expected a value after n =="),
+        ("fell ok", "unexpected 'ok'"),
+        ("n = 0", "cannot read the condition at '= 0' (compare with ==)"),
+    ]:
+        with pytest.raises(ValueError, match=re.escape(msg)):
+            plots.parse_condition(bad, cols)
+
+
+def test_aggregates_and_axes() -> None:
+    from locomata.sweep import plots
+
+    rows = [
+        {"a": "p", "b": "2/3", "v": 1.0},
+        {"a": "p", "b": "2/3", "v": 3.0},
+        {"a": "p", "b": "2/3", "v": None},
+        {"a": "q", "b": "1/2", "v": True},
+        {"a": "q", "b": "1/2", "v": False},
+    ]
+    # text in first-seen order, numbers (also p/q text) ascending
+    assert plots.axis_values(["p", "q", "p"]) == ["p", "q"]
+    assert plots.axis_values(["2/3", "1/2", 0.6]) == ["1/2", 0.6, "2/3"]
+    assert plots.axis_values([3, None, 1]) == [1, 3, None]
+    want = {
+        "mean": (2.0, 0.5), "median": (2.0, 0.5), "min": (1.0, 0.0), "max": (3.0, 1.0),
+        "sum": (4.0, 1.0), "count": (2.0, 2.0), "std": (1.0, 0.5),
+    }  # fmt: skip
+    assert set(want) == set(sp.AGGREGATES)
+    for how, (p, q) in want.items():
+        g = plots.grid_of(rows, "a", "b", key="v", aggregate=how)
+        assert g["x_values"] == ["p", "q"] and g["y_values"] == ["1/2", "2/3"]
+        assert g["values"] == [[None, q], [p, None]], how
+        assert g["runs"] == [[0, 2], [3, 0]]
+
+
+def test_inject_alternatives(tmp_path: Path) -> None:
+    s = study_of(
+        tmp_path,
+        '[fixed]\ninject = "slow:leg=1,joint=hip,scale=0.5@2"\n',
+    )
+    assert ex.expand(s)[0].argv[:2] == ("--inject", "slow:leg=1,joint=hip,scale=0.5@2")
+    s = study_of(
+        tmp_path,
+        '[grid]\ninject = ["drop:rate=0.1@5", ["stuck:leg=1,signal=h1,value=0@8", '
+        '"drop:rate=0.1@5"]]\n',
+    )
+    a, b = (r.argv for r in ex.expand(s))
+    assert a[:2] == ("--inject", "drop:rate=0.1@5")
+    # the order given is kept (host_sim lists the injections in that order)
+    assert b[:4] == (
+        "--inject",
+        "stuck:leg=1,signal=h1,value=0@8",
+        "--inject",
+        "drop:rate=0.1@5",
+    )

@@ -226,7 +226,8 @@ def _dry_run(args: argparse.Namespace, study: Any, runs: list[Any]) -> int:
         }
         print(json.dumps(doc, indent=2))
         return 0
-    print(f"# {study.name}: {len(runs)} runs ({unique} distinct) of {study.host_sim}")
+    what = "1 run" if len(runs) == 1 else f"{len(runs)} runs"
+    print(f"# {study.name}: {what} ({unique} distinct) of {study.host_sim}")
     for r in runs:
         print(f"{r.index}\t{r.hash}\t{shlex.join(r.argv)}")
     return 0

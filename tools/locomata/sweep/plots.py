@@ -43,7 +43,9 @@ def _tokens(text: str) -> list[tuple[str, str]]:
     while pos < len(text):
         m = _TOKEN.match(text, pos)
         if m is None or m.end() == pos:
-            raise ValueError(f"cannot read the condition at {text[pos:].strip()!r}")
+            rest = text[pos:].strip()
+            hint = " (compare with ==)" if rest.startswith("=") else ""
+            raise ValueError(f"cannot read the condition at {rest!r}{hint}")
         kind = m.lastgroup or ""
         out.append((kind, m.group(kind)))
         pos = m.end()
