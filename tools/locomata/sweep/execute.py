@@ -170,18 +170,17 @@ def run_study(
         # the sweep's time: from the first task submitted to the last row (the cluster's
         # start and the connection are not counted)
         start = time.monotonic()
-        futures = {
-            client.submit(
-                run_host_sim,
-                host_sim,
-                list(r.argv),
-                r.files,
-                study.timeout_s,
-                key=f"host_sim-{r.hash}-{token}",
-                pure=False,
-            ): r
-            for r in todo
-        }
+        # one map: the graph goes to the scheduler in one message, the task's code in it once
+        submitted = client.map(
+            run_host_sim,
+            [host_sim] * len(todo),
+            [list(r.argv) for r in todo],
+            [r.files for r in todo],
+            [study.timeout_s] * len(todo),
+            key=[f"host_sim-{r.hash}-{token}" for r in todo],
+            pure=False,
+        )
+        futures = dict(zip(submitted, todo, strict=True))
         _end_line(records_path)
         with records_path.open("a") as f:
             try:
