@@ -360,6 +360,16 @@ def test_dry_run_json() -> None:
     doc = json.loads(done.stdout)
     runs = ex.expand(sp.load(EXAMPLE))
     assert doc["runs"] == doc["unique_runs"] == 6
+    assert list(doc) == ["study", "runs", "unique_runs", "host_sim", "columns", "items"]
+    assert list(doc["items"][0]) == [
+        "run",
+        "hash",
+        "sample",
+        "cell",
+        "columns",
+        "argv",
+        "files",
+    ]
     assert [i["argv"] for i in doc["items"]] == [list(r.argv) for r in runs]
     assert [i["hash"] for i in doc["items"]] == [r.hash for r in runs]
     text = locomata("sweep", str(EXAMPLE), "--dry-run").stdout.splitlines()
@@ -420,6 +430,13 @@ def example_dir(tmp_path_factory: pytest.TempPathFactory) -> Path:
         2,
     )
     assert doc["scheduler"].startswith("tcp://127.0.0.1:")
+    assert list(doc) == [
+        "study", "dir", "runs", "unique_runs", "skipped", "ran", "ok", "failed", "errors",
+        "recorded", "wall_time_s", "run_rate_hz", "workers", "scheduler", "host_sim",
+        "records", "parquet", "csv", "plots", "error_messages",
+    ]  # fmt: skip
+    assert doc["run_rate_hz"] == pytest.approx(6 / doc["wall_time_s"])
+    assert doc["parquet"] == str(out / "results.parquet") and len(doc["plots"]) == 2
     return out
 
 
@@ -536,6 +553,11 @@ def test_resume_skips_recorded_runs(tmp_path: Path) -> None:
     )  # + --help
     again = sweep()
     assert (again["ran"], again["skipped"], again["recorded"]) == (0, 2, 2)
+    assert (again["wall_time_s"], again["run_rate_hz"], again["scheduler"]) == (
+        0,
+        None,
+        None,
+    )
     assert invocations(count) == 3 + 1  # only --help
     spec.write_text("[fixed]\nduration = 3\n[grid]\ncycle_time = [3, 6, 9]\n")
     more = sweep()
