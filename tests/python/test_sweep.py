@@ -247,6 +247,8 @@ BAD = [
     ("[study]\nkeep = 'fell'\n", "study.keep: 'fell'", "list of summary key names"),
     ("[study]\nkeep = ['fell', 'fell']\n", "study.keep[1]: 'fell' is listed twice", ""),
     ("[study]\nkeep = ['hash']\n", "study.keep[0]: 'hash' is a column", ""),
+    ("[study]\nkeep = ['fell', 'distnce_m']\n",
+     "study.keep[1]: 'distnce_m' is not a key of host_sim's --json summary", ""),
     ("[study]\ntimeout_s = 0\n", "study.timeout_s: 0", "positive"),
     ("[grid]\ncontroller = ['sync']\n[study]\nkeep = ['controller']\n",
      "study.keep[0]: 'controller' is also an argument column", ""),
@@ -545,12 +547,12 @@ def test_resume_skips_recorded_runs(tmp_path: Path) -> None:
         doc: dict[str, Any] = json.loads(done.stdout)
         return doc
 
+    # every sweep also runs host_sim twice to check the study: --help (the options) and a
+    # run of no walking time (the summary's keys, for [study] keep)
+    check = 2
     first = sweep()
-    assert (first["ran"], first["skipped"], invocations(count)) == (
-        2,
-        0,
-        2 + 1,
-    )  # + --help
+    assert (first["ran"], first["skipped"]) == (2, 0)
+    assert invocations(count) == 2 + check
     again = sweep()
     assert (again["ran"], again["skipped"], again["recorded"]) == (0, 2, 2)
     assert (again["wall_time_s"], again["run_rate_hz"], again["scheduler"]) == (
@@ -558,10 +560,11 @@ def test_resume_skips_recorded_runs(tmp_path: Path) -> None:
         None,
         None,
     )
-    assert invocations(count) == 3 + 1  # only --help
+    assert invocations(count) == 2 + 2 * check  # no run made again
     spec.write_text("[fixed]\nduration = 3\n[grid]\ncycle_time = [3, 6, 9]\n")
     more = sweep()
-    assert (more["ran"], more["skipped"], invocations(count)) == (1, 2, 4 + 1 + 1)
+    assert (more["ran"], more["skipped"]) == (1, 2)
+    assert invocations(count) == 2 + 1 + 3 * check  # only the new run
     assert len(res.read_table(out)) == 3
     # a record cut short (a killed sweep) is skipped with a warning; its run is made again
     lines = (out / res.RECORDS).read_text().splitlines()

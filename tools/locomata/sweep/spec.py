@@ -224,6 +224,38 @@ def probe_option(host_sim: Path, key: str) -> bool | None:
     return done.returncode != 0
 
 
+@cache
+def summary_keys(host_sim: Path) -> frozenset[str] | None:
+    """The keys of host_sim's --json summary (a run of no walking time, about 10 ms); None
+    when host_sim cannot be run here."""
+    try:
+        done = subprocess.run(
+            [str(host_sim), "--duration", "0", "--time-every", "0", "--json", "--no-progress"],
+            capture_output=True, text=True, timeout=60, check=False,
+        )  # fmt: skip
+        doc = json.loads(done.stdout)
+    except (OSError, ValueError, subprocess.TimeoutExpired):
+        return None
+    # "bench" is there only with --bench
+    return frozenset(doc) | {"bench"} if isinstance(doc, dict) else None
+
+
+def check_keep(study: Study) -> None:
+    """Every kept key must be a key of host_sim's summary (a typo would give a column of
+    nulls); not checked when host_sim cannot be run where the sweep starts."""
+    if host_sim_options(study.host_sim) is None:
+        return
+    keys = summary_keys(study.host_sim)
+    if keys is None:
+        return
+    for i, k in enumerate(study.keep):
+        if k not in keys:
+            raise SweepError(
+                f"{study.path}: study.keep[{i}]: {k!r} is not a key of host_sim's --json "
+                'summary (docs/simulator.md, "Summary keys")'
+            )
+
+
 def machine_legs(machine: str, study: Study) -> int:
     """The number of legs of a machine value (a built-in name or a file given in the study)."""
     if machine in study.file_texts:
@@ -698,6 +730,7 @@ def parse(doc: dict[str, Any], path: Path, host_sim: Path | None = None) -> Stud
                 f"{k!r} is also an argument column (it is varied); keep another key",
             )
     study.plots = _plots(r, doc.get("plot", []), study)
+    check_keep(study)
     return study
 
 
