@@ -886,3 +886,23 @@ def test_inject_alternatives(tmp_path: Path) -> None:
         "--inject",
         "drop:rate=0.1@5",
     )
+
+
+def test_results_that_cannot_be_written(tmp_path: Path) -> None:
+    built()
+    spec = tmp_path / "s.toml"
+    spec.write_text("[fixed]\nduration = 1\n")
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "results.parquet").mkdir()  # a directory where the table goes
+    done = locomata("sweep", str(spec), "-o", str(out), "--workers", "1", "--json")
+    assert done.returncode == 1, done.stderr
+    msg = json.loads(done.stdout)["error"]
+    assert msg.startswith("cannot write the results: ") and "results.parquet" in msg
+    assert "Traceback" not in done.stderr
+    # the run itself was recorded
+    assert len(res.load_records(out / res.RECORDS)) == 1
+    f = tmp_path / "file"
+    f.write_text("")
+    done = locomata("sweep", str(spec), "-o", str(f), "--json")
+    assert done.returncode == 2 and "-o " in json.loads(done.stdout)["error"]

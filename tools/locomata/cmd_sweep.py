@@ -105,10 +105,16 @@ def _sweep(args: argparse.Namespace, study: Any, runs: list[Any], out: Path) -> 
     except KeyboardInterrupt:
         interrupted = True
         outcome = None
-    records = results.load_records(out / results.RECORDS)
-    rows = results.rows(study, runs, records)
-    results.write_tables(out, results.table(study, rows))
-    drawn = [] if interrupted else _study_plots(study, rows, out)
+    except OSError as exc:  # runs.jsonl cannot be read or appended to
+        return _failed(args, f"{out / results.RECORDS}: {exc.strerror or exc}", file=args.spec)
+    try:
+        records = results.load_records(out / results.RECORDS)
+        rows = results.rows(study, runs, records)
+        results.write_tables(out, results.table(study, rows))
+        drawn = [] if interrupted else _study_plots(study, rows, out)
+    except OSError as exc:
+        where = exc.filename or out
+        return _failed(args, f"cannot write the results: {where}: {exc.strerror or exc}")
     if outcome is None or interrupted:
         return _failed(
             args,
@@ -193,7 +199,7 @@ def _study_plots(study: Any, rows: list[dict[str, Any]], out: Path) -> list[str]
                 columns=cols,
                 title=p.title or study.name,
             )
-        except ValueError as exc:
+        except ValueError as exc:  # e.g. no run meets its where
             print(f"locomata: plot {p.file}: {exc}", file=sys.stderr)
             continue
         drawn.append(str(target))
