@@ -180,12 +180,15 @@ def run_study(
             key=[f"host_sim-{r.hash}-{token}" for r in todo],
             pure=False,
         )
+        # a future is dropped once its row is written, so that neither the workers nor this
+        # process keep the results of a long study
         futures = dict(zip(submitted, todo, strict=True))
+        del submitted
         _end_line(records_path)
         with records_path.open("a") as f:
             try:
                 for fut in as_completed(futures):
-                    run = futures[fut]
+                    run = futures.pop(fut)
                     try:
                         got = fut.result()
                     except Exception as exc:  # the task itself raised (a worker died, ...)
@@ -197,7 +200,7 @@ def run_study(
                         }
                     rec = res.make_record(run, got, study.name)
                     res.append(f, rec)
-                    records[run.hash] = rec
+                    del fut, got
                     outcome.ran += 1
                     status = rec["status"]
                     if status == "ok":
