@@ -916,3 +916,13 @@ def test_results_that_cannot_be_written(tmp_path: Path) -> None:
     f.write_text("")
     done = locomata("sweep", str(spec), "-o", str(f), "--json")
     assert done.returncode == 2 and "-o " in json.loads(done.stdout)["error"]
+
+
+@pytest.mark.parametrize(
+    "path", sorted((ROOT / "studies").glob("*.toml")), ids=lambda p: p.name
+)
+def test_every_kept_study_reads_and_is_listed(path: Path) -> None:
+    built()
+    study = sp.load(path)
+    assert ex.expand(study)
+    assert f"]({path.name})" in (ROOT / "studies" / "README.md").read_text()
