@@ -203,16 +203,6 @@ def test_rate_study_draws(tmp_path: Path) -> None:
             assert r.argv[j + 1] == r.columns["transfer_speed_scale"]
         assert [r.columns["controller"] for r in group] == ["sync", "async"] * 3
     assert len(seeds) == 50
-    # what docs/studies.md shows of this study
-    assert " ".join(runs[0].argv) == (
-        "--controller sync --duration 60 --gait crawl --hip-rate-profile "
-        "walk:lo=0.5,hi=2,sigma=0.15,dt=1,seed=1416409364 --machine quadruped --time-every 0 "
-        "--transfer-speed-scale 1:0.787,2:1.409,3:0.555,4:0.551 --json --no-progress"
-    )
-    assert (
-        runs[2].columns["transfer_speed_scale"]
-        == "1:0.787,2:1.409,3:0.555,4:0.551,5:1.991,6:0.554"
-    )
     # deterministic; sample k does not depend on the number of samples; another seed differs
     again = ex.expand(
         study_of(tmp_path, RATES.replace("SAMPLES", "7"), host_sim=NO_HOST_SIM)

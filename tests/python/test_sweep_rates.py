@@ -32,6 +32,27 @@ def test_the_small_study_is_the_full_one_with_fewer_samples() -> None:
     runs = ex.expand(small)
     assert [r.argv for r in runs] == [r.argv for r in ex.expand(full)[: len(runs)]]
     assert len(runs) == 18
+    # what docs/studies.md shows of it
+    assert " ".join(runs[0].argv) == (
+        "--controller sync --cycle-time 6 --duration 60 --gait crawl --hip-rate-profile "
+        "walk:lo=0.75,hi=1.3,sigma=0.1,dt=2,seed=1416409364 --machine quadruped --time-every 0 "
+        "--transfer-speed-scale 1:0.876,2:1.042,3:0.815,4:0.814 --json --no-progress"
+    )
+    assert [r.columns["controller"] for r in runs[:3]] == [
+        "sync",
+        "async",
+        "async_robust",
+    ]
+    assert runs[3].columns["gait"] == "hexapod_wave"
+    assert runs[3].columns["transfer_speed_scale"] == (
+        "1:0.876,2:1.042,3:0.815,4:0.814,5:1.198,6:0.814"
+    )
+    doc = (ROOT / "docs" / "studies.md").read_text()
+    block = doc.split("The heart of `studies/rates.toml`:")[1].split("```toml\n")[1]
+    block = block.split("```")[0]
+    text = FULL.read_text()
+    for part in block.strip().split("\n\n"):
+        assert part in text, part
 
 
 def test_async_controllers_walk_every_rate_profile(tmp_path: Path) -> None:
