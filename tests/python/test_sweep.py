@@ -734,7 +734,12 @@ def test_timeout_is_an_error_row(tmp_path: Path) -> None:
     ]
 
 
-def test_interrupted_sweep_keeps_its_rows_and_resumes(tmp_path: Path) -> None:
+@pytest.mark.parametrize(
+    ("sig", "status"), [(signal.SIGINT, 130), (signal.SIGTERM, 143)]
+)
+def test_interrupted_sweep_keeps_its_rows_and_resumes(
+    tmp_path: Path, sig: signal.Signals, status: int
+) -> None:
     built()
     spec = tmp_path / "s.toml"
     spec.write_text(
@@ -751,14 +756,18 @@ def test_interrupted_sweep_keeps_its_rows_and_resumes(tmp_path: Path) -> None:
         while not (records.exists() and records.read_text().count("\n") >= 2):
             assert p.poll() is None and time.monotonic() < deadline, p.communicate()
             time.sleep(0.05)
-        p.send_signal(signal.SIGINT)
+        p.send_signal(sig)
         _, err = p.communicate(timeout=120)
     finally:
         if p.poll() is None:
             p.kill()
             p.wait()
-    assert p.returncode == 130, err
-    assert "interrupted: " in err and "run the same command again to resume" in err
+    assert p.returncode == status, err
+    assert (
+        f"interrupted by {sig.name}: " in err
+        and "run the same command again to resume" in err
+    )
+    assert "Traceback" not in err
     kept = res.read_table(out).to_pylist()
     assert 2 <= len(kept) < 10 and all(r["status"] == "ok" for r in kept)
     done = locomata("sweep", str(spec), "-o", str(out), "--workers", "1", "--json")
@@ -916,3 +925,30 @@ def test_every_kept_study_reads_and_is_listed(path: Path) -> None:
     study = sp.load(path)
     assert ex.expand(study)
     assert f"]({path.name})" in (ROOT / "studies" / "README.md").read_text()
+
+
+def test_doc_rate_study(tmp_path: Path) -> None:
+    """The rate study's shape in docs/studies.md reads and expands to the runs it states."""
+    built()
+    doc = (ROOT / "docs" / "studies.md").read_text()
+    block = doc.split("### Example: the shape of the rate study")[1].split("```toml\n")[
+        1
+    ]
+    study = study_of(tmp_path, block.split("```")[0], name="rates.toml")
+    runs = ex.expand(study)
+    assert len(runs) == 9000
+    assert " ".join(runs[0].argv) == (
+        "--controller sync --cycle-time 6 --duration 60 --gait crawl --hip-rate-profile "
+        "walk:lo=0.75,hi=1.3,sigma=0.1,dt=2,seed=1416409364 --machine quadruped --time-every 0 "
+        "--transfer-speed-scale 1:0.876,2:1.042,3:0.815,4:0.814 --json --no-progress"
+    )
+    assert [r.columns["controller"] for r in runs[:3]] == [
+        "sync",
+        "async",
+        "async_robust",
+    ]
+    assert [r.argv[4:] for r in runs[1:3]] == [runs[0].argv[4:]] * 2
+    assert runs[3].columns["gait"] == "hexapod_wave"
+    assert runs[3].columns["transfer_speed_scale"] == (
+        "1:0.876,2:1.042,3:0.815,4:0.814,5:1.198,6:0.814"
+    )

@@ -12,6 +12,7 @@ import argparse
 import json
 import os
 import shutil
+import signal
 import sys
 from pathlib import Path
 from typing import Any
@@ -89,6 +90,15 @@ def _sweep(args: argparse.Namespace, study: Any, runs: list[Any], out: Path) -> 
 
     show = not args.json and not args.no_progress and sys.stderr.isatty()
     interrupted = False
+    # SIGTERM ends a sweep as SIGINT does (the local cluster's worker processes stopped, the
+    # tables written); exit 128 + the signal
+    stopped_by = [signal.SIGINT]
+
+    def on_term(signum: int, frame: Any) -> None:
+        stopped_by[0] = signal.SIGTERM
+        raise KeyboardInterrupt
+
+    previous = signal.signal(signal.SIGTERM, on_term)
     try:
         outcome = execute.run_study(
             study,
@@ -107,6 +117,8 @@ def _sweep(args: argparse.Namespace, study: Any, runs: list[Any], out: Path) -> 
         outcome = None
     except OSError as exc:  # runs.jsonl cannot be read or appended to
         return _failed(args, f"{out / results.RECORDS}: {exc.strerror or exc}", file=args.spec)
+    finally:
+        signal.signal(signal.SIGTERM, previous)
     try:
         records = results.load_records(out / results.RECORDS)
         rows = results.rows(study, runs, records)
@@ -116,11 +128,12 @@ def _sweep(args: argparse.Namespace, study: Any, runs: list[Any], out: Path) -> 
         where = exc.filename or out
         return _failed(args, f"cannot write the results: {where}: {exc.strerror or exc}")
     if outcome is None or interrupted:
+        name = "SIGTERM" if stopped_by[0] == signal.SIGTERM else "SIGINT"
         return _failed(
             args,
-            f"interrupted: {len(rows)} of {len(runs)} runs recorded in {out / results.RECORDS} "
-            "(run the same command again to resume)",
-            130,
+            f"interrupted by {name}: {len(rows)} of {len(runs)} runs recorded in "
+            f"{out / results.RECORDS} (run the same command again to resume)",
+            128 + int(stopped_by[0]),
         )
     doc = {
         "study": study.name,
@@ -308,7 +321,7 @@ def register(sub: Any) -> None:
         "run) and the study's [[plot]]s in DIR/plots/. Exit status: 0 every run recorded "
         "(a run host_sim refused, exit 2/3, is a row with status failed), 1 some runs could "
         "not be made (status error: host_sim missing on a worker, a timeout, exit 1), 2 a bad "
-        "study or option, 130 interrupted.",
+        "study or option, 130/143 interrupted by SIGINT/SIGTERM (the rows recorded are kept).",
     )
     p.add_argument("spec", metavar="SPEC.toml", help="the study (docs/studies.md)")
     p.add_argument("-o", "--output", metavar="DIR", help="results directory (created)")
