@@ -261,7 +261,10 @@ def machine_legs(machine: str, study: Study) -> int:
     if machine in study.file_texts:
         doc = json.loads(study.file_texts[machine])
     else:
-        doc = json.loads((ROOT / "machines" / f"{machine}.json").read_text())
+        path = ROOT / "machines" / f"{machine}.json"
+        if not path.is_file():  # locomata installed without the repository
+            return {"quadruped": 4, "hexapod": 6}[machine]
+        doc = json.loads(path.read_text())
     return len(doc["legs"])
 
 
