@@ -595,6 +595,8 @@ def test_failed_and_error_runs_are_rows(tmp_path: Path) -> None:
         "--controller combinational refuses gait 'crawl'"
     )
     assert rows[1]["distance_m"] is None
+    tbl = res.read_table(out)  # the error text (quotes, colons) survives the CSV
+    assert res.read_csv(out, tbl.schema).to_pylist() == rows
     # a host_sim that is not there on the worker: status error, exit 1, made again on resume
     out2 = tmp_path / "out2"
     gone = tmp_path / "gone"
