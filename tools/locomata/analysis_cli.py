@@ -86,6 +86,15 @@ def add_common(p: argparse.ArgumentParser) -> None:
         "symmetric (default 0.02)",
     )
     p.add_argument(
+        "--tau-change",
+        type=float,
+        default=0.10,
+        metavar="FRACTION",
+        help="a step in the cycle time by more than this fraction (cycle to cycle, and "
+        "between the medians of the 3 cycles either side) starts a new segment with the "
+        "same matrix; a gradual drift does not (default 0.10; inf: never)",
+    )
+    p.add_argument(
         "--refresh",
         type=float,
         metavar="SECONDS",
@@ -123,11 +132,15 @@ def options_from(args: argparse.Namespace) -> reconstruct.Options:
     _positive("--debounce", args.debounce)
     _positive("--tolerance", args.tolerance)
     _positive("--refresh", args.refresh, allow_zero=False)
+    tc = args.tau_change
+    if math.isnan(tc) or tc <= 0:
+        raise UsageError(f"--tau-change {tc!r} must be a positive fraction (or inf: never)")
     if args.legs is not None and not 1 <= args.legs <= 8:
         raise UsageError(f"--legs {args.legs} is outside 1..8")
     merge, frac = parse_merge(args.merge)
     return reconstruct.Options(
-        debounce_s=args.debounce, merge=merge, merge_is_fraction=frac, tolerance=args.tolerance
+        debounce_s=args.debounce, merge=merge, merge_is_fraction=frac, tolerance=args.tolerance,
+        tau_change=tc,
     )
 
 

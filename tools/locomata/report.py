@@ -7,6 +7,7 @@ floats in 0..1 without a suffix.
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 from locomata import reconstruct
@@ -31,6 +32,7 @@ def _segment_json(s: reconstruct.Segment) -> dict[str, Any]:
         "phi": list(s.phi),
         **{k: v for k, v in s.properties.items()},
         "name": s.nearest["name"] if s.nearest else None,
+        "catalog_name": s.catalog_name,
         "nearest": s.nearest,
         "stats": _stats_json(s),
     }
@@ -42,6 +44,40 @@ def _stats_json(s: reconstruct.Segment) -> dict[str, Any]:
         "tau_s": s.stats_tau.as_json(),
         "beta": [x.as_json() for x in s.stats_beta],
         "phi": [x.as_json() for x in s.stats_phi],
+    }
+
+
+def _label(s: reconstruct.Segment) -> str:
+    """A segment's gait for the text report: its catalog name, else ~nearest."""
+    if s.catalog_name is not None:
+        return s.catalog_name
+    return "~" + s.nearest["name"] if s.nearest else "?"
+
+
+def transition_json(a: reconstruct.Analysis, t: reconstruct.Transition) -> dict[str, Any]:
+    """One transition: the segments on either side (1-based numbers into ``segments``),
+    their gaits, the instants (docs/tools.md, "Segments and transitions") and the rows."""
+    index = {id(s): i for i, s in enumerate(a.segments, 1)}
+    return {
+        "kind": t.kind,
+        "from": t.before.catalog_name,
+        "to": t.after.catalog_name,
+        "from_segment": index[id(t.before)],
+        "to_segment": index[id(t.after)],
+        "from_matrix": list(t.before.matrix),
+        "to_matrix": list(t.after.matrix),
+        "from_tau_s": t.before.tau,
+        "to_tau_s": t.after.tau,
+        "last_cycle_end_s": _f(t.last_cycle_end_s),
+        "started_s": _f(t.started_s),
+        "completed_s": _f(t.completed_s),
+        "first_cycle_start_s": _f(t.first_cycle_start_s),
+        "duration_s": _f(t.completed_s - t.started_s),
+        "rows": [
+            {"row": r.row, "start_s": _f(r.start_s), "duration_s": _f(r.duration_s)}
+            for r in t.rows
+        ],
+        "cycles_between": dict(sorted(t.between.items())),
     }
 
 
@@ -124,6 +160,8 @@ def report_json(result: Result, error: str | None = None) -> dict[str, Any]:
         if c.status != "valid"
     ]
     out["segments"] = [_segment_json(s) for s in a.segments]
+    out["tau_change"] = a.options.tau_change if math.isfinite(a.options.tau_change) else None
+    out["transitions"] = [transition_json(a, t) for t in a.transitions]
     out["gaits"] = [_segment_json(g) for g in a.gaits]
     if error is not None:
         out["error"] = error
@@ -233,13 +271,37 @@ def report_text(result: Result) -> str:
     if len(rejected) > 10:
         w(f"            ... {len(rejected) - 10} more (see --json: rejected_cycles)")
     if len(a.segments) > 1 or len(a.gaits) > 1:
-        w("segments  (consecutive valid cycles with one matrix; a new one where the gait changes)")
+        step = (
+            f"or where tau steps by more than {o.tau_change * 100:g}%"
+            if math.isfinite(o.tau_change)
+            else "tau steps not split: --tau-change inf"
+        )
+        w(
+            "segments  (consecutive valid cycles with one matrix; a new one where the gait "
+            f"changes {step}; ~ = nearest, not a catalog gait)"
+        )
         for si, seg in enumerate(a.segments, 1):
-            nm = seg.nearest["name"] if seg.nearest else "?"
             w(
                 f"  {si:>2}. {seg.start_s:8.3f}-{seg.end_s:8.3f} s  {len(seg.cycles):>4} cycle(s)  "
-                f"{','.join(seg.matrix)}  tau {seg.tau:.3f} s  ~{nm}"
+                f"{','.join(seg.matrix)}  tau {seg.tau:.3f} s  {_label(seg)}"
             )
+    if a.transitions:
+        w(
+            "transitions (switch = last row of the first gait ends, entry = first row of the "
+            "second begins; rows observed in between)"
+        )
+        for ti, t in enumerate(a.transitions, 1):
+            rows = " ".join(f"{r.row}/{r.duration_s:.3f}" for r in t.rows[:12])
+            more = f" ... {len(t.rows) - 12} more" if len(t.rows) > 12 else ""
+            w(
+                f"  {ti:>2}. {t.kind:<5} {_label(t.before)} (tau {t.before.tau:.3f} s) -> "
+                f"{_label(t.after)} (tau {t.after.tau:.3f} s): switch {t.started_s:.3f} s, "
+                f"entry {t.completed_s:.3f} s ({t.completed_s - t.started_s:.3f} s, "
+                f"{len(t.rows)} row(s)); cycles {t.last_cycle_end_s:.3f} / "
+                f"{t.first_cycle_start_s:.3f} s"
+            )
+            if rows:
+                w(f"      rows (row/s): {rows}{more}")
     for gi, s in enumerate(a.gaits):
         w("")
         if gi == 0:

@@ -10,6 +10,8 @@ The pipeline (docs/tools.md explains it with an example), one module per step:
    cycles with one matrix (:mod:`locomata.reconstruct.cycles`).
 6. Each segment **measured** against the exact theory and the catalog
    (:mod:`locomata.reconstruct.measure`).
+7. The **transitions** between consecutive segments, with the rows observed between them
+   (:mod:`locomata.reconstruct.transitions`).
 
 :func:`analyze_tracks` runs them all; the results are the plain data of
 :mod:`locomata.reconstruct.model`.
@@ -19,15 +21,17 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
-from locomata.reconstruct import cycles, debounce, measure, merge
+from locomata.reconstruct import cycles, debounce, measure, merge, transitions
 from locomata.reconstruct.model import (
     Analysis,
     Cycle,
     MergedRow,
     NoCycleError,
     Options,
+    Row,
     Segment,
     Stat,
+    Transition,
 )
 from locomata.tracks import LegTrack
 
@@ -60,8 +64,11 @@ def analyze_tracks(tracks: Sequence[LegTrack], legs: int, options: Options) -> A
     ev, state_at = merge.events(clean, window)
     threshold, median = merge.threshold(ev, options)
     ev, merged_rows, cancelled = merge.merge(ev, threshold, state_at, legs)
-    found, partial = cycles.cycles(ev, state_at, legs, window, uncertain)
-    segments, gaits = cycles.segments(found, lambda cs: measure.summarize(cs, options))
+    found, partial, rows = cycles.cycles(ev, state_at, legs, window, uncertain)
+    segments, gaits = cycles.segments(
+        found, lambda cs: measure.summarize(cs, options), options.tau_change
+    )
+    changes = transitions.transitions(segments, rows, found, options.tau_change)
     return Analysis(
         legs=legs,
         options=options,
@@ -77,6 +84,8 @@ def analyze_tracks(tracks: Sequence[LegTrack], legs: int, options: Options) -> A
         uncertain=uncertain,
         gaits=gaits,
         tracks=clean,
+        rows=rows,
+        transitions=changes,
     )
 
 
@@ -86,7 +95,9 @@ __all__ = [
     "MergedRow",
     "NoCycleError",
     "Options",
+    "Row",
     "Segment",
     "Stat",
+    "Transition",
     "analyze_tracks",
 ]

@@ -7,20 +7,26 @@ observed throughout it without lost-frame intervals; it is *valid* when it is a 
 before the first and after the last leg-1 landing are partial cycles.
 
 Segments are consecutive valid cycles with the same matrix G (a change of gait in the log
-starts a new one); gaits are all valid cycles grouped by matrix, most cycles first.
+starts a new one) and no step in the cycle time (a change of speed starts a new one,
+:func:`tau_steps`); gaits are all valid cycles grouped by matrix, most cycles first.
 """
 
 from __future__ import annotations
 
 import functools
 import itertools
+import math
+import statistics
 from collections.abc import Callable
 
 import numpy as np
 
 from locomata import theory
 from locomata.reconstruct.merge import row_string
-from locomata.reconstruct.model import Cycle, Segment
+from locomata.reconstruct.model import Cycle, Row, Segment
+
+#: Cycles on each side of a boundary whose median cycle times :func:`tau_steps` compares.
+TAU_WINDOW = 3
 
 
 def cycles(
@@ -29,12 +35,13 @@ def cycles(
     legs: int,
     window: tuple[float, float],
     uncertain: dict[int, list[tuple[float, float]]],
-) -> tuple[list[Cycle], list[tuple[float, float]]]:
+) -> tuple[list[Cycle], list[tuple[float, float]], list[Row]]:
     """The cycles between consecutive leg-1 landings of the (time, leg, new state) events
-    ``ev`` (numpy over all the events), and the partial stretches before and after them."""
+    ``ev`` (numpy over all the events), the partial stretches before and after them, and
+    every complete row observed (start, duration, row: from one event time to the next)."""
     n_ev = ev.shape[0]
     if n_ev == 0:  # no leg changed state while all were observed: no cycle, all partial
-        return [], [window]
+        return [], [window], []
     ev_t = ev[:, 0]
     ev_leg = ev[:, 1].astype(np.int64)
     ev_st = ev[:, 2].astype(np.int64)
@@ -59,6 +66,7 @@ def cycles(
     row_name = [names[m] for m in mask[np.append(first[1:], n_ev) - 1].tolist()]
     row_start = ev_t[first].tolist()
     row_len = np.diff(ev_t[first]).tolist()  # exactly the differences of row_start
+    all_rows = [Row(t0, d, r) for t0, d, r in zip(row_start, row_len, row_name, strict=False)]
     out: list[Cycle] = []
     partial: list[tuple[float, float]] = []
     if not marks:
@@ -98,7 +106,7 @@ def cycles(
             out.append(Cycle(ci, c0, c1, "invalid", why, rows, durations))
             continue
         out.append(Cycle(ci, c0, c1, "valid", "", rows, durations))
-    return out, partial
+    return out, partial, all_rows
 
 
 @functools.cache
@@ -112,12 +120,54 @@ def _invalid(legs: int, rows: tuple[str, ...]) -> str | None:
     return None
 
 
+def tau_steps(taus: list[float], tol: float, window: int = TAU_WINDOW) -> list[tuple[int, int]]:
+    """Where the cycle time steps in a run of cycles of one matrix: (first, last) pairs of
+    0-based cycle indices, the cycles strictly between them (none, or the few cycles a
+    change spans) belong to neither side.
+
+    A *step* between cycles i and i+1: the cycle time changes by more than ``tol`` (relative)
+    from cycle i to cycle i+1, and the median of up to ``window`` cycles after the boundary
+    differs by more than ``tol`` from the median of up to ``window`` cycles before it
+    (relative to the earlier).  The second condition ignores a single odd cycle (one long
+    cycle does not move a median of three); the first ignores a gradual drift (no single
+    cycle-to-cycle change exceeds ``tol``, however far the drift goes).  Consecutive step
+    boundaries (a change that takes more than one cycle: the cycle between runs at an
+    intermediate time) form one step; its inner cycles go to neither side.  ``tol`` <= 0
+    or infinite: no steps."""
+    n = len(taus)
+    if n < 2 or not (0 < tol < math.inf):
+        return []
+
+    def med(xs: list[float]) -> float:
+        return float(statistics.median(xs))
+
+    cand = []
+    for i in range(n - 1):
+        a, b = taus[i], taus[i + 1]
+        if abs(b - a) <= tol * a:
+            continue
+        before = med(taus[max(0, i + 1 - window) : i + 1])
+        after = med(taus[i + 1 : i + 1 + window])
+        if abs(after - before) > tol * before:
+            cand.append(i)
+    steps: list[tuple[int, int]] = []
+    for i in cand:
+        if steps and steps[-1][1] == i and i - steps[-1][0] < window:
+            steps[-1] = (steps[-1][0], i + 1)
+        else:
+            steps.append((i, i + 1))
+    return steps
+
+
 def segments(
-    all_cycles: list[Cycle], summarize: Callable[[list[Cycle]], Segment]
+    all_cycles: list[Cycle],
+    summarize: Callable[[list[Cycle]], Segment],
+    tau_change: float = math.inf,
 ) -> tuple[list[Segment], list[Segment]]:
-    """The segments (runs of consecutive valid cycles with one matrix) and the gaits (all
-    valid cycles by matrix, most cycles first, the earliest of equals), each summarized once
-    per set of cycles by ``summarize`` (a segment often is a whole gait)."""
+    """The segments (runs of consecutive valid cycles with one matrix, split where the cycle
+    time steps by more than ``tau_change``: :func:`tau_steps`) and the gaits (all valid
+    cycles by matrix, most cycles first, the earliest of equals), each summarized once per
+    set of cycles by ``summarize`` (a segment often is a whole gait)."""
     done: dict[tuple[int, ...], Segment] = {}
 
     def segment(cs: list[Cycle]) -> Segment:
@@ -131,14 +181,18 @@ def segments(
 
     def close_group() -> None:
         if group:
-            segs.append(segment(list(group)))
+            start = 0
+            for last, first in tau_steps([c.tau for c in group], tau_change):
+                segs.append(segment(group[start : last + 1]))
+                start = first
+            segs.append(segment(group[start:]))
             group.clear()
 
     for c in all_cycles:
         if c.status != "valid":
             close_group()
             continue
-        if group and group[-1].matrix != c.matrix:
+        if group and (group[-1].matrix != c.matrix or group[-1].index + 1 != c.index):
             close_group()
         group.append(c)
     close_group()

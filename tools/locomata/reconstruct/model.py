@@ -21,6 +21,15 @@ class MergedRow:
 
 
 @dataclass(frozen=True)
+class Row:
+    """One observed row: the leg states from one event time to the next."""
+
+    start_s: float
+    duration_s: float
+    row: str
+
+
+@dataclass(frozen=True)
 class Cycle:
     """One leg-1 landing to the next.  ``status``: valid | invalid | uncertain | incomplete."""
 
@@ -70,6 +79,39 @@ class Segment:
     def end_s(self) -> float:
         return self.cycles[-1].end_s
 
+    @property
+    def catalog_name(self) -> str | None:
+        """The catalog gait this segment *is*: the nearest catalog gait when it has the same
+        canonical matrix and its formula is within the tolerance of the measured one
+        (``nearest.distance``); None otherwise (not a catalog gait)."""
+        n = self.nearest
+        tol = self.properties.get("tolerance", 0.0)
+        if n is None or not n["same_matrix"] or n["distance"] > tol:
+            return None
+        return str(n["name"])
+
+
+@dataclass(frozen=True)
+class Transition:
+    """A change between two consecutive segments (docs/tools.md, "Segments and
+    transitions").  ``last_cycle_end_s``: the end of the first segment's last cycle;
+    ``first_cycle_start_s``: the start of the second's first cycle; ``started_s`` and
+    ``completed_s``: the same instants moved over the rows that still continue the first
+    gait (forward) and already continue the second (backward); ``rows``: the rows observed
+    between ``started_s`` and ``completed_s`` (what `theory transition` plans)."""
+
+    before: Segment
+    after: Segment
+    kind: str  # "gait" (the matrix changes) or "speed" (same matrix, tau steps)
+    last_cycle_end_s: float
+    first_cycle_start_s: float
+    started_s: float
+    completed_s: float
+    rows: tuple[Row, ...]
+    #: Cycles between the two segments that are neither's (invalid, uncertain, or of the
+    #: same matrix in the middle of a speed change), by status.
+    between: dict[str, int]
+
 
 @dataclass
 class Options:
@@ -83,6 +125,9 @@ class Options:
     merge_is_fraction: bool = True
     #: Tolerance on beta and phi when judging a measured realization regular or symmetric.
     tolerance: float = 0.02
+    #: A step in the cycle time larger than this (relative) starts a new segment (same
+    #: matrix, new speed); math.inf: never.
+    tau_change: float = 0.10
 
 
 @dataclass
@@ -103,6 +148,10 @@ class Analysis:
     gaits: list[Segment] = field(default_factory=list)
     #: The state functions after debouncing, by leg (what the diagrams draw).
     tracks: dict[int, LegTrack] = field(default_factory=dict)
+    #: Every row observed after merging (start, duration, row), in time order.
+    rows: list[Row] = field(default_factory=list)
+    #: The changes between consecutive segments.
+    transitions: list[Transition] = field(default_factory=list)
 
     @property
     def primary(self) -> Segment | None:
