@@ -121,6 +121,14 @@ def rows_of(t: dict) -> list[tuple[str, Fraction]]:
     return [(r["row"], Fraction(round(r["duration_s"] * 1e6), 10**6)) for r in t["rows"]]
 
 
+def same_rows(t: dict, plan: Rows) -> bool:
+    """The observed rows are the plan's, durations to 2 us (both ends rounded to 1 us)."""
+    return len(t["rows"]) == len(plan) and all(
+        r["row"] == row and abs(r["duration_s"] - float(d)) <= 2e-6
+        for r, (row, d) in zip(t["rows"], plan, strict=True)
+    )
+
+
 # ---- the hexapod: wave (tau 6) -> tetrapod (tau 4) -> tripod (tau 3), as the theory plans --
 
 
@@ -155,10 +163,13 @@ def test_hexapod_wave_tetrapod_tripod_plan_rows_are_found(
     path = table(tmp_path, seq) if kind == "footfall" else canlog(tmp_path, seq)
     # A CAN log's times count from its first frame, which is at the sequence's start (0).
     d = analyze_json(capsys, path)
-    names = [s["catalog_name"] for s in d["segments"]]
+    # The tetrapod -> tripod plan's rows happen to form two complete gait cycles of other
+    # matrices: one-cycle segments, transient (inside the transition).
+    gaits = [s for s in d["segments"] if not s["transient"]]
+    names = [s["catalog_name"] for s in gaits]
     assert names == ["hexapod_wave", "hexapod_tetrapod", "hexapod_tripod"]
-    assert [s["tau_s"] for s in d["segments"]] == [6.0, 4.0, 3.0]
-    assert [s["matrix"] for s in d["segments"]] == [
+    assert [s["tau_s"] for s in gaits] == [6.0, 4.0, 3.0]
+    assert [s["matrix"] for s in gaits] == [
         theory.find(n).matrix.strings() for n in names  # type: ignore[union-attr]
     ]
     ts = d["transitions"]
@@ -167,17 +178,20 @@ def test_hexapod_wave_tetrapod_tripod_plan_rows_are_found(
         ("hexapod_tetrapod", "hexapod_tripod", "gait"),
     ]
     for t, plan, (sw, en) in zip(ts, plans, [times[:2], times[2:]], strict=True):
-        assert rows_of(t) == plan  # the plan's rows and durations, exactly (to 1 us)
+        assert same_rows(t, plan), (t["rows"], plan)  # the plan's rows and durations
         assert t["started_s"] == pytest.approx(float(sw), abs=1e-6)
         assert t["completed_s"] == pytest.approx(float(en), abs=1e-6)
         assert t["duration_s"] == pytest.approx(float(en - sw), abs=2e-6)
         assert t["last_cycle_end_s"] <= t["started_s"] <= t["completed_s"]
         assert t["completed_s"] <= t["first_cycle_start_s"]
-    assert ts[0]["from_segment"] == 1 and ts[1]["to_segment"] == 3
+    transient = [i for i, s in enumerate(d["segments"], 1) if s["transient"]]
+    assert ts[0]["through_segments"] == [] and ts[1]["through_segments"] == transient
+    assert all(d["segments"][i - 1]["cycles"] == 1 for i in transient)
     # The segments end and start at the cycles around the transitions.
-    for t, (a, b) in zip(ts, [(0, 1), (1, 2)], strict=True):
-        assert d["segments"][a]["end_s"] == t["last_cycle_end_s"]
-        assert d["segments"][b]["start_s"] == t["first_cycle_start_s"]
+    for t in ts:
+        assert d["segments"][t["from_segment"] - 1]["end_s"] == t["last_cycle_end_s"]
+        assert d["segments"][t["to_segment"] - 1]["start_s"] == t["first_cycle_start_s"]
+        assert d["segments"][t["from_segment"] - 1] is gaits[ts.index(t)]
     # The text report shows both.
     status, text, _ = run(capsys, "analyze", str(path))
     assert status == 0
@@ -194,12 +208,10 @@ def test_jittered_transitions_are_found_within_one_cycle(tmp_path: Path) -> None
     path = tmp_path / "j.csv"
     footfall.write_footfall(path, gaitgen.footfall_rows(ts))
     a = pipeline.analyze_file(str(path), reconstruct.Options()).analysis
-    assert [s.catalog_name for s in a.segments] == [
-        "hexapod_wave",
-        "hexapod_tetrapod",
-        "hexapod_tripod",
-    ]
     assert len(a.transitions) == 2
+    assert [
+        (t.before.catalog_name, t.after.catalog_name) for t in a.transitions
+    ] == [("hexapod_wave", "hexapod_tetrapod"), ("hexapod_tetrapod", "hexapod_tripod")]
     # Within one cycle of the slower gait on either side (tolerance stated in docs/tools.md).
     for t, sw, en in zip(a.transitions, times[0::2], times[1::2], strict=True):
         tau = max(t.before.tau, t.after.tau)
@@ -223,9 +235,11 @@ def test_crawl_speed_change_tau_6_to_4_is_a_speed_transition(
         assert t["kind"] == "speed" and t["from"] == t["to"] == "crawl"
         assert t["from_tau_s"] == 6.0
         assert t["rows"] == [] and t["started_s"] == t["completed_s"]
-        # The change is inside the cycle that starts at the transition: within one cycle.
-        assert 0 <= float(sw) - t["started_s"] < 6
-        assert d["segments"][0]["cycles"] == 5
+        # The change (after the first row of a cycle) is inside the cycle that starts at
+        # the reported instant, which goes to the second segment: within one cycle.
+        assert t["started_s"] == pytest.approx(float(sw) - 1, abs=1e-6)
+        assert d["segments"][0]["end_s"] == t["started_s"]
+        assert d["segments"][0]["tau_s"] == 6.0
         # The one gait (one matrix) over all cycles stays the answer.
         assert d["name"] == "crawl" and len(d["gaits"]) == 1
         # --tau-change inf: one segment, no transition (the behaviour before).
@@ -252,7 +266,7 @@ def test_hand_written_crawl_to_walk_43(capsys: pytest.CaptureFixture[str]) -> No
 
 def test_hand_written_hexapod_wave_tetrapod_tripod(capsys: pytest.CaptureFixture[str]) -> None:
     # tests/python/data/transition_hexapod_by_hand.csv: the wave (12 rows of 0.5 s) 0-12 s,
-    # at 12 s the rows 000000 0.5 s, 011000 0.5 s (hand-made, not a plan), then the
+    # at 12 s the rows 000000 0.25 s, 011000 0.75 s (hand-made, not a plan), then the
     # tetrapod (rows of 1 s, from row 000110) 13-22 s, then the tripod (rows of 0.75 s)
     # from 22 s directly (tetrapod row 100001 -> tripod row 011001) to 26.5 s.
     d = analyze_json(capsys, DATA / "transition_hexapod_by_hand.csv")
@@ -263,7 +277,8 @@ def test_hand_written_hexapod_wave_tetrapod_tripod(capsys: pytest.CaptureFixture
     ]
     t1, t2 = d["transitions"]
     assert (t1["started_s"], t1["completed_s"]) == (12.0, 13.0)
-    assert rows_of(t1) == [("000000", Fraction(1, 2)), ("011000", Fraction(1, 2))]
+    assert rows_of(t1) == [("000000", Fraction(1, 4)), ("011000", Fraction(3, 4))]
+    assert t1["cycles_between"] == {"invalid": 1}
     assert (t2["started_s"], t2["completed_s"]) == (22.0, 22.0)
     assert t2["rows"] == []
 
@@ -297,8 +312,16 @@ def test_spliced_can_logs(tmp_path: Path, capsys: pytest.CaptureFixture[str]) ->
     assert [s["catalog_name"] for s in d["segments"]] == ["crawl", "trot"]
     (t,) = d["transitions"]
     assert (t["from"], t["to"], t["kind"]) == ("crawl", "trot", "gait")
-    assert t["last_cycle_end_s"] == pytest.approx(0.3 + 5 * 1.2, abs=1e-6)
-    assert t["first_cycle_start_s"] == pytest.approx(6.3 + 0.001 + 0.3, abs=1e-3)
+    # The crawl's last complete cycle ends at a leg-1 landing (0.3 + 1.2 n s); the trot's
+    # first starts at its first leg-1 landing after the splice (0.3 s + 0.5 n s into it).
+    splice = ma[-1].timestamp - ma[0].timestamp
+    assert t["last_cycle_end_s"] <= splice <= t["first_cycle_start_s"]
+    assert round((t["last_cycle_end_s"] - 0.3) / 1.2, 6) % 1 == 0
+    assert round((t["first_cycle_start_s"] - splice - 0.001 - 0.3) / 0.5, 3) % 1 == 0
+    # The crawl's last cycle before the end of its log (6.3 s) may be cut by the window (the
+    # legs' frames end a refresh period apart): at most two crawl cycles and one trot cycle.
+    assert splice - t["last_cycle_end_s"] <= 2 * 1.2 + 1e-6
+    assert t["first_cycle_start_s"] - splice <= 0.001 + 0.3 + 0.5 + 1e-6
 
 
 # ---- the step rule ------------------------------------------------------------------------

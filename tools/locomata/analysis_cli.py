@@ -95,6 +95,14 @@ def add_common(p: argparse.ArgumentParser) -> None:
         "same matrix; a gradual drift does not (default 0.10; inf: never)",
     )
     p.add_argument(
+        "--min-cycles",
+        type=int,
+        default=2,
+        metavar="N",
+        help="segments of fewer valid cycles between two longer ones are transient: part "
+        "of the transition between those (default 2)",
+    )
+    p.add_argument(
         "--refresh",
         type=float,
         metavar="SECONDS",
@@ -135,12 +143,15 @@ def options_from(args: argparse.Namespace) -> reconstruct.Options:
     tc = args.tau_change
     if math.isnan(tc) or tc <= 0:
         raise UsageError(f"--tau-change {tc!r} must be a positive fraction (or inf: never)")
+    if args.min_cycles < 1:
+        raise UsageError(f"--min-cycles {args.min_cycles} must be at least 1")
     if args.legs is not None and not 1 <= args.legs <= 8:
         raise UsageError(f"--legs {args.legs} is outside 1..8")
     merge, frac = parse_merge(args.merge)
     return reconstruct.Options(
         debounce_s=args.debounce, merge=merge, merge_is_fraction=frac, tolerance=args.tolerance,
         tau_change=tc,
+        min_cycles=args.min_cycles,
     )
 
 

@@ -11,6 +11,12 @@ the mean cycle time tau, 0 at the first leg-1 landing drawn).  Dashed lines mark
 boundaries (leg 1 landings, Definition 8's reference).  The bars are the state functions as
 analyze reconstructed them (after debouncing).
 
+When the log changes gait or speed (analyze's transitions), the window runs from ``cycles``
+cycles before the first transition to ``cycles`` cycles after the last, every segment in
+between is labelled above the bars (its gait and tau), and every transition is a shaded
+span from its switch to its entry (a solid line where the two coincide) labelled below the
+bars with the gaits on either side; the top axis (cycles of one tau) is then left out.
+
 Right (quadrupeds): Hildebrand's partition of the square of regular symmetric gaits, drawn by
 :func:`locomata.theory.plot.draw_hildebrand`, with the measured gait at (mean beta, phi_3) and
 error bars of one standard deviation over its cycles.
@@ -93,17 +99,53 @@ def draw(
     :mod:`locomata.pictures`; ``dpi`` for .png); returns what was drawn.  Raises
     :class:`locomata.pictures.PictureError` (a ValueError) for another suffix, ValueError for
     an ``order`` that does not fit (:func:`leg_order`)."""
+    pictures.picture_format(path, "-o")
+    fig, info = _figure(a, cycles=cycles, title=title, source=source, order=order)
+    try:
+        pictures.save_figure(fig, path, dpi)
+    finally:
+        pictures.pyplot().close(fig)
+    return {"output": path, **info}
+
+
+def figure(
+    a: reconstruct.Analysis,
+    *,
+    cycles: int = 4,
+    title: str = "",
+    source: str = "contact",
+    order: str = "auto",
+) -> Any:
+    """The matplotlib figure :func:`draw` writes (the caller closes it)."""
+    return _figure(a, cycles=cycles, title=title, source=source, order=order)[0]
+
+
+def _label(s: reconstruct.Segment) -> str:
+    if s.catalog_name is not None:
+        return s.catalog_name
+    return "~" + s.nearest["name"] if s.nearest else "?"
+
+
+def _figure(
+    a: reconstruct.Analysis, *, cycles: int, title: str, source: str, order: str
+) -> tuple[Any, dict[str, Any]]:
     g = a.primary
     if g is None:
         raise ValueError("no complete gait cycle to draw")
     top_down = leg_order(a.legs, order)
-    pictures.picture_format(path, "-o")
     plt = pictures.pyplot()
-    shown = _window(g, a, cycles)
-    t0, t1 = shown[0].start_s, shown[-1].end_s
+    changes = a.transitions
+    if changes:
+        first, last = changes[0].before, changes[-1].after
+        t0 = first.cycles[-min(cycles, len(first.cycles))].start_s
+        t1 = last.cycles[min(cycles, len(last.cycles)) - 1].end_s
+        shown = [c for c in a.cycles if c.start_s >= t0 and c.end_s <= t1]
+    else:
+        shown = _window(g, a, cycles)
+        t0, t1 = shown[0].start_s, shown[-1].end_s
     tau = g.tau
     quad = a.legs == 4
-    fig = plt.figure(figsize=(15 if quad else 11, 5.6))
+    fig = plt.figure(figsize=(15 if quad else (14 if changes else 11), 5.6))
     if quad:
         gs = fig.add_gridspec(1, 2, width_ratios=[2.1, 1])
         ax = fig.add_subplot(gs[0, 0])
@@ -132,28 +174,87 @@ def draw(
         ]
     )
     ax.set_xlim(t0, t1)
-    ax.set_ylim(-0.6, a.legs - 0.4)
-    ax.set_xlabel(
-        f"time (s) — bars: {BAR_MEANING.get(source, 'support (state 0)')}; dashed: leg 1 lands"
-    )
+    meaning = BAR_MEANING.get(source, "support (state 0)")
+    marks: list[dict[str, Any]] = []
+    if changes:
+        ax.set_ylim(-1.45, a.legs + 0.55)
+        transient = {id(s) for t in changes for s in t.through}
+        for seg in a.segments:
+            lo, hi = max(seg.start_s, t0), min(seg.end_s, t1)
+            if hi <= lo or id(seg) in transient:
+                continue
+            ax.annotate(
+                f"{_label(seg)}\ntau {seg.tau:.3g} s",
+                ((lo + hi) / 2, a.legs - 0.42),
+                ha="center",
+                va="bottom",
+                fontsize=8.5,
+                color="#1b2631",
+                annotation_clip=False,
+            )
+        for t in changes:
+            ax.axvspan(
+                t.started_s, t.completed_s, color="#f5b041", alpha=0.45, zorder=0, gid="transition"
+            )
+            ax.axvline(t.started_s, color="#ca6f1e", linewidth=1.6)
+            if t.completed_s > t.started_s:
+                ax.axvline(t.completed_s, color="#ca6f1e", linewidth=1.6)
+            mid = (t.started_s + t.completed_s) / 2
+            ax.text(
+                mid,
+                -0.95,
+                f"{_label(t.before)} → {_label(t.after)}\n{t.started_s:.2f}-{t.completed_s:.2f} s",
+                ha="center",
+                va="center",
+                fontsize=8,
+                color="#784212",
+                bbox={"boxstyle": "round,pad=0.25", "fc": "#fdebd0", "ec": "#ca6f1e"},
+            )
+            marks.append(
+                {
+                    "kind": t.kind,
+                    "from": t.before.catalog_name,
+                    "to": t.after.catalog_name,
+                    "started_s": round(t.started_s, 6),
+                    "completed_s": round(t.completed_s, 6),
+                }
+            )
+        ax.set_xlabel(
+            f"time (s) — bars: {meaning}; dashed: leg 1 lands; "
+            "orange: transition (switch to entry)"
+        )
+        ax.set_title(
+            (title + "\n" if title else "")
+            + f"gait diagram: {len(shown)} cycles, {len(changes)} transition(s): "
+            + " → ".join(
+                dict.fromkeys(
+                    [_label(changes[0].before)] + [_label(t.after) for t in changes]
+                )
+            ),
+            fontsize=10,
+        )
+    else:
+        ax.set_ylim(-0.6, a.legs - 0.4)
+        ax.set_xlabel(f"time (s) — bars: {meaning}; dashed: leg 1 lands")
 
-    def to_cycles(t: Any) -> Any:
-        return (t - t0) / tau
+        def to_cycles(t: Any) -> Any:
+            return (t - t0) / tau
 
-    def to_seconds(c: Any) -> Any:
-        return t0 + c * tau
+        def to_seconds(c: Any) -> Any:
+            return t0 + c * tau
 
-    top = ax.secondary_xaxis("top", functions=(to_cycles, to_seconds))
-    top.set_xlabel("time in cycles (t / tau from the first leg-1 landing shown)")
+        top = ax.secondary_xaxis("top", functions=(to_cycles, to_seconds))
+        top.set_xlabel("time in cycles (t / tau from the first leg-1 landing shown)")
     name = g.nearest["name"] if g.nearest else "?"
     also = [x for x in (g.nearest or {}).get("same_matrix_names", []) if x != name]
     shown_name = name + (f" (same matrix: {', '.join(also)})" if also else "")
-    ax.set_title(
-        (title + "\n" if title else "")
-        + f"gait diagram: {len(shown)} of {len(g.cycles)} cycles, tau = {tau:.3f} s, "
-        f"G = {','.join(g.matrix)}\nnearest catalog gait: {shown_name}",
-        fontsize=10,
-    )
+    if not changes:
+        ax.set_title(
+            (title + "\n" if title else "")
+            + f"gait diagram: {len(shown)} of {len(g.cycles)} cycles, tau = {tau:.3f} s, "
+            f"G = {','.join(g.matrix)}\nnearest catalog gait: {shown_name}",
+            fontsize=10,
+        )
     point: tuple[float, float] | None = None
     if sq is not None:
         draw_hildebrand(sq, theory.hildebrand_gaits(), fontsize=8)
@@ -184,16 +285,15 @@ def draw(
             bbox={"boxstyle": "round,pad=0.2", "fc": "white", "ec": "crimson", "alpha": 0.9},
             zorder=11,
         )
-        sq.set_title("Hildebrand's regions of regular symmetric gaits", fontsize=10)
+        sq.set_title(
+            "Hildebrand's regions of regular symmetric gaits"
+            + (" (the gait with most cycles)" if changes else ""),
+            fontsize=10,
+        )
         sq.xaxis.label.set_fontsize(8)
         sq.yaxis.label.set_fontsize(7)
     fig.tight_layout()
-    try:
-        pictures.save_figure(fig, path, dpi)
-    finally:
-        plt.close(fig)
-    return {
-        "output": path,
+    return fig, {
         "cycles_drawn": len(shown),
         "from_s": round(t0, 6),
         "to_s": round(t1, 6),
@@ -202,4 +302,5 @@ def draw(
         "name": name,
         "legs_top_to_bottom": names,
         "point": [round(point[0], 6), round(point[1], 6)] if point else None,
+        "transitions": marks,
     }

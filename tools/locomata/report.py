@@ -78,6 +78,7 @@ def transition_json(a: reconstruct.Analysis, t: reconstruct.Transition) -> dict[
             for r in t.rows
         ],
         "cycles_between": dict(sorted(t.between.items())),
+        "through_segments": [index[id(s)] for s in t.through],
     }
 
 
@@ -161,6 +162,10 @@ def report_json(result: Result, error: str | None = None) -> dict[str, Any]:
     ]
     out["segments"] = [_segment_json(s) for s in a.segments]
     out["tau_change"] = a.options.tau_change if math.isfinite(a.options.tau_change) else None
+    out["min_cycles"] = a.options.min_cycles
+    transient = {id(s) for t in a.transitions for s in t.through}
+    for sj, s in zip(out["segments"], a.segments, strict=True):
+        sj["transient"] = id(s) in transient
     out["transitions"] = [transition_json(a, t) for t in a.transitions]
     out["gaits"] = [_segment_json(g) for g in a.gaits]
     if error is not None:
@@ -280,10 +285,12 @@ def report_text(result: Result) -> str:
             "segments  (consecutive valid cycles with one matrix; a new one where the gait "
             f"changes {step}; ~ = nearest, not a catalog gait)"
         )
+        transient = {id(s) for t in a.transitions for s in t.through}
         for si, seg in enumerate(a.segments, 1):
             w(
                 f"  {si:>2}. {seg.start_s:8.3f}-{seg.end_s:8.3f} s  {len(seg.cycles):>4} cycle(s)  "
                 f"{','.join(seg.matrix)}  tau {seg.tau:.3f} s  {_label(seg)}"
+                + ("  (transient: inside a transition)" if id(seg) in transient else "")
             )
     if a.transitions:
         w(
@@ -300,6 +307,12 @@ def report_text(result: Result) -> str:
                 f"{len(t.rows)} row(s)); cycles {t.last_cycle_end_s:.3f} / "
                 f"{t.first_cycle_start_s:.3f} s"
             )
+            if t.through:
+                idx = {id(s): i for i, s in enumerate(a.segments, 1)}
+                w(
+                    "      through transient segment(s) "
+                    + ", ".join(str(idx[id(s)]) for s in t.through)
+                )
             if rows:
                 w(f"      rows (row/s): {rows}{more}")
     for gi, s in enumerate(a.gaits):

@@ -111,6 +111,8 @@ class Transition:
     #: Cycles between the two segments that are neither's (invalid, uncertain, or of the
     #: same matrix in the middle of a speed change), by status.
     between: dict[str, int]
+    #: Transient segments (fewer than Options.min_cycles cycles) inside the transition.
+    through: tuple[Segment, ...] = ()
 
 
 @dataclass
@@ -128,6 +130,9 @@ class Options:
     #: A step in the cycle time larger than this (relative) starts a new segment (same
     #: matrix, new speed); math.inf: never.
     tau_change: float = 0.10
+    #: Segments of fewer cycles between two longer ones are transient: part of the
+    #: transition between those (reconstruct.transitions).
+    min_cycles: int = 2
 
 
 @dataclass

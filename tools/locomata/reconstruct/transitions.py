@@ -1,6 +1,13 @@
 """Step 7: transitions between consecutive segments (docs/tools.md, "Segments and
 transitions").
 
+Transitions join the *gait segments*: segments of at least ``min_cycles`` cycles (default
+2).  A shorter segment between two of them is *transient*: the rows of a transition can
+happen to form a complete gait cycle of some other matrix (a planned wave -> tetrapod ->
+tripod does), which is not a gait walked; it is reported as a segment and listed in its
+transition (``through``).  Shorter segments before the first or after the last gait segment
+are left out of the transitions.
+
 Between two consecutive segments A and B the log holds: A's last cycle, ending at a leg-1
 landing (``last_cycle_end_s``); the rows after it; B's first cycle, starting at a leg-1
 landing (``first_cycle_start_s``).  The rows in between still include some of A's rows
@@ -50,12 +57,18 @@ def _fits(row: Row, want: str, lim: tuple[float, float]) -> bool:
 
 
 def transitions(
-    segments: Sequence[Segment], rows: Sequence[Row], cycles: Sequence[Cycle], tau_change: float
+    segments: Sequence[Segment],
+    rows: Sequence[Row],
+    cycles: Sequence[Cycle],
+    tau_change: float,
+    min_cycles: int = 2,
 ) -> list[Transition]:
-    """The transition between every two consecutive segments (module docstring)."""
+    """The transition between every two consecutive gait segments (module docstring)."""
     starts = [r.start_s for r in rows]
     out: list[Transition] = []
-    for a, b in zip(segments, segments[1:], strict=False):
+    gait = [i for i, seg in enumerate(segments) if len(seg.cycles) >= min_cycles]
+    for ia, ib in zip(gait, gait[1:], strict=False):
+        a, b = segments[ia], segments[ib]
         e, s = a.end_s, b.start_s
         i_e = bisect.bisect_left(starts, e)
         i_s = bisect.bisect_left(starts, s)
@@ -86,6 +99,7 @@ def transitions(
                 completed_s=completed,
                 rows=tuple(rows[j : k + 1]),
                 between=between,
+                through=tuple(segments[ia + 1 : ib]),
             )
         )
     return out
