@@ -13,15 +13,15 @@ jittered data.
 
 from __future__ import annotations
 
+import itertools
 import json
 import random
-from collections.abc import Sequence
 from fractions import Fraction
 from pathlib import Path
 
 import can
 import pytest
-from locomata import cli, diagram, footfall, pipeline, reconstruct, readers, theory
+from locomata import cli, diagram, footfall, pipeline, readers, reconstruct, theory
 from locomata.reconstruct import cycles as cycles_mod
 from locomata.theory import transition as tr
 
@@ -83,7 +83,7 @@ def events(seq: Rows, start: float = 0.0) -> list[gaitgen.Transition]:
     the start as an event there (so that footfall tables know it)."""
     out = [gaitgen.Transition(start, leg, int(c)) for leg, c in enumerate(seq[0][0], 1)]
     t = Fraction(start)
-    for (prev, d), (cur, _) in zip(seq, seq[1:], strict=False):
+    for (prev, d), (cur, _) in itertools.pairwise(seq):
         t += d
         out += [
             gaitgen.Transition(float(t), leg, int(c))
@@ -118,7 +118,9 @@ def analyze_json(capsys: pytest.CaptureFixture[str], path: Path, *extra: str) ->
 
 
 def rows_of(t: dict) -> list[tuple[str, Fraction]]:
-    return [(r["row"], Fraction(round(r["duration_s"] * 1e6), 10**6)) for r in t["rows"]]
+    return [
+        (r["row"], Fraction(round(r["duration_s"] * 1e6), 10**6)) for r in t["rows"]
+    ]
 
 
 def same_rows(t: dict, plan: Rows) -> bool:
@@ -133,8 +135,10 @@ def same_rows(t: dict, plan: Rows) -> bool:
 
 
 def hexapod_sequence() -> tuple[Rows, list[Rows], list[Fraction]]:
-    wave, tetra, tri = spec("hexapod_wave", 6), spec("hexapod_tetrapod", 4), spec(
-        "hexapod_tripod", 3
+    wave, tetra, tri = (
+        spec("hexapod_wave", 6),
+        spec("hexapod_tetrapod", 4),
+        spec("hexapod_tripod", 3),
     )
     s1, p1, sw1, en1 = planned("hexapod", wave, tetra, 3, 4)
     # The second change starts from the tetrapod as the first sequence left it: replan from
@@ -170,7 +174,8 @@ def test_hexapod_wave_tetrapod_tripod_plan_rows_are_found(
     assert names == ["hexapod_wave", "hexapod_tetrapod", "hexapod_tripod"]
     assert [s["tau_s"] for s in gaits] == [6.0, 4.0, 3.0]
     assert [s["matrix"] for s in gaits] == [
-        theory.find(n).matrix.strings() for n in names  # type: ignore[union-attr]
+        theory.find(n).matrix.strings()
+        for n in names  # type: ignore[union-attr]
     ]
     ts = d["transitions"]
     assert [(t["from"], t["to"], t["kind"]) for t in ts] == [
@@ -209,9 +214,10 @@ def test_jittered_transitions_are_found_within_one_cycle(tmp_path: Path) -> None
     footfall.write_footfall(path, gaitgen.footfall_rows(ts))
     a = pipeline.analyze_file(str(path), reconstruct.Options()).analysis
     assert len(a.transitions) == 2
-    assert [
-        (t.before.catalog_name, t.after.catalog_name) for t in a.transitions
-    ] == [("hexapod_wave", "hexapod_tetrapod"), ("hexapod_tetrapod", "hexapod_tripod")]
+    assert [(t.before.catalog_name, t.after.catalog_name) for t in a.transitions] == [
+        ("hexapod_wave", "hexapod_tetrapod"),
+        ("hexapod_tetrapod", "hexapod_tripod"),
+    ]
     # Within one cycle of the slower gait on either side (tolerance stated in docs/tools.md).
     for t, sw, en in zip(a.transitions, times[0::2], times[1::2], strict=True):
         tau = max(t.before.tau, t.after.tau)
@@ -244,7 +250,11 @@ def test_crawl_speed_change_tau_6_to_4_is_a_speed_transition(
         assert d["name"] == "crawl" and len(d["gaits"]) == 1
         # --tau-change inf: one segment, no transition (the behaviour before).
         d = analyze_json(capsys, path, "--tau-change", "inf")
-        assert len(d["segments"]) == 1 and d["transitions"] == [] and d["tau_change"] is None
+        assert (
+            len(d["segments"]) == 1
+            and d["transitions"] == []
+            and d["tau_change"] is None
+        )
 
 
 def test_hand_written_crawl_to_walk_43(capsys: pytest.CaptureFixture[str]) -> None:
@@ -264,7 +274,9 @@ def test_hand_written_crawl_to_walk_43(capsys: pytest.CaptureFixture[str]) -> No
     assert t["rows"] == []
 
 
-def test_hand_written_hexapod_wave_tetrapod_tripod(capsys: pytest.CaptureFixture[str]) -> None:
+def test_hand_written_hexapod_wave_tetrapod_tripod(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
     # tests/python/data/transition_hexapod_by_hand.csv: the wave (12 rows of 0.5 s) 0-12 s,
     # at 12 s the rows 000000 0.25 s, 011000 0.75 s (hand-made, not a plan), then the
     # tetrapod (rows of 1 s, from row 000110) 13-22 s, then the tripod (rows of 0.75 s)
@@ -360,13 +372,15 @@ def test_one_gait_has_no_transitions(capsys: pytest.CaptureFixture[str]) -> None
     d = analyze_json(capsys, Path("tests/data/footfall_crawl_jitter_chatter.csv"))
     assert len(d["segments"]) == 1 and d["transitions"] == []
     assert d["catalog_name"] is None or isinstance(d["catalog_name"], str)
-    status, text, _ = run(capsys, "analyze", "tests/data/footfall_crawl_jitter_chatter.csv")
+    _status, text, _ = run(
+        capsys, "analyze", "tests/data/footfall_crawl_jitter_chatter.csv"
+    )
     assert "transitions" not in text
 
 
 def test_bad_tau_change_is_a_usage_error(capsys: pytest.CaptureFixture[str]) -> None:
     for bad in ("0", "-0.1", "nan"):
-        status, out, err = run(
+        status, out, _err = run(
             capsys, "analyze", "tests/data/footfall_crawl_jitter_chatter.csv", "--json",
             "--tau-change", bad,
         )  # fmt: skip
@@ -377,7 +391,9 @@ def test_bad_tau_change_is_a_usage_error(capsys: pytest.CaptureFixture[str]) -> 
 # ---- diagram ------------------------------------------------------------------------------
 
 
-def test_diagram_marks_the_transitions(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+def test_diagram_marks_the_transitions(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
     seq, _, times = hexapod_sequence()
     path = table(tmp_path, seq)
     out = tmp_path / "d.png"
@@ -390,7 +406,10 @@ def test_diagram_marks_the_transitions(tmp_path: Path, capsys: pytest.CaptureFix
         ("hexapod_tetrapod", "hexapod_tripod"),
     ]
     assert marks[0]["started_s"] == pytest.approx(float(times[0]), abs=1e-6)
-    assert info["from_s"] < marks[0]["started_s"] and marks[-1]["completed_s"] < info["to_s"]
+    assert (
+        info["from_s"] < marks[0]["started_s"]
+        and marks[-1]["completed_s"] < info["to_s"]
+    )
     assert out.stat().st_size > 10_000
     # The figure itself: a shaded span and a label per transition.
     a = pipeline.analyze_file(str(path), reconstruct.Options()).analysis
@@ -404,3 +423,12 @@ def test_diagram_marks_the_transitions(tmp_path: Path, capsys: pytest.CaptureFix
     x0, x1 = spans[0].get_x(), spans[0].get_x() + spans[0].get_width()
     assert (x0, x1) == pytest.approx((float(times[0]), float(times[1])), abs=1e-6)
     diagram.pictures.pyplot().close(fig)
+
+
+def test_the_committed_planned_table_is_current(tmp_path: Path) -> None:
+    # tests/python/data/transition_hexapod_planned.csv (the docs' example) is what
+    # hexapod_sequence() writes, after its three comment lines.
+    seq, _, _ = hexapod_sequence()
+    fresh = table(tmp_path, seq).read_text().splitlines()
+    committed = (DATA / "transition_hexapod_planned.csv").read_text().splitlines()
+    assert [x for x in committed if not x.startswith("#")] == fresh

@@ -149,7 +149,10 @@ def options_from(args: argparse.Namespace) -> reconstruct.Options:
         raise UsageError(f"--legs {args.legs} is outside 1..8")
     merge, frac = parse_merge(args.merge)
     return reconstruct.Options(
-        debounce_s=args.debounce, merge=merge, merge_is_fraction=frac, tolerance=args.tolerance,
+        debounce_s=args.debounce,
+        merge=merge,
+        merge_is_fraction=frac,
+        tolerance=args.tolerance,
         tau_change=tc,
         min_cycles=args.min_cycles,
     )

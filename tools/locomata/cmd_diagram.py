@@ -45,6 +45,16 @@ def cmd_diagram(args: argparse.Namespace) -> int:
         raise UsageError(f"cannot write {args.output!r}: {exc.strerror}", file=args.file) from None
     if args.json:
         print(json.dumps(info, indent=2))
+    elif info["transitions"]:
+        marks = "; ".join(
+            f"{m['from'] or '?'} -> {m['to'] or '?'} {m['started_s']:.3f}-{m['completed_s']:.3f} s"
+            for m in info["transitions"]
+        )
+        print(
+            f"wrote {info['output']}: {info['cycles_drawn']} cycles "
+            f"{info['from_s']:.3f}-{info['to_s']:.3f} s, {len(info['transitions'])} "
+            f"transition(s) marked: {marks}"
+        )
     else:
         pt = info["point"]
         where = f", (beta, phi_3) = ({pt[0]:.3f}, {pt[1]:.3f})" if pt else ""
@@ -71,14 +81,23 @@ def register(sub: Any) -> None:
         description="Analyze FILE as `locomata analyze` does (same options) and draw the "
         "reported gait: support bars per leg over several cycles, time in seconds and in "
         "fractions of the cycle, and (quadrupeds) its point on Hildebrand's partition of the "
-        "(beta, phi_3) square of regular symmetric gaits.",
+        "(beta, phi_3) square of regular symmetric gaits. A log that changes gait or speed "
+        "is drawn from --cycles cycles before its first transition to --cycles cycles after "
+        "its last, each transition a shaded span (switch to entry) labelled with the gaits "
+        "on either side.",
     )
     analysis_cli.add_common(p)
     p.add_argument(
         "-o", "--output", required=True, help="picture to write: OUT.png, OUT.svg or OUT.pdf"
     )
     pictures.add_picture_args(p, default_dpi=pictures.DIAGRAM_DPI)
-    p.add_argument("--cycles", type=int, default=4, help="cycles to draw (default 4)")
+    p.add_argument(
+        "--cycles",
+        type=int,
+        default=4,
+        help="cycles to draw (default 4); with transitions: cycles drawn before the first and "
+        "after the last",
+    )
     p.add_argument(
         "--leg-order",
         choices=("auto", "numbers", "sides"),

@@ -203,7 +203,12 @@ def _figure(
             ax.text(
                 mid,
                 -0.95,
-                f"{_label(t.before)} → {_label(t.after)}\n{t.started_s:.2f}-{t.completed_s:.2f} s",
+                f"{_label(t.before)} → {_label(t.after)}\n"
+                + (
+                    f"{t.started_s:.2f}-{t.completed_s:.2f} s"
+                    if t.completed_s > t.started_s
+                    else f"at {t.started_s:.2f} s"
+                ),
                 ha="center",
                 va="center",
                 fontsize=8,
@@ -220,16 +225,13 @@ def _figure(
                 }
             )
         ax.set_xlabel(
-            f"time (s) — bars: {meaning}; dashed: leg 1 lands; "
-            "orange: transition (switch to entry)"
+            f"time (s) — bars: {meaning}; dashed: leg 1 lands; orange: transition (switch to entry)"
         )
         ax.set_title(
             (title + "\n" if title else "")
             + f"gait diagram: {len(shown)} cycles, {len(changes)} transition(s): "
             + " → ".join(
-                dict.fromkeys(
-                    [_label(changes[0].before)] + [_label(t.after) for t in changes]
-                )
+                dict.fromkeys([_label(changes[0].before)] + [_label(t.after) for t in changes])
             ),
             fontsize=10,
         )
@@ -258,36 +260,46 @@ def _figure(
     point: tuple[float, float] | None = None
     if sq is not None:
         draw_hildebrand(sq, theory.hildebrand_gaits(), fontsize=8)
-        beta = sum(g.beta) / len(g.beta)
-        phi3 = g.phi[1]
-        point = (beta, phi3)
-        sq.errorbar(
-            [beta],
-            [phi3],
-            xerr=[max(s.std for s in g.stats_beta)],
-            yerr=[g.stats_phi[1].std],
-            fmt="*",
-            color="crimson",
-            markersize=16,
-            markeredgecolor="black",
-            capsize=4,
-            zorder=10,
-        )
-        sq.annotate(
-            f"measured: beta {beta:.3f}, phi_3 {phi3:.3f}",
-            (beta, phi3),
-            textcoords="offset points",
-            xytext=(-12, -20),
-            ha="right",
-            fontsize=9,
-            color="crimson",
-            weight="bold",
-            bbox={"boxstyle": "round,pad=0.2", "fc": "white", "ec": "crimson", "alpha": 0.9},
-            zorder=11,
-        )
+        transient = {id(s) for t in changes for s in t.through}
+        drawn = [s for s in a.segments if id(s) not in transient] if changes else [g]
+        point = (sum(g.beta) / len(g.beta), g.phi[1])
+        colours = ("crimson", "#1f618d", "#196f3d", "#7d3c98", "#b9770e")
+        for si, seg in enumerate(drawn):
+            beta = sum(seg.beta) / len(seg.beta)
+            phi3 = seg.phi[1]
+            colour = colours[si % len(colours)] if changes else "crimson"
+            sq.errorbar(
+                [beta],
+                [phi3],
+                xerr=[max(x.std for x in seg.stats_beta)],
+                yerr=[seg.stats_phi[1].std],
+                fmt="*",
+                color=colour,
+                markersize=16,
+                markeredgecolor="black",
+                capsize=4,
+                zorder=10,
+            )
+            text = (
+                f"{si + 1}. {_label(seg)}: beta {beta:.3f}, phi_3 {phi3:.3f}"
+                if changes
+                else f"measured: beta {beta:.3f}, phi_3 {phi3:.3f}"
+            )
+            sq.annotate(
+                text,
+                (beta, phi3),
+                textcoords="offset points",
+                xytext=(-12, -20 - 18 * si),
+                ha="right",
+                fontsize=9,
+                color=colour,
+                weight="bold",
+                bbox={"boxstyle": "round,pad=0.2", "fc": "white", "ec": colour, "alpha": 0.9},
+                zorder=11,
+            )
         sq.set_title(
             "Hildebrand's regions of regular symmetric gaits"
-            + (" (the gait with most cycles)" if changes else ""),
+            + (": the segments, in order" if changes else ""),
             fontsize=10,
         )
         sq.xaxis.label.set_fontsize(8)

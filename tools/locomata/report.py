@@ -74,8 +74,7 @@ def transition_json(a: reconstruct.Analysis, t: reconstruct.Transition) -> dict[
         "first_cycle_start_s": _f(t.first_cycle_start_s),
         "duration_s": _f(t.completed_s - t.started_s),
         "rows": [
-            {"row": r.row, "start_s": _f(r.start_s), "duration_s": _f(r.duration_s)}
-            for r in t.rows
+            {"row": r.row, "start_s": _f(r.start_s), "duration_s": _f(r.duration_s)} for r in t.rows
         ],
         "cycles_between": dict(sorted(t.between.items())),
         "through_segments": [index[id(s)] for s in t.through],
@@ -297,21 +296,21 @@ def report_text(result: Result) -> str:
             "transitions (switch = last row of the first gait ends, entry = first row of the "
             "second begins; rows observed in between)"
         )
-        for ti, t in enumerate(a.transitions, 1):
-            rows = " ".join(f"{r.row}/{r.duration_s:.3f}" for r in t.rows[:12])
-            more = f" ... {len(t.rows) - 12} more" if len(t.rows) > 12 else ""
+        for ti, tr in enumerate(a.transitions, 1):
+            rows = " ".join(f"{r.row}/{r.duration_s:.3f}" for r in tr.rows[:12])
+            more = f" ... {len(tr.rows) - 12} more" if len(tr.rows) > 12 else ""
             w(
-                f"  {ti:>2}. {t.kind:<5} {_label(t.before)} (tau {t.before.tau:.3f} s) -> "
-                f"{_label(t.after)} (tau {t.after.tau:.3f} s): switch {t.started_s:.3f} s, "
-                f"entry {t.completed_s:.3f} s ({t.completed_s - t.started_s:.3f} s, "
-                f"{len(t.rows)} row(s)); cycles {t.last_cycle_end_s:.3f} / "
-                f"{t.first_cycle_start_s:.3f} s"
+                f"  {ti:>2}. {tr.kind:<5} {_label(tr.before)} (tau {tr.before.tau:.3f} s) -> "
+                f"{_label(tr.after)} (tau {tr.after.tau:.3f} s): switch {tr.started_s:.3f} s, "
+                f"entry {tr.completed_s:.3f} s ({tr.completed_s - tr.started_s:.3f} s, "
+                f"{len(tr.rows)} row(s)); cycles {tr.last_cycle_end_s:.3f} / "
+                f"{tr.first_cycle_start_s:.3f} s"
             )
-            if t.through:
+            if tr.through:
                 idx = {id(s): i for i, s in enumerate(a.segments, 1)}
                 w(
                     "      through transient segment(s) "
-                    + ", ".join(str(idx[id(s)]) for s in t.through)
+                    + ", ".join(str(idx[id(s)]) for s in tr.through)
                 )
             if rows:
                 w(f"      rows (row/s): {rows}{more}")

@@ -68,9 +68,7 @@ def analyze_tracks(tracks: Sequence[LegTrack], legs: int, options: Options) -> A
     segments, gaits = cycles.segments(
         found, lambda cs: measure.summarize(cs, options), options.tau_change
     )
-    changes = transitions.transitions(
-        segments, rows, found, options.tau_change, options.min_cycles
-    )
+    changes = transitions.transitions(segments, rows, found, options.tau_change, options.min_cycles)
     return Analysis(
         legs=legs,
         options=options,

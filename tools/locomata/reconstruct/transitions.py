@@ -34,6 +34,7 @@ cannot be told apart from that gait and is counted as the gait's.
 from __future__ import annotations
 
 import bisect
+import itertools
 import math
 from collections.abc import Sequence
 
@@ -47,9 +48,7 @@ def _limits(seg: Segment, rel: float) -> list[tuple[float, float]]:
     d = np.asarray([c.durations for c in seg.cycles], dtype=np.float64)
     std = d.std(axis=0, ddof=1) if d.shape[0] > 1 else np.zeros(d.shape[1])
     rel = rel if math.isfinite(rel) else 0.0
-    return [
-        (m, max(rel * m, 3 * float(s), 1e-6)) for m, s in zip(seg.durations, std, strict=True)
-    ]
+    return [(m, max(rel * m, 3 * float(s), 1e-6)) for m, s in zip(seg.durations, std, strict=True)]
 
 
 def _fits(row: Row, want: str, lim: tuple[float, float]) -> bool:
@@ -67,7 +66,7 @@ def transitions(
     starts = [r.start_s for r in rows]
     out: list[Transition] = []
     gait = [i for i, seg in enumerate(segments) if len(seg.cycles) >= min_cycles]
-    for ia, ib in zip(gait, gait[1:], strict=False):
+    for ia, ib in itertools.pairwise(gait):
         a, b = segments[ia], segments[ib]
         e, s = a.end_s, b.start_s
         i_e = bisect.bisect_left(starts, e)
