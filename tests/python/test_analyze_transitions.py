@@ -348,6 +348,10 @@ def test_tau_steps_rule() -> None:
     assert steps([6.0 * 0.95**i for i in range(10)], 0.1) == []
     # One odd cycle (a long one) does not split.
     assert steps([6.0, 6.0, 6.0, 8.0, 6.0, 6.0, 6.0], 0.1) == []
+    # An odd first or last cycle (a start-up cycle) is not split off.
+    assert steps([8.0, 6.0, 6.0, 6.0, 6.0], 0.1) == []
+    assert steps([6.0, 6.0, 6.0, 6.0, 4.0], 0.1) == []
+    assert steps([6.0, 6.0, 4.0, 4.0], 0.1) == [(1, 2)]
     # Below the threshold: no step.
     assert steps([6.0] * 4 + [5.5] * 4, 0.1) == []
     assert steps([6.0] * 4 + [4.0] * 4, float("inf")) == []
@@ -432,3 +436,22 @@ def test_the_committed_planned_table_is_current(tmp_path: Path) -> None:
     fresh = table(tmp_path, seq).read_text().splitlines()
     committed = (DATA / "transition_hexapod_planned.csv").read_text().splitlines()
     assert [x for x in committed if not x.startswith("#")] == fresh
+
+
+def test_min_cycles(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    path = DATA / "transition_hexapod_planned.csv"
+    # --min-cycles 1: every segment is a gait segment, the one-cycle ones too (4 transitions,
+    # none through a transient segment).
+    d = analyze_json(capsys, path, "--min-cycles", "1")
+    assert d["min_cycles"] == 1
+    assert len(d["segments"]) == 5 and len(d["transitions"]) == 4
+    assert not any(s["transient"] for s in d["segments"])
+    assert all(t["through_segments"] == [] for t in d["transitions"])
+    # --min-cycles 3: the wave (2 cycles) is no gait segment: one transition, tetrapod ->
+    # tripod.
+    d = analyze_json(capsys, path, "--min-cycles", "3")
+    assert [(t["from"], t["to"]) for t in d["transitions"]] == [
+        ("hexapod_tetrapod", "hexapod_tripod")
+    ]
+    status, out, _ = run(capsys, "analyze", str(path), "--json", "--min-cycles", "0")
+    assert status == 2 and "--min-cycles" in json.loads(out)["error"]

@@ -128,7 +128,8 @@ def tau_steps(taus: list[float], tol: float, window: int = TAU_WINDOW) -> list[t
     A *step* between cycles i and i+1: the cycle time changes by more than ``tol`` (relative)
     from cycle i to cycle i+1, and the median of up to ``window`` cycles after the boundary
     differs by more than ``tol`` from the median of up to ``window`` cycles before it
-    (relative to the earlier).  The second condition ignores a single odd cycle (one long
+    (relative to the earlier), with at least two cycles on either side (a first or last
+    cycle that differs, e.g. a start-up cycle, is not a segment).  The second condition ignores a single odd cycle (one long
     cycle does not move a median of three); the first ignores a gradual drift (no single
     cycle-to-cycle change exceeds ``tol``, however far the drift goes).  Consecutive step
     boundaries (a change that takes more than one cycle: the cycle between runs at an
@@ -142,7 +143,7 @@ def tau_steps(taus: list[float], tol: float, window: int = TAU_WINDOW) -> list[t
         return float(statistics.median(xs))
 
     cand = []
-    for i in range(n - 1):
+    for i in range(1, n - 2):  # at least two cycles on either side
         a, b = taus[i], taus[i + 1]
         if abs(b - a) <= tol * a:
             continue
