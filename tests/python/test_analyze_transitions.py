@@ -455,3 +455,40 @@ def test_min_cycles(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     ]
     status, out, _ = run(capsys, "analyze", str(path), "--json", "--min-cycles", "0")
     assert status == 2 and "--min-cycles" in json.loads(out)["error"]
+
+
+def test_spliced_host_sim_logs(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    # Two real host_sim runs, the crawl at tau 6 s and at tau 4 s (30 s each), the second's
+    # candump lines shifted to follow the first by 1 ms: an instantaneous change (with the
+    # second run's standing start after it) that the machine cannot make; it tests the
+    # segmentation on real foot-switch data.
+    from tests.python.host_sim_binary import logged_run
+
+    a, _ = logged_run(tmp_path / "a.log", "--gait", "crawl", "--duration", "30")
+    b, _ = logged_run(
+        tmp_path / "b.log", "--gait", "crawl", "--cycle-time", "4", "--duration", "30"
+    )
+
+    def ts(line: str) -> float:
+        return float(line[1 : line.index(")")])
+
+    la, lb = a.read_text().splitlines(), b.read_text().splitlines()
+    shift = ts(la[-1]) - ts(lb[0]) + 0.001
+    spliced = la + [f"({ts(x) + shift:.6f}){x[x.index(')') + 1 :]}" for x in lb]
+    path = tmp_path / "ab.log"
+    path.write_text("\n".join(spliced) + "\n")
+    splice = ts(la[-1]) - ts(la[0])
+    d = analyze_json(capsys, path)
+    gaits = [s for s in d["segments"] if not s["transient"]]
+    assert [s["catalog_name"] for s in gaits] == ["crawl", "crawl"]
+    assert gaits[0]["tau_s"] == pytest.approx(6.0, rel=0.02)
+    assert gaits[1]["tau_s"] == pytest.approx(4.0, rel=0.02)
+    (t,) = d["transitions"]
+    assert t["kind"] == "speed"
+    assert t["last_cycle_end_s"] <= t["started_s"] <= t["completed_s"]
+    assert t["completed_s"] <= t["first_cycle_start_s"]
+    # Within one cycle (of the slower gait, 6 s) of the splice.
+    assert abs(t["started_s"] - splice) < 6.0
+    assert abs(t["completed_s"] - splice) < 6.0
