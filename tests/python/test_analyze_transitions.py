@@ -492,3 +492,33 @@ def test_spliced_host_sim_logs(
     # Within one cycle (of the slower gait, 6 s) of the splice.
     assert abs(t["started_s"] - splice) < 6.0
     assert abs(t["completed_s"] - splice) < 6.0
+
+
+def test_diagram_of_one_gait_marks_nothing(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    out = tmp_path / "one.png"
+    src = "tests/data/footfall_crawl_jitter_chatter.csv"
+    status, text, err = run(capsys, "diagram", src, "-o", str(out), "--json")
+    assert status == 0, err
+    assert json.loads(text)["transitions"] == []
+    a = pipeline.analyze_file(src, reconstruct.Options()).analysis
+    fig = diagram.figure(a)
+    assert not [p for p in fig.axes[0].patches if p.get_gid() == "transition"]
+    diagram.pictures.pyplot().close(fig)
+
+
+def test_quadruped_diagram_shows_each_segment_on_the_square(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    a = pipeline.analyze_file(
+        str(DATA / "transition_crawl_walk43.csv"), reconstruct.Options()
+    ).analysis
+    fig = diagram.figure(a, cycles=2)
+    square = fig.axes[1]
+    labels = [t.get_text() for t in square.texts]
+    assert any(x.startswith("1. crawl: beta 0.917") for x in labels)
+    assert any(x.startswith("2. rs_walk_lateral_43: beta 0.875") for x in labels)
+    # The zero-length transition at 24 s: a line and a label "at 24.00 s".
+    assert any("at 24.00 s" in t.get_text() for t in fig.axes[0].texts)
+    diagram.pictures.pyplot().close(fig)
