@@ -54,7 +54,10 @@ def register(sub: Any) -> None:
         "find the gait cycles (leg 1 landing to leg 1 landing), and report the canonical gait "
         "matrix G, row durations t (s), tau, beta, phi, its properties, the nearest catalog "
         "gait and cycle-to-cycle statistics. Chatter, near-simultaneous events, partial "
-        "cycles, gait changes and lost frames are handled and reported. Exit status: 0 "
+        "cycles and lost frames are handled and reported; a log that changes gait or speed "
+        "is cut into segments (each with its own G, t, tau, beta, phi and catalog name) and "
+        "every transition between them is reported with its switch and entry times and "
+        "the rows in between (docs/tools.md, 'Segments and transitions'). Exit status: 0 "
         "answer, 1 no complete cycle in the data, 2 malformed input.",
     )
     analysis_cli.add_common(p)

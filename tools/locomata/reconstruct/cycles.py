@@ -129,9 +129,10 @@ def tau_steps(taus: list[float], tol: float, window: int = TAU_WINDOW) -> list[t
     from cycle i to cycle i+1, and the median of up to ``window`` cycles after the boundary
     differs by more than ``tol`` from the median of up to ``window`` cycles before it
     (relative to the earlier), with at least two cycles on either side (a first or last
-    cycle that differs, e.g. a start-up cycle, is not a segment).  The second condition ignores a single odd cycle (one long
-    cycle does not move a median of three); the first ignores a gradual drift (no single
-    cycle-to-cycle change exceeds ``tol``, however far the drift goes).  Consecutive step
+    cycle that differs, e.g. a start-up cycle, is not a segment).  The second condition
+    ignores a single odd cycle (one long cycle does not move a median of three); the first
+    ignores a gradual drift (no single cycle-to-cycle change exceeds ``tol``, however far
+    the drift goes).  Consecutive step
     boundaries (a change that takes more than one cycle: the cycle between runs at an
     intermediate time) form one step; its inner cycles go to neither side.  ``tol`` <= 0
     or infinite: no steps."""
