@@ -68,7 +68,7 @@ VENV_STAMP := $(VENV)/.locomata-installed
 # (each one of TEST_SUITES below); the host simulator; benchmarks; cleaning.
 .PHONY: all help test tools deps apt venv unity catalog doc-examples \
         firmware firmware-cross unit unit-m0 firmware-m0 pytest scanner-asan lint e2e test-vcan \
-        sim sim-deps bench bench-firmware bench-analyze bench-sim bench-step bench-runs bench-mujoco bench-sweep fault-sweep walk-map fuzz fuzz-short \
+        sim sim-deps bench bench-firmware bench-analyze bench-sim bench-step bench-runs bench-mujoco bench-sweep study-rates fault-sweep walk-map fuzz fuzz-short \
         fuzz-build fuzz-build-fast fuzz-deps clean distclean
 
 all: firmware unit ## the firmware's host build and the Unity tests (the default)
@@ -285,7 +285,7 @@ scanner-asan: venv ## suite: the C candump scanner under ASan + UBSan, fuzzed
 lint: venv ## suite: ruff (lint + format) over the Python, mypy over tools/locomata
 	$(VENV)/bin/ruff check tools tests scripts bench
 	$(VENV)/bin/ruff format --check tools tests scripts bench
-	$(VENV)/bin/mypy tools/locomata
+	$(VENV)/bin/mypy --config-file tools/pyproject.toml tools/locomata
 
 # ---------------------------------------------------------------------------
 # The host simulator (docs/simulator.md): host_sim/src/*.c + the firmware's own
@@ -521,6 +521,16 @@ $(MJ_VENV)/.installed: bench/mujoco/requirements.lock
 bench-mujoco: sim $(MJ_VENV)/.installed ## MuJoCo side by side: the replay's cost and distance against bare ODE
 	$(MJ_VENV)/bin/python -m bench.mujoco.run --machine quadruped --machine hexapod \
 	    --markdown $(BENCH_DIR)/mujoco.md --json $(BENCH_DIR)/mujoco.json
+
+# study-rates: a study, not a test (pytest runs its first 2 profiles, tests/python/test_rate_study.py):
+# locomata sweep runs studies/rate_claim.toml (9,000 host_sim runs; resumes an interrupted
+# sweep), then bench/rate_study.py writes its table into docs/studies.md ("The rate study") and
+# its figure docs/img/rate_claim.png.  About 36 minutes on 2 cores.
+STUDY_RATES_DIR ?= $(BUILD)/study-rates
+study-rates: sim venv ## the paper's "regardless of the rate" claim: 1,000 rate profiles x 9 cells, docs/studies.md
+	$(VENV)/bin/locomata sweep studies/rate_claim.toml -o $(STUDY_RATES_DIR)
+	$(VENV)/bin/python bench/rate_study.py $(STUDY_RATES_DIR) --doc docs/studies.md \
+	    --figure docs/img/rate_claim.png --check-async
 
 # fault-sweep: a study, not a test (not in make test; e2e runs a sample): bench/fault_sweep.py
 # runs host_sim --inject for every stuck sensed input x value x leg and the other injection

@@ -27,6 +27,7 @@ the gait (the test of the small study uses it).
 from __future__ import annotations
 
 import argparse
+import itertools
 import json
 import sys
 from collections import defaultdict
@@ -59,24 +60,33 @@ def outcome(s: dict[str, Any]) -> str:
 def load(run_dir: Path) -> list[dict[str, Any]]:
     path = run_dir / "runs.jsonl"
     if not path.exists():
-        sys.exit(f"rate_study: {path}: no such file (run the study first: make study-rates)")
+        sys.exit(
+            f"rate_study: {path}: no such file (run the study first: make study-rates)"
+        )
     out = []
     with path.open() as f:
         for n, line in enumerate(f, 1):
             try:
                 rec = json.loads(line)
             except ValueError:
-                print(f"rate_study: {path}:{n}: not a run record, skipped", file=sys.stderr)
+                print(
+                    f"rate_study: {path}:{n}: not a run record, skipped",
+                    file=sys.stderr,
+                )
                 continue
             if rec.get("status") != "ok" or not isinstance(rec.get("summary"), dict):
-                sys.exit(f"rate_study: {path}:{n}: run {rec.get('hash')} did not complete: "
-                         f"{rec.get('error')}")
+                sys.exit(
+                    f"rate_study: {path}:{n}: run {rec.get('hash')} did not complete: "
+                    f"{rec.get('error')}"
+                )
             out.append(rec["summary"])
     return out
 
 
 def wrong_seq_cycles(s: dict[str, Any]) -> int:
-    return int(s["steady_cycles"] - s["matching_cycles"]) if s["steady_cycles"] >= 1 else 0
+    return (
+        int(s["steady_cycles"] - s["matching_cycles"]) if s["steady_cycles"] >= 1 else 0
+    )
 
 
 def table(summaries: list[dict[str, Any]]) -> tuple[str, dict[str, Any]]:
@@ -85,12 +95,16 @@ def table(summaries: list[dict[str, Any]]) -> tuple[str, dict[str, Any]]:
         cells[(s["gait"], s["controller"])].append(s)
     profiles = {s["hip_rate_profile"] for s in summaries}
     lines = [
-        f"{len(summaries)} runs: {len(profiles)} rate profiles x "
-        f"{len(cells)} gait-controller cells.",
+        (
+            f"{len(summaries)} runs: {len(profiles)} rate profiles x "
+            f"{len(cells)} gait-controller cells."
+        ),
         "",
-        "| gait | controller | runs | kept the gait | tipped | wrong sequence "
-        "| fault (first fault) | fell | steady cycles (wrong) "
-        "| least margin of the runs that kept the gait | failure rate |",
+        (
+            "| gait | controller | runs | kept the gait | tipped | wrong sequence "
+            "| fault (first fault) | fell | steady cycles (wrong) "
+            "| least margin of the runs that kept the gait | failure rate |"
+        ),
         "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |",
     ]
     data: dict[str, Any] = {}
@@ -112,7 +126,9 @@ def table(summaries: list[dict[str, Any]]) -> tuple[str, dict[str, Any]]:
                 walking = [f for f in s["faults"] if f["walking"]]
                 if walking:
                     first[walking[0]["name"]] += 1
-            names = ", ".join(f"{k} {v}" for k, v in sorted(first.items(), key=lambda kv: -kv[1]))
+            names = ", ".join(
+                f"{k} {v}" for k, v in sorted(first.items(), key=lambda kv: -kv[1])
+            )
             fault = f"{counts['fault']} ({names})" if names else str(counts["fault"])
             fail = n - counts["kept"]
             lines.append(
@@ -122,17 +138,26 @@ def table(summaries: list[dict[str, Any]]) -> tuple[str, dict[str, Any]]:
                 f"| {'—' if margin is None else f'{margin * 1000:+.1f} mm'} "
                 f"| {100.0 * fail / n:.1f} % |"
             )
-            data[f"{gait}/{ctl}"] = {"runs": n, **counts, "first_faults": dict(first),
-                                     "steady_cycles": cyc, "wrong_cycles": wrong,
-                                     "least_margin_kept_m": margin}
+            data[f"{gait}/{ctl}"] = {
+                "runs": n,
+                **counts,
+                "first_faults": dict(first),
+                "steady_cycles": cyc,
+                "wrong_cycles": wrong,
+                "least_margin_kept_m": margin,
+            }
     return "\n".join(lines) + "\n", data
 
 
-def kept_fraction(runs: list[dict[str, Any]], key: Any, edges: list[float]) -> list[float]:
+def kept_fraction(
+    runs: list[dict[str, Any]], key: Any, edges: list[float]
+) -> list[float]:
     out = []
-    for lo, hi in zip(edges, edges[1:]):
+    for lo, hi in itertools.pairwise(edges):
         sel = [s for s in runs if lo <= key(s) < hi]
-        out.append(sum(outcome(s) == "kept" for s in sel) / len(sel) if sel else float("nan"))
+        out.append(
+            sum(outcome(s) == "kept" for s in sel) / len(sel) if sel else float("nan")
+        )
     return out
 
 
@@ -143,25 +168,42 @@ def figure(summaries: list[dict[str, Any]], path: Path) -> None:
     import matplotlib.pyplot as plt
 
     rows = (
-        ("mean support rate of the profile", lambda s: s["hip_rate_mean"],
-         [0.75 + 0.05 * i for i in range(12)]),
-        ("range of the support rate over the run (max - min)",
-         lambda s: s["hip_rate_max"] - s["hip_rate_min"], [0.05 * i for i in range(12)]),
+        (
+            "mean support rate of the profile",
+            lambda s: s["hip_rate_mean"],
+            [0.75 + 0.05 * i for i in range(12)],
+        ),
+        (
+            "range of the support rate over the run (max - min)",
+            lambda s: s["hip_rate_max"] - s["hip_rate_min"],
+            [0.05 * i for i in range(12)],
+        ),
     )
     fig, axes = plt.subplots(2, len(GAITS), figsize=(12, 7), sharey=True)
-    style = {"sync": ("tab:red", "o-"), "async": ("tab:blue", "s-"),
-             "async_robust": ("tab:green", "^--")}
+    style = {
+        "sync": ("tab:red", "o-"),
+        "async": ("tab:blue", "s-"),
+        "async_robust": ("tab:green", "^--"),
+    }
     for r, (label, key, edges) in enumerate(rows):
-        mids = [(a + b) / 2 for a, b in zip(edges, edges[1:])]
+        mids = [(a + b) / 2 for a, b in itertools.pairwise(edges)]
         for c, gait in enumerate(GAITS):
             ax = axes[r][c]
             for ctl in CONTROLLERS:
-                runs = [s for s in summaries if s["gait"] == gait and s["controller"] == ctl]
+                runs = [
+                    s for s in summaries if s["gait"] == gait and s["controller"] == ctl
+                ]
                 if not runs:
                     continue
                 colour, fmt = style[ctl]
-                ax.plot(mids, kept_fraction(runs, key, edges), fmt, color=colour, label=ctl,
-                        markersize=4)
+                ax.plot(
+                    mids,
+                    kept_fraction(runs, key, edges),
+                    fmt,
+                    color=colour,
+                    label=ctl,
+                    markersize=4,
+                )
             ax.set_ylim(-0.05, 1.05)
             ax.grid(True, alpha=0.3)
             ax.set_xlabel(label)
@@ -171,10 +213,12 @@ def figure(summaries: list[dict[str, Any]], path: Path) -> None:
                 ax.set_ylabel("fraction keeping the gait")
     axes[0][0].legend(loc="lower left")
     n = len({s["hip_rate_profile"] for s in summaries})
-    fig.suptitle(f"{n} random rate profiles: the fraction of runs that keep the commanded gait "
-                 "(no wrong sequence, fault, fall or margin <= 0)\n"
-                 "where a controller's line is missing it lies under another: at 1 "
-                 "for every controller on the hexapod, for async and async_robust on the crawl")
+    fig.suptitle(
+        f"{n} random rate profiles: the fraction of runs that keep the commanded gait "
+        "(no wrong sequence, fault, fall or margin <= 0)\n"
+        "where a controller's line is missing it lies under another: at 1 "
+        "for every controller on the hexapod, for async and async_robust on the crawl"
+    )
     fig.tight_layout()
     fig.savefig(path, dpi=90)
 
@@ -191,11 +235,16 @@ def replace_between(doc: Path, text: str) -> None:
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("dir", type=Path, help="the sweep's output directory")
-    ap.add_argument("--doc", type=Path, help="write the table between the markers of FILE")
+    ap.add_argument(
+        "--doc", type=Path, help="write the table between the markers of FILE"
+    )
     ap.add_argument("--figure", type=Path, help="draw the figure into FILE.png")
     ap.add_argument("--json", action="store_true", help="print the counts as JSON")
-    ap.add_argument("--check-async", action="store_true",
-                    help="exit 1 unless every asynchronous run kept the gait")
+    ap.add_argument(
+        "--check-async",
+        action="store_true",
+        help="exit 1 unless every asynchronous run kept the gait",
+    )
     a = ap.parse_args()
     summaries = load(a.dir)
     text, data = table(summaries)
@@ -208,10 +257,15 @@ def main() -> int:
     if a.figure:
         figure(summaries, a.figure)
     if a.check_async:
-        bad = [s for s in summaries if s["controller"] in ASYNC and outcome(s) != "kept"]
+        bad = [
+            s for s in summaries if s["controller"] in ASYNC and outcome(s) != "kept"
+        ]
         for s in bad:
-            print(f"rate_study: {s['gait']} {s['controller']} {s['hip_rate_profile']} "
-                  f"{s['transfer_speed_scale']}: {outcome(s)}", file=sys.stderr)
+            print(
+                f"rate_study: {s['gait']} {s['controller']} {s['hip_rate_profile']} "
+                f"{s['transfer_speed_scale']}: {outcome(s)}",
+                file=sys.stderr,
+            )
         return 1 if bad else 0
     return 0
 

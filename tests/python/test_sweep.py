@@ -930,19 +930,21 @@ def test_every_kept_study_reads_and_is_listed(path: Path) -> None:
 
 
 def test_doc_rate_study(tmp_path: Path) -> None:
-    """The rate study's shape in docs/studies.md reads and expands to the runs it states."""
+    """The rate study's file in docs/studies.md is studies/rate_claim.toml (its sections) and
+    expands to the runs the doc states."""
     built()
     doc = (ROOT / "docs" / "studies.md").read_text()
-    block = doc.split("### Example: the shape of the rate study")[1].split("```toml\n")[
-        1
-    ]
-    study = study_of(tmp_path, block.split("```")[0], name="rates.toml")
+    block = doc.split("### Example: the rate study's file")[1].split("```toml\n")[1]
+    block = block.split("```")[0]
+    kept = (ROOT / "studies" / "rate_claim.toml").read_text()
+    assert block == kept[kept.index("[study]") :]
+    study = study_of(tmp_path, block, name="rates.toml")
     runs = ex.expand(study)
     assert len(runs) == 9000
     assert " ".join(runs[0].argv) == (
-        "--controller sync --cycle-time 6 --duration 60 --gait crawl --hip-rate-profile "
-        "walk:lo=0.75,hi=1.3,sigma=0.1,dt=2,seed=1416409364 --machine quadruped --time-every 0 "
-        "--transfer-speed-scale 1:0.876,2:1.042,3:0.815,4:0.814 --json --no-progress"
+        "--controller sync --cycle-time 6 --duration 30 --gait crawl --hip-rate-profile "
+        "walk:lo=0.75,hi=1.3,sigma=0.1,dt=2,seed=3246563638 --machine quadruped --time-every 0 "
+        "--transfer-speed-scale 1:0.871,2:0.895,3:1.134,4:0.869 --json --no-progress"
     )
     assert [r.columns["controller"] for r in runs[:3]] == [
         "sync",
@@ -952,5 +954,5 @@ def test_doc_rate_study(tmp_path: Path) -> None:
     assert [r.argv[4:] for r in runs[1:3]] == [runs[0].argv[4:]] * 2
     assert runs[3].columns["gait"] == "hexapod_wave"
     assert runs[3].columns["transfer_speed_scale"] == (
-        "1:0.876,2:1.042,3:0.815,4:0.814,5:1.198,6:0.814"
+        "1:0.871,2:0.895,3:1.134,4:0.869,5:0.804,6:0.926"
     )

@@ -327,7 +327,10 @@ def report_text(result: Result) -> str:
         w("  beta = " + " ".join(_pct(b) for b in s.beta))
         w("  phi  = " + " ".join(_pct(p) for p in s.phi) + "   (phi_2..phi_k, Definition 8)")
         pr = s.properties
-        yes = lambda b, n: n if b else f"not {n}"  # noqa: E731
+
+        def yes(b: bool, n: str) -> str:
+            return n if b else f"not {n}"
+
         w(
             "  G is  "
             + ", ".join(

@@ -99,7 +99,8 @@ class Scan:
         """The 1-based line numbers of the non-empty lines ``rows``."""
         if self.lineno is None:
             return np.asarray(rows, dtype=np.int64) + 1
-        return self.lineno[rows]
+        out: np.ndarray = self.lineno[rows]
+        return out
 
 
 def scan_c(text: np.ndarray, wanted: np.ndarray) -> Scan:

@@ -151,4 +151,5 @@ def _length_table() -> np.ndarray:
 
 def lengths(fids: np.ndarray) -> np.ndarray:
     """The DBC data length of each frame id (-1 for an id the DBC does not define)."""
-    return _length_table()[np.minimum(fids, 4095)]
+    out: np.ndarray = _length_table()[np.minimum(fids, 4095)]
+    return out

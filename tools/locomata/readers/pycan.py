@@ -53,7 +53,7 @@ NAME = "python-can"
 _TRC_NUMBER = re.compile(r"\d+\)?")
 
 
-class StrictTRCReader(can.TRCReader):  # type: ignore[misc]
+class StrictTRCReader(can.TRCReader):
     """python-can's TRC reader, but a line that is not a message line is a ValueError
     (python-can logs a warning and passes over it, so a garbage line would vanish): a line
     with too few columns or whose first column is not a message number.  A numbered line of a

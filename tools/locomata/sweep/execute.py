@@ -124,7 +124,7 @@ def _end_line(path: Path) -> None:
 def _progress(total: int, show: bool) -> Any:
     if not show:
         return None
-    from tqdm import tqdm  # type: ignore[import-untyped]
+    from tqdm import tqdm
 
     return tqdm(total=total, unit="run", file=sys.stderr, dynamic_ncols=True)
 
@@ -158,7 +158,7 @@ def run_study(
     host_sim = str(study.host_sim)
     bar = _progress(len(todo), progress)
     with client_for(scheduler, workers) as client:
-        import cloudpickle  # type: ignore[import-untyped]
+        import cloudpickle
 
         from locomata.sweep import task
 

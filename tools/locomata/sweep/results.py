@@ -127,7 +127,7 @@ def _as_text(v: Any) -> str | None:
 
 def table(study: Study, result_rows: list[dict[str, Any]]) -> Any:
     """The rows as a pyarrow Table with the study's columns (types above)."""
-    import pyarrow as pa  # type: ignore[import-untyped]
+    import pyarrow as pa
 
     cols = study.columns()
     arrays = []
@@ -157,8 +157,8 @@ def _replace(path: Path, write: Any) -> None:
 
 def write_tables(out_dir: Path, tbl: Any) -> None:
     """``results.parquet`` and ``results.csv`` (each written whole, then renamed)."""
-    import pyarrow.csv as pacsv  # type: ignore[import-untyped]
-    import pyarrow.parquet as pq  # type: ignore[import-untyped]
+    import pyarrow.csv as pacsv
+    import pyarrow.parquet as pq
 
     _replace(out_dir / PARQUET, lambda p: pq.write_table(tbl, p))
     _replace(out_dir / CSV, lambda p: pacsv.write_csv(tbl, p))
@@ -166,14 +166,14 @@ def write_tables(out_dir: Path, tbl: Any) -> None:
 
 def read_table(out_dir: Path) -> Any:
     """The sweep's table (``results.parquet``)."""
-    import pyarrow.parquet as pq  # type: ignore[import-untyped]
+    import pyarrow.parquet as pq
 
     return pq.read_table(out_dir / PARQUET)
 
 
 def read_csv(out_dir: Path, schema: Any) -> Any:
     """``results.csv`` read back with the Parquet table's column types."""
-    import pyarrow.csv as pacsv  # type: ignore[import-untyped]
+    import pyarrow.csv as pacsv
 
     return pacsv.read_csv(
         out_dir / CSV,

@@ -651,7 +651,9 @@ def plan_transition(
     b_sample = _least_margin(machine, b.realization)
     b_min = b_sample.static_m
 
-    def result(plans: dict[int, Plan], plan: Plan | None, reason: dict[str, Any] | None) -> Any:
+    def result(
+        plans: dict[int, Plan], plan: Plan | None, reason: dict[str, Any] | None
+    ) -> TransitionResult:
         return TransitionResult(
             machine,
             limits,
