@@ -1,10 +1,10 @@
 /* --inject: parse the specs and apply the active ones each step (sim_inject.h). */
 #define _POSIX_C_SOURCE 200809L
 #include "sim_inject.h"
+#include "sim_spec.h"
 
 #include <errno.h>
 #include <math.h>
-#include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -20,83 +20,25 @@ const char *sim_signal_name(sim_signal s)
     return (unsigned)s < SIM_SIG_COUNT ? signal_names[s] : "?";
 }
 
-typedef struct {
-    const char *spec;
-    char *err;
-    size_t size;
-} pctx;
 
-static int bad(const pctx *c, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
-static int bad(const pctx *c, const char *fmt, ...)
-{
-    va_list ap;
-    va_start(ap, fmt);
-    int n = snprintf(c->err, c->size, "--inject '%s': ", c->spec);
-    if (n > 0 && (size_t)n < c->size) {
-        vsnprintf(c->err + n, c->size - (size_t)n, fmt, ap);
-    }
-    va_end(ap);
-    return -1;
-}
 
-/* A plain decimal number: digits, one optional '.', optional exponent; no sign, no spaces,
- * no nan/inf (strtod alone accepts " 5", "+5", "nan", "0x10"). */
-static int number(const pctx *c, const char *what, const char *v, double lo, double hi, double *out)
-{
-    const char *p = v;
-    bool digits = false;
-    while (*p >= '0' && *p <= '9') {
-        p++;
-        digits = true;
-    }
-    if (*p == '.') {
-        p++;
-        while (*p >= '0' && *p <= '9') {
-            p++;
-            digits = true;
-        }
-    }
-    if (digits && (*p == 'e' || *p == 'E')) {
-        p++;
-        if (*p == '-' || *p == '+') {
-            p++;
-        }
-        if (!(*p >= '0' && *p <= '9')) {
-            digits = false;
-        }
-        while (*p >= '0' && *p <= '9') {
-            p++;
-        }
-    }
-    if (!digits || *p != '\0') {
-        return bad(c, "%s '%s' is not a number", what, v);
-    }
-    errno = 0;
-    double x = strtod(v, NULL);
-    if (errno != 0 || !isfinite(x) || x < lo || x > hi) {
-        return bad(c, "%s %s is outside %g..%g", what, v, lo, hi);
-    }
-    *out = x;
-    return 0;
-}
-
-static int whole(const pctx *c, const char *what, const char *v, int lo, int hi, int *out)
+static int whole(const sim_spec_ctx *c, const char *what, const char *v, int lo, int hi, int *out)
 {
     char *end = NULL;
     if (!(v[0] >= '0' && v[0] <= '9')) {
-        return bad(c, "%s '%s' is not a whole number %d..%d", what, v, lo, hi);
+        return sim_spec_bad(c, "%s '%s' is not a whole number %d..%d", what, v, lo, hi);
     }
     errno = 0;
     long x = strtol(v, &end, 10);
     if (*end != '\0' || errno != 0 || x < lo || x > hi) {
-        return bad(c, "%s '%s' is not a whole number %d..%d", what, v, lo, hi);
+        return sim_spec_bad(c, "%s '%s' is not a whole number %d..%d", what, v, lo, hi);
     }
     *out = (int)x;
     return 0;
 }
 
 /* node=legN|controller */
-static int node_of(const pctx *c, const char *v, int legs, int *out)
+static int node_of(const sim_spec_ctx *c, const char *v, int legs, int *out)
 {
     if (strcmp(v, "controller") == 0) {
         *out = 0;
@@ -107,31 +49,31 @@ static int node_of(const pctx *c, const char *v, int legs, int *out)
         *out = v[3] - '0';
         return 0;
     }
-    return bad(c, "node '%s' is not controller or leg1..leg%d", v, legs);
+    return sim_spec_bad(c, "node '%s' is not controller or leg1..leg%d", v, legs);
 }
 
-static int when(const pctx *c, const char *w, sim_injection *o)
+static int when(const sim_spec_ctx *c, const char *w, sim_injection *o)
 {
     char buf[64];
     if (strlen(w) >= sizeof buf) {
-        return bad(c, "time '%s' is too long", w);
+        return sim_spec_bad(c, "time '%s' is too long", w);
     }
     strcpy(buf, w);
     char *dots = strstr(buf, "..");
     double t0 = 0, t1 = 0;
     if (dots != NULL) {
         *dots = '\0';
-        if (number(c, "start time", buf, 0, SIM_INJECT_MAX_T_S, &t0) != 0 ||
-            number(c, "end time", dots + 2, 0, SIM_INJECT_MAX_T_S, &t1) != 0) {
+        if (sim_spec_number(c, "start time", buf, 0, SIM_INJECT_MAX_T_S, &t0) != 0 ||
+            sim_spec_number(c, "end time", dots + 2, 0, SIM_INJECT_MAX_T_S, &t1) != 0) {
             return -1;
         }
         if (!(t1 > t0)) {
-            return bad(c, "time range %s: the end must come after the start", w);
+            return sim_spec_bad(c, "time range %s: the end must come after the start", w);
         }
         o->has_end = true;
         o->t1_us = (uint64_t)llround(t1 * 1e6);
     } else {
-        if (number(c, "time", buf, 0, SIM_INJECT_MAX_T_S, &t0) != 0) {
+        if (sim_spec_number(c, "time", buf, 0, SIM_INJECT_MAX_T_S, &t0) != 0) {
             return -1;
         }
         o->has_end = false;
@@ -159,7 +101,7 @@ static const kind_def kinds[] = {
     {"jam", SIM_INJ_JAM, {"leg", "joint", NULL, NULL}},
 };
 
-static int param(const pctx *c, const kind_def *kd, const char *key, const char *v, int legs,
+static int param(const sim_spec_ctx *c, const kind_def *kd, const char *key, const char *v, int legs,
                  sim_injection *o)
 {
     if (strcmp(key, "leg") == 0) {
@@ -175,20 +117,20 @@ static int param(const pctx *c, const kind_def *kd, const char *key, const char 
                 return 0;
             }
         }
-        return bad(c, "signal '%s' is not one of h1 h2 h3 contact knee_raised knee_lowered", v);
+        return sim_spec_bad(c, "signal '%s' is not one of h1 h2 h3 contact knee_raised knee_lowered", v);
     }
     if (strcmp(key, "value") == 0) {
         if (strcmp(v, "0") != 0 && strcmp(v, "1") != 0) {
-            return bad(c, "value '%s' is not 0 or 1", v);
+            return sim_spec_bad(c, "value '%s' is not 0 or 1", v);
         }
         o->value = v[0] - '0';
         return 0;
     }
     if (strcmp(key, "rate") == 0) {
-        return number(c, "rate", v, 0.0, 1.0, &o->rate);
+        return sim_spec_number(c, "rate", v, 0.0, 1.0, &o->rate);
     }
     if (strcmp(key, "ms") == 0) {
-        if (number(c, "ms", v, 1.0, SIM_INJECT_MAX_DELAY_MS, &o->ms) != 0) {
+        if (sim_spec_number(c, "ms", v, 1.0, SIM_INJECT_MAX_DELAY_MS, &o->ms) != 0) {
             return -1;
         }
         return 0;
@@ -199,30 +141,30 @@ static int param(const pctx *c, const kind_def *kd, const char *key, const char 
         } else if (strcmp(v, "knee") == 0) {
             o->joint = 1;
         } else {
-            return bad(c, "joint '%s' is not hip or knee", v);
+            return sim_spec_bad(c, "joint '%s' is not hip or knee", v);
         }
         return 0;
     }
     if (strcmp(key, "scale") == 0) {
-        return number(c, "scale", v, 0.01, 1.0, &o->scale);
+        return sim_spec_number(c, "scale", v, 0.01, 1.0, &o->scale);
     }
     (void)kd;
-    return bad(c, "unknown parameter '%s'", key);
+    return sim_spec_bad(c, "unknown parameter '%s'", key);
 }
 
 int sim_inject_parse(const char *spec, int legs, sim_injection *out, char *err, size_t size)
 {
-    pctx c = {spec, err, size};
+    sim_spec_ctx c = {"--inject", spec, err, size};
     memset(out, 0, sizeof *out);
     out->spec = spec;
     char buf[256];
     if (strlen(spec) >= sizeof buf) {
-        return bad(&c, "longer than %zu characters", sizeof buf - 1);
+        return sim_spec_bad(&c, "longer than %zu characters", sizeof buf - 1);
     }
     strcpy(buf, spec);
     char *colon = strchr(buf, ':');
     if (colon == NULL) {
-        return bad(&c, "expected KIND:PARAMS@TIME (KIND one of stuck silent busoff drop garbage "
+        return sim_spec_bad(&c, "expected KIND:PARAMS@TIME (KIND one of stuck silent busoff drop garbage "
                        "delay slow jam)");
     }
     *colon = '\0';
@@ -233,13 +175,13 @@ int sim_inject_parse(const char *spec, int legs, sim_injection *out, char *err, 
         }
     }
     if (kd == NULL) {
-        return bad(&c, "kind '%s' is not one of stuck silent busoff drop garbage delay slow jam",
+        return sim_spec_bad(&c, "kind '%s' is not one of stuck silent busoff drop garbage delay slow jam",
                    buf);
     }
     out->kind = kd->k;
     char *at = strrchr(colon + 1, '@');
     if (at == NULL) {
-        return bad(&c, "no '@TIME' (e.g. @8 or @8..12, simulation seconds)");
+        return sim_spec_bad(&c, "no '@TIME' (e.g. @8 or @8..12, simulation seconds)");
     }
     *at = '\0';
     if (when(&c, at + 1, out) != 0) {
@@ -248,14 +190,14 @@ int sim_inject_parse(const char *spec, int legs, sim_injection *out, char *err, 
     bool seen[4] = {false, false, false, false};
     char *save = NULL;
     if (colon[1] == '\0') {
-        return bad(&c, "no parameters (%s takes %s%s%s%s%s)", kd->kind, kd->keys[0],
+        return sim_spec_bad(&c, "no parameters (%s takes %s%s%s%s%s)", kd->kind, kd->keys[0],
                    kd->keys[1] ? "," : "", kd->keys[1] ? kd->keys[1] : "", kd->keys[2] ? "," : "",
                    kd->keys[2] ? kd->keys[2] : "");
     }
     for (char *tok = strtok_r(colon + 1, ",", &save); tok != NULL; tok = strtok_r(NULL, ",", &save)) {
         char *eq = strchr(tok, '=');
         if (eq == NULL) {
-            return bad(&c, "parameter '%s' is not KEY=VALUE", tok);
+            return sim_spec_bad(&c, "parameter '%s' is not KEY=VALUE", tok);
         }
         *eq = '\0';
         int slot = -1;
@@ -265,10 +207,10 @@ int sim_inject_parse(const char *spec, int legs, sim_injection *out, char *err, 
             }
         }
         if (slot < 0) {
-            return bad(&c, "%s takes no parameter '%s'", kd->kind, tok);
+            return sim_spec_bad(&c, "%s takes no parameter '%s'", kd->kind, tok);
         }
         if (seen[slot]) {
-            return bad(&c, "parameter '%s' given twice", tok);
+            return sim_spec_bad(&c, "parameter '%s' given twice", tok);
         }
         seen[slot] = true;
         if (param(&c, kd, tok, eq + 1, legs, out) != 0) {
@@ -277,7 +219,7 @@ int sim_inject_parse(const char *spec, int legs, sim_injection *out, char *err, 
     }
     for (int k = 0; k < 4 && kd->keys[k] != NULL; k++) {
         if (!seen[k]) {
-            return bad(&c, "%s needs '%s='", kd->kind, kd->keys[k]);
+            return sim_spec_bad(&c, "%s needs '%s='", kd->kind, kd->keys[k]);
         }
     }
     return 0;

@@ -1,108 +1,48 @@
 /* --hip-rate-profile: parse a profile and evaluate r(t) (sim_rate.h). */
 #define _POSIX_C_SOURCE 200809L
 #include "sim_rate.h"
+#include "sim_spec.h"
 
-#include <errno.h>
 #include <math.h>
-#include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
-typedef struct {
-    const char *spec;
-    char *err;
-    size_t size;
-} pctx;
 
-static int bad(const pctx *c, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
-static int bad(const pctx *c, const char *fmt, ...)
-{
-    va_list ap;
-    va_start(ap, fmt);
-    int n = snprintf(c->err, c->size, "--hip-rate-profile '%s': ", c->spec);
-    if (n > 0 && (size_t)n < c->size) {
-        vsnprintf(c->err + n, c->size - (size_t)n, fmt, ap);
-    }
-    va_end(ap);
-    return -1;
-}
 
-/* A plain decimal number (digits, one optional '.', an optional exponent; no sign, no spaces,
- * no nan/inf), within lo..hi. */
-static int number(const pctx *c, const char *what, const char *v, double lo, double hi,
-                  double *out)
-{
-    const char *p = v;
-    bool digits = false;
-    while (*p >= '0' && *p <= '9') {
-        p++;
-        digits = true;
-    }
-    if (*p == '.') {
-        p++;
-        while (*p >= '0' && *p <= '9') {
-            p++;
-            digits = true;
-        }
-    }
-    if (digits && (*p == 'e' || *p == 'E')) {
-        p++;
-        if (*p == '-' || *p == '+') {
-            p++;
-        }
-        if (!(*p >= '0' && *p <= '9')) {
-            digits = false;
-        }
-        while (*p >= '0' && *p <= '9') {
-            p++;
-        }
-    }
-    if (!digits || *p != '\0') {
-        return bad(c, "%s '%s' is not a number", what, v);
-    }
-    errno = 0;
-    double x = strtod(v, NULL);
-    if (errno != 0 || !isfinite(x) || x < lo || x > hi) {
-        return bad(c, "%s %s is outside %g..%g", what, v, lo, hi);
-    }
-    *out = x;
-    return 0;
-}
-
-static int parse_steps(const pctx *c, char *body, sim_rate *o)
+static int parse_steps(const sim_spec_ctx *c, char *body, sim_rate *o)
 {
     char *save = NULL;
     for (char *tok = strtok_r(body, ",", &save); tok != NULL; tok = strtok_r(NULL, ",", &save)) {
         char *eq = strchr(tok, '=');
         if (eq == NULL) {
-            return bad(c, "step '%s' is not T=S (time in seconds = rate)", tok);
+            return sim_spec_bad(c, "step '%s' is not T=S (time in seconds = rate)", tok);
         }
         *eq = '\0';
         if (o->nsteps >= SIM_RATE_MAX_STEPS) {
-            return bad(c, "more than %d steps", SIM_RATE_MAX_STEPS);
+            return sim_spec_bad(c, "more than %d steps", SIM_RATE_MAX_STEPS);
         }
         int k = o->nsteps;
         char what[48];
         snprintf(what, sizeof what, "step %d time", k + 1);
-        if (number(c, what, tok, 0.0, SIM_RATE_MAX_T_S, &o->step_t[k]) != 0) {
+        if (sim_spec_number(c, what, tok, 0.0, SIM_RATE_MAX_T_S, &o->step_t[k]) != 0) {
             return -1;
         }
         if (k == 0 && o->step_t[0] != 0.0) {
-            return bad(c, "step 1 time %s: the first step must be at time 0", tok);
+            return sim_spec_bad(c, "step 1 time %s: the first step must be at time 0", tok);
         }
         if (k > 0 && !(o->step_t[k] > o->step_t[k - 1])) {
-            return bad(c, "step %d time %s: the times must strictly increase (step %d is at %g)",
+            return sim_spec_bad(c, "step %d time %s: the times must strictly increase (step %d is at %g)",
                        k + 1, tok, k, o->step_t[k - 1]);
         }
         snprintf(what, sizeof what, "step %d rate", k + 1);
-        if (number(c, what, eq + 1, SIM_RATE_MIN, SIM_RATE_MAX, &o->step_r[k]) != 0) {
+        if (sim_spec_number(c, what, eq + 1, SIM_RATE_MIN, SIM_RATE_MAX, &o->step_r[k]) != 0) {
             return -1;
         }
         o->nsteps++;
     }
     if (o->nsteps == 0) {
-        return bad(c, "steps: needs at least one T=S, e.g. steps:0=1,10=1.3");
+        return sim_spec_bad(c, "steps: needs at least one T=S, e.g. steps:0=1,10=1.3");
     }
     return 0;
 }
@@ -116,13 +56,13 @@ typedef struct {
     bool seen;
 } kv_def;
 
-static int parse_kv(const pctx *c, const char *kind, char *body, kv_def *defs, int ndefs)
+static int parse_kv(const sim_spec_ctx *c, const char *kind, char *body, kv_def *defs, int ndefs)
 {
     char *save = NULL;
     for (char *tok = strtok_r(body, ",", &save); tok != NULL; tok = strtok_r(NULL, ",", &save)) {
         char *eq = strchr(tok, '=');
         if (eq == NULL) {
-            return bad(c, "field '%s' is not KEY=VALUE", tok);
+            return sim_spec_bad(c, "field '%s' is not KEY=VALUE", tok);
         }
         *eq = '\0';
         kv_def *d = NULL;
@@ -132,25 +72,25 @@ static int parse_kv(const pctx *c, const char *kind, char *body, kv_def *defs, i
             }
         }
         if (d == NULL) {
-            return bad(c, "%s: takes no field '%s'", kind, tok);
+            return sim_spec_bad(c, "%s: takes no field '%s'", kind, tok);
         }
         if (d->seen) {
-            return bad(c, "field '%s' given twice", tok);
+            return sim_spec_bad(c, "field '%s' given twice", tok);
         }
         d->seen = true;
-        if (number(c, d->key, eq + 1, d->lo, d->hi, d->out) != 0) {
+        if (sim_spec_number(c, d->key, eq + 1, d->lo, d->hi, d->out) != 0) {
             return -1;
         }
     }
     for (int k = 0; k < ndefs; k++) {
         if (defs[k].required && !defs[k].seen) {
-            return bad(c, "%s: needs '%s='", kind, defs[k].key);
+            return sim_spec_bad(c, "%s: needs '%s='", kind, defs[k].key);
         }
     }
     return 0;
 }
 
-static int parse_sine(const pctx *c, char *body, sim_rate *o)
+static int parse_sine(const sim_spec_ctx *c, char *body, sim_rate *o)
 {
     o->phase = 0.0;
     kv_def defs[] = {
@@ -163,16 +103,16 @@ static int parse_sine(const pctx *c, char *body, sim_rate *o)
         return -1;
     }
     if (!(o->period > 0.0)) {
-        return bad(c, "period %g: must be more than 0 s", o->period);
+        return sim_spec_bad(c, "period %g: must be more than 0 s", o->period);
     }
     if (o->mean - o->amp < SIM_RATE_MIN || o->mean + o->amp > SIM_RATE_MAX) {
-        return bad(c, "amp %g: mean %g +- amp leaves %g..%g", o->amp, o->mean, SIM_RATE_MIN,
+        return sim_spec_bad(c, "amp %g: mean %g +- amp leaves %g..%g", o->amp, o->mean, SIM_RATE_MIN,
                    SIM_RATE_MAX);
     }
     return 0;
 }
 
-static int parse_walk(const pctx *c, char *body, unsigned long default_seed, sim_rate *o)
+static int parse_walk(const sim_spec_ctx *c, char *body, unsigned long default_seed, sim_rate *o)
 {
     double seed = -1.0;
     o->start = -1.0;
@@ -188,18 +128,18 @@ static int parse_walk(const pctx *c, char *body, unsigned long default_seed, sim
         return -1;
     }
     if (!(o->hi >= o->lo)) {
-        return bad(c, "hi %g is below lo %g", o->hi, o->lo);
+        return sim_spec_bad(c, "hi %g is below lo %g", o->hi, o->lo);
     }
     if (defs[4].seen) {
         if (o->start < o->lo || o->start > o->hi) {
-            return bad(c, "start %g is outside lo..hi = %g..%g", o->start, o->lo, o->hi);
+            return sim_spec_bad(c, "start %g is outside lo..hi = %g..%g", o->start, o->lo, o->hi);
         }
     } else {
         o->start = 0.5 * (o->lo + o->hi);
     }
     if (defs[5].seen) {
         if (seed != floor(seed)) {
-            return bad(c, "seed %g is not a whole number", seed);
+            return sim_spec_bad(c, "seed %g is not a whole number", seed);
         }
         o->seed = (uint64_t)seed;
     } else {
@@ -211,17 +151,17 @@ static int parse_walk(const pctx *c, char *body, unsigned long default_seed, sim
 int sim_rate_parse(const char *spec, unsigned long default_seed, sim_rate *out, char *err,
                    size_t size)
 {
-    pctx c = {spec, err, size};
+    sim_spec_ctx c = {"--hip-rate-profile", spec, err, size};
     memset(out, 0, sizeof *out);
     out->spec = spec;
     char buf[1024];
     if (strlen(spec) >= sizeof buf) {
-        return bad(&c, "longer than %zu characters", sizeof buf - 1);
+        return sim_spec_bad(&c, "longer than %zu characters", sizeof buf - 1);
     }
     strcpy(buf, spec);
     char *colon = strchr(buf, ':');
     if (colon == NULL) {
-        return bad(&c, "expected FORM:FIELDS (FORM one of steps sine walk)");
+        return sim_spec_bad(&c, "expected FORM:FIELDS (FORM one of steps sine walk)");
     }
     *colon = '\0';
     char *body = colon + 1;
@@ -236,7 +176,7 @@ int sim_rate_parse(const char *spec, unsigned long default_seed, sim_rate *out, 
         out->kind = SIM_RATE_WALK;
         rc = parse_walk(&c, body, default_seed, out);
     } else {
-        return bad(&c, "form '%s' is not one of steps sine walk", buf);
+        return sim_spec_bad(&c, "form '%s' is not one of steps sine walk", buf);
     }
     if (rc != 0) {
         return rc;
