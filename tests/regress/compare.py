@@ -18,19 +18,11 @@ import sys
 from pathlib import Path
 from typing import Any
 
-NOISY = {
-    "wall_time_s",
-    "realtime_factor",
-    "cpu_time_s",
-    "cpu_realtime_factor",
-    "time_share",
-    "step_us",
-    "step_median_us",
-    "solver_by_contacts",
-    "timing",
-    "phase_s",
-    "phase_cpu_s",
-    "bench",
+from locomata.sweep import TIMING_KEYS
+
+#: host_sim's timing keys (the sweep's list: the same set a sweep ignores when it compares a row
+#: with a direct run) and the --bench replay's wall and CPU times
+NOISY = set(TIMING_KEYS) | {
     "bare_wall_s",
     "bare_realtime_factor",
     "loop_over_bare",
