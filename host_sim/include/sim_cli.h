@@ -62,6 +62,8 @@ typedef struct {
     lm_ctrl_kind controller;     /**< --controller */
     double duration_s;           /**< --duration, simulated seconds of walking */
     double cycle_s;              /**< --cycle-time, seconds */
+    bool cycle_given;            /**< --cycle-time was given */
+    const char *schedule;        /**< --schedule SPEC, or NULL (sim_schedule.h) */
     const char *speed_scale_arg; /**< --hip-speed-scale as given (NULL: 1 for every leg) */
     double speed_scale[SIM_MAX_LEGS]; /**< its values per leg: sim_cli_speed_scale() */
     const char *transfer_scale_arg; /**< --transfer-speed-scale as given (NULL: 1 for every leg) */

@@ -9,7 +9,10 @@
  *   - before START, a controller in its safe state (e.g. it saw legs that had been holding
  *     because the plant ran before it) is sent CLEAR_FAULT, at most SIM_OP_CLEAR_MAX times and
  *     at most every SIM_OP_CLEAR_EVERY_US, then SELECT again: the only way out of the safe
- *     state, as on the real machine.
+ *     state, as on the real machine;
+ *   - with --schedule, after START: at each later entry's T (or at START, if T came before
+ *     it), SET_CYCLE TAU for a change of cycle time alone, SELECT (gait, controller, TAU) for
+ *     a change of gait (sim_schedule.h).
  *
  * It knows the controller only from the frames on the bus (the monitor's view).
  */
@@ -22,6 +25,7 @@
 #include "locomata/controller.h"
 #include "locomata/hal.h"
 #include "sim_monitor.h"
+#include "sim_schedule.h"
 
 /** SELECT is sent at this simulation time, us. */
 #define SIM_OP_SELECT_US 100000u
@@ -42,10 +46,16 @@ typedef struct {
     uint64_t last_clear_us;
     unsigned clear_faults_sent;
     uint32_t status_at_clear;    /**< monitor's CTRL_STATUS count when CLEAR_FAULT was sent */
+    const sim_schedule *schedule; /**< --schedule, or NULL */
+    int sched_next;              /**< the next entry to send (1..n) */
+    uint64_t sched_sent_us[SIM_SCHED_MAX]; /**< when entry k's frame was sent */
 } sim_operator;
 
 void sim_operator_init(sim_operator *op, lm_hal_port *port, uint8_t gait_id,
                        lm_ctrl_kind controller, double cycle_s, double settle_s);
+
+/** Follow `s` (may be NULL) after START: sim_operator_init first. */
+void sim_operator_schedule(sim_operator *op, const sim_schedule *s);
 
 /**
  * Send what the script says at simulation time t_us, given what the monitor has seen.

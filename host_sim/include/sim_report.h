@@ -80,6 +80,23 @@ typedef struct {
     double fell_after_s;         /**< fell_t_s - t_s */
 } sim_inject_result;
 
+/** One --schedule entry after the first, and what the controller node made of it
+ *  (docs/simulator.md "Schedules: changing speed while walking"). */
+typedef struct {
+    double t_s;                  /**< commanded time T */
+    const char *from, *to;       /**< gait names before and after */
+    double from_tau_s, to_tau_s; /**< cycle times before and after */
+    const char *kind;            /**< "speed" (SET_CYCLE) or "gait" (SELECT) */
+    bool sent;                   /**< the operator sent it (the run lasted to T) */
+    bool started;                /**< the controller node took the command */
+    double started_s;            /**< when: its new cycle time in the node / its FAULT frame */
+    bool completed;              /**< the new cycle is in effect */
+    double completed_s;          /**< when: the first CTRL_STATUS of a new row after started_s */
+    bool refused;                /**< the node refused it (FAULT BAD_CONFIG) */
+    const char *fault;           /**< the FAULT's name ("BAD_CONFIG") */
+    const char *reason;          /**< its reason (lm_ctrlnode_config_reason: "RUNNING", ...) */
+} sim_transition_result;
+
 typedef struct {
     /* what was run */
     const char *gait;            /**< catalog name or the --gait-file path */
@@ -141,6 +158,10 @@ typedef struct {
     /* fault injection */
     const sim_inject_result *injections;
     int ninjections;
+    /* --schedule */
+    const char *schedule;        /**< SPEC, or NULL */
+    const sim_transition_result *transitions;
+    int ntransitions;
     double final_margin_m;       /**< the stability margin at the end of the run (plant) */
     /* frames the injected bus faults touched (sim_bus.h) */
     uint32_t inj_lost, inj_dropped, inj_garbage, inj_delayed, inj_delay_overflow;

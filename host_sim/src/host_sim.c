@@ -14,6 +14,7 @@
  *   sim_report   the results struct rendered as JSON and as text
  *   sim_inject   --inject: faults put into the sensing, the bus and the actuators
  *   sim_rate     --hip-rate-profile: the common support rate r(t)
+ *   sim_schedule --schedule: speed and gait changes while walking (sent by the operator)
  *   sim_out      the output files: whole lines, checked writes, temporary file + rename
  *   sim_bus      the bus (in-process or SocketCAN) and the HAL
  *
@@ -68,6 +69,7 @@
 #include "sim_plan.h"
 #include "sim_rate.h"
 #include "sim_report.h"
+#include "sim_schedule.h"
 #include "sim_trace.h"
 
 /** Plant role: how long to wait for a controller to start walking, s (wall clock). */
@@ -132,6 +134,17 @@ typedef struct {
     sim_rate rate;
     double rate_min, rate_max, rate_sum;
     size_t rate_steps;
+    /* --schedule: the entries; what became of entry k+1 in tr[k]; the plant's support rate
+     * from the speed changes taken (the product of tau_old / tau_new), times r(t) */
+    sim_schedule sched;
+    bool have_sched;
+    int ntr;
+    sim_transition_result tr[SIM_SCHED_MAX];
+    uint8_t tr_stage[SIM_SCHED_MAX];   /* the row (CTRL_STATUS stage) when tr[k] was taken */
+    uint32_t tr_status[SIM_SCHED_MAX]; /* the monitor's CTRL_STATUS count then */
+    unsigned tr_faults_seen;           /* FAULT records looked at for refusals */
+    uint32_t sched_cycle_us;           /* the controller node's cycle time, last seen */
+    double sched_rate;
     int interrupted;           /* the signal that stopped the run, 0: none */
     /* where the time goes (--time-every N): wall seconds of the timed steps, by phase; the
      * solver's time and the steps by the number of foot contacts in the step's solve */
@@ -407,6 +420,9 @@ static void collect_results(const sim_run *R, sim_results *r)
     r->operator_clear_faults = R->op.clear_faults_sent;
     r->injections = R->inj_res;
     r->ninjections = R->ninj;
+    r->schedule = o->schedule;
+    r->transitions = R->tr;
+    r->ntransitions = R->ntr;
     r->final_margin_m = R->have_plant && R->started ? M->last_margin : 0.0;
     r->inj_lost = R->bus.inj_lost;
     r->inj_dropped = R->bus.inj_dropped;
@@ -568,6 +584,91 @@ static void walk_begin(sim_run *R, sim_model_obs *obs)
     }
 }
 
+/* ---- --schedule: what the controller node made of each change ------------------------- */
+
+static const char *config_reason_name(unsigned why)
+{
+    switch (why) {
+    case LM_CTRLNODE_REASON_UNKNOWN_GAIT:
+        return "UNKNOWN_GAIT";
+    case LM_CTRLNODE_REASON_LEG_COUNT:
+        return "LEG_COUNT";
+    case LM_CTRLNODE_REASON_CONTROLLER:
+        return "CONTROLLER";
+    case LM_CTRLNODE_REASON_RUNNING:
+        return "RUNNING";
+    case LM_CTRLNODE_REASON_CYCLE:
+        return "CYCLE";
+    case LM_CTRLNODE_REASON_SUPPORT:
+        return "SUPPORT";
+    default:
+        return "UNKNOWN";
+    }
+}
+
+/* The change sent and not yet taken (the operator sends one at a time, in order), or -1. */
+static int schedule_pending(const sim_run *R)
+{
+    for (int k = 0; k < R->ntr; k++) {
+        if (R->op.sched_next > k + 1 && !R->tr[k].started) {
+            return k;
+        }
+    }
+    return -1;
+}
+
+/* After the controller node's step at t_us: a new cycle time in the node is the pending speed
+ * change taken (started_s); from then on the plant's support rate is times tau_old/tau_new. */
+static void schedule_track_node(sim_run *R, uint64_t t_us)
+{
+    uint32_t now = R->nodes.ctrl.cycle_us;
+    if (now == R->sched_cycle_us) {
+        return;
+    }
+    int k = schedule_pending(R);
+    if (k >= 0 && !sim_schedule_is_gait(&R->sched, k + 1)) {
+        sim_transition_result *x = &R->tr[k];
+        x->started = true;
+        x->started_s = (double)t_us * 1e-6;
+        R->tr_stage[k] = R->mon.stage;
+        R->tr_status[k] = R->mon.status_frames;
+        R->sched_rate *= (double)R->sched_cycle_us / (double)now;
+        if (R->rate.kind == SIM_RATE_NONE) {
+            sim_model_set_support_rate(R->sched_rate);
+        }
+    }
+    R->sched_cycle_us = now;
+}
+
+/* After the bus monitor has drained at t_us: a FAULT BAD_CONFIG from the controller node is
+ * the pending change refused; the first CTRL_STATUS of another row while running after a
+ * change was taken is the new cycle in effect (completed_s). */
+static void schedule_track_bus(sim_run *R, uint64_t t_us)
+{
+    for (; R->tr_faults_seen < R->mon.nfaults; R->tr_faults_seen++) {
+        const sim_fault_rec *f = &R->mon.faults[R->tr_faults_seen];
+        int k = schedule_pending(R);
+        if (k < 0 || f->node != 0 || f->code != (uint8_t)LM_FAULT_BAD_CONFIG) {
+            continue;
+        }
+        sim_transition_result *x = &R->tr[k];
+        x->started = true;
+        x->started_s = f->t_s;
+        x->refused = true;
+        x->fault = lm_fault_name((lm_fault_code)f->code);
+        x->reason = config_reason_name((unsigned)f->detail >> 12);
+    }
+    for (int k = 0; k < R->ntr; k++) {
+        sim_transition_result *x = &R->tr[k];
+        if (x->started && !x->refused && !x->completed &&
+            R->mon.status_frames != R->tr_status[k] && R->mon.ctrl_state == LM_CAN_CTRL_RUNNING &&
+            R->mon.stage != R->tr_stage[k]) {
+            x->completed = true;
+            x->completed_s = (double)t_us * 1e-6;
+        }
+    }
+}
+
 static int run(sim_run *R)
 {
     const sim_options *o = &R->opt;
@@ -594,6 +695,9 @@ static int run(sim_run *R)
         }
         sim_operator_init(&R->op, R->op_port, (uint8_t)R->gait.id, o->controller,
                           R->plan.cycle_s, o->settle_s);
+        if (R->have_sched) {
+            sim_operator_schedule(&R->op, &R->sched);
+        }
     }
 
     phase_mark(R, SIM_PH_BUILD);
@@ -631,6 +735,9 @@ static int run(sim_run *R)
         /* 2. controller node */
         if (R->have_ctrl) {
             sim_nodes_step_ctrl(&R->nodes, (uint32_t)R->t_us);
+            if (R->have_sched && R->op.start_sent) {
+                schedule_track_node(R, R->t_us);
+            }
         }
         double b = timed ? wall_now() : 0.0;
         /* 3. operator; the walk begins at START (or, plant only, once the controller says
@@ -649,7 +756,8 @@ static int run(sim_run *R)
             /* --hip-rate-profile: r at this tick (the step's last), on the clock of the log
              * and --inject */
             double rate = sim_rate_at(&R->rate, (double)R->t_us * 1e-6);
-            sim_model_set_support_rate(rate);
+            /* times the --schedule's speed changes (1 without a schedule) */
+            sim_model_set_support_rate(R->have_sched ? rate * R->sched_rate : rate);
             if (R->started) {
                 R->rate_min = R->rate_steps == 0 || rate < R->rate_min ? rate : R->rate_min;
                 R->rate_max = R->rate_steps == 0 || rate > R->rate_max ? rate : R->rate_max;
@@ -671,6 +779,9 @@ static int run(sim_run *R)
         sim_monitor_drain(&R->mon, R->t_us, R->started);
         if (R->mon.log_failed) {
             break; /* reported by the caller (sim_out_close) */
+        }
+        if (R->have_sched) {
+            schedule_track_bus(R, R->t_us);
         }
         double e = timed ? wall_now() : 0.0;
         /* 6. metrics and trace after each physics step (the observation is the model's:
@@ -770,6 +881,9 @@ static int run(sim_run *R)
         }
     }
     inject_finish(R);
+    for (int k = 0; k < R->ntr; k++) {
+        R->tr[k].sent = R->op.sched_next > k + 1;
+    }
     return 0;
 }
 
@@ -836,6 +950,48 @@ static void load_machine(const char *arg, sim_machine *m)
     }
 }
 
+/* --schedule: parsed for this machine; entry 1 is the run's gait and cycle time (--gait and
+ * --cycle-time, when given, must agree with it); each later entry a change tracked in tr[]. */
+static void setup_schedule(sim_run *R)
+{
+    sim_options *o = &R->opt;
+    char err[512];
+    if (sim_schedule_parse(o->schedule, R->machine.legs, o->settle_s + o->duration_s, &R->sched,
+                           err, sizeof err) != 0) {
+        sim_usage_error("%s", err);
+    }
+    const sim_sched_entry *e0 = &R->sched.e[0];
+    if (o->gait_name != NULL && strcmp(o->gait_name, e0->gait) != 0) {
+        sim_usage_error("--schedule '%s': entry 1 GAIT %s disagrees with --gait %s (give one, "
+                        "or the same)",
+                        o->schedule, e0->gait, o->gait_name);
+    }
+    if (o->cycle_given && e0->tau_given && lround(e0->tau_s * 1000.0) != lround(o->cycle_s * 1000.0)) {
+        sim_usage_error("--schedule '%s': entry 1 TAU %g disagrees with --cycle-time %g (give "
+                        "one, or the same)",
+                        o->schedule, e0->tau_s, o->cycle_s);
+    }
+    if (sim_schedule_resolve(o->schedule, o->cycle_s, &R->sched, err, sizeof err) != 0) {
+        sim_usage_error("%s", err);
+    }
+    o->gait_name = e0->gait;
+    o->cycle_s = e0->tau_s;
+    R->have_sched = true;
+    R->sched_rate = 1.0;
+    R->sched_cycle_us = (uint32_t)lround(e0->tau_s * 1000.0) * 1000u;
+    R->ntr = R->sched.n - 1;
+    for (int k = 0; k < R->ntr; k++) {
+        const sim_sched_entry *a = &R->sched.e[k], *b = &R->sched.e[k + 1];
+        sim_transition_result *x = &R->tr[k];
+        x->t_s = b->t_s;
+        x->from = a->gait;
+        x->to = b->gait;
+        x->from_tau_s = a->tau_s;
+        x->to_tau_s = b->tau_s;
+        x->kind = sim_schedule_is_gait(&R->sched, k + 1) ? "gait" : "speed";
+    }
+}
+
 /* Everything before the loop: machine, gait, plan, bus, files.  Errors exit. */
 static void setup(sim_run *R)
 {
@@ -849,6 +1005,9 @@ static void setup(sim_run *R)
         }
     }
     sim_cli_timing(&R->opt, R->machine.sim_step_s, R->machine.name);
+    if (o->schedule != NULL) {
+        setup_schedule(R);
+    }
     if (o->iterations > 0) {
         /* QuickStep is a research switch, not in --help (docs/simulator.md, "Solver, step and
          * speed"): it does not hold most of this project's walks */

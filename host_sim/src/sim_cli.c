@@ -43,6 +43,11 @@ static void print_help(void)
     "                         LEG:S[,LEG:S...]: the hip's forward swing (times\n"
     "                         --hip-speed-scale) and the knee's raise and lower; the support\n"
     "                         speed is unchanged; S in 0.05..20 (default %g)\n"
+    ,
+    sim_machine_default_path, SIM_DEFAULT_GAIT, SIM_DEFAULT_GAIT_HEXAPOD,
+    sim_ctrl_name(SIM_DEFAULT_CONTROLLER), SIM_DEFAULT_CYCLE_S, SIM_DEFAULT_SPEED_SCALE,
+    SIM_DEFAULT_SPEED_SCALE);
+    printf(
     "  --hip-rate-profile SPEC  the common support rate r(t): every leg's support (rearward)\n"
     "                         hip speed times r at simulation time t (the clock of the log\n"
     "                         and of --inject), on top of --hip-speed-scale; the transfer\n"
@@ -58,6 +63,18 @@ static void print_help(void)
     "                                    same r(t)\n"
     "                         every rate (S, M-A..M+A, L, H, X) within 0.05..20; the summary\n"
     "                         gives r's min, max and mean over the walk (hip_rate_*)\n"
+    "  --schedule \"T:GAIT[:TAU][,T:GAIT[:TAU]...]\"  change speed (and gait) while walking:\n"
+    "                         at simulation time T (s, the clock of the log and --inject) the\n"
+    "                         operator sends SET_CYCLE TAU (same GAIT: a speed change; the\n"
+    "                         plant's support speed follows by tau_old/tau_new when the\n"
+    "                         controller node takes it) or SELECT GAIT (a gait change: today's\n"
+    "                         firmware refuses it while running, FAULT BAD_CONFIG RUNNING).\n"
+    "                         The first entry is at T 0: the initial gait and TAU (--gait and\n"
+    "                         --cycle-time may be left out; given, they must agree); a TAU\n"
+    "                         left out keeps the one before; T at most --settle + --duration;\n"
+    "                         TAU 0.1..65.535; GAIT a catalog gait of the machine; only with\n"
+    "                         --role both, not with --gait-file or --bench (default none).\n"
+    "                         The summary lists each change (\"transitions\")\n"
     "  --list-gaits           list the catalog gaits with the machine's number of legs, and\n"
     "                         the controllers that take each, and exit (with --json: as JSON)\n"
     "\n"
@@ -67,9 +84,6 @@ static void print_help(void)
     "                         name, %s (machines/NAME.json, built in), or a JSON file\n"
     "                         (default quadruped)\n"
     "\n",
-    sim_machine_default_path, SIM_DEFAULT_GAIT, SIM_DEFAULT_GAIT_HEXAPOD,
-    sim_ctrl_name(SIM_DEFAULT_CONTROLLER), SIM_DEFAULT_CYCLE_S, SIM_DEFAULT_SPEED_SCALE,
-    SIM_DEFAULT_SPEED_SCALE,
     sim_machine_builtin_names());
     printf(
     "run:\n"
@@ -366,6 +380,10 @@ void sim_cli_parse(int argc, char **argv, sim_options *o)
             NEED_VALUE();
             /* CTRL_CMD carries the cycle time as uint16 milliseconds */
             o->cycle_s = parse_seconds(name, val, 0.1, 65.535);
+            o->cycle_given = true;
+        } else if (strcmp(name, "--schedule") == 0) {
+            NEED_VALUE();
+            o->schedule = val; /* parsed once the machine is known (sim_schedule.h) */
         } else if (strcmp(name, "--hip-speed-scale") == 0) {
             NEED_VALUE();
             o->speed_scale_arg = val; /* read by sim_cli_speed_scale once the machine is known */
@@ -474,6 +492,16 @@ void sim_cli_parse(int argc, char **argv, sim_options *o)
     }
     if (o->bench && o->role == SIM_ROLE_CONTROLLER) {
         sim_usage_error("--bench replays the physics: it needs the plant (--role both or plant)");
+    }
+    if (o->schedule != NULL && o->gait_file != NULL) {
+        sim_usage_error("--schedule names catalog gaits: not with --gait-file");
+    }
+    if (o->schedule != NULL && o->role != SIM_ROLE_BOTH) {
+        sim_usage_error("--schedule needs --role both (the operator and the plant's support "
+                        "speed in one process)");
+    }
+    if (o->schedule != NULL && o->bench) {
+        sim_usage_error("--bench replays a run without a schedule: not with --schedule");
     }
     if (o->role != SIM_ROLE_BOTH) {
         o->realtime = true;

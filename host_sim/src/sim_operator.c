@@ -18,7 +18,13 @@ void sim_operator_init(sim_operator *op, lm_hal_port *port, uint8_t gait_id,
     op->settle_us = (uint64_t)llround(settle_s * 1e6);
 }
 
-static int send(sim_operator *op, lm_can_command cmd)
+void sim_operator_schedule(sim_operator *op, const sim_schedule *s)
+{
+    op->schedule = s;
+    op->sched_next = 1;
+}
+
+static int send_cmd(sim_operator *op, lm_can_command cmd, uint8_t gait_id, uint16_t cycle_ms)
 {
     lm_msg m;
     memset(&m, 0, sizeof m);
@@ -26,9 +32,11 @@ static int send(sim_operator *op, lm_can_command cmd)
     m.node = 0;
     m.ctrl_cmd.command = cmd;
     if (cmd == LM_CAN_CMD_SELECT) {
-        m.ctrl_cmd.gait_id = op->gait_id;
+        m.ctrl_cmd.gait_id = gait_id;
         m.ctrl_cmd.controller = op->controller;
-        m.ctrl_cmd.cycle_time_ms = op->cycle_time_ms;
+        m.ctrl_cmd.cycle_time_ms = cycle_ms;
+    } else if (cmd == LM_CAN_CMD_SET_CYCLE) {
+        m.ctrl_cmd.cycle_time_ms = cycle_ms;
     }
     lm_can_frame f;
     if (lm_can_encode(&m, &f) != LM_OK || !lm_hal_can_send(op->port, &f)) {
@@ -38,10 +46,38 @@ static int send(sim_operator *op, lm_can_command cmd)
     return 0;
 }
 
+static int send(sim_operator *op, lm_can_command cmd)
+{
+    return send_cmd(op, cmd, op->gait_id, op->cycle_time_ms);
+}
+
+/* --schedule: entries whose time has come, one per tick (each is its own CTRL_CMD frame). */
+static int schedule_step(sim_operator *op, uint64_t t_us)
+{
+    const sim_schedule *s = op->schedule;
+    if (s == NULL || op->sched_next >= s->n) {
+        return 0;
+    }
+    int k = op->sched_next;
+    const sim_sched_entry *e = &s->e[k];
+    if ((double)t_us < e->t_s * 1e6 - 0.5) {
+        return 0;
+    }
+    uint16_t ms = (uint16_t)lround(e->tau_s * 1000.0);
+    int rc = sim_schedule_is_gait(s, k) ? send_cmd(op, LM_CAN_CMD_SELECT, (uint8_t)e->gait_id, ms)
+                                        : send_cmd(op, LM_CAN_CMD_SET_CYCLE, 0, ms);
+    if (rc != 0) {
+        return -1;
+    }
+    op->sched_sent_us[k] = t_us;
+    op->sched_next++;
+    return 0;
+}
+
 int sim_operator_step(sim_operator *op, uint64_t t_us, const sim_monitor *mon)
 {
     if (op->start_sent) {
-        return 0; /* the script ends with START */
+        return schedule_step(op, t_us); /* after START: only the schedule */
     }
     /* safe, as far as the bus has said since the last CLEAR_FAULT */
     bool safe = mon->ctrl_state == LM_CAN_CTRL_SAFE &&

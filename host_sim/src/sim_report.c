@@ -137,6 +137,38 @@ static cJSON *injection_json(const sim_inject_result *x, bool plant)
     return o;
 }
 
+/* One --schedule change: null where it did not happen (not sent, not taken, not in effect). */
+static void add_time_or_null(cJSON *o, const char *key, bool have, double t_s)
+{
+    if (have) {
+        cJSON_AddNumberToObject(o, key, t_s);
+    } else {
+        cJSON_AddNullToObject(o, key);
+    }
+}
+
+static cJSON *transition_json(const sim_transition_result *x)
+{
+    cJSON *o = cJSON_CreateObject();
+    cJSON_AddNumberToObject(o, "t_s", x->t_s);
+    cJSON_AddStringToObject(o, "from", x->from);
+    cJSON_AddStringToObject(o, "to", x->to);
+    cJSON_AddNumberToObject(o, "from_tau_s", x->from_tau_s);
+    cJSON_AddNumberToObject(o, "to_tau_s", x->to_tau_s);
+    cJSON_AddStringToObject(o, "kind", x->kind);
+    add_time_or_null(o, "started_s", x->started, x->started_s);
+    add_time_or_null(o, "completed_s", x->completed, x->completed_s);
+    if (x->refused) {
+        cJSON *f = cJSON_CreateObject();
+        cJSON_AddStringToObject(f, "fault", x->fault);
+        cJSON_AddStringToObject(f, "reason", x->reason);
+        cJSON_AddItemToObject(o, "refused", f);
+    } else {
+        cJSON_AddNullToObject(o, "refused");
+    }
+    return o;
+}
+
 cJSON *sim_report_json(const sim_results *r)
 {
     cJSON *j = cJSON_CreateObject();
@@ -239,6 +271,16 @@ cJSON *sim_report_json(const sim_results *r)
         cJSON_AddItemToArray(ia, injection_json(&r->injections[i], r->have_plant));
     }
     cJSON_AddItemToObject(j, "injections", ia);
+    if (r->schedule != NULL) {
+        cJSON_AddStringToObject(j, "schedule", r->schedule);
+    } else {
+        cJSON_AddNullToObject(j, "schedule");
+    }
+    cJSON *ta = cJSON_CreateArray();
+    for (int i = 0; i < r->ntransitions; i++) {
+        cJSON_AddItemToArray(ta, transition_json(&r->transitions[i]));
+    }
+    cJSON_AddItemToObject(j, "transitions", ta);
     cJSON *fr = cJSON_CreateObject();
     cJSON_AddNumberToObject(fr, "lost", r->inj_lost);
     cJSON_AddNumberToObject(fr, "dropped", r->inj_dropped);
@@ -371,6 +413,26 @@ void sim_report_text(const sim_results *r, FILE *fp)
             }
         }
         fprintf(fp, "\n");
+    }
+    for (int i = 0; i < r->ntransitions; i++) {
+        const sim_transition_result *x = &r->transitions[i];
+        char label[32];
+        snprintf(label, sizeof label, "transition %d (%s)", i + 1, x->kind);
+        fprintf(fp, "  %-28s at %.3f s %s tau %g s -> %s tau %g s: ", label, x->t_s, x->from,
+                x->from_tau_s, x->to, x->to_tau_s);
+        if (!x->sent) {
+            fprintf(fp, "not sent (the run ended first)\n");
+        } else if (x->refused) {
+            fprintf(fp, "REFUSED at %.3f s (FAULT %s, reason %s)\n", x->started_s, x->fault,
+                    x->reason);
+        } else if (!x->started) {
+            fprintf(fp, "sent, not taken by the controller node\n");
+        } else if (!x->completed) {
+            fprintf(fp, "taken at %.3f s, not in effect by the end\n", x->started_s);
+        } else {
+            fprintf(fp, "taken at %.3f s, in effect at %.3f s (%.3f s later)\n", x->started_s,
+                    x->completed_s, x->completed_s - x->started_s);
+        }
     }
     if (r->interrupted != NULL) {
         fprintf(fp, "  %-28s by %s at t = %.3f s (the summary covers the run up to there)\n",
