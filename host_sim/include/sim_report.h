@@ -95,6 +95,8 @@ typedef struct {
     bool refused;                /**< the node refused it (FAULT BAD_CONFIG) */
     const char *fault;           /**< the FAULT's name ("BAD_CONFIG") */
     const char *reason;          /**< its reason (lm_ctrlnode_config_reason: "RUNNING", ...) */
+    bool stopped;                /**< after the refusal the controller reported SAFE */
+    double stopped_s;            /**< when (its first CTRL_STATUS SAFE after the FAULT) */
 } sim_transition_result;
 
 typedef struct {

@@ -660,6 +660,10 @@ static void schedule_track_bus(sim_run *R, uint64_t t_us)
     }
     for (int k = 0; k < R->ntr; k++) {
         sim_transition_result *x = &R->tr[k];
+        if (x->refused && !x->stopped && R->mon.ctrl_state == LM_CAN_CTRL_SAFE) {
+            x->stopped = true;
+            x->stopped_s = (double)t_us * 1e-6;
+        }
         if (x->started && !x->refused && !x->completed &&
             R->mon.status_frames != R->tr_status[k] && R->mon.ctrl_state == LM_CAN_CTRL_RUNNING &&
             R->mon.stage != R->tr_stage[k]) {

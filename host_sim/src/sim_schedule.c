@@ -128,7 +128,7 @@ int sim_schedule_resolve(const char *spec, double cycle_s, sim_schedule *s, char
             tau_ms(e->tau_s) == tau_ms(s->e[k - 1].tau_s)) {
             return sim_spec_bad(&c, "entry %d: %s at %g s changes neither the gait nor TAU "
                                     "(%g s)",
-                                k + 1, e->gait, e->tau_s, e->t_s);
+                                k + 1, e->gait, e->t_s, e->tau_s);
         }
     }
     return 0;

@@ -231,6 +231,11 @@ USAGE = [
         ["--hip-rate-profile", "steps:0=0"],
         "--hip-rate-profile 'steps:0=0': step 1 rate 0",
     ),
+    (["--schedule", "--json"], "--schedule needs a value, got the option"),
+    (
+        ["--schedule", "0:crawl,5:crawl:0"],
+        "--schedule '0:crawl,5:crawl:0': entry 2 TAU 0 is outside 0.1..65.535",
+    ),
 ]
 
 

@@ -98,6 +98,11 @@ CHECKS: dict[str, Callable[[str, dict[str, Any], str], None]] = {
             (s["hip_rate_min"], s["hip_rate_max"], s["hip_rate_mean"]), (1, 1, 1)
         ),
     ),
+    "--schedule": lambda v, s, _: (
+        assert_eq(v, "none"),
+        assert_eq(s["schedule"], None),
+        assert_eq(s["transitions"], []),
+    ),
     "--machine": lambda v, s, _: assert_eq(s["machine"], v),
     "--duration": lambda v, s, _: (
         assert_eq(s["duration_s"], seconds(v)),
