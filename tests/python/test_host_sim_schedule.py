@@ -434,3 +434,18 @@ def test_a_bad_schedule_under_json_is_an_error_object() -> None:
     )
     assert done.returncode == 2
     assert "entry 2 TAU 'x' is not a number" in json.loads(done.stdout)["error"]
+
+
+def test_the_speed_changes_multiply_a_rate_profile(tmp: str) -> None:
+    # the schedule's support rate (tau_old / tau_new per change taken) times r(t): with
+    # r = 1 throughout, the same walk byte for byte as the schedule alone; with r stepping
+    # to 1.1 after a change, another walk
+    sched = ("--schedule", "0:crawl:6,12:crawl:4,18:crawl:8", "--duration", "24")
+    _, alone = _run(Path(tmp), "rate_alone", *sched)
+    _, r1 = _run(Path(tmp), "rate_one", *sched, "--hip-rate-profile", "steps:0=1")
+    s, r11 = _run(
+        Path(tmp), "rate_more", *sched, "--hip-rate-profile", "steps:0=1,13=1.1"
+    )
+    assert alone.read_bytes() == r1.read_bytes()
+    assert alone.read_bytes() != r11.read_bytes()
+    assert s["hip_rate_max"] == 1.1 and s["fell"] is False
