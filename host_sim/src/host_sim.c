@@ -632,10 +632,7 @@ static void schedule_track_node(sim_run *R, uint64_t t_us)
         x->started_s = (double)t_us * 1e-6;
         R->tr_stage[k] = R->mon.stage;
         R->tr_status[k] = R->mon.status_frames;
-        R->sched_rate *= (double)R->sched_cycle_us / (double)now;
-        if (R->rate.kind == SIM_RATE_NONE) {
-            sim_model_set_support_rate(R->sched_rate);
-        }
+        R->sched_rate *= (double)R->sched_cycle_us / (double)now; /* applied at the physics */
     }
     R->sched_cycle_us = now;
 }
@@ -756,13 +753,14 @@ static int run(sim_run *R)
         /* 4. physics, on the last tick of its step */
         const bool physics = R->nsteps % ticks == ticks - 1;
         sim_model_step_times st = {0.0, 0.0, 0, 0};
-        if (R->have_plant && physics && R->rate.kind != SIM_RATE_NONE) {
-            /* --hip-rate-profile: r at this tick (the step's last), on the clock of the log
-             * and --inject */
-            double rate = sim_rate_at(&R->rate, (double)R->t_us * 1e-6);
-            /* times the --schedule's speed changes (1 without a schedule) */
-            sim_model_set_support_rate(R->have_sched ? rate * R->sched_rate : rate);
-            if (R->started) {
+        const bool profile = R->rate.kind != SIM_RATE_NONE;
+        if (R->have_plant && physics && (profile || R->have_sched)) {
+            /* the support rate of this step: --hip-rate-profile's r at this tick (the step's
+             * last, on the clock of the log and --inject; 1 without a profile) times the
+             * --schedule's speed changes taken so far (1 without a schedule) */
+            double rate = profile ? sim_rate_at(&R->rate, (double)R->t_us * 1e-6) : 1.0;
+            sim_model_set_support_rate(rate * R->sched_rate);
+            if (profile && R->started) {
                 R->rate_min = R->rate_steps == 0 || rate < R->rate_min ? rate : R->rate_min;
                 R->rate_max = R->rate_steps == 0 || rate > R->rate_max ? rate : R->rate_max;
                 R->rate_sum += rate;
@@ -981,7 +979,6 @@ static void setup_schedule(sim_run *R)
     o->gait_name = e0->gait;
     o->cycle_s = e0->tau_s;
     R->have_sched = true;
-    R->sched_rate = 1.0;
     R->sched_cycle_us = (uint32_t)lround(e0->tau_s * 1000.0) * 1000u;
     R->ntr = R->sched.n - 1;
     for (int k = 0; k < R->ntr; k++) {
@@ -1009,6 +1006,7 @@ static void setup(sim_run *R)
         }
     }
     sim_cli_timing(&R->opt, R->machine.sim_step_s, R->machine.name);
+    R->sched_rate = 1.0; /* no speed change taken (setup_schedule keeps it) */
     if (o->schedule != NULL) {
         setup_schedule(R);
     }

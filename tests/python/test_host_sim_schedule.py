@@ -16,7 +16,7 @@ from typing import Any
 
 import pytest
 
-from tests.python.host_sim_binary import built
+from tests.python.host_sim_binary import built, logged_run
 
 ROOT = Path(__file__).resolve().parents[2]
 EPOCH = 1700000000
@@ -39,16 +39,8 @@ RIPPLE = (
 
 
 def _run(tmp: Path, name: str, *args: str) -> tuple[dict[str, Any], Path]:
-    log = tmp / f"{name}.log"
-    done = subprocess.run(
-        [str(built()), "--no-progress", *args, "--log", str(log), "--json"],
-        capture_output=True,
-        text=True,
-        check=False,
-        timeout=120,
-    )
-    assert done.returncode == 0, done.stderr
-    return json.loads(done.stdout), log
+    log, summary = logged_run(tmp / f"{name}.log", *args)
+    return summary, log
 
 
 def _analyze(log: Path) -> dict[str, Any]:
