@@ -58,28 +58,23 @@ def outcome(s: dict[str, Any]) -> str:
 
 
 def load(run_dir: Path) -> list[dict[str, Any]]:
-    path = run_dir / "runs.jsonl"
+    """The summaries of the sweep's records (locomata.sweep.results.load_records: a later
+    record of a run replaces an earlier one, a cut-off line is skipped); every run must have
+    completed."""
+    from locomata.sweep.results import RECORDS, load_records
+
+    path = run_dir / RECORDS
     if not path.exists():
         sys.exit(
             f"rate_study: {path}: no such file (run the study first: make study-rates)"
         )
     out = []
-    with path.open() as f:
-        for n, line in enumerate(f, 1):
-            try:
-                rec = json.loads(line)
-            except ValueError:
-                print(
-                    f"rate_study: {path}:{n}: not a run record, skipped",
-                    file=sys.stderr,
-                )
-                continue
-            if rec.get("status") != "ok" or not isinstance(rec.get("summary"), dict):
-                sys.exit(
-                    f"rate_study: {path}:{n}: run {rec.get('hash')} did not complete: "
-                    f"{rec.get('error')}"
-                )
-            out.append(rec["summary"])
+    for h, rec in load_records(path).items():
+        if rec.get("status") != "ok" or not isinstance(rec.get("summary"), dict):
+            sys.exit(
+                f"rate_study: {path}: run {h} did not complete: {rec.get('error')}"
+            )
+        out.append(rec["summary"])
     return out
 
 
