@@ -373,7 +373,8 @@ def min_static_margin_events(machine: Machine, u: Realization) -> float:
 # ---- JSON -------------------------------------------------------------------------------
 
 
-def _r(x: float) -> float:
+def json_m(x: float) -> float:
+    """A length in metres as the JSON gives it: rounded to the micrometre."""
     return round(x, 6)
 
 
@@ -402,16 +403,20 @@ def result_json(res: StabilityResult, tau_s: Fraction) -> dict[str, Any]:
                 "start": exact_json(a.fraction),
                 "end": exact_json(b.fraction),
                 "feet_down": [leg for leg, _ in a.feet],
-                "polygon_start_m": [[_r(x), _r(y)] for x, y in convex_hull([p for _, p in a.feet])],
-                "polygon_end_m": [[_r(x), _r(y)] for x, y in convex_hull([p for _, p in b.feet])],
-                "static_margin_start_m": _r(a.static_m),
-                "static_margin_end_m": _r(b.static_m),
+                "polygon_start_m": [
+                    [json_m(x), json_m(y)] for x, y in convex_hull([p for _, p in a.feet])
+                ],
+                "polygon_end_m": [
+                    [json_m(x), json_m(y)] for x, y in convex_hull([p for _, p in b.feet])
+                ],
+                "static_margin_start_m": json_m(a.static_m),
+                "static_margin_end_m": json_m(b.static_m),
                 "longitudinal_margin_start_m": None
                 if a.longitudinal_m is None
-                else _r(a.longitudinal_m),
+                else json_m(a.longitudinal_m),
                 "longitudinal_margin_end_m": None
                 if b.longitudinal_m is None
-                else _r(b.longitudinal_m),
+                else json_m(b.longitudinal_m),
             }
         )
     beta = f.beta[0]
@@ -419,27 +424,27 @@ def result_json(res: StabilityResult, tau_s: Fraction) -> dict[str, Any]:
         "machine": m.name,
         "machine_file": m.source,
         "legs": [
-            {"leg": i + 1, "name": n, "hip_x_m": _r(h[0]), "hip_y_m": _r(h[1])}
+            {"leg": i + 1, "name": n, "hip_x_m": json_m(h[0]), "hip_y_m": json_m(h[1])}
             for i, (n, h) in enumerate(zip(m.leg_names, m.hips, strict=True))
         ],
         "com_m": [0.0, 0.0],
-        "leg_length_m": _r(m.leg_length_m),
-        "stride_m": _r(m.stride_m),
+        "leg_length_m": json_m(m.leg_length_m),
+        "stride_m": json_m(m.stride_m),
         "matrix": u.matrix.strings(),
         "durations": exact_list_json(u.durations),
         "beta": exact_list_json(f.beta),
         "phi": exact_list_json(f.phi),
         "tau_s": float(tau_s),
         "regular": res.regular,
-        "body_speed_mps": _r(m.stride_m / float(beta * tau_s)) if res.regular else None,
+        "body_speed_mps": json_m(m.stride_m / float(beta * tau_s)) if res.regular else None,
         "samples_per_cycle": res.samples_per_cycle,
         "exact_at_events": res.regular,
-        "min_static_margin_m": _r(res.min_static.sample.static_m),
+        "min_static_margin_m": json_m(res.min_static.sample.static_m),
         "min_static_margin_at": _where(res.min_static.sample, u, tau_s),
         "statically_stable": res.min_static.sample.static_m > 0,
         "min_longitudinal_margin_m": None
         if res.min_longitudinal.margin_m is None
-        else _r(res.min_longitudinal.margin_m),
+        else json_m(res.min_longitudinal.margin_m),
         "min_longitudinal_margin_at": _where(res.min_longitudinal.sample, u, tau_s),
         "rows": rows,
     }

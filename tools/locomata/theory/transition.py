@@ -68,6 +68,7 @@ from locomata.theory.stability import (
     MachineError,
     Sample,
     analyse,
+    json_m,
     load_machine,
     machine_path,
     static_margin,
@@ -730,10 +731,6 @@ def plan_transition(
 # ---- JSON -----------------------------------------------------------------------------------
 
 
-def _r(x: float) -> float:
-    return round(x, 6)
-
-
 def _changes_json(cs: Sequence[Change], names: Sequence[str]) -> list[dict[str, Any]]:
     return [
         {
@@ -777,8 +774,8 @@ def plan_json(res: TransitionResult, p: Plan) -> dict[str, Any]:
                 "feet_down": [leg for leg, _ in s.stroke_start],
                 "stroke_start": {str(leg): exact_json(x) for leg, x in s.stroke_start},
                 "stroke_end": {str(leg): exact_json(x) for leg, x in s.stroke_end},
-                "static_margin_start_m": _r(s.margin_start_m),
-                "static_margin_end_m": _r(s.margin_end_m),
+                "static_margin_start_m": json_m(s.margin_start_m),
+                "static_margin_end_m": json_m(s.margin_end_m),
             }
         )
     m = p.min_margin_m
@@ -801,7 +798,7 @@ def plan_json(res: TransitionResult, p: Plan) -> dict[str, Any]:
             }
             for leg, lift, land in p.transfers
         ],
-        "min_static_margin_m": None if m is None else _r(m),
+        "min_static_margin_m": None if m is None else json_m(m),
     }
 
 
@@ -838,16 +835,16 @@ def result_json(res: TransitionResult) -> dict[str, Any]:
         "machine_file": m.source,
         "from": gait_json(res.a),
         "to": gait_json(res.b),
-        "from_min_static_margin_m": _r(res.a_min_margin_m),
-        "to_min_static_margin_m": _r(res.b_min_margin_m),
-        "stride_m": _r(m.stride_m),
-        "transition_speed_mps": _r(speed),
+        "from_min_static_margin_m": json_m(res.a_min_margin_m),
+        "to_min_static_margin_m": json_m(res.b_min_margin_m),
+        "stride_m": json_m(m.stride_m),
+        "transition_speed_mps": json_m(speed),
         "seconds_per_stride": exact_json(res.seconds_per_stride),
         "lattice_s": exact_json(res.lattice * res.seconds_per_stride),
         "lattice_strides": exact_json(res.lattice),
         "max_distance_strides": exact_json(res.d_max),
-        "min_transfer_s": _r(float(res.min_transfer_s)),
-        "return_time_s": _r(res.limits.return_time_s),
+        "min_transfer_s": json_m(float(res.min_transfer_s)),
+        "return_time_s": json_m(res.limits.return_time_s),
         "min_support_legs": res.limits.min_support_legs,
         "min_margin_m": res.min_margin_m,
         "admissible": res.plan is not None,
