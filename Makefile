@@ -20,7 +20,7 @@ ARM_NM  := arm-none-eabi-nm
 # Debian packages, by what needs them (installed by scripts/ensure-apt.sh).
 APT_HOST  := gcc make python3-venv python3-dev valgrind
 APT_CROSS := gcc-arm-none-eabi libnewlib-arm-none-eabi
-APT_SIM   := libode-dev libcjson-dev pkg-config
+APT_SIM   := libode-dev libcjson-dev pkg-config libelf-dev
 APT_CAN   := can-utils qemu-system-x86 busybox-static kmod cpio
 APT_FUZZ  := clang libclang-rt-14-dev
 # headless chromium loads `locomata view`'s pages in tests/python/test_view_html.py; ffmpeg
@@ -311,10 +311,23 @@ SIM_HDRS   := $(wildcard host_sim/include/*.h)
 SIM_OBJS   := $(patsubst host_sim/src/%.c,$(BUILD)/host_sim/%.o,$(SIM_SRCS)) \
               $(BUILD)/host_sim/sim_machines_builtin.o
 FW_OBJS    := $(patsubst firmware/src/%.c,$(BUILD)/fw/%.o,$(FW_SRCS))
-SIM_CFLAGS := $(CSTD) $(WARN) -O2 -g -Ihost_sim/include $(FW_INC)
-SIM_LIBS   := -lode -lcjson -lm
+# The emulated MCU (host_sim/src/emu_mcu.c, --controller-image) links unicorn's and capstone's
+# C libraries from the pinned PyPI wheels in $(VENV) (tools/requirements.lock: the same core as
+# tests/m0/emulator.py), by rpath, and libelf (Debian's libelf-dev) to read the image.  The
+# paths are computed when used (the venv may not exist when make starts).
+SIM_SITE    = $(abspath $(firstword $(shell ls -d $(VENV)/lib/python3*/site-packages 2>/dev/null)))
+SIM_EMU_INC = -isystem $(SIM_SITE)/unicorn/include -isystem $(SIM_SITE)/capstone/include -I$(BUILD)/gen
+SIM_CFLAGS  = $(CSTD) $(WARN) -O2 -g -Ihost_sim/include $(FW_INC) $(SIM_EMU_INC)
+SIM_LIBS    = -lode -lcjson -lm -lelf \
+              -L$(SIM_SITE)/unicorn/lib -l:libunicorn.so.2 -Wl,-rpath,$(SIM_SITE)/unicorn/lib \
+              -L$(SIM_SITE)/capstone/lib -lcapstone -Wl,-rpath,$(SIM_SITE)/capstone/lib
+# The Cortex-M0 timings of tests/m0/emulator.py as a C table (one table, written once).
+$(BUILD)/gen/emu_m0_cycles.h: scripts/gen_m0_cycles.py tests/m0/emulator.py $(VENV_STAMP)
+	@mkdir -p $(@D)
+	$(Q)$(VENV)/bin/python scripts/gen_m0_cycles.py $@
+$(BUILD)/host_sim/emu_mcu.o: $(BUILD)/gen/emu_m0_cycles.h
 
-sim: sim-deps $(BUILD)/host_sim/host_sim ## build host_sim/host_sim
+sim: venv sim-deps $(BUILD)/host_sim/host_sim ## build host_sim/host_sim
 	@cp $(BUILD)/host_sim/host_sim host_sim/host_sim.tmp && mv -f host_sim/host_sim.tmp host_sim/host_sim
 sim-deps: ## the Debian packages host_sim needs
 	@scripts/ensure-apt.sh $(APT_HOST) $(APT_SIM)
