@@ -243,9 +243,9 @@ typedef struct emu_bxcan {
     uint32_t msr_flags;   /**< ERRI, WKUI, SLAKI (rc_w1) */
     uint32_t tsr_status;  /**< RQCP/TXOK/ALST/TERR and ABRQ bits of the three mailboxes */
     emu_bxcan_mode mode;  /**< the acknowledged mode (INAK/SLAK) */
-    uint64_t mode_due_ns; /**< a requested transition completes then (UINT64_MAX: none) */
+    bool mode_pending;    /**< MCR requests another mode, not yet acknowledged */
     emu_bxcan_mode mode_target;
-    bool mode_due_is_sync; /**< the transition waits for 11 recessive bits (else 1 bit) */
+    bool mode_sync;       /**< the transition waits for 11 recessive bits (else 1 bit time) */
     uint64_t mode_req_ns; /**< when the pending transition was requested */
     /* transmit mailboxes */
     emu_bxcan_mailbox tx[3];
