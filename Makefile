@@ -320,7 +320,13 @@ SIM_EMU_INC = -isystem $(SIM_SITE)/unicorn/include -isystem $(SIM_SITE)/capstone
 SIM_CFLAGS  = $(CSTD) $(WARN) -O2 -g -Ihost_sim/include $(FW_INC) $(SIM_EMU_INC)
 SIM_LIBS    = -lode -lcjson -lm -lelf \
               -L$(SIM_SITE)/unicorn/lib -l:libunicorn.so.2 -Wl,-rpath,$(SIM_SITE)/unicorn/lib \
-              -L$(SIM_SITE)/capstone/lib -lcapstone -Wl,-rpath,$(SIM_SITE)/capstone/lib
+              -L$(SIM_SITE)/capstone/lib -lcapstone -Wl,-rpath,$(abspath $(BUILD)/emu-lib)
+# The capstone wheel ships libcapstone.so whose SONAME is libcapstone.so.5: the loader finds it
+# under that name through a link in $(BUILD)/emu-lib (the rpath above).
+SIM_CS_LINK := $(BUILD)/emu-lib/libcapstone.so.5
+$(SIM_CS_LINK): $(VENV_STAMP)
+	@mkdir -p $(@D)
+	$(Q)ln -sf $(SIM_SITE)/capstone/lib/libcapstone.so $@
 # The Cortex-M0 timings of tests/m0/emulator.py as a C table (one table, written once).
 $(BUILD)/gen/emu_m0_cycles.h: scripts/gen_m0_cycles.py tests/m0/emulator.py $(VENV_STAMP)
 	@mkdir -p $(@D)
@@ -355,9 +361,16 @@ $(BUILD)/host_sim/sim_machines_builtin.o: $(BUILD)/gen/sim_machines_builtin.c
 	@mkdir -p $(@D)
 	@echo "  CC      $<"
 	$(Q)$(CC) $(SIM_CFLAGS) -c $< -o $@
-$(BUILD)/host_sim/host_sim: $(SIM_OBJS) $(FW_OBJS)
+$(BUILD)/host_sim/host_sim: $(SIM_OBJS) $(FW_OBJS) $(SIM_CS_LINK)
 	@echo "  LD      $@"
 	$(Q)$(CC) $(SIM_OBJS) $(FW_OBJS) $(SIM_LIBS) -o $@
+# emu_run: the emulated MCU by itself (tests/emu/emu_run.c), the driver of
+# tests/python/test_emu_core.py (hand-assembled snippets, the cycle model against Python's).
+EMU_OBJS := $(patsubst host_sim/src/%.c,$(BUILD)/host_sim/%.o,$(wildcard host_sim/src/emu_*.c))
+$(BUILD)/host_sim/emu_run: tests/emu/emu_run.c $(EMU_OBJS) $(SIM_HDRS) $(SIM_CS_LINK)
+	@echo "  LD      $@"
+	$(Q)$(CC) $(SIM_CFLAGS) tests/emu/emu_run.c $(EMU_OBJS) $(SIM_LIBS) -o $@
+emu-run: venv sim-deps $(BUILD)/host_sim/emu_run ## build the emulated MCU's test driver
 
 # Suite e2e: run host_sim and check that it walks (tests/python/test_host_sim*.py).
 e2e: sim venv ## suite: host_sim walks, end to end

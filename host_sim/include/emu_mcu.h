@@ -152,6 +152,11 @@ uint32_t emu_mcu_reg(const emu_mcu *m, int reg);
 unsigned emu_mcu_insn_cost(emu_mcu *m, uint32_t addr, unsigned *cycles, unsigned *taken,
                            char *mnemonic, size_t mlen);
 
+/** SYSCLK's source as RCC_CFGR has it (SWS, PLLSRC: RM0091 §6.4.2): "HSI", "HSE", "HSI48",
+ *  "PLL from HSI/2", "PLL from HSE", ...; *from_hse: SYSCLK comes from the crystal (directly or
+ *  through the PLL). */
+const char *emu_mcu_clock_source(const emu_mcu *m, bool *from_hse);
+
 /** The bxCAN model (read only: for the closed loop's report). */
 const emu_bxcan *emu_mcu_bxcan(const emu_mcu *m);
 

@@ -93,6 +93,8 @@ typedef struct {
     unsigned ticks_per_step;     /**< step_s / control_s, >= 1 */
     int time_every;              /**< --time-every: time the phases of every Nth step, 0 none */
     double settle_s;             /**< --settle, standing time before START */
+    const char *controller_image; /**< --controller-image FILE, or NULL (sim_image.h) */
+    bool image_no_hse;           /**< --image-no-hse: the emulated board has no crystal */
     const char *inject[SIM_MAX_INJECT_OPTS]; /**< --inject SPEC, in order (sim_inject.h) */
     int ninject;
 } sim_options;
@@ -117,6 +119,13 @@ void sim_cli_speed_scale(sim_options *o, int legs);
  * does not divide the step, or a machine step outside --step's range, is a usage error.
  */
 void sim_cli_timing(sim_options *o, double machine_step_s, const char *machine_name);
+
+/**
+ * With --controller-image: the control period as the image's step_period_us (a whole number
+ * of ms, 1..20: its configuration page); anything else is a usage error naming
+ * --control-period.  @return the period in us
+ */
+uint32_t sim_cli_image_period_us(const sim_options *o);
 
 /** Print a usage error ("host_sim: ...") and exit 2. */
 void sim_usage_error(const char *fmt, ...) __attribute__((format(printf, 1, 2), noreturn));

@@ -31,6 +31,37 @@ typedef struct {
     bool replay_reproduces_run;
 } sim_bench_results;
 
+/** --controller-image: what the emulated MCU measured (sim_image.h; docs/simulator.md "The
+ *  controller image on the simulated machine"). */
+typedef struct {
+    bool present;
+    const char *file;
+    double steps;                       /**< control steps measured */
+    double cycles_per_step_min, cycles_per_step_mean, cycles_per_step_max; /**< HCLK cycles from
+                                           the step's SysTick to the WFI after it */
+    double step_mean_s, step_max_s;     /**< the same in emulated time */
+    double latency_systick_max_cycles, latency_systick_mean_cycles, latency_systick_max_s;
+    double latency_can_max_cycles, latency_can_mean_cycles, latency_can_max_s;
+    double irqs_systick, irqs_can;      /**< exception entries measured */
+    double rx_fifo_max_s;               /**< a frame's entry into the FIFO to its release */
+    double rx_wire_max_s;               /**< its push onto the wire (at D_k) to its release */
+    double rx_frames_read;
+    bool have_tx;
+    double tx_after_tick_min_s, tx_after_tick_max_s; /**< a frame's leaving - E_k */
+    double tx_frames, tx_refused;       /**< refused: bus-off (bit errors) */
+    unsigned overruns, watchdog_resets, software_resets;
+    unsigned wire_lost;
+    /* the bxCAN model's counters */
+    unsigned can_tx_frames, can_rx_frames, can_rx_filtered, can_rx_overruns, can_fifo_max,
+        can_bus_off_entries;
+    bool hse_fallback;                  /**< SYSCLK not from the HSE crystal through the PLL */
+    const char *clock;                  /**< SYSCLK's source, as the RCC model has it */
+    double hclk_hz;
+    unsigned flash_latency;
+    double instructions, cycles, emulated_s, cpu_s;
+    double emulated_per_cpu;            /**< emulated seconds per CPU second of the emulator */
+} sim_image_results;
+
 /** The parts of a step (time_share, step_us), in this order. */
 enum { SIM_SPLIT_COLLISION, SIM_SPLIT_SOLVER, SIM_SPLIT_MODEL, SIM_SPLIT_FIRMWARE, SIM_SPLIT_BUS,
        SIM_SPLIT_OTHER, SIM_SPLIT_PARTS };
@@ -160,6 +191,7 @@ typedef struct {
     sim_time_split split;
     double phase_s[SIM_PHASES], phase_cpu_s[SIM_PHASES];
     sim_bench_results bench;
+    sim_image_results image;     /**< --controller-image (present false without) */
     /* fault injection */
     const sim_inject_result *injections;
     int ninjections;

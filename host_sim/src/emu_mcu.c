@@ -1789,6 +1789,16 @@ uint32_t emu_mcu_reg(const emu_mcu *m, int reg)
     return v;
 }
 
+const char *emu_mcu_clock_source(const emu_mcu *m, bool *from_hse)
+{
+    static const char *const sws[4] = {"HSI", "HSE", "PLL", "HSI48"};
+    static const char *const pll[4] = {"PLL from HSI/2", "PLL from HSI/PREDIV",
+                                       "PLL from HSE/PREDIV", "PLL from HSI48/PREDIV"};
+    unsigned s = (m->rcc.cfgr >> 2) & 3u, src = (m->rcc.cfgr >> 15) & 3u;
+    *from_hse = s == 1u || (s == 2u && src == 2u);
+    return s == 2u ? pll[src] : sws[s];
+}
+
 const emu_bxcan *emu_mcu_bxcan(const emu_mcu *m)
 {
     return &m->can;

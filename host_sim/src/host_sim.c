@@ -18,6 +18,8 @@
  *   sim_schedule --schedule: speed and gait changes while walking (sent by the operator)
  *   sim_out      the output files: whole lines, checked writes, temporary file + rename
  *   sim_bus      the bus (in-process or SocketCAN) and the HAL
+ *   sim_image    --controller-image: the controller node as an STM32F042 image on the
+ *                emulated MCU (emu_mcu, emu_periph), in lockstep with the ticks
  *
  * One control tick (--control-period; role both), at simulation time t:
  *   0. with --inject: the injections active at t are applied (stuck inputs, port and bus
@@ -60,6 +62,7 @@
 #include "sim_cli.h"
 #include "sim_err.h"
 #include "sim_gaits.h"
+#include "sim_image.h"
 #include "sim_inject.h"
 #include "sim_log.h"
 #include "sim_machine.h"
@@ -124,6 +127,9 @@ typedef struct {
     bool have_plant, have_ctrl;
     sim_bus bus;
     sim_nodes nodes;
+    sim_image img;             /* --controller-image */
+    bool have_image;
+    uint32_t image_period_us;
     lm_hal_port *op_port;
     sim_operator op;
     sim_monitor mon;
@@ -486,6 +492,9 @@ static void collect_results(const sim_run *R, sim_results *r)
         r->phase_s[k] = R->ph_wall[k];
         r->phase_cpu_s[k] = R->ph_cpu[k];
     }
+    if (R->have_image) {
+        sim_image_results_get(&R->img, &r->image);
+    }
     if (R->replay != NULL) {
         sim_bench_results *b = &r->bench;
         b->present = true;
@@ -827,8 +836,18 @@ static int run(sim_run *R)
             return 1;
         }
     }
+    if (R->have_image) {
+        /* the image boots from its configuration page: the catalog gait, the machine's
+         * min_support_legs, the control period as its step period */
+        if (sim_image_open(&R->img, o->controller_image, R->nodes.ctrl_port, (uint8_t)R->gait.id,
+                           (uint8_t)R->machine.min_support_legs, R->image_period_us,
+                           o->image_no_hse) != 0) {
+            return 1;
+        }
+    }
     if (R->have_ctrl) {
-        if (sim_nodes_boot_ctrl(&R->nodes, 0, (uint8_t)R->gait.id,
+        if (!R->have_image &&
+            sim_nodes_boot_ctrl(&R->nodes, 0, (uint8_t)R->gait.id,
                                 R->gait.custom ? &R->gait.gait : NULL,
                                 (uint8_t)R->machine.min_support_legs) != 0) {
             return 1;
@@ -878,7 +897,12 @@ static int run(sim_run *R)
             }
         }
         /* 2. controller node */
-        if (R->have_ctrl) {
+        if (R->have_image) {
+            /* the image: this tick's frames onto its wire, the emulator to D_{k+1} */
+            if (sim_image_tick(&R->img, R->nsteps) != 0) {
+                return 1;
+            }
+        } else if (R->have_ctrl) {
             sim_nodes_step_ctrl(&R->nodes, (uint32_t)R->t_us);
             if (R->have_sched && R->op.start_sent) {
                 schedule_track_node(R, R->t_us);
@@ -1191,6 +1215,10 @@ static void setup(sim_run *R)
      * with the firmware controller's own reason */
     sim_gaits_check_controller(&R->gait, o->controller, o->cycle_s);
     setup_injections(R);
+    if (o->controller_image != NULL) {
+        R->have_image = true;
+        R->image_period_us = sim_cli_image_period_us(o);
+    }
     if (sim_plan_make(&R->gait.gait, o->cycle_s, &R->plan) != 0) {
         sim_fail(2, "gait '%s' cannot be planned", R->gait.label);
     }
@@ -1308,6 +1336,9 @@ int main(int argc, char **argv)
         sim_model_destroy();
     }
     free(R.replay);
+    if (R.have_image) {
+        sim_image_close(&R.img);
+    }
     sim_bus_close(&R.bus);
     if (R.interrupted != 0 && rc == 128 + R.interrupted) {
         /* stopped on request: the summary was printed, no error object follows it */

@@ -158,6 +158,24 @@ static void print_help(void)
     "                         random draws are seeded from --seed: same arguments, same log;\n"
     "                         the summary lists each injection with its first fault, the delay\n"
     "                         to it and to the safe state (\"injections\")\n"
+    "\n",
+    (unsigned long long)SIM_MAX_LOG_EPOCH_S, (unsigned long long)SIM_DEFAULT_LOG_EPOCH_S,
+    SIM_INJECT_MAX_T_S, SIM_INJECT_MAX_DELAY_MS);
+    printf(
+    "controller image (docs/simulator.md \"The controller image on the simulated machine\"):\n"
+    "  --controller-image FILE  the controller node is FILE, an STM32F042 image (ELF, e.g.\n"
+    "                         build/stm32f0/locomata-ctrl.elf of make firmware-stm32f0), run\n"
+    "                         instruction by instruction on an emulated Cortex-M0 with models\n"
+    "                         of its bxCAN, SysTick, RCC/flash and watchdog, on the\n"
+    "                         controller's port of the same bus, in lockstep with the ticks;\n"
+    "                         its configuration page is written from --gait's catalog id, the\n"
+    "                         machine's min_support_legs and --control-period (a whole number\n"
+    "                         of ms, 1..20); the summary gets an \"image\" section.  Needs the\n"
+    "                         in-process bus and --role both; not with --gait-file, --can or\n"
+    "                         --schedule (default none: the host-built controller node)\n"
+    "  --image-no-hse         the emulated board has no 8 MHz crystal (HSERDY never comes: the\n"
+    "                         image falls back to HSI, reported as hse_fallback); only with\n"
+    "                         --controller-image\n"
     "\n"
     "output:\n"
     "  --json                 print the summary as one JSON object; an error as\n"
@@ -174,9 +192,7 @@ static void print_help(void)
     "machine file, a gait the machine or the controller cannot take, bad --inject), 3\n"
     "firmware assertion, 130/143 stopped by SIGINT/SIGTERM (the log is complete up to the\n"
     "stop, the summary is printed).  docs/simulator.md describes the model, the bus and the\n"
-    "summary.\n",
-    (unsigned long long)SIM_MAX_LOG_EPOCH_S, (unsigned long long)SIM_DEFAULT_LOG_EPOCH_S,
-    SIM_INJECT_MAX_T_S, SIM_INJECT_MAX_DELAY_MS);
+    "summary.\n");
 }
 
 void sim_usage_error(const char *fmt, ...)
@@ -295,6 +311,18 @@ void sim_cli_speed_scale(sim_options *o, int legs)
 {
     per_leg_scale("--hip-speed-scale", o->speed_scale_arg, legs, o->speed_scale);
     per_leg_scale("--transfer-speed-scale", o->transfer_scale_arg, legs, o->transfer_scale);
+}
+
+uint32_t sim_cli_image_period_us(const sim_options *o)
+{
+    long us = lround(o->control_s * 1e6);
+    if (us % 1000 != 0 || us < 1000 || us > 20000) {
+        sim_usage_error("--control-period %g s: with --controller-image the control period is "
+                        "the image's step period, a whole number of ms 1..20 (its configuration "
+                        "page's step_period_us)",
+                        o->control_s);
+    }
+    return (uint32_t)us;
 }
 
 /* A separate value that is an option: "--x" or "-x" (a letter), not a number like "-5". */
@@ -500,6 +528,11 @@ void sim_cli_parse(int argc, char **argv, sim_options *o)
             }
             o->record_rate_hz = (unsigned)hz;
             record_rate_given = true;
+        } else if (strcmp(name, "--controller-image") == 0) {
+            NEED_VALUE();
+            o->controller_image = val;
+        } else if (strcmp(name, "--image-no-hse") == 0 && val == NULL) {
+            o->image_no_hse = true;
         } else if (strcmp(name, "--no-progress") == 0 && val == NULL) {
             no_progress = true;
         } else if (name[0] == '-') {
@@ -511,6 +544,35 @@ void sim_cli_parse(int argc, char **argv, sim_options *o)
     }
     if (o->gait_file != NULL && gait_given) {
         sim_usage_error("give --gait or --gait-file, not both");
+    }
+    if (o->image_no_hse && o->controller_image == NULL) {
+        sim_usage_error("--image-no-hse is a property of the emulated board: it needs "
+                        "--controller-image FILE");
+    }
+    if (o->controller_image != NULL) {
+        const char *img = o->controller_image;
+        if (o->gait_file != NULL) {
+            sim_usage_error("--controller-image %s: the image boots a catalog gait from its "
+                            "configuration page: not with --gait-file (custom gaits are the "
+                            "host-built node's)",
+                            img);
+        }
+        if (o->role != SIM_ROLE_BOTH) {
+            sim_usage_error("--controller-image %s: the image is the controller node of this "
+                            "process, in lockstep with the plant: --role both only (not --role "
+                            "%s)",
+                            img, o->role == SIM_ROLE_PLANT ? "plant" : "controller");
+        }
+        if (o->can_iface != NULL) {
+            sim_usage_error("--controller-image %s: the lockstep needs the in-process bus: not "
+                            "with --can %s",
+                            img, o->can_iface);
+        }
+        if (o->schedule != NULL) {
+            sim_usage_error("--controller-image %s: not with --schedule (it tracks the host-built "
+                            "node's cycle time)",
+                            img);
+        }
     }
     if (o->role != SIM_ROLE_BOTH && o->can_iface == NULL) {
         sim_usage_error("--role %s needs --can IFACE (separate processes share a SocketCAN bus)",

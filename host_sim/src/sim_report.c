@@ -171,6 +171,74 @@ static cJSON *transition_json(const sim_transition_result *x)
     return o;
 }
 
+/* --controller-image (sim_image.h) */
+static cJSON *image_json(const sim_image_results *m)
+{
+    cJSON *j = cJSON_CreateObject();
+    cJSON_AddStringToObject(j, "file", m->file);
+    cJSON *st = cJSON_CreateObject();
+    cJSON_AddNumberToObject(st, "steps", m->steps);
+    cJSON_AddNumberToObject(st, "min", m->cycles_per_step_min);
+    cJSON_AddNumberToObject(st, "mean", m->cycles_per_step_mean);
+    cJSON_AddNumberToObject(st, "max", m->cycles_per_step_max);
+    cJSON_AddItemToObject(j, "cycles_per_step", st);
+    cJSON_AddNumberToObject(j, "step_mean_s", m->step_mean_s);
+    cJSON_AddNumberToObject(j, "step_max_s", m->step_max_s);
+    cJSON *lat = cJSON_CreateObject();
+    const char *names[2] = {"systick", "can"};
+    double n[2] = {m->irqs_systick, m->irqs_can};
+    double mx[2] = {m->latency_systick_max_cycles, m->latency_can_max_cycles};
+    double mean[2] = {m->latency_systick_mean_cycles, m->latency_can_mean_cycles};
+    double mxs[2] = {m->latency_systick_max_s, m->latency_can_max_s};
+    for (int k = 0; k < 2; k++) {
+        cJSON *o = cJSON_CreateObject();
+        cJSON_AddNumberToObject(o, "entries", n[k]);
+        cJSON_AddNumberToObject(o, "max_cycles", mx[k]);
+        cJSON_AddNumberToObject(o, "mean_cycles", mean[k]);
+        cJSON_AddNumberToObject(o, "max_s", mxs[k]);
+        cJSON_AddItemToObject(lat, names[k], o);
+    }
+    cJSON_AddItemToObject(j, "irq_latency", lat);
+    cJSON *rx = cJSON_CreateObject();
+    cJSON_AddNumberToObject(rx, "frames_read", m->rx_frames_read);
+    cJSON_AddNumberToObject(rx, "fifo_to_read_max_s", m->rx_fifo_max_s);
+    cJSON_AddNumberToObject(rx, "wire_to_read_max_s", m->rx_wire_max_s);
+    cJSON_AddItemToObject(j, "rx", rx);
+    cJSON *tx = cJSON_CreateObject();
+    cJSON_AddNumberToObject(tx, "frames", m->tx_frames);
+    cJSON_AddNumberToObject(tx, "refused", m->tx_refused);
+    if (m->have_tx) {
+        cJSON_AddNumberToObject(tx, "after_tick_min_s", m->tx_after_tick_min_s);
+        cJSON_AddNumberToObject(tx, "after_tick_max_s", m->tx_after_tick_max_s);
+    } else {
+        cJSON_AddNullToObject(tx, "after_tick_min_s");
+        cJSON_AddNullToObject(tx, "after_tick_max_s");
+    }
+    cJSON_AddItemToObject(j, "tx", tx);
+    cJSON_AddNumberToObject(j, "overruns", m->overruns);
+    cJSON_AddNumberToObject(j, "watchdog_resets", m->watchdog_resets);
+    cJSON_AddNumberToObject(j, "software_resets", m->software_resets);
+    cJSON_AddNumberToObject(j, "wire_lost", m->wire_lost);
+    cJSON *c = cJSON_CreateObject();
+    cJSON_AddNumberToObject(c, "tx_frames", m->can_tx_frames);
+    cJSON_AddNumberToObject(c, "rx_frames", m->can_rx_frames);
+    cJSON_AddNumberToObject(c, "rx_filtered", m->can_rx_filtered);
+    cJSON_AddNumberToObject(c, "rx_overruns", m->can_rx_overruns);
+    cJSON_AddNumberToObject(c, "fifo_max", m->can_fifo_max);
+    cJSON_AddNumberToObject(c, "bus_off_entries", m->can_bus_off_entries);
+    cJSON_AddItemToObject(j, "bxcan", c);
+    cJSON_AddBoolToObject(j, "hse_fallback", m->hse_fallback);
+    cJSON_AddStringToObject(j, "clock", m->clock);
+    cJSON_AddNumberToObject(j, "hclk_hz", m->hclk_hz);
+    cJSON_AddNumberToObject(j, "flash_latency", m->flash_latency);
+    cJSON_AddNumberToObject(j, "instructions", m->instructions);
+    cJSON_AddNumberToObject(j, "cycles", m->cycles);
+    cJSON_AddNumberToObject(j, "emulated_s", m->emulated_s);
+    cJSON_AddNumberToObject(j, "cpu_time_s", m->cpu_s);
+    cJSON_AddNumberToObject(j, "emulated_per_cpu", m->emulated_per_cpu);
+    return j;
+}
+
 cJSON *sim_report_json(const sim_results *r)
 {
     cJSON *j = cJSON_CreateObject();
@@ -307,6 +375,9 @@ cJSON *sim_report_json(const sim_results *r)
     cJSON_AddItemToObject(j, "phase_cpu_s", pc);
     if (r->bench.present) {
         cJSON_AddItemToObject(j, "bench", bench_json(&r->bench));
+    }
+    if (r->image.present) {
+        cJSON_AddItemToObject(j, "image", image_json(&r->image));
     }
     return j;
 }
@@ -456,6 +527,31 @@ void sim_report_text(const sim_results *r, FILE *fp)
                 t->total_median_us);
     } else {
         fprintf(fp, "  %-28s not measured (--time-every 0)\n", "time share");
+    }
+    if (r->image.present) {
+        const sim_image_results *m = &r->image;
+        fprintf(fp, "  %-28s %s: %s, HCLK %.0f MHz%s, flash %u wait state(s)\n", "controller image",
+                m->file, m->clock, m->hclk_hz * 1e-6, m->hse_fallback ? " (HSE FALLBACK)" : "",
+                m->flash_latency);
+        fprintf(fp, "  %-28s min %.0f, mean %.0f, max %.0f cycles over %.0f steps (max %.1f us)\n",
+                "cycles per step", m->cycles_per_step_min, m->cycles_per_step_mean,
+                m->cycles_per_step_max, m->steps, m->step_max_s * 1e6);
+        fprintf(fp, "  %-28s SysTick max %.0f cycles (%.3f us), CAN max %.0f cycles (%.3f us)\n",
+                "interrupt latency", m->latency_systick_max_cycles, m->latency_systick_max_s * 1e6,
+                m->latency_can_max_cycles, m->latency_can_max_s * 1e6);
+        fprintf(fp, "  %-28s %.0f frames read, FIFO to read max %.1f us, wire to read max %.1f us\n",
+                "receive", m->rx_frames_read, m->rx_fifo_max_s * 1e6, m->rx_wire_max_s * 1e6);
+        if (m->have_tx) {
+            fprintf(fp, "  %-28s %.0f frames, %.0f refused, left %.1f..%.1f us after the tick\n",
+                    "transmit", m->tx_frames, m->tx_refused, m->tx_after_tick_min_s * 1e6,
+                    m->tx_after_tick_max_s * 1e6);
+        }
+        fprintf(fp, "  %-28s %u overruns, %u watchdog resets, bxCAN: %u rx filtered, %u rx "
+                    "overruns, FIFO max %u, %u bus-off\n",
+                "image health", m->overruns, m->watchdog_resets, m->can_rx_filtered,
+                m->can_rx_overruns, m->can_fifo_max, m->can_bus_off_entries);
+        fprintf(fp, "  %-28s %.3f s emulated in %.3f s CPU (%.1fx)\n", "emulation",
+                m->emulated_s, m->cpu_s, m->emulated_per_cpu);
     }
     if (r->bench.present) {
         const sim_bench_results *b = &r->bench;
