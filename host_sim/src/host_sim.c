@@ -836,15 +836,6 @@ static int run(sim_run *R)
             return 1;
         }
     }
-    if (R->have_image) {
-        /* the image boots from its configuration page: the catalog gait, the machine's
-         * min_support_legs, the control period as its step period */
-        if (sim_image_open(&R->img, o->controller_image, R->nodes.ctrl_port, (uint8_t)R->gait.id,
-                           (uint8_t)R->machine.min_support_legs, R->image_period_us,
-                           o->image_no_hse) != 0) {
-            return 1;
-        }
-    }
     if (R->have_ctrl) {
         if (!R->have_image &&
             sim_nodes_boot_ctrl(&R->nodes, 0, (uint8_t)R->gait.id,
@@ -1234,6 +1225,17 @@ static void setup(sim_run *R)
     R->walk_cycle_s = R->plan.cycle_s;
     memcpy(R->plant_h2, R->mcfg.hip_h2_rad, sizeof R->plant_h2);
     open_bus(R);
+    if (R->have_image) {
+        /* the image boots from its configuration page: the catalog gait, the machine's
+         * min_support_legs, the control period as its step period; a file that is not an
+         * image for the part is a usage error naming it */
+        if (sim_image_open(&R->img, o->controller_image, R->nodes.ctrl_port, (uint8_t)R->gait.id,
+                           (uint8_t)R->machine.min_support_legs, R->image_period_us,
+                           o->image_no_hse) != 0) {
+            sim_bus_close(&R->bus);
+            sim_exit(2);
+        }
+    }
     if (o->bench && R->have_plant) {
         /* one byte per leg per step: the commands the bare-physics replay applies */
         size_t steps = (size_t)((o->settle_s + o->duration_s + 1.0) / o->control_s) + 16u;

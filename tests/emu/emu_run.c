@@ -5,11 +5,11 @@
  * and of the cycle model's comparison with tests/m0/emulator.py.
  *
  *   emu_run IMAGE.elf [--ms MS] [--bkpt-halts] [--no-hse] [--measure SYMBOL]
- *                     [--config HEX] [--read SYMBOL]... [--cycles-of ADDR:LEN]
+ *                     [--config HEX] [--read SYMBOL[:WORDS]]... [--cycles-of ADDR:LEN]
  *
  * --ms: emulated milliseconds to run (default 10); --bkpt-halts: BKPT ends the run;
  * --measure: count the cycles of each call of SYMBOL; --config: the configuration page's
- * bytes (hex); --read: the words of SYMBOL after the run; --cycles-of: instead of running,
+ * bytes (hex); --read: the words of SYMBOL after the run (its ELF size, or WORDS); --cycles-of: instead of running,
  * the cycle model's cost of every instruction in ADDR..ADDR+LEN (one JSON object per line).
  * Exit 0; 1 with {"error": ...} after an emulation error; 2 for a usage error.
  */
@@ -165,11 +165,19 @@ int main(int argc, char **argv)
     printf("],\n  \"read\": {");
     for (int k = 0; k < nreads; k++) {
         uint32_t addr, size;
+        char name[128];
+        snprintf(name, sizeof name, "%s", reads[k]);
+        char *colon = strchr(name, ':');
+        unsigned words = 0;
+        if (colon != NULL) {
+            *colon = '\0';
+            words = (unsigned)atoi(colon + 1);
+        }
         printf("%s", k ? ", " : "");
-        json_str(reads[k]);
+        json_str(name);
         printf(": [");
-        if (emu_mcu_symbol(m, reads[k], &addr, &size)) {
-            size = size == 0 ? 4u : size;
+        if (emu_mcu_symbol(m, name, &addr, &size)) {
+            size = words > 0 ? 4u * words : size == 0 ? 4u : size;
             for (uint32_t o = 0; o + 4 <= size && o < 256; o += 4) {
                 uint32_t w = 0;
                 (void)emu_mcu_read(m, addr + o, &w, 4);
