@@ -17,7 +17,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
-from tests.m0 import emulator  # noqa: E402
+from tests.m0 import emulator
 
 #: The classes of emu_mcu.c (EMU_M0_*): how the cycles of an instruction are found.
 CLASSES = {
