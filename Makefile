@@ -16,6 +16,7 @@ CC      := gcc
 ARM_CC  := arm-none-eabi-gcc
 ARM_SIZE:= arm-none-eabi-size
 ARM_NM  := arm-none-eabi-nm
+ARM_OBJCOPY := arm-none-eabi-objcopy
 
 # Debian packages, by what needs them (installed by scripts/ensure-apt.sh).
 APT_HOST  := gcc make python3-venv python3-dev valgrind
@@ -57,7 +58,8 @@ TEST_SRCS   := $(sort $(wildcard tests/unit/test_*.c))
 TEST_BINS   := $(patsubst tests/unit/%.c,$(BUILD)/unit/%,$(TEST_SRCS))
 SUPPORT_SRCS:= $(sort $(wildcard tests/support/*.c))
 FW_TEST_OBJS:= $(patsubst firmware/src/%.c,$(BUILD)/unit/fw/%.o,$(FW_SRCS)) \
-               $(patsubst tests/support/%.c,$(BUILD)/unit/support/%.o,$(SUPPORT_SRCS))
+               $(patsubst tests/support/%.c,$(BUILD)/unit/support/%.o,$(SUPPORT_SRCS)) \
+               $(patsubst %,$(BUILD)/unit/stm32f0/%.o,bxcan_config config_page)
 # Shared test vectors: tests/vectors/NAME.json becomes $(BUILD)/gen/NAME_vectors.h
 # through scripts/gen_NAME_vectors.py, so C and Python read the same truth.
 VEC_GENS := $(wildcard scripts/gen_*_vectors.py)
@@ -70,7 +72,7 @@ VENV_STAMP := $(VENV)/.locomata-installed
 # its prerequisites).  Targets by group: dependencies; the firmware builds; the test suites
 # (each one of TEST_SUITES below); the host simulator; benchmarks; cleaning.
 .PHONY: all help test tools deps apt venv unity three catalog transitions doc-examples \
-        firmware firmware-cross unit unit-m0 firmware-m0 pytest scanner-asan lint e2e test-vcan \
+        firmware firmware-cross firmware-stm32f0 unit unit-m0 firmware-m0 pytest scanner-asan lint e2e test-vcan \
         sim sim-deps bench bench-firmware bench-analyze bench-sim bench-step bench-runs bench-mujoco bench-sweep study-rates fault-sweep walk-map readme-gifs fuzz fuzz-short \
         fuzz-build fuzz-build-fast fuzz-deps clean distclean
 
@@ -176,6 +178,74 @@ firmware-cross: $(ARM_DIR)/blank.elf $(ARM_DIR)/blank-libgcc.elf ## suite: the C
 	$(Q)$(ARM_SIZE) $(ARM_DIR)/blank.elf
 
 # ---------------------------------------------------------------------------
+# Suite firmware-stm32f0: the controller node's image for the STM32F042 (docs/porting.md):
+# every firmware source plus firmware/port/stm32f0, -Os with link-time optimisation (the
+# node fits the part's 32 KB only so), the same checks as firmware-cross (no soft float;
+# nothing undefined but mem*; only mem* from libc), a .bin/.hex for st-flash/OpenOCD, a map
+# and the size report (scripts/stm32f0_size.py, the numbers in docs/porting.md).  The port's
+# pure parts (STM32F0_PURE) are also linked into the unit tests, host and M0.
+STM32F0_DIR     := firmware/port/stm32f0
+STM32F0_BUILD   := $(BUILD)/stm32f0
+STM32F0_SRCS    := $(sort $(wildcard $(STM32F0_DIR)/*.c))
+STM32F0_HDRS    := $(wildcard $(STM32F0_DIR)/*.h)
+STM32F0_PURE    := bxcan_config config_page
+STM32F0_CFLAGS  := $(ARM_CFLAGS) -flto -ffat-lto-objects -fno-jump-tables \
+                   -fmacro-prefix-map=firmware/src/= -I$(STM32F0_DIR)
+STM32F0_FW_OBJS := $(patsubst firmware/src/%.c,$(STM32F0_BUILD)/obj/fw/%.o,$(FW_SRCS))
+STM32F0_OBJS    := $(patsubst $(STM32F0_DIR)/%.c,$(STM32F0_BUILD)/obj/port/%.o,$(STM32F0_SRCS))
+STM32F0_LDFLAGS := -mcpu=cortex-m0 -mthumb -Os -flto -nostdlib -nostartfiles -Wl,--gc-sections \
+                   -T $(STM32F0_DIR)/stm32f042.ld
+STM32F0_ELF     := $(STM32F0_BUILD)/locomata-ctrl.elf
+
+$(STM32F0_BUILD)/obj/fw/%.o: firmware/src/%.c $(FW_HDRS)
+	@mkdir -p $(@D)
+	@echo "  ARM-CC  $< (stm32f0, LTO)"
+	$(Q)$(ARM_CC) $(STM32F0_CFLAGS) -c $< -o $@
+
+$(STM32F0_BUILD)/obj/port/%.o: $(STM32F0_DIR)/%.c $(FW_HDRS) $(STM32F0_HDRS)
+	@mkdir -p $(@D)
+	@echo "  ARM-CC  $< (stm32f0, LTO)"
+	$(Q)$(ARM_CC) $(STM32F0_CFLAGS) -c $< -o $@
+
+$(STM32F0_BUILD)/locomata-ctrl-libgcc.elf: $(STM32F0_FW_OBJS) $(STM32F0_OBJS) $(STM32F0_DIR)/stm32f042.ld
+	@echo "  ARM-LD  $@ (libgcc only)"
+	$(Q)$(ARM_CC) $(STM32F0_CFLAGS) $(STM32F0_LDFLAGS) $(STM32F0_FW_OBJS) $(STM32F0_OBJS) -lgcc \
+	    -Wl,--unresolved-symbols=ignore-all -o $@
+
+$(STM32F0_ELF): $(STM32F0_FW_OBJS) $(STM32F0_OBJS) $(STM32F0_DIR)/stm32f042.ld
+	@echo "  ARM-LD  $@"
+	$(Q)$(ARM_CC) $(STM32F0_CFLAGS) $(STM32F0_LDFLAGS) $(STM32F0_FW_OBJS) $(STM32F0_OBJS) \
+	    -Wl,--start-group -lgcc -lc_nano -Wl,--end-group \
+	    -Wl,-Map=$(STM32F0_BUILD)/locomata-ctrl.map -o $@
+
+$(STM32F0_BUILD)/locomata-ctrl.bin: $(STM32F0_ELF)
+	$(Q)$(ARM_OBJCOPY) -O binary $< $@
+
+$(STM32F0_BUILD)/locomata-ctrl.hex: $(STM32F0_ELF)
+	$(Q)$(ARM_OBJCOPY) -O ihex $< $@
+
+firmware-stm32f0: $(STM32F0_ELF) $(STM32F0_BUILD)/locomata-ctrl-libgcc.elf $(STM32F0_BUILD)/locomata-ctrl.bin \
+                  $(STM32F0_BUILD)/locomata-ctrl.hex ## suite: the STM32F042 controller image (.elf .bin .hex, map, size report)
+	$(Q)ARM_NM=$(ARM_NM) ARM_CC=$(ARM_CC) HOST_CC=$(CC) scripts/check-firmware-cross.sh $(STM32F0_BUILD) \
+	    $(STM32F0_BUILD)/locomata-ctrl-libgcc.elf $(STM32F0_ELF) $(STM32F0_BUILD)/locomata-ctrl.map \
+	    $(STM32F0_FW_OBJS) $(STM32F0_OBJS)
+	$(Q)$(PYTHON) scripts/stm32f0_size.py $(STM32F0_ELF) > $(STM32F0_BUILD)/size.md
+	$(Q)$(PYTHON) scripts/stm32f0_size.py --json $(STM32F0_ELF) > $(STM32F0_BUILD)/size.json
+	$(Q)cat $(STM32F0_BUILD)/size.md
+
+# the pure parts (STM32F0_PURE, listed again in FW_TEST_OBJS and M0_OBJS) in the unit tests
+# (host, ASan/UBSan) and on the emulated M0 ($(BUILD)/m0 = M0_DIR, defined below)
+$(BUILD)/unit/stm32f0/%.o: $(STM32F0_DIR)/%.c $(FW_HDRS) $(STM32F0_HDRS)
+	@mkdir -p $(@D)
+	@echo "  CC      $< (test build)"
+	$(Q)$(CC) $(TEST_CFLAGS) -c $< -o $@
+$(BUILD)/m0/stm32f0/%.o: $(STM32F0_DIR)/%.c $(FW_HDRS) $(STM32F0_HDRS)
+	@mkdir -p $(@D)
+	$(Q)$(ARM_CC) $(M0_CFLAGS) -c $< -o $@
+$(BUILD)/unit/test_stm32f0_%: TEST_CFLAGS += -I$(STM32F0_DIR)
+$(BUILD)/m0/test_stm32f0_%.elf: M0_CFLAGS += -I$(STM32F0_DIR)
+
+# ---------------------------------------------------------------------------
 # Suite unit: one Unity binary per tests/unit/test_*.c under ASan + UBSan (the vectors
 # headers come from the generators in scripts/).
 $(BUILD)/gen/%_vectors.h: scripts/gen_%_vectors.py tests/vectors/%.json
@@ -219,7 +289,8 @@ M0_BASE      := $(CSTD) -mcpu=cortex-m0 -mthumb -O1 -g -ffunction-sections -fdat
 M0_CFLAGS    := $(M0_BASE) $(WARN)
 M0_OBJS      := $(patsubst firmware/src/%.c,$(M0_DIR)/fw/%.o,$(FW_SRCS)) \
                 $(patsubst tests/support/%.c,$(M0_DIR)/support/%.o,$(SUPPORT_SRCS)) \
-                $(M0_DIR)/m0_runtime.o $(M0_DIR)/unity.o
+                $(M0_DIR)/m0_runtime.o $(M0_DIR)/unity.o \
+                $(patsubst %,$(M0_DIR)/stm32f0/%.o,bxcan_config config_page)
 M0_TEST_BINS := $(patsubst tests/unit/%.c,$(M0_DIR)/%.elf,$(TEST_SRCS))
 
 $(M0_DIR)/unity.o: $(UNITY_DIR)/.verified
@@ -585,7 +656,7 @@ readme-gifs: sim venv ## the README's GIFs: docs/img/walk-crawl.gif, docs/img/wa
 # The one test command: every suite runs even if an earlier one fails, then a
 # summary; the exit status is non-zero if any suite failed.
 # (docs/building.md, "Test suites", says what each checks and how long it takes.)
-TEST_SUITES := firmware firmware-cross firmware-m0 unit unit-m0 pytest scanner-asan fuzz-short lint \
+TEST_SUITES := firmware firmware-cross firmware-stm32f0 firmware-m0 unit unit-m0 pytest scanner-asan fuzz-short lint \
                test-vcan e2e \
                doc-examples
 
