@@ -253,6 +253,33 @@ unit-m0: $(M0_TEST_BINS) venv ## suite: the Unity tests on the emulated Cortex-M
 	$(VENV)/bin/python -m tests.m0.run_unity $(M0_TEST_BINS)
 
 # ---------------------------------------------------------------------------
+# Suite unit-emu: the STM32F042 peripheral models of host_sim (host_sim/src/emu_*.c: bxCAN,
+# RCC + FLASH ACR + GPIO, IWDG, SysTick; issue 16) against hand-written register sequences
+# from RM0091 / PM0215, one Unity binary per tests/emu/test_*.c under ASan + UBSan.
+EMU_DIR        := $(BUILD)/emu
+EMU_MODEL_SRCS := $(sort $(wildcard host_sim/src/emu_bxcan.c host_sim/src/emu_rcc.c \
+                  host_sim/src/emu_iwdg.c host_sim/src/emu_systick.c))
+EMU_MODEL_OBJS := $(patsubst host_sim/src/%.c,$(EMU_DIR)/%.o,$(EMU_MODEL_SRCS))
+EMU_TEST_SRCS  := $(sort $(wildcard tests/emu/test_*.c))
+EMU_TEST_BINS  := $(patsubst tests/emu/%.c,$(EMU_DIR)/%,$(EMU_TEST_SRCS))
+EMU_CFLAGS     := $(TEST_CFLAGS) -Ihost_sim/include
+
+$(EMU_DIR)/emu_%.o: host_sim/src/emu_%.c host_sim/include/emu_periph.h $(FW_HDRS)
+	@mkdir -p $(@D)
+	@echo "  CC      $< (test build)"
+	$(Q)$(CC) $(EMU_CFLAGS) -c $< -o $@
+
+$(EMU_DIR)/test_%: tests/emu/test_%.c $(EMU_MODEL_OBJS) $(BUILD)/unit/unity.o \
+                   host_sim/include/emu_periph.h
+	@mkdir -p $(@D)
+	@echo "  LD      $@"
+	$(Q)$(CC) $(EMU_CFLAGS) $< $(EMU_MODEL_OBJS) $(BUILD)/unit/unity.o -o $@
+
+.PHONY: unit-emu
+unit-emu: $(EMU_TEST_BINS) ## suite: host_sim's STM32F042 peripheral models (Unity, ASan + UBSan)
+	@scripts/run-unity.sh $(EMU_TEST_BINS)
+
+# ---------------------------------------------------------------------------
 # The closed-loop driver bench/bench_firmware.c (one firmware piece with the leg model), built
 # for the host and for the emulated Cortex-M0: measured by bench-firmware, compared by
 # firmware-m0.
@@ -585,7 +612,7 @@ readme-gifs: sim venv ## the README's GIFs: docs/img/walk-crawl.gif, docs/img/wa
 # The one test command: every suite runs even if an earlier one fails, then a
 # summary; the exit status is non-zero if any suite failed.
 # (docs/building.md, "Test suites", says what each checks and how long it takes.)
-TEST_SUITES := firmware firmware-cross firmware-m0 unit unit-m0 pytest scanner-asan fuzz-short lint \
+TEST_SUITES := firmware firmware-cross firmware-m0 unit unit-m0 unit-emu pytest scanner-asan fuzz-short lint \
                test-vcan e2e \
                doc-examples
 
