@@ -54,7 +54,15 @@ typedef struct {
     /* the bxCAN model's counters */
     unsigned can_tx_frames, can_rx_frames, can_rx_filtered, can_rx_overruns, can_fifo_max,
         can_bus_off_entries;
-    bool hse_fallback;                  /**< SYSCLK not from the HSE crystal through the PLL */
+    bool hse_fallback;                  /**< the port fell back from the HSE crystal (its
+                                             status word; without it: SYSCLK not from HSE) */
+    bool have_status;                   /**< the image has the port's lm_stm32f0_status */
+    const char *node_stage;             /**< its stage ("running", "halted", ...) */
+    unsigned node_halt, node_halt_detail, node_steps, node_late_steps, node_wait_timeouts;
+    unsigned node_clock;                /**< lm_stm32f0_clock */
+    bool have_can_status;               /**< the image has the driver's lm_stm32f0_can */
+    unsigned drv_tx_refused_busoff, drv_tx_refused_full, drv_rx_ring_full, drv_fifo_overrun,
+        drv_boff_entries, drv_irqs;
     const char *clock;                  /**< SYSCLK's source, as the RCC model has it */
     double hclk_hz;
     unsigned flash_latency;

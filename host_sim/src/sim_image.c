@@ -160,10 +160,63 @@ int sim_image_tick(sim_image *im, uint64_t k)
     if (s.in_step) {
         im->overruns++;
     }
-    rc = 0;
+    rc = check_halt(im);
 out:
     im->cpu_s += cpu_now() - c0;
     return rc;
+}
+
+/* the port's status words (firmware/port/stm32f0/stm32f0_port.h: every field a 32-bit word
+ * at a fixed offset) */
+#define ST_STAGE 4u
+#define ST_CLOCK 8u
+#define ST_HALT 48u
+#define ST_HALT_DETAIL 52u
+#define ST_WAIT 44u
+#define ST_STEPS 56u
+#define ST_LATE 60u
+#define CAN_TX_REFUSED_FULL 4u
+#define CAN_TX_REFUSED_BUSOFF 8u
+#define CAN_RX_RING_FULL 36u
+#define CAN_FIFO_OVERRUN 52u
+#define CAN_BOFF 64u
+#define CAN_IRQS 80u
+#define STAGE_HALTED 7u
+
+static bool status_word(const sim_image *im, const char *sym, uint32_t off, uint32_t *v)
+{
+    uint32_t a, size;
+    return emu_mcu_symbol(im->mcu, sym, &a, &size) && size >= off + 4u &&
+           emu_mcu_read(im->mcu, a + off, v, 4);
+}
+
+static const char *stage_name(uint32_t s)
+{
+    static const char *const names[] = {"reset", "clock", "config", "can", "watchdog",
+                                        "ticking", "running", "halted"};
+    return s < sizeof names / sizeof names[0] ? names[s] : "unknown";
+}
+
+static const char *halt_name(uint32_t h)
+{
+    static const char *const names[] = {"none", "bad configuration page", "no bit timing",
+                                        "lm_ctrlnode_init refused the configuration",
+                                        "firmware assertion", "unexpected exception"};
+    return h < sizeof names / sizeof names[0] ? names[h] : "unknown";
+}
+
+/* The node halted (its status word says so): an error naming why. */
+static int check_halt(sim_image *im)
+{
+    uint32_t stage, halt = 0, detail = 0;
+    if (!status_word(im, "lm_stm32f0_status", ST_STAGE, &stage) || stage != STAGE_HALTED) {
+        return 0;
+    }
+    (void)status_word(im, "lm_stm32f0_status", ST_HALT, &halt);
+    (void)status_word(im, "lm_stm32f0_status", ST_HALT_DETAIL, &detail);
+    sim_err("--controller-image %s: the node halted: %s (lm_stm32f0_status.halt %u, detail %u)",
+            im->path, halt_name(halt), (unsigned)halt, (unsigned)detail);
+    return -1;
 }
 
 static double mean(const emu_stat *s)
@@ -217,6 +270,38 @@ void sim_image_results_get(const sim_image *im, sim_image_results *r)
     bool from_hse = false;
     r->clock = emu_mcu_clock_source(im->mcu, &from_hse);
     r->hse_fallback = !from_hse;
+    uint32_t v;
+    if (status_word(im, "lm_stm32f0_status", ST_STAGE, &v)) {
+        r->have_status = true;
+        r->node_stage = stage_name(v);
+        uint32_t w[6] = {0};
+        const uint32_t off[6] = {ST_CLOCK, ST_HALT, ST_HALT_DETAIL, ST_STEPS, ST_LATE, ST_WAIT};
+        for (int i = 0; i < 6; i++) {
+            (void)status_word(im, "lm_stm32f0_status", off[i], &w[i]);
+        }
+        r->node_clock = w[0];
+        r->node_halt = w[1];
+        r->node_halt_detail = w[2];
+        r->node_steps = w[3];
+        r->node_late_steps = w[4];
+        r->node_wait_timeouts = w[5];
+        r->hse_fallback = w[0] != 1u; /* LM_STM32F0_CLOCK_HSE_PLL48 */
+    }
+    if (status_word(im, "lm_stm32f0_can", CAN_IRQS, &v)) {
+        r->have_can_status = true;
+        r->drv_irqs = v;
+        uint32_t w[5] = {0};
+        const uint32_t off[5] = {CAN_TX_REFUSED_BUSOFF, CAN_TX_REFUSED_FULL, CAN_RX_RING_FULL,
+                                 CAN_FIFO_OVERRUN, CAN_BOFF};
+        for (int i = 0; i < 5; i++) {
+            (void)status_word(im, "lm_stm32f0_can", off[i], &w[i]);
+        }
+        r->drv_tx_refused_busoff = w[0];
+        r->drv_tx_refused_full = w[1];
+        r->drv_rx_ring_full = w[2];
+        r->drv_fifo_overrun = w[3];
+        r->drv_boff_entries = w[4];
+    }
     r->hclk_hz = (double)s.hclk_hz;
     r->flash_latency = s.flash_latency;
     r->instructions = (double)s.instructions;

@@ -228,6 +228,31 @@ static cJSON *image_json(const sim_image_results *m)
     cJSON_AddNumberToObject(c, "bus_off_entries", m->can_bus_off_entries);
     cJSON_AddItemToObject(j, "bxcan", c);
     cJSON_AddBoolToObject(j, "hse_fallback", m->hse_fallback);
+    if (m->have_status) {
+        cJSON *n = cJSON_CreateObject();
+        cJSON_AddStringToObject(n, "stage", m->node_stage);
+        cJSON_AddNumberToObject(n, "clock", m->node_clock);
+        cJSON_AddNumberToObject(n, "halt", m->node_halt);
+        cJSON_AddNumberToObject(n, "halt_detail", m->node_halt_detail);
+        cJSON_AddNumberToObject(n, "steps", m->node_steps);
+        cJSON_AddNumberToObject(n, "late_steps", m->node_late_steps);
+        cJSON_AddNumberToObject(n, "wait_timeouts", m->node_wait_timeouts);
+        cJSON_AddItemToObject(j, "node_status", n);
+    } else {
+        cJSON_AddNullToObject(j, "node_status");
+    }
+    if (m->have_can_status) {
+        cJSON *d = cJSON_CreateObject();
+        cJSON_AddNumberToObject(d, "irqs", m->drv_irqs);
+        cJSON_AddNumberToObject(d, "tx_refused_busoff", m->drv_tx_refused_busoff);
+        cJSON_AddNumberToObject(d, "tx_refused_full", m->drv_tx_refused_full);
+        cJSON_AddNumberToObject(d, "rx_ring_full", m->drv_rx_ring_full);
+        cJSON_AddNumberToObject(d, "fifo_overrun", m->drv_fifo_overrun);
+        cJSON_AddNumberToObject(d, "boff_entries", m->drv_boff_entries);
+        cJSON_AddItemToObject(j, "driver", d);
+    } else {
+        cJSON_AddNullToObject(j, "driver");
+    }
     cJSON_AddStringToObject(j, "clock", m->clock);
     cJSON_AddNumberToObject(j, "hclk_hz", m->hclk_hz);
     cJSON_AddNumberToObject(j, "flash_latency", m->flash_latency);
@@ -550,6 +575,11 @@ void sim_report_text(const sim_results *r, FILE *fp)
                     "overruns, FIFO max %u, %u bus-off\n",
                 "image health", m->overruns, m->watchdog_resets, m->can_rx_filtered,
                 m->can_rx_overruns, m->can_fifo_max, m->can_bus_off_entries);
+        if (m->have_status) {
+            fprintf(fp, "  %-28s %s, %u steps (%u late), halt %u, wait timeouts 0x%x\n",
+                    "node status", m->node_stage, m->node_steps, m->node_late_steps, m->node_halt,
+                    m->node_wait_timeouts);
+        }
         fprintf(fp, "  %-28s %.3f s emulated in %.3f s CPU (%.1fx)\n", "emulation",
                 m->emulated_s, m->cpu_s, m->emulated_per_cpu);
     }
