@@ -92,21 +92,23 @@ typedef struct {
     uint32_t moder, otyper, ospeedr, pupdr, odr, afrl, afrh;
 } emu_gpio;
 
-/** The RCC, FLASH-ACR and GPIO model.  Fields are the model's state; read them in tests
- *  only through the register interface or the getters. */
+/** The RCC, FLASH-ACR and GPIO model.  Fields are the model's state; tests and the core use
+ *  the register interface and the getters. */
 typedef struct emu_rcc {
     uint32_t cr;       /**< RCC_CR as software sees it (ready bits included) */
-    uint32_t cfgr;     /**< RCC_CFGR (SWS included) */
-    uint32_t cir;      /**< RCC_CIR: interrupt enables only (flags not modelled) */
+    uint32_t cfgr;     /**< RCC_CFGR (SWS included; PLLXTPRE mirrors CFGR2.PREDIV[0]) */
+    uint32_t cir;      /**< RCC_CIR: interrupt enables only (ready flags not modelled) */
     uint32_t apb2rstr, apb1rstr, ahbenr, apb2enr, apb1enr, bdcr, csr, ahbrstr;
     uint32_t cfgr2, cfgr3, cr2;
     uint32_t flash_acr; /**< FLASH_ACR (LATENCY, PRFTBE, PRFTBS) */
     emu_gpio gpio[2];   /**< GPIOA, GPIOB */
     bool hse_present;   /**< a crystal is fitted (emu_rcc_set_hse_present) */
-    /* when each oscillator becomes ready (UINT64_MAX: off, not coming, or ready already) */
-    uint64_t hse_ready_ns, pll_ready_ns, hsi_ready_ns, hsi14_ready_ns, hsi48_ready_ns,
-        lsi_ready_ns;
-    uint64_t now_ns; /**< the time of the last advance */
+    bool lsi_forced;    /**< the IWDG forces the LSI on (emu_rcc_force_lsi) */
+    /* when each oscillator is (or was) ready; UINT64_MAX: off, or never coming */
+    uint64_t hse_ready_ns, hsi_ready_ns, hsi14_ready_ns, hsi48_ready_ns, lsi_ready_ns;
+    uint64_t pll_on_ns; /**< when PLLON was set (UINT64_MAX: off); it locks EMU_RCC_PLL_LOCK_NS
+                             after that or after its input is ready, whichever is later */
+    uint64_t now_ns;    /**< the time of the last advance */
 } emu_rcc;
 
 /** Power-on reset: every register at its reset value, CSR = PORRSTF | PINRSTF, HSE present. */
