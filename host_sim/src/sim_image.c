@@ -114,6 +114,8 @@ static int run_to(sim_image *im, uint64_t t_ns)
     return 0;
 }
 
+static int check_halt(sim_image *im);
+
 int sim_image_tick(sim_image *im, uint64_t k)
 {
     double c0 = cpu_now();
