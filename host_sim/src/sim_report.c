@@ -229,15 +229,15 @@ static cJSON *image_json(const sim_image_results *m)
     cJSON_AddItemToObject(j, "bxcan", c);
     cJSON_AddBoolToObject(j, "hse_fallback", m->hse_fallback);
     if (m->have_status) {
-        cJSON *n = cJSON_CreateObject();
-        cJSON_AddStringToObject(n, "stage", m->node_stage);
-        cJSON_AddNumberToObject(n, "clock", m->node_clock);
-        cJSON_AddNumberToObject(n, "halt", m->node_halt);
-        cJSON_AddNumberToObject(n, "halt_detail", m->node_halt_detail);
-        cJSON_AddNumberToObject(n, "steps", m->node_steps);
-        cJSON_AddNumberToObject(n, "late_steps", m->node_late_steps);
-        cJSON_AddNumberToObject(n, "wait_timeouts", m->node_wait_timeouts);
-        cJSON_AddItemToObject(j, "node_status", n);
+        cJSON *ns = cJSON_CreateObject();
+        cJSON_AddStringToObject(ns, "stage", m->node_stage);
+        cJSON_AddNumberToObject(ns, "clock", m->node_clock);
+        cJSON_AddNumberToObject(ns, "halt", m->node_halt);
+        cJSON_AddNumberToObject(ns, "halt_detail", m->node_halt_detail);
+        cJSON_AddNumberToObject(ns, "steps", m->node_steps);
+        cJSON_AddNumberToObject(ns, "late_steps", m->node_late_steps);
+        cJSON_AddNumberToObject(ns, "wait_timeouts", m->node_wait_timeouts);
+        cJSON_AddItemToObject(j, "node_status", ns);
     } else {
         cJSON_AddNullToObject(j, "node_status");
     }
