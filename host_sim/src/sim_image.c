@@ -3,6 +3,8 @@
 #define _POSIX_C_SOURCE 200809L
 #include "sim_image.h"
 
+#include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 #include <time.h>
 
@@ -161,6 +163,9 @@ int sim_image_tick(sim_image *im, uint64_t k)
     emu_mcu_stats_get(im->mcu, &s);
     if (s.in_step) {
         im->overruns++;
+        if (getenv("SIM_IMAGE_DEBUG") != NULL) {
+            fprintf(stderr, "overrun at tick %llu\n", (unsigned long long)k);
+        }
     }
     rc = check_halt(im);
 out:
