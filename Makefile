@@ -471,7 +471,7 @@ $(BUILD)/host_sim/emu_run: tests/emu/emu_run.c $(EMU_OBJS) $(SIM_HDRS) $(SIM_CS_
 emu-run: venv sim-deps $(BUILD)/host_sim/emu_run ## build the emulated MCU's test driver
 
 # Suite e2e: run host_sim and check that it walks (tests/python/test_host_sim*.py).
-e2e: sim emu-run venv ## suite: host_sim walks, end to end
+e2e: sim emu-run firmware-stm32f0 venv ## suite: host_sim walks, end to end (the STM32F042 image too)
 	$(VENV)/bin/python -m pytest -q tests/python/test_host_sim*.py
 
 # ---------------------------------------------------------------------------

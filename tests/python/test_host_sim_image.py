@@ -1,0 +1,269 @@
+"""host_sim --controller-image: the controller node's STM32F042 image (make firmware-stm32f0)
+run instruction by instruction on the emulated MCU, on the same bus as the leg nodes, walks
+with the same frames in the same order as the host-built controller node (docs/simulator.md
+"The controller image on the simulated machine").
+
+The candump logs are compared byte for byte: ids, data, order and timestamps.  The image's
+frames leave 0.1..0.3 ms after its SysTick (its interrupt latency and step time, reported in
+the summary), inside the host tick in which the host-built node sends its own, so the logged
+timestamps (the tick's) are identical."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+from functools import cache
+from pathlib import Path
+from typing import Any
+
+import pytest
+
+from tests.python.host_sim_binary import ROOT, built
+
+IMAGE = ROOT / "build" / "stm32f0" / "locomata-ctrl.elf"
+SHORT = ("--duration", "3", "--settle", "0.5")
+
+
+@cache
+def image() -> Path:
+    subprocess.run(
+        ["make", "-s", "--no-print-directory", "firmware-stm32f0"], cwd=ROOT, check=True
+    )
+    return IMAGE
+
+
+def run(tmp: Path, name: str, *args: str) -> tuple[bytes, dict[str, Any]]:
+    log = tmp / f"{name}.log"
+    done = subprocess.run(
+        [str(built()), "--no-progress", *args, "--log", str(log), "--json"],
+        capture_output=True,
+        text=True,
+        check=False,
+        timeout=300,
+    )
+    assert done.returncode == 0, done.stderr
+    return log.read_bytes(), json.loads(done.stdout)
+
+
+def pair(tmp: Path, *args: str) -> tuple[bytes, dict[str, Any], bytes, dict[str, Any]]:
+    """The host-built node's run and the image's, with the same arguments."""
+    host_log, host = run(tmp, "host", *args)
+    img_log, img = run(tmp, "image", "--controller-image", str(image()), *args)
+    return host_log, host, img_log, img
+
+
+@pytest.mark.parametrize("controller", ["sync", "async", "async_robust"])
+def test_the_crawl_walks_with_the_host_builds_frames(
+    tmp_path: Path, controller: str
+) -> None:
+    host_log, host, img_log, img = pair(tmp_path, "--controller", controller, *SHORT)
+    assert img_log == host_log  # ids, data, order and timestamps
+    assert len(img_log.splitlines()) > 900
+    assert img["distance_m"] == host["distance_m"] and img["distance_m"] > 0.1
+    m = img["image"]
+    assert m["overruns"] == 0 and m["watchdog_resets"] == 0 and m["wire_lost"] == 0
+    assert m["node_status"]["stage"] == "running" and not m["hse_fallback"]
+    assert m["clock"] == "PLL from HSE/PREDIV" and m["hclk_hz"] == 48_000_000
+    assert m["flash_latency"] == 1  # RM0091 §3.5.1: 48 MHz needs one wait state
+    # one step per 2 ms tick from the first SysTick (3.5 s: 1750 steps)
+    assert m["cycles_per_step"]["steps"] == 1750 == m["node_status"]["steps"]
+    # a step within the tick: fewer cycles than 2 ms at 48 MHz
+    assert 0 < m["cycles_per_step"]["min"] <= m["cycles_per_step"]["max"] < 96_000
+    assert m["irq_latency"]["systick"]["entries"] >= 3500  # every 1 ms
+    assert m["irq_latency"]["can"]["entries"] > 0
+    # 16 cycles of entry at least (TRM), and well under a microsecond at 48 MHz
+    for irq in ("systick", "can"):
+        assert 16 <= m["irq_latency"][irq]["max_cycles"] < 100
+    # every frame the node sent went on the bus in the tick of its step
+    assert (
+        m["tx"]["frames"]
+        == m["bxcan"]["tx_frames"]
+        == host["frames"] - m["rx"]["frames_read"]
+    )
+    assert 0 < m["tx"]["after_tick_min_s"] <= m["tx"]["after_tick_max_s"] < 0.0018
+    # a frame waits in the FIFO far less than the next one takes on a 500 kbit/s wire (94 us)
+    assert m["rx"]["fifo_to_read_max_s"] < 94e-6
+    assert m["bxcan"]["rx_overruns"] == 0 and m["driver"]["fifo_overrun"] == 0
+
+
+def test_the_combinational_controller_on_a_markov_gait(tmp_path: Path) -> None:
+    # No quadruped gait of the catalog is Markov with three feet down (--list-gaits): the
+    # hexapod's ripple is.  At a 4 ms control period the image matches the host build byte
+    # for byte.
+    args = (
+        "--machine",
+        "hexapod",
+        "--gait",
+        "hexapod_ripple",
+        "--controller",
+        "combinational",
+    )
+    host_log, _, img_log, img = pair(
+        tmp_path, *args, "--control-period", "0.004", *SHORT
+    )
+    assert img_log == host_log
+    assert img["image"]["overruns"] == 0
+
+
+def test_an_overrun_is_counted_and_its_frames_fall_in_the_next_tick(
+    tmp_path: Path,
+) -> None:
+    # At the default 2 ms, the steps that take the combinational SELECT and START (the node
+    # builds the network, about 185,000 cycles: 3.9 ms at 48 MHz) run past the next tick:
+    # counted as overruns; their frames leave one tick later, the same frames otherwise.
+    args = (
+        "--machine",
+        "hexapod",
+        "--gait",
+        "hexapod_ripple",
+        "--controller",
+        "combinational",
+    )
+    host_log, _, img_log, img = pair(tmp_path, *args, *SHORT)
+    m = img["image"]
+    assert m["overruns"] >= 2
+    assert m["cycles_per_step"]["max"] > 96_000  # longer than the 2 ms period
+    # the late frames leave in the next tick's window [D_k+1, D_k+2), some before its SysTick
+    assert m["tx"]["after_tick_min_s"] < 0
+
+    def frames(log: bytes) -> list[bytes]:
+        return [line.split()[2] for line in log.splitlines()]
+
+    assert sorted(frames(img_log)) == sorted(frames(host_log))
+    assert frames(img_log) != frames(host_log)
+
+
+@pytest.mark.parametrize(
+    "spec",
+    [
+        "busoff:node=controller@1.5",
+        "silent:node=controller@1.5",
+        "delay:node=controller,ms=30@1.5",
+        "drop:rate=0.1@1",
+        "garbage:rate=0.2@1",
+        "busoff:node=leg2@1.5",
+    ],
+)
+def test_injected_bus_faults_reach_the_same_safe_states(
+    tmp_path: Path, spec: str
+) -> None:
+    host_log, host, img_log, img = pair(tmp_path, "--inject", spec, *SHORT)
+    assert img_log == host_log
+    assert img["faults"] == host["faults"] and img["injections"] == host["injections"]
+    m = img["image"]
+    if spec.startswith("busoff:node=controller"):
+        # every attempt a bit error (TEC += 8): bus-off, and the driver refuses sends
+        assert host["faults"] and m["bxcan"]["bus_off_entries"] >= 1
+        assert m["driver"]["tx_refused_busoff"] > 0 and m["tx"]["refused"] > 0
+        assert m["node_status"]["stage"] == "running"
+    if spec.startswith("garbage"):
+        # the random frames meet the hardware filters: none reaches the FIFO
+        assert m["bxcan"]["rx_filtered"] == img["injected_frames"]["garbage"] > 0
+
+
+def test_a_board_without_the_crystal_falls_back_to_hsi(tmp_path: Path) -> None:
+    host_log, _, img_log, img = pair(tmp_path, "--duration", "1", "--settle", "0.5")
+    nohse_log, nohse = run(
+        tmp_path, "nohse", "--controller-image", str(image()), "--image-no-hse",
+        "--duration", "1", "--settle", "0.5",
+    )  # fmt: skip
+    assert not img["image"]["hse_fallback"]
+    m = nohse["image"]
+    assert m["hse_fallback"] and m["clock"] == "PLL from HSI/2"
+    assert m["node_status"]["wait_timeouts"] & 1  # LM_STM32F0_WAIT_HSERDY
+    assert m["hclk_hz"] == 48_000_000  # HSI/2 x 12: the same frames
+    assert nohse_log == img_log == host_log
+
+
+def test_bad_images_are_errors_naming_the_file(tmp_path: Path) -> None:
+    text = tmp_path / "notes.txt"
+    text.write_text("not an image\n")
+    wrong = tmp_path / "x86.elf"
+    data = bytearray(image().read_bytes())
+    data[18:20] = (3).to_bytes(2, "little")  # e_machine = EM_386
+    wrong.write_bytes(bytes(data))
+    big = tmp_path / "big.elf"
+    src = tmp_path / "big.s"
+    src.write_text(
+        ".syntax unified\n.thumb\n.text\n.word 0x20001800\n.word 9\n.space 33000\n"
+    )
+    subprocess.run(
+        ["arm-none-eabi-as", "-o", str(tmp_path / "big.o"), str(src)], check=True
+    )
+    subprocess.run(
+        ["arm-none-eabi-ld", "-Ttext=0x08000000", "-e", "0x08000008", "-o", str(big),
+         str(tmp_path / "big.o")],
+        check=True,
+    )  # fmt: skip
+    cases = [
+        (tmp_path / "missing.elf", "cannot open"),
+        (text, "not an ELF file"),
+        (wrong, "ELF machine 3, not ARM"),
+        (big, "does not fit the part's flash"),
+    ]
+    for path, words in cases:
+        done = subprocess.run(
+            [str(built()), "--controller-image", str(path), "--json", "--no-progress"],
+            capture_output=True,
+            text=True,
+            check=False,
+            timeout=60,
+        )
+        assert done.returncode == 2, (path, done.stderr)
+        err = json.loads(done.stdout)["error"]
+        assert str(path) in err and words in err, err
+        assert "Traceback" not in done.stderr
+
+
+@pytest.mark.parametrize(
+    ("args", "words"),
+    [
+        (("--gait-file", "g.json"), "not with --gait-file"),
+        (("--role", "plant", "--can", "vcan0"), "--role both only"),
+        (("--can", "vcan0"), "in-process bus"),
+        (("--schedule", "0:crawl"), "not with --schedule"),
+        (("--control-period", "0.0025"), "--control-period"),
+    ],
+)
+def test_options_that_cannot_apply_to_an_image_are_usage_errors(
+    args: tuple[str, ...], words: str
+) -> None:
+    done = subprocess.run(
+        [str(built()), "--controller-image", str(image()), *args, "--no-progress"],
+        capture_output=True,
+        text=True,
+        check=False,
+        timeout=60,
+    )
+    assert done.returncode == 2 and words in done.stderr, done.stderr
+
+
+def test_image_no_hse_needs_an_image() -> None:
+    done = subprocess.run(
+        [str(built()), "--image-no-hse"],
+        capture_output=True,
+        text=True,
+        check=False,
+        timeout=60,
+    )
+    assert done.returncode == 2 and "--controller-image" in done.stderr
+
+
+def test_the_text_summary_has_the_image_section(tmp_path: Path) -> None:
+    done = subprocess.run(
+        [
+            str(built()),
+            "--controller-image",
+            str(image()),
+            "--duration",
+            "0.5",
+            "--no-progress",
+        ],
+        capture_output=True,
+        text=True,
+        check=True,
+        timeout=60,
+    )
+    for row in ("controller image", "cycles per step", "interrupt latency", "image health",
+                "node status", "emulation"):  # fmt: skip
+        assert row in done.stdout, row
