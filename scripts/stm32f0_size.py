@@ -6,6 +6,7 @@ part's 32 KB (text + rodata + the .data load image, and the 1 KB configuration p
 linker script reserves) and RAM used of its 6 KB (.data + .bss + .noinit + the stack reserve
 the linker script asserts).  Markdown by default, --json for data.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -45,33 +46,49 @@ def read_sections(path: Path) -> list[Section]:
         raise SizeError(f"{path}: not an ELF file")
     if data[4] != 1 or data[5] != 1:
         raise SizeError(f"{path}: not a 32-bit little-endian ELF (an ARM image is)")
-    shoff, = struct.unpack_from("<I", data, 32)
+    (shoff,) = struct.unpack_from("<I", data, 32)
     shentsize, shnum, shstrndx = struct.unpack_from("<HHH", data, 46)
-    if shoff == 0 or shentsize != 40 or shoff + shnum * 40 > len(data) or shstrndx >= shnum:
+    if (
+        shoff == 0
+        or shentsize != 40
+        or shoff + shnum * 40 > len(data)
+        or shstrndx >= shnum
+    ):
         raise SizeError(f"{path}: bad section header table")
-    raw = [struct.unpack_from("<IIIIIIIIII", data, shoff + i * 40) for i in range(shnum)]
+    raw = [
+        struct.unpack_from("<IIIIIIIIII", data, shoff + i * 40) for i in range(shnum)
+    ]
     stroff = raw[shstrndx][4]
 
     def name(off: int) -> str:
         end = data.index(b"\0", stroff + off)
-        return data[stroff + off:end].decode("ascii", "replace")
+        return data[stroff + off : end].decode("ascii", "replace")
 
     return [Section(name(r[0]), r[1], r[2], r[3], r[5]) for r in raw]
 
 
 def report(path: Path) -> dict[str, object]:
-    secs = {s.name: s for s in read_sections(path) if s.flags & SHF_ALLOC and s.size > 0}
+    secs = {
+        s.name: s for s in read_sections(path) if s.flags & SHF_ALLOC and s.size > 0
+    }
     for need in (".vectors", ".text") if ".vectors" in secs else (".text",):
         if need not in secs:
             raise SizeError(f"{path}: no {need} section: not the locomata-ctrl image")
     if ".stack" not in secs:
-        raise SizeError(f"{path}: no .stack section (the stack reserve of stm32f042.ld)")
-    flash_secs = {n: s.size for n, s in secs.items()
-                  if FLASH_BASE <= s.addr < FLASH_BASE + FLASH_SIZE and s.type != SHT_NOBITS}
+        raise SizeError(
+            f"{path}: no .stack section (the stack reserve of stm32f042.ld)"
+        )
+    flash_secs = {
+        n: s.size
+        for n, s in secs.items()
+        if FLASH_BASE <= s.addr < FLASH_BASE + FLASH_SIZE and s.type != SHT_NOBITS
+    }
     data = secs[".data"].size if ".data" in secs else 0
     flash_code = sum(flash_secs.values())
     flash_image = flash_code + data
-    ram = {n: s.size for n, s in secs.items() if RAM_BASE <= s.addr < RAM_BASE + RAM_SIZE}
+    ram = {
+        n: s.size for n, s in secs.items() if RAM_BASE <= s.addr < RAM_BASE + RAM_SIZE
+    }
     stack = ram.get(".stack", 0)
     ram_static = sum(v for n, v in ram.items() if n != ".stack")
     flash_used = flash_image + CONFIG_PAGE
@@ -95,6 +112,15 @@ def report(path: Path) -> dict[str, object]:
     }
 
 
+def row(label: str, r: dict[str, object], mem: str) -> str:
+    used = r[f"{mem}_used"]
+    assert isinstance(used, float)
+    return (
+        f"| {label} | {r[f'{mem}_bytes']} | {r[f'{mem}_used_bytes']} "
+        f"| {r[f'{mem}_free_bytes']} | {100 * used:.1f} |"
+    )
+
+
 def markdown(r: dict[str, object]) -> str:
     fs = r["flash_sections"]
     rs = r["ram_sections"]
@@ -104,10 +130,8 @@ def markdown(r: dict[str, object]) -> str:
         "",
         "| memory | part | used | free | used % |",
         "|---|---:|---:|---:|---:|",
-        f"| flash (incl. the 1 KB config page) | {r['flash_bytes']} | {r['flash_used_bytes']} "
-        f"| {r['flash_free_bytes']} | {100 * float(str(r['flash_used'])):.1f} |",
-        f"| RAM (.data + .bss + .noinit + stack reserve) | {r['ram_bytes']} | {r['ram_used_bytes']} "
-        f"| {r['ram_free_bytes']} | {100 * float(str(r['ram_used'])):.1f} |",
+        row("flash (incl. the 1 KB config page)", r, "flash"),
+        row("RAM (.data + .bss + .noinit + stack reserve)", r, "ram"),
         "",
         "| flash section | bytes |",
         "|---|---:|",
@@ -124,9 +148,14 @@ def markdown(r: dict[str, object]) -> str:
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(
         description="Flash and RAM used by the STM32F042 controller-node image, of the "
-                    "part's 32 KB / 6 KB (docs/porting.md, 'Memory budget').")
-    ap.add_argument("elf", type=Path, help="the image, e.g. build/stm32f0/locomata-ctrl.elf")
-    ap.add_argument("--json", action="store_true", help="one JSON object instead of Markdown")
+        "part's 32 KB / 6 KB (docs/porting.md, 'Memory budget')."
+    )
+    ap.add_argument(
+        "elf", type=Path, help="the image, e.g. build/stm32f0/locomata-ctrl.elf"
+    )
+    ap.add_argument(
+        "--json", action="store_true", help="one JSON object instead of Markdown"
+    )
     a = ap.parse_args(argv)
     try:
         r = report(a.elf)

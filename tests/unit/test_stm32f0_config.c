@@ -18,10 +18,11 @@ void tearDown(void)
 {
 }
 
-/* gait 2 (slow_trot), min_support_legs 3, 5000 us:
- * 4c4d4346 01 02 03 00 88130000, zlib.crc32 = 0x60494e3c (little-endian 3c 4e 49 60) */
-static const uint8_t good[16] = {0x4C, 0x4D, 0x43, 0x46, 0x01, 0x02, 0x03, 0x00,
-                                 0x88, 0x13, 0x00, 0x00, 0x3C, 0x4E, 0x49, 0x60};
+/* gait 2 (slow_trot: two feet down at the least), min_support_legs 2, 5000 us:
+ * 4c4d4346 01 02 02 00 88130000, zlib.crc32 = 0xab159d99 (little-endian 99 9d 15 ab); the
+ * same page tests/python/test_stm32f0_config.py expects scripts/stm32f0_config.py to write */
+static const uint8_t good[16] = {0x4C, 0x4D, 0x43, 0x46, 0x01, 0x02, 0x02, 0x00,
+                                 0x88, 0x13, 0x00, 0x00, 0x99, 0x9D, 0x15, 0xAB};
 
 /* Rewrites the CRC after a field was changed, so the field's own check is the one reached. */
 static void recrc(uint8_t p[16])
@@ -50,7 +51,7 @@ static void test_crc32_check_value(void)
     const uint8_t s[9] = {'1', '2', '3', '4', '5', '6', '7', '8', '9'};
     TEST_ASSERT_EQUAL_HEX32(0xCBF43926u, lm_cfgpage_crc32(s, 9u)); /* the CRC-32 check value */
     TEST_ASSERT_EQUAL_HEX32(0x00000000u, lm_cfgpage_crc32(s, 0u));
-    TEST_ASSERT_EQUAL_HEX32(0x60494E3Cu, lm_cfgpage_crc32(good, 12u));
+    TEST_ASSERT_EQUAL_HEX32(0xAB159D99u, lm_cfgpage_crc32(good, 12u));
 }
 
 static void test_a_valid_page_is_read(void)
@@ -58,7 +59,7 @@ static void test_a_valid_page_is_read(void)
     lm_cfgpage c;
     TEST_ASSERT_EQUAL_INT(LM_CFGPAGE_OK, lm_cfgpage_parse(good, CATALOG_COUNT, &c));
     TEST_ASSERT_EQUAL_UINT8(2u, c.gait_id);
-    TEST_ASSERT_EQUAL_UINT8(3u, c.min_support_legs);
+    TEST_ASSERT_EQUAL_UINT8(2u, c.min_support_legs);
     TEST_ASSERT_EQUAL_UINT32(5000u, c.step_period_us);
 }
 
