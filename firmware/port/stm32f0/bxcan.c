@@ -180,10 +180,9 @@ bool lm_hal_can_send(lm_hal_port *port, const lm_can_frame *frame)
         lm_stm32f0_can.tx_refused_busoff++;
         return false;
     }
-    uint8_t b[8] = {0};
-    for (unsigned i = 0u; i < frame->dlc; i++) {
-        b[i] = frame->data[i];
-    }
+    /* all eight data bytes go to the mailbox; the bxCAN sends the first dlc of them (bytes at
+     * index >= dlc are unspecified in lm_can_frame, hal.h) */
+    const uint8_t *b = frame->data;
     const mailbox_words w = {
         .tir = (uint32_t)frame->id << CAN_TIR_STID_SHIFT,
         .tdtr = frame->dlc,
@@ -230,12 +229,8 @@ static void rx_fifo0(void)
 {
     uint32_t rf;
     while (((rf = CAN_RF0R) & CAN_RFR_FMP_MASK) != 0u) {
-        if ((rf & CAN_RFR_FULL) != 0u) {
-            lm_stm32f0_can.fifo_full++;
-        }
-        if ((rf & CAN_RFR_FOVR) != 0u) {
-            lm_stm32f0_can.fifo_overrun++;
-        }
+        lm_stm32f0_can.fifo_full += (rf & CAN_RFR_FULL) >> 3;
+        lm_stm32f0_can.fifo_overrun += (rf & CAN_RFR_FOVR) >> 4;
         const uint32_t rir = CAN_RI0R;
         const uint32_t rdtr = CAN_RDT0R;
         const uint32_t rdl = CAN_RDL0R;
@@ -274,13 +269,10 @@ static void tx_done(void)
         return;
     }
     for (unsigned m = 0u; m < 3u; m++) {
-        if ((done & CAN_TSR_RQCP(m)) != 0u) {
-            if ((tsr & CAN_TSR_TXOK(m)) != 0u) {
-                lm_stm32f0_can.tx_ok++;
-            } else {
-                lm_stm32f0_can.tx_failed++;
-            }
-        }
+        const uint32_t rqcp = (done >> (8u * m)) & 1u;
+        const uint32_t txok = (tsr >> (8u * m + 1u)) & 1u;
+        lm_stm32f0_can.tx_ok += txok & rqcp;
+        lm_stm32f0_can.tx_failed += rqcp & ~txok;
     }
     CAN_TSR = done;  /* write 1 to RQCPx: clears RQCPx, TXOKx, ALSTx, TERRx */
 }
@@ -291,12 +283,8 @@ static void errors(void)
 {
     const uint32_t esr = CAN_ESR;
     const uint32_t rising = esr & ~esr_seen;
-    if ((rising & CAN_ESR_EWGF) != 0u) {
-        lm_stm32f0_can.ewg_entries++;
-    }
-    if ((rising & CAN_ESR_EPVF) != 0u) {
-        lm_stm32f0_can.epv_entries++;
-    }
+    lm_stm32f0_can.ewg_entries += rising & CAN_ESR_EWGF;
+    lm_stm32f0_can.epv_entries += (rising & CAN_ESR_EPVF) >> 1;
     if ((rising & CAN_ESR_BOFF) != 0u) {
         lm_stm32f0_can.boff_entries++;
         /* stale frames: abort the mailboxes, drop the queue (see the bus-off policy) */

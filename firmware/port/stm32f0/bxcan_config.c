@@ -78,38 +78,41 @@ uint16_t lm_bxcan_filter_slot(uint16_t id)
     return (uint16_t)((uint32_t)(id & 0x7FFu) << 5);
 }
 
+/* The id in slot i of the list: 0x010, then FAULT, LEG_FB and HEARTBEAT of legs 1..k; slots
+ * past the list repeat its last id. */
+static uint16_t slot_id(unsigned i, unsigned legs)
+{
+    static const uint16_t base[3] = {LM_CAN_ID_FAULT_BASE, LM_CAN_ID_LEG_FB_BASE,
+                                     LM_CAN_ID_HEARTBEAT_BASE};
+    if (i == 0u) {
+        return (uint16_t)LM_CAN_ID_CTRL_CMD;
+    }
+    if (i > 3u * legs) {
+        i = 3u * legs;
+    }
+    i -= 1u;
+    return (uint16_t)(base[i / legs] + i % legs + 1u);
+}
+
 bool lm_bxcan_filters_for_legs(uint8_t legs, lm_bxcan_filters *out)
 {
     if (out == NULL || legs < 1u || legs > LM_CAN_NODE_LEG_MAX) {
         return false;
     }
+    const unsigned ids = 1u + 3u * legs;
     lm_bxcan_filters f = {0};
-    unsigned n = 0u;
-    f.id[n++] = (uint16_t)LM_CAN_ID_CTRL_CMD;
-    for (unsigned leg = 1u; leg <= legs; leg++) {
-        f.id[n++] = (uint16_t)(LM_CAN_ID_FAULT_BASE + leg);
-    }
-    for (unsigned leg = 1u; leg <= legs; leg++) {
-        f.id[n++] = (uint16_t)(LM_CAN_ID_LEG_FB_BASE + leg);
-    }
-    for (unsigned leg = 1u; leg <= legs; leg++) {
-        f.id[n++] = (uint16_t)(LM_CAN_ID_HEARTBEAT_BASE + leg);
-    }
-    f.ids = (uint8_t)n;
-    f.banks = (uint8_t)((n + 3u) / 4u);
+    f.ids = (uint8_t)ids;
+    f.banks = (uint8_t)((ids + 3u) / 4u);
     for (unsigned b = 0u; b < f.banks; b++) {
         uint32_t slot[4];
         for (unsigned s = 0u; s < 4u; s++) {
-            const unsigned i = 4u * b + s;
-            slot[s] = lm_bxcan_filter_slot(i < n ? f.id[i] : f.id[n - 1u]);
+            slot[s] = lm_bxcan_filter_slot(slot_id(4u * b + s, legs));
         }
         f.fr1[b] = slot[0] | (slot[1] << 16);
         f.fr2[b] = slot[2] | (slot[3] << 16);
-        f.fm1r |= 1u << b;
-        f.fa1r |= 1u << b;
     }
-    f.fs1r = 0u;
-    f.ffa1r = 0u;
+    f.fm1r = (1u << f.banks) - 1u;
+    f.fa1r = f.fm1r;
     *out = f;
     return true;
 }

@@ -68,8 +68,7 @@ lm_bxcan_timing_err lm_bxcan_bit_timing(const lm_bxcan_timing_req *req, lm_bxcan
 
 typedef struct {
     uint8_t banks;                    /* banks used, 0..13 from bank 0 */
-    uint8_t ids;                      /* distinct ids, 1 + 3k */
-    uint16_t id[LM_BXCAN_FILTER_IDS_MAX]; /* the ids in slot order */
+    uint8_t ids;                      /* distinct ids, 1 + 3k, in slots 0..ids-1 */
     uint32_t fr1[14];                 /* CAN_FiR1 of bank i (0 beyond `banks`) */
     uint32_t fr2[14];                 /* CAN_FiR2 */
     uint32_t fm1r;                    /* CAN_FM1R: 1 (list mode) for each used bank */
