@@ -73,7 +73,7 @@ VENV_STAMP := $(VENV)/.locomata-installed
 # (each one of TEST_SUITES below); the host simulator; benchmarks; cleaning.
 .PHONY: all help test tools deps apt venv unity three catalog transitions doc-examples \
         firmware firmware-cross firmware-stm32f0 unit unit-m0 firmware-m0 pytest scanner-asan lint e2e test-vcan \
-        sim sim-deps bench bench-firmware bench-analyze bench-sim bench-step bench-runs bench-mujoco bench-sweep study-rates fault-sweep walk-map readme-gifs fuzz fuzz-short \
+        sim sim-deps emu-run bench bench-image bench-firmware bench-analyze bench-sim bench-step bench-runs bench-mujoco bench-sweep study-rates fault-sweep walk-map readme-gifs fuzz fuzz-short \
         fuzz-build fuzz-build-fast fuzz-deps clean distclean
 
 all: firmware unit ## the firmware's host build and the Unity tests (the default)
@@ -601,7 +601,7 @@ fuzz-short: fuzz-build ## suite: each fuzzer replays its seeds and regression in
 
 # ---------------------------------------------------------------------------
 # Benchmarks (bench/; measurements, not tests: nothing fails on a slow machine).
-bench: bench-firmware bench-analyze bench-sim bench-step bench-runs bench-mujoco bench-sweep ## all seven benchmarks below
+bench: bench-firmware bench-analyze bench-sim bench-step bench-runs bench-mujoco bench-sweep bench-image ## all eight benchmarks below
 
 # bench-firmware: callgrind instruction counts of one step of each controller, the application
 # and a leg node, at two run lengths, the Cortex-M0 RAM/code sizes, and Cortex-M0 cycle counts
@@ -612,6 +612,17 @@ bench-firmware: $(BENCH_DIR)/bench_firmware $(ARM_DIR)/blank.elf $(BENCH_DIR)/be
 	    $(BENCH_DIR)/firmware.md
 	$(Q)$(VENV)/bin/python -m bench.m0 $(BENCH_DIR)/bench_m0.elf \
 	    --markdown $(BENCH_DIR)/firmware-m0.md
+
+# bench-image: the controller node's STM32F042 image in the closed loop (host_sim
+# --controller-image) for every controller, 30 s of walking each: cycles per step, the worst
+# interrupt latency, overruns, the emulation's speed; the tables in docs/simulator.md and
+# docs/porting.md (bench/image.py).  About a minute.
+BENCH_IMAGE_ARGS ?= --duration 30
+bench-image: sim firmware-stm32f0 venv ## the STM32F042 image in the closed loop: cycles per step, IRQ latency
+	@mkdir -p $(BENCH_DIR)
+	$(VENV)/bin/python -m bench.image --image $(BUILD)/stm32f0/locomata-ctrl.elf \
+	    --host-sim host_sim/host_sim $(BENCH_IMAGE_ARGS) --markdown $(BENCH_DIR)/image.md \
+	    --doc docs/simulator.md --doc docs/porting.md
 
 # bench-analyze: `locomata analyze` on a generated 1,000,000-frame candump log against merely
 # reading it with python-can's LogReader (docs/tools.md, "Speed").
