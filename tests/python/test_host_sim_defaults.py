@@ -140,6 +140,11 @@ CHECKS: dict[str, Callable[[str, dict[str, Any], str], None]] = {
     "--can": lambda v, s, _: assert_eq(s["bus"], v),
     "--role": lambda v, s, _: assert_eq(s["role"], v),
     "--record-rate": check_record_rate,
+    # without it the host-built node: no "image" section in the summary
+    "--controller-image": lambda v, s, _: (
+        assert_eq(v.split(":")[0], "none"),
+        assert_eq("image" in s, False),
+    ),
 }
 
 
