@@ -267,3 +267,43 @@ def test_the_text_summary_has_the_image_section(tmp_path: Path) -> None:
     for row in ("controller image", "cycles per step", "interrupt latency", "image health",
                 "node status", "emulation"):  # fmt: skip
         assert row in done.stdout, row
+
+
+def test_the_cycle_model_charges_every_instruction_of_the_image_as_tests_m0(
+    tmp_path: Path,
+) -> None:
+    # The C table (generated from tests/m0/emulator.py) and the C decoder on every instruction
+    # of the port's .text, decoded linearly as capstone does (literal pools decode as whatever
+    # they look like: both sides then agree on a cost or on having none).
+    import capstone
+    from elftools.elf.elffile import ELFFile
+
+    from tests.m0 import emulator
+    from tests.python.test_host_sim_emu_core import driver
+
+    with image().open("rb") as f:
+        text = ELFFile(f).get_section_by_name(".text")
+        addr, size, blob = text["sh_addr"], text["sh_size"], text.data()
+    done = subprocess.run(
+        [str(driver()), str(image()), "--cycles-of", f"{addr:x}:{size:x}"],
+        capture_output=True, text=True, check=True, timeout=120,
+    )  # fmt: skip
+    md = capstone.Cs(
+        capstone.CS_ARCH_ARM, capstone.CS_MODE_THUMB | capstone.CS_MODE_MCLASS
+    )
+    md.detail = True
+    compared = untimed = 0
+    for line in done.stdout.splitlines():
+        r = json.loads(line)
+        off = r["addr"] - addr
+        insn = next(md.disasm(blob[off : off + 4], r["addr"]), None)
+        assert insn is not None and insn.size == r["size"], r
+        try:
+            cyc, cond = emulator.cost(insn)
+        except emulator.EmulatorError:
+            assert r["cycles"] == 0 or insn.mnemonic == "wfi", r
+            untimed += 1
+            continue
+        assert (r["cycles"], r["taken"]) == ((1, 3) if cond else (cyc, cyc)), r
+        compared += 1
+    assert compared > 5000, (compared, untimed)
