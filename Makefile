@@ -182,7 +182,8 @@ firmware-cross: $(ARM_DIR)/blank.elf $(ARM_DIR)/blank-libgcc.elf ## suite: the C
 # every firmware source plus firmware/port/stm32f0, -Os with link-time optimisation (the
 # node fits the part's 32 KB only so), the same checks as firmware-cross (no soft float;
 # nothing undefined but mem*; only mem* from libc), a .bin/.hex for st-flash/OpenOCD, a map
-# and the size report (scripts/stm32f0_size.py, the numbers in docs/porting.md).  The port's
+# and the size report with the deepest stack from GCC's call graph of the link
+# (scripts/stm32f0_size.py, the numbers in docs/porting.md).  The port's
 # pure parts (STM32F0_PURE) are also linked into the unit tests, host and M0.
 STM32F0_DIR     := firmware/port/stm32f0
 STM32F0_BUILD   := $(BUILD)/stm32f0
@@ -215,6 +216,7 @@ $(STM32F0_BUILD)/locomata-ctrl-libgcc.elf: $(STM32F0_FW_OBJS) $(STM32F0_OBJS) $(
 $(STM32F0_ELF): $(STM32F0_FW_OBJS) $(STM32F0_OBJS) $(STM32F0_DIR)/stm32f042.ld
 	@echo "  ARM-LD  $@"
 	$(Q)$(ARM_CC) $(STM32F0_CFLAGS) $(STM32F0_LDFLAGS) $(STM32F0_FW_OBJS) $(STM32F0_OBJS) \
+	    -flto-partition=one -fcallgraph-info=su -dumpdir $(STM32F0_BUILD)/ \
 	    -Wl,--start-group -lgcc -lc_nano -Wl,--end-group \
 	    -Wl,-Map=$(STM32F0_BUILD)/locomata-ctrl.map -o $@
 
@@ -229,8 +231,10 @@ firmware-stm32f0: $(STM32F0_ELF) $(STM32F0_BUILD)/locomata-ctrl-libgcc.elf $(STM
 	$(Q)ARM_NM=$(ARM_NM) ARM_CC=$(ARM_CC) HOST_CC=$(CC) scripts/check-firmware-cross.sh $(STM32F0_BUILD) \
 	    $(STM32F0_BUILD)/locomata-ctrl-libgcc.elf $(STM32F0_ELF) $(STM32F0_BUILD)/locomata-ctrl.map \
 	    $(STM32F0_FW_OBJS) $(STM32F0_OBJS)
-	$(Q)$(PYTHON) scripts/stm32f0_size.py $(STM32F0_ELF) > $(STM32F0_BUILD)/size.md
-	$(Q)$(PYTHON) scripts/stm32f0_size.py --json $(STM32F0_ELF) > $(STM32F0_BUILD)/size.json
+	$(Q)$(PYTHON) scripts/stm32f0_size.py --callgraph $(STM32F0_BUILD)/ltrans0.ltrans.ci \
+	    $(STM32F0_ELF) > $(STM32F0_BUILD)/size.md
+	$(Q)$(PYTHON) scripts/stm32f0_size.py --callgraph $(STM32F0_BUILD)/ltrans0.ltrans.ci --json \
+	    $(STM32F0_ELF) > $(STM32F0_BUILD)/size.json
 	$(Q)cat $(STM32F0_BUILD)/size.md
 
 # the pure parts (STM32F0_PURE, listed again in FW_TEST_OBJS and M0_OBJS) in the unit tests

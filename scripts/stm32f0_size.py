@@ -4,13 +4,19 @@
 Reads the ELF's section headers (standard library only) and reports flash used of the
 part's 32 KB (text + rodata + the .data load image, and the 1 KB configuration page the
 linker script reserves) and RAM used of its 6 KB (.data + .bss + .noinit + the stack reserve
-the linker script asserts).  Markdown by default, --json for data.
+the linker script asserts).  With --callgraph (GCC's -fcallgraph-info=su output of the
+link-time optimised image) it also works out the deepest stack: the deepest call path from
+the reset handler, plus an exception frame and the deepest interrupt handler (SysTick and
+CAN share one priority, so they never nest), plus a HardFault on top of that; it fails when
+that exceeds the reserve.  Markdown by default, --json for data.
 """
 
 from __future__ import annotations
 
 import argparse
+import functools
 import json
+import re
 import struct
 import sys
 from pathlib import Path
@@ -35,6 +41,64 @@ class Section(NamedTuple):
 
 class SizeError(Exception):
     pass
+
+
+# PM0215 §2.3.7 "Exception entry": 8 words stacked, plus up to 4 bytes to align SP to 8
+EXCEPTION_FRAME = 8 * 4 + 4
+# a libgcc helper the call graph only names (no frame size): the deepest one in the image,
+# 64-bit division (__aeabi_uldivmod -> __udivmoddi4 -> __clzdi2), pushes 72 bytes
+LIBGCC_FRAME = 80
+THREAD_ROOT = "lm_stm32f0_reset"
+ISR_ROOTS = ("lm_stm32f0_systick_handler", "lm_stm32f0_can_handler")
+FAULT_ROOT = "lm_stm32f0_default_handler"
+
+
+def stack_depths(ci_path: Path) -> dict[str, object]:
+    """Deepest stack by GCC's call graph (VCG text, one node per function with its frame)."""
+    try:
+        text = ci_path.read_text(encoding="utf-8", errors="replace")
+    except OSError as e:
+        raise SizeError(f"{ci_path}: cannot read: {e.strerror}") from None
+    frames: dict[str, int | None] = {}
+    calls: dict[str, set[str]] = {}
+
+    def short(title: str) -> str:
+        return title.rsplit(":", 1)[-1]
+
+    for m in re.finditer(r'node: \{ title: "([^"]+)" label: "([^"]*)"', text):
+        size = re.search(r"\\n(\d+) bytes", m.group(2))
+        frames[short(m.group(1))] = int(size.group(1)) if size else None
+    for m in re.finditer(r'edge: \{ sourcename: "([^"]+)" targetname: "([^"]+)"', text):
+        calls.setdefault(short(m.group(1)), set()).add(short(m.group(2)))
+    if "dynamic" in text:
+        raise SizeError(f"{ci_path}: a function with a dynamic stack frame")
+
+    @functools.cache
+    def deepest(fn: str) -> tuple[int, tuple[str, ...]]:
+        own = frames.get(fn)
+        best: tuple[int, tuple[str, ...]] = (0, ())
+        for callee in calls.get(fn, ()):
+            if callee == fn:
+                raise SizeError(f"{ci_path}: {fn} is recursive: no bound on the stack")
+            best = max(best, deepest(callee))
+        return (LIBGCC_FRAME if own is None else own) + best[0], (fn, *best[1])
+
+    for root in (THREAD_ROOT, FAULT_ROOT, *ISR_ROOTS):
+        if root not in frames:
+            raise SizeError(f"{ci_path}: no function {root} in the call graph")
+    thread, thread_path = deepest(THREAD_ROOT)
+    isr, isr_path = max(deepest(r) for r in ISR_ROOTS)
+    fault, _ = deepest(FAULT_ROOT)
+    worst = thread + EXCEPTION_FRAME + isr + EXCEPTION_FRAME + fault
+    return {
+        "stack_thread_bytes": thread,
+        "stack_thread_path": list(thread_path),
+        "stack_isr_bytes": isr,
+        "stack_isr_path": list(isr_path),
+        "stack_fault_bytes": fault,
+        "stack_exception_frame_bytes": EXCEPTION_FRAME,
+        "stack_worst_bytes": worst,
+    }
 
 
 def read_sections(path: Path) -> list[Section]:
@@ -67,7 +131,7 @@ def read_sections(path: Path) -> list[Section]:
     return [Section(name(r[0]), r[1], r[2], r[3], r[5]) for r in raw]
 
 
-def report(path: Path) -> dict[str, object]:
+def report(path: Path, callgraph: Path | None = None) -> dict[str, object]:
     secs = {
         s.name: s for s in read_sections(path) if s.flags & SHF_ALLOC and s.size > 0
     }
@@ -93,6 +157,13 @@ def report(path: Path) -> dict[str, object]:
     ram_static = sum(v for n, v in ram.items() if n != ".stack")
     flash_used = flash_image + CONFIG_PAGE
     ram_used = ram_static + stack
+    depths = stack_depths(callgraph) if callgraph is not None else {}
+    if depths and int(str(depths["stack_worst_bytes"])) > stack:
+        raise SizeError(
+            f"{path}: the deepest stack, {depths['stack_worst_bytes']} bytes "
+            f"(thread {depths['stack_thread_bytes']} + interrupt + fault), exceeds the "
+            f"{stack}-byte reserve of stm32f042.ld"
+        )
     return {
         "image": str(path),
         "flash_bytes": FLASH_SIZE,
@@ -109,6 +180,7 @@ def report(path: Path) -> dict[str, object]:
         "ram_used_bytes": ram_used,
         "ram_free_bytes": RAM_SIZE - ram_used,
         "ram_used": round(ram_used / RAM_SIZE, 4),
+        **depths,
     }
 
 
@@ -142,6 +214,23 @@ def markdown(r: dict[str, object]) -> str:
         "|---|---:|",
         *[f"| {n} | {v} |" for n, v in rs.items()],
     ]
+    if "stack_worst_bytes" in r:
+        tp, ip = r["stack_thread_path"], r["stack_isr_path"]
+        assert isinstance(tp, list) and isinstance(ip, list)
+        frame, fault = r["stack_exception_frame_bytes"], r["stack_fault_bytes"]
+        assert isinstance(frame, int) and isinstance(fault, int)
+        fault_total = frame + fault
+        reserve = r["ram_stack_reserve_bytes"]
+        lines += [
+            "",
+            "| stack (GCC call graph of the image) | bytes |",
+            "|---|---:|",
+            f"| deepest thread path ({' > '.join(tp)}) | {r['stack_thread_bytes']} |",
+            f"| exception frame | {r['stack_exception_frame_bytes']} |",
+            f"| deepest interrupt ({' > '.join(ip)}) | {r['stack_isr_bytes']} |",
+            f"| exception frame + HardFault handler | {fault_total} |",
+            f"| worst case, of the {reserve}-byte reserve | {r['stack_worst_bytes']} |",
+        ]
     return "\n".join(lines) + "\n"
 
 
@@ -154,11 +243,17 @@ def main(argv: list[str] | None = None) -> int:
         "elf", type=Path, help="the image, e.g. build/stm32f0/locomata-ctrl.elf"
     )
     ap.add_argument(
+        "--callgraph",
+        type=Path,
+        help="GCC -fcallgraph-info=su file of the image's link: report the deepest stack "
+        "and fail if it exceeds the linker script's reserve",
+    )
+    ap.add_argument(
         "--json", action="store_true", help="one JSON object instead of Markdown"
     )
     a = ap.parse_args(argv)
     try:
-        r = report(a.elf)
+        r = report(a.elf, a.callgraph)
     except SizeError as e:
         if a.json:
             print(json.dumps({"error": str(e)}))

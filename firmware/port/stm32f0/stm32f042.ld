@@ -10,10 +10,11 @@ MEMORY
     RAM    (rwx) : ORIGIN = 0x20000000, LENGTH = 6K
 }
 
-/* the deepest stack: the controller node's step (bench: <= 408 B) + main's frame and the
- * driver's calls, + one exception frame (32 B) and the CAN ISR's own frame (SysTick and CAN
- * share a priority, so they never nest), + the HardFault frame; measured values in
- * docs/porting.md; 1 KB leaves more than a factor of 1.5 */
+/* The deepest stack, measured on the image's call graph by scripts/stm32f0_size.py
+ * --callgraph (make firmware-stm32f0 fails if it exceeds this): the reset handler with main
+ * and the node inlined, down its deepest call path, + an exception frame and the deepest
+ * interrupt handler (SysTick and CAN share a priority: they never nest) + a HardFault on
+ * top; about 750 B (docs/porting.md "Memory budget"). */
 STACK_RESERVE = 1024;
 
 ENTRY(lm_stm32f0_reset)
@@ -57,12 +58,11 @@ SECTIONS
     {
         . = ALIGN(4);
         *(.noinit*)
-        . = ALIGN(4);
+        . = ALIGN(8);
     } > RAM
 
     .stack (NOLOAD) :
     {
-        . = ALIGN(8);
         _sstack = .;
         . = . + STACK_RESERVE;
     } > RAM
