@@ -69,7 +69,7 @@ lm_hal_port *lm_stm32f0_can_port(void)
     return &can_port;
 }
 
-/* RM0091 §8.3.7, DS10152 Table 14: PA11 = CAN_RX, PA12 = CAN_TX in AF4 (the reset speed,
+/* RM0091 §9.3 "GPIO functional description", DS10152 "Alternate functions" table: PA11 = CAN_RX, PA12 = CAN_TX in AF4 (the reset speed,
  * low, is ample for 500 kbit/s edges), a pull-up on RX (recessive when no transceiver drives
  * it).  Read-modify-write: PA13/PA14 are SWD. */
 void lm_stm32f0_gpio_can_pins(void)

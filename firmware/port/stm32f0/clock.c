@@ -9,10 +9,10 @@
  * at least 6 cycles on the Cortex-M0 (PM0215 §3.3: LDR 2, TST/CMP 1, branches 3 taken)
  * plus 1 per flash load and branch with 1 wait state.  The bounds below are at least ten
  * times the datasheet's worst case at the slowest clock the wait can run on. */
-#define WAIT_HSE_LOOPS   25000u  /* >= 18 ms at HSI 8 MHz; HSE start-up tSU(HSE) 2 ms typ. (DS10152 §6.3.6) */
-#define WAIT_PLL_LOOPS   2500u   /* >= 1.8 ms at 8 MHz; PLL lock tLOCK <= 200 us (DS10152 §6.3.8) */
+#define WAIT_HSE_LOOPS   25000u  /* >= 18 ms at HSI 8 MHz; tSU(HSE) 2 ms typ. (DS10152, HSE oscillator characteristics) */
+#define WAIT_PLL_LOOPS   2500u   /* >= 1.8 ms at 8 MHz; tLOCK <= 200 us (DS10152, PLL characteristics) */
 #define WAIT_SHORT_LOOPS 1000u   /* register read-backs: a few cycles on the part */
-#define WAIT_IWDG_LOOPS  50000u  /* >= 6 ms at 48 MHz; PVU/RVU: 5 LSI periods <= 167 us (RM0091 §26.4.4) */
+#define WAIT_IWDG_LOOPS  50000u  /* >= 6 ms at 48 MHz; PVU/RVU: 5 LSI periods <= 167 us (RM0091 IWDG_SR) */
 
 static bool wait_set(volatile uint32_t *reg, uint32_t mask, uint32_t value, uint32_t loops)
 {
@@ -24,7 +24,7 @@ static bool wait_set(volatile uint32_t *reg, uint32_t mask, uint32_t value, uint
     return false;
 }
 
-/* RM0091 §6.2 "Clocks", §6.4.1-2, §3.5.1: HSE on, PLL = HSE/1 x 6 (or HSI/2 x 12), flash
+/* RM0091 §7.2 "Clocks", §7.4.1-2, §3.5.1: HSE on, PLL = HSE/1 x 6 (or HSI/2 x 12), flash
  * latency 1 and the prefetch buffer *before* SYSCLK exceeds 24 MHz, then switch to PLL.
  * AHB and APB stay /1 (their reset values): HCLK = PCLK = SYSCLK. */
 uint32_t lm_stm32f0_clock_init(void)
@@ -79,7 +79,7 @@ void lm_stm32f0_systick_start(uint32_t hclk_hz)
     SYST_CSR = SYST_CSR_CLKSOURCE | SYST_CSR_TICKINT | SYST_CSR_ENABLE;
 }
 
-/* RM0091 §26.3: the key 0xCCCC starts the watchdog (and forces LSI on); 0x5555 opens PR and
+/* RM0091, IWDG functional description: the key 0xCCCC starts the watchdog (and forces LSI on); 0x5555 opens PR and
  * RLR.  Prescaler /4 (PR = 0) -> 10 kHz at LSI 40 kHz; RLR = 499 -> timeout (499+1) x 4 /
  * f_LSI = 50 ms nominal, 40 ms at LSI 50 kHz, 66.7 ms at 30 kHz (the datasheet's LSI range).
  * The step period is at most 20 ms, so the watchdog bites after two missed steps at worst. */

@@ -1,4 +1,4 @@
-/* Reset and the vector table of the STM32F042 (RM0091 §11.1.3 Table 37, STM32F04x column;
+/* Reset and the vector table of the STM32F042 (RM0091 "Interrupts and events", vector table, STM32F04x column;
  * PM0215 §2.3.4 "Vector table"): 16 system entries and 32 interrupt entries.  The reset
  * handler copies .data from flash, zeroes .bss and calls main(); no C library start files. */
 #include <stdint.h>

@@ -1,12 +1,13 @@
-/* The STM32F042's registers that the locomata port uses, and nothing else.  Written from the
- * reference manual RM0091 (STM32F0x1/x2/x8, Rev 10), the Cortex-M0 programming manual PM0215
- * and the STM32F042 datasheet DS10152 (memory map); every register and bit names the section
- * it comes from.  No vendor header (CMSIS, HAL) is used.
+/* The STM32F042's registers that the locomata port uses (and a few neighbouring bits, for
+ * the reader).  Written from the reference manual RM0091 (STM32F0x1/x2/x8; section numbers as
+ * in Rev 10: FLASH §3, RCC §7, GPIO §9, bxCAN §29 -- check the register's title if your
+ * revision numbers differently), the Cortex-M0 programming manual PM0215 (§4 core
+ * peripherals) and the STM32F042 datasheet DS10152 (memory map, alternate functions).  Each
+ * block names where it comes from.  No vendor header (CMSIS, HAL) is used.
  *
  * Every peripheral register is a 32-bit word and the port only ever accesses it as a word
- * (a volatile uint32_t read or write): the emulator's peripheral models refuse narrower
- * accesses, as some of the part's peripherals do (RM0091 §2.2.2 "Memory map and register
- * boundary addresses": APB registers are word-accessed by this port). */
+ * (a volatile uint32_t read or write, never a byte or half-word): the emulator's peripheral
+ * models refuse narrower accesses. */
 #ifndef LOCOMATA_STM32F042_H
 #define LOCOMATA_STM32F042_H
 
@@ -15,18 +16,18 @@
 /** A 32-bit memory-mapped register at absolute address a. */
 #define LM_REG(a) (*(volatile uint32_t *)(uintptr_t)(a))
 
-/* ---- memory map (DS10152 §5 "Memory mapping", RM0091 §2.2) --------------------------- */
+/* ---- memory map (DS10152 "Memory mapping"; RM0091 §2.2 "Memory organization") ---------- */
 #define STM32_FLASH_BASE  0x08000000u  /* main flash, 32 KB (STM32F042x6) */
 #define STM32_FLASH_SIZE  0x00008000u
-#define STM32_FLASH_PAGE  0x00000400u  /* 1 KB pages (RM0091 §3.2.1 "Flash memory organization") */
+#define STM32_FLASH_PAGE  0x00000400u  /* 1 KB pages (RM0091 §3.2 "Flash main features" / organization) */
 #define STM32_SRAM_BASE   0x20000000u  /* SRAM, 6 KB */
 #define STM32_SRAM_SIZE   0x00001800u
 /* the node's configuration page: the last flash page (issue 16 contract) */
 #define STM32_CONFIG_PAGE 0x08007C00u
 
-/* ---- RCC: reset and clock control, 0x40021000 (RM0091 §6.4) ---------------------------- */
+/* ---- RCC: reset and clock control, 0x40021000 (RM0091 §7.4) ---------------------------- */
 #define RCC_BASE      0x40021000u
-#define RCC_CR        LM_REG(RCC_BASE + 0x00u)  /* §6.4.1 clock control register */
+#define RCC_CR        LM_REG(RCC_BASE + 0x00u)  /* §7.4.1 clock control register */
 #define RCC_CR_HSION      (1u << 0)
 #define RCC_CR_HSIRDY     (1u << 1)
 #define RCC_CR_HSEON      (1u << 16)
@@ -35,7 +36,7 @@
 #define RCC_CR_CSSON      (1u << 19)
 #define RCC_CR_PLLON      (1u << 24)
 #define RCC_CR_PLLRDY     (1u << 25)
-#define RCC_CFGR      LM_REG(RCC_BASE + 0x04u)  /* §6.4.2 clock configuration register */
+#define RCC_CFGR      LM_REG(RCC_BASE + 0x04u)  /* §7.4.2 clock configuration register */
 #define RCC_CFGR_SW_MASK      (3u << 0)         /* system clock switch */
 #define RCC_CFGR_SW_HSI       (0u << 0)
 #define RCC_CFGR_SW_PLL       (2u << 0)
@@ -49,19 +50,19 @@
 #define RCC_CFGR_PLLSRC_HSE_PREDIV (2u << 15)   /* 10: HSE/PREDIV */
 #define RCC_CFGR_PLLMUL_MASK  (0xFu << 18)      /* PLL multiplication factor: x(n+2) */
 #define RCC_CFGR_PLLMUL(x)    ((uint32_t)((x) - 2u) << 18)
-#define RCC_APB1RSTR  LM_REG(RCC_BASE + 0x10u)  /* §6.4.5 APB peripheral reset register 1 */
+#define RCC_APB1RSTR  LM_REG(RCC_BASE + 0x10u)  /* §7.4.5 APB peripheral reset register 1 */
 #define RCC_APB1RSTR_CANRST (1u << 25)
-#define RCC_AHBENR    LM_REG(RCC_BASE + 0x14u)  /* §6.4.6 AHB peripheral clock enable */
+#define RCC_AHBENR    LM_REG(RCC_BASE + 0x14u)  /* §7.4.6 AHB peripheral clock enable */
 #define RCC_AHBENR_IOPAEN   (1u << 17)
-#define RCC_APB1ENR   LM_REG(RCC_BASE + 0x1Cu)  /* §6.4.8 APB peripheral clock enable 1 */
+#define RCC_APB1ENR   LM_REG(RCC_BASE + 0x1Cu)  /* §7.4.8 APB peripheral clock enable 1 */
 #define RCC_APB1ENR_CANEN   (1u << 25)
-#define RCC_CSR       LM_REG(RCC_BASE + 0x24u)  /* §6.4.10 control/status (reset flags, LSI) */
+#define RCC_CSR       LM_REG(RCC_BASE + 0x24u)  /* §7.4.10 control/status (reset flags, LSI) */
 #define RCC_CSR_LSION       (1u << 0)
 #define RCC_CSR_LSIRDY      (1u << 1)
 #define RCC_CSR_RMVF        (1u << 24)          /* write 1: clear the reset flags */
 #define RCC_CSR_RESET_FLAGS (0xFEu << 24)       /* OBLRSTF PINRSTF PORRSTF SFTRSTF IWDGRSTF WWDGRSTF LPWRRSTF */
 #define RCC_CSR_IWDGRSTF    (1u << 29)
-#define RCC_CFGR2     LM_REG(RCC_BASE + 0x2Cu)  /* §6.4.12 clock configuration register 2 */
+#define RCC_CFGR2     LM_REG(RCC_BASE + 0x2Cu)  /* §7.4.12 clock configuration register 2 */
 #define RCC_CFGR2_PREDIV_MASK (0xFu << 0)       /* 0000: PREDIV input /1 */
 
 /* ---- FLASH interface, 0x40022000 (RM0091 §3.5) ------------------------------------------ */
@@ -72,26 +73,26 @@
 #define FLASH_ACR_PRFTBE       (1u << 4)  /* prefetch buffer enable */
 #define FLASH_ACR_PRFTBS       (1u << 5)  /* prefetch buffer status (read only) */
 
-/* ---- GPIOA, 0x48000000 (RM0091 §8.4; alternate functions: DS10152 Table 14) -------------- */
+/* ---- GPIOA, 0x48000000 (RM0091 §9.4; alternate functions: DS10152 Table 14) -------------- */
 #define GPIOA_BASE    0x48000000u
-#define GPIOA_MODER   LM_REG(GPIOA_BASE + 0x00u)  /* §8.4.1 mode: 2 bits per pin, 10 = AF */
-#define GPIOA_OSPEEDR LM_REG(GPIOA_BASE + 0x08u)  /* §8.4.3 speed: 2 bits per pin, 11 = high */
-#define GPIOA_PUPDR   LM_REG(GPIOA_BASE + 0x0Cu)  /* §8.4.4 pull-up/down: 2 bits per pin, 01 = up */
-#define GPIOA_AFRH    LM_REG(GPIOA_BASE + 0x24u)  /* §8.4.10 AF of pins 8..15: 4 bits per pin */
+#define GPIOA_MODER   LM_REG(GPIOA_BASE + 0x00u)  /* §9.4.1 mode: 2 bits per pin, 10 = AF */
+#define GPIOA_OSPEEDR LM_REG(GPIOA_BASE + 0x08u)  /* §9.4.3 speed: 2 bits per pin, 11 = high */
+#define GPIOA_PUPDR   LM_REG(GPIOA_BASE + 0x0Cu)  /* §9.4.4 pull-up/down: 2 bits per pin, 01 = up */
+#define GPIOA_AFRH    LM_REG(GPIOA_BASE + 0x24u)  /* §9.4.10 AF of pins 8..15: 4 bits per pin */
 #define GPIO_MODE_AF  2u
 #define GPIO_SPEED_HIGH 3u
 #define GPIO_PULL_UP  1u
 #define GPIO_AF4_CAN  4u                          /* DS10152 Table 14: PA11 CAN_RX, PA12 CAN_TX = AF4 */
 
-/* ---- IWDG: independent watchdog, 0x40003000 (RM0091 §26.4) ----------------------------- */
+/* ---- IWDG: independent watchdog, 0x40003000 (RM0091 "Independent watchdog (IWDG)", IWDG registers) */
 #define IWDG_BASE     0x40003000u
-#define IWDG_KR       LM_REG(IWDG_BASE + 0x00u)  /* §26.4.1 key register */
+#define IWDG_KR       LM_REG(IWDG_BASE + 0x00u)  /* IWDG_KR, key register */
 #define IWDG_KEY_RELOAD 0xAAAAu
 #define IWDG_KEY_ACCESS 0x5555u                  /* enable writes to PR and RLR */
 #define IWDG_KEY_START  0xCCCCu
-#define IWDG_PR       LM_REG(IWDG_BASE + 0x04u)  /* §26.4.2 prescaler: 0 = /4 ... 6 = /256 */
-#define IWDG_RLR      LM_REG(IWDG_BASE + 0x08u)  /* §26.4.3 reload value, 12 bits */
-#define IWDG_SR       LM_REG(IWDG_BASE + 0x0Cu)  /* §26.4.4 status */
+#define IWDG_PR       LM_REG(IWDG_BASE + 0x04u)  /* IWDG_PR, prescaler: 0 = /4 ... 6 = /256 */
+#define IWDG_RLR      LM_REG(IWDG_BASE + 0x08u)  /* IWDG_RLR, reload value, 12 bits */
+#define IWDG_SR       LM_REG(IWDG_BASE + 0x0Cu)  /* IWDG_SR, status */
 #define IWDG_SR_PVU     (1u << 0)                /* prescaler value update in progress */
 #define IWDG_SR_RVU     (1u << 1)                /* reload value update in progress */
 
@@ -195,11 +196,8 @@
 #define NVIC_ISER     LM_REG(0xE000E100u)  /* §4.2.2 interrupt set-enable */
 #define NVIC_ICER     LM_REG(0xE000E180u)  /* §4.2.3 interrupt clear-enable */
 #define NVIC_ICPR     LM_REG(0xE000E280u)  /* §4.2.5 interrupt clear-pending */
-#define SCB_AIRCR     LM_REG(0xE000ED0Cu)  /* §4.3.5 application interrupt and reset control */
-#define SCB_AIRCR_KEY         (0x05FAu << 16)
-#define SCB_AIRCR_SYSRESETREQ (1u << 2)
 
-/* ---- interrupt numbers (RM0091 §11.1.3 Table 37, STM32F04x column) ---------------------- */
+/* ---- interrupt numbers (RM0091 "Interrupts and events", vector table, STM32F04x column) -- */
 #define IRQ_CEC_CAN   30u   /* HDMI-CEC and bxCAN: all four CAN interrupt lines, vector 16+30 */
 #define IRQ_COUNT     32u
 
