@@ -3,8 +3,8 @@
  * @brief Register-level models of the STM32F042 peripherals the port uses: RCC (with the
  *        FLASH interface's ACR and GPIOA/GPIOB storage), SysTick, IWDG and bxCAN.
  *
- * Written from RM0091 (STM32F0x1/x2/x8 reference manual; chapter numbers as in the issue 16
- * contract: RCC §6, GPIO §8, FLASH §3, IWDG §25, bxCAN §29) and PM0215 (Cortex-M0
+ * Written from RM0091 (STM32F0x1/x2/x8 reference manual: FLASH §3, RCC §6, GPIO §8, IWDG §23
+ * - the issue 16 contract's "§25" is the RTC chapter -, bxCAN §29) and PM0215 (Cortex-M0
  * programming manual, SysTick §4.4).  Pure C: no unicorn, no I/O, no allocation; every
  * model is a caller-owned struct (defined here so that callers allocate it statically) and
  * functions that take the emulated time.
@@ -142,7 +142,7 @@ bool emu_rcc_can_pins(const emu_rcc *r);
 uint64_t emu_rcc_next_event_ns(const emu_rcc *r);
 /** A board without a crystal: HSERDY never comes (HSE bypass too: no external clock). */
 void emu_rcc_set_hse_present(emu_rcc *r, bool present);
-/** The IWDG forces the LSI on when started (RM0091 §25.3.2): the core calls this when the
+/** The IWDG forces the LSI on when started (RM0091 §23.3): the core calls this when the
  *  IWDG model has started; LSIRDY then follows after the LSI start-up time. */
 void emu_rcc_force_lsi(emu_rcc *r, uint64_t now_ns);
 
@@ -174,11 +174,11 @@ uint64_t emu_systick_cycles_to_wrap(const emu_systick *s);
 bool emu_systick_take_pending(emu_systick *s);
 
 /* ------------------------------------------------------------------------------------- */
-/* IWDG (RM0091 §25), 0x40003000                                                          */
+/* IWDG (RM0091 §23), 0x40003000                                                          */
 
-/** LSI nominal frequency (RM0091 §25.3.2; DS10152: 30..50 kHz). */
+/** LSI nominal frequency (RM0091 §23.3; DS10152: 30..50 kHz). */
 #define EMU_IWDG_LSI_HZ 40000u
-/** PVU/RVU/WVU stay set this many LSI periods after a write (RM0091 §25.4.4: "up to five
+/** PVU/RVU/WVU stay set this many LSI periods after a write (RM0091 §23.4.4: "up to five
  *  RC 40 kHz cycles"; the model takes the worst case). */
 #define EMU_IWDG_UPDATE_LSI_CYCLES 5u
 

@@ -65,7 +65,8 @@
  * Reception (§29.7.4, §29.7.5): acceptance filters (priority: 32-bit before 16-bit, list
  * before mask, then the lower filter number - compared in bank order), FMI numbered per FIFO
  * over the banks assigned to it, in bank order, 1/2/2/4 filters for 32-bit mask/32-bit
- * list/16-bit mask/16-bit list, active or not.  While FINIT = 1 reception is deactivated
+ * list/16-bit mask/16-bit list, active or not (the manual's Figure "Example of filter
+ * numbering" is reproduced in tests/emu/test_emu_bxcan.c).  While FINIT = 1 reception is deactivated
  * (§29.7.4).  FIFO 3 deep: FULL when the third message is stored; a fourth: FOVR, and with
  * RFLM = 0 it overwrites the last message, with RFLM = 1 it is discarded.
  *

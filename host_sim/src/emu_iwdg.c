@@ -1,31 +1,31 @@
 /**
  * @file emu_iwdg.c
- * @brief Independent watchdog model (RM0091 §25, IWDG), software-started (WDG_SW option).
+ * @brief Independent watchdog model (RM0091 §23, IWDG), software-started (WDG_SW option).
  *
- * Registers at 0x40003000 (RM0091 §25.4):
- *   0x00 IWDG_KR   (§25.4.1) write-only, reads 0.  KEY 0xCCCC starts the watchdog (and forces
+ * Registers at 0x40003000 (RM0091 §23.4):
+ *   0x00 IWDG_KR   (§23.4.1) write-only, reads 0.  KEY 0xCCCC starts the watchdog (and forces
  *                  the LSI on: the core calls emu_rcc_force_lsi), 0xAAAA reloads the counter
  *                  from RLR, 0x5555 enables access to PR/RLR/WINR; any other key (and 0xAAAA,
- *                  0xCCCC) write-protects them again (§25.3.4).
- *   0x04 IWDG_PR   (§25.4.2) PR[2:0]: /4 /8 /16 /32 /64 /128 /256 /256.  Reset 0.
- *   0x08 IWDG_RLR  (§25.4.3) RL[11:0].  Reset 0x0FFF.
- *   0x0C IWDG_SR   (§25.4.4) PVU bit 0, RVU bit 1, WVU bit 2: an update of PR/RLR/WINR is
+ *                  0xCCCC) write-protects them again (§23.3).
+ *   0x04 IWDG_PR   (§23.4.2) PR[2:0]: /4 /8 /16 /32 /64 /128 /256 /256.  Reset 0.
+ *   0x08 IWDG_RLR  (§23.4.3) RL[11:0].  Reset 0x0FFF.
+ *   0x0C IWDG_SR   (§23.4.4) PVU bit 0, RVU bit 1, WVU bit 2: an update of PR/RLR/WINR is
  *                  under way in the VDD domain (up to 5 LSI periods; the model: exactly
  *                  EMU_IWDG_UPDATE_LSI_CYCLES).  Read-only.  Reset 0.
- *   0x10 IWDG_WINR (§25.4.5) WIN[11:0].  Reset 0x0FFF.  Writing it reloads the counter
- *                  (§25.3.3 "Window option"); a reload while the counter is above WIN resets.
+ *   0x10 IWDG_WINR (§23.4.5) WIN[11:0].  Reset 0x0FFF.  Writing it reloads the counter
+ *                  (§23.3 "Window option"); a reload while the counter is above WIN resets.
  *
  * Counter: 12 bits, down at LSI / prescaler.  Timeout = prescaler x (RL + 1) / f_LSI (the
  * manual's timeout table: /4, RL = 0 gives 0.1 ms, RL = 0xFFF 409.6 ms at 40 kHz).  The
  * model starts a prescaled period at each reload (the real prescaler's phase is not
  * modelled: on silicon the first period after a reload can be up to one LSI period short).
  * A write to PR/RLR/WINR takes effect (and the SR busy bit clears) after the update time;
- * reading the register before then returns the old value (§25.4.2: "the value read ... is
+ * reading the register before then returns the old value (§23.4.2: "the value read ... is
  * valid only when PVU is reset").  A reload uses the RLR in effect.
  *
  * Refused (emu_access false): PR/RLR/WINR written without the 0x5555 key (hardware ignores
  * the write; here it is the driver's bug) or while the same register's update is under way
- * (§25.3.4 says software must wait for the busy bit), writes to SR, reserved offsets.
+ * (§23.3 says software must wait for the busy bit), writes to SR, reserved offsets.
  */
 #include "emu_periph.h"
 
@@ -109,7 +109,7 @@ static void settle(emu_iwdg *w, uint64_t now)
 
 static void reload(emu_iwdg *w, uint64_t now)
 {
-    /* §25.3.3: a reload while the counter is above the window value resets the part */
+    /* §23.3: a reload while the counter is above the window value resets the part */
     if (w->started && w->winr < 0x0FFFu && counter_at(w, w->pr, now) > w->winr &&
         w->reset_ns == UINT64_MAX)
         w->reset_ns = now;
@@ -145,7 +145,7 @@ emu_access emu_iwdg_read(emu_iwdg *w, uint32_t off, uint32_t *v, uint64_t now_ns
         *v = w->winr;
         return ok();
     default:
-        return refuse("IWDG: no register at this offset (RM0091 §25.4.6: 0x00..0x10)");
+        return refuse("IWDG: no register at this offset (RM0091 §23.4.6: 0x00..0x10)");
     }
 }
 
@@ -160,7 +160,7 @@ emu_access emu_iwdg_write(emu_iwdg *w, uint32_t off, uint32_t v, uint64_t now_ns
             w->unlocked = false;
             if (!w->started) {
                 w->started = true;
-                w->count0 = 0x0FFFu; /* §25.3.2: counts down from the reset value 0xFFF */
+                w->count0 = 0x0FFFu; /* §23.3: counts down from the reset value 0xFFF */
                 w->t0_ns = now_ns;
             }
             break;
@@ -181,35 +181,35 @@ emu_access emu_iwdg_write(emu_iwdg *w, uint32_t off, uint32_t v, uint64_t now_ns
     case 0x10:
         if (!w->unlocked)
             return refuse("IWDG: PR/RLR/WINR are write-protected until KR = 0x5555 "
-                          "(RM0091 §25.3.4)");
+                          "(RM0091 §23.3)");
         if (off == 0x04) {
             if (w->pr_done_ns != UINT64_MAX)
-                return refuse("IWDG_PR written while SR.PVU = 1 (RM0091 §25.4.4: wait for "
+                return refuse("IWDG_PR written while SR.PVU = 1 (RM0091 §23.4.4: wait for "
                               "the update to finish)");
             w->pr_new = v & 7u;
             w->pr_done_ns = now_ns + busy;
         } else if (off == 0x08) {
             if (w->rlr_done_ns != UINT64_MAX)
-                return refuse("IWDG_RLR written while SR.RVU = 1 (RM0091 §25.4.4: wait for "
+                return refuse("IWDG_RLR written while SR.RVU = 1 (RM0091 §23.4.4: wait for "
                               "the update to finish)");
             w->rlr_new = v & 0x0FFFu;
             w->rlr_done_ns = now_ns + busy;
         } else {
             if (w->winr_done_ns != UINT64_MAX)
-                return refuse("IWDG_WINR written while SR.WVU = 1 (RM0091 §25.4.4: wait for "
+                return refuse("IWDG_WINR written while SR.WVU = 1 (RM0091 §23.4.4: wait for "
                               "the update to finish)");
             w->winr_new = v & 0x0FFFu;
             w->winr_done_ns = now_ns + busy;
-            /* §25.3.3: writing the window value refreshes the counter (with the window
+            /* §23.3: writing the window value refreshes the counter (with the window
              * check against the window in effect) */
             if (w->started)
                 reload(w, now_ns);
         }
         return ok();
     case 0x0C:
-        return refuse("IWDG_SR is read-only (RM0091 §25.4.4)");
+        return refuse("IWDG_SR is read-only (RM0091 §23.4.4)");
     default:
-        return refuse("IWDG: no register at this offset (RM0091 §25.4.6: 0x00..0x10)");
+        return refuse("IWDG: no register at this offset (RM0091 §23.4.6: 0x00..0x10)");
     }
 }
 

@@ -404,6 +404,77 @@ static void test_four_scale_mode_combinations_and_fmi_numbering(void)
     expect_route(0x301, 2, 0);
 }
 
+/* RM0091 §29.7.4 Figure "Example of filter numbering", all 14 banks as the manual draws them;
+ * the FMI of every filter read off the figure (per FIFO, deactivated banks counted):
+ *   FIFO 0: bank 0 list32 -> 0, 1;   bank 1 mask32 -> 2;       bank 3 list16 -> 3..6;
+ *           bank 5 list32 (off) -> 7, 8;  bank 6 mask16 -> 9, 10;  bank 9 list32 -> 11, 12;
+ *           bank 13 mask32 -> 13
+ *   FIFO 1: bank 2 mask16 -> 0, 1;   bank 4 list32 -> 2, 3;    bank 7 mask16 (off) -> 4, 5;
+ *           bank 8 mask16 -> 6, 7;   bank 10 list16 (off) -> 8..11;  bank 11 list32 -> 12, 13;
+ *           bank 12 mask32 -> 14
+ * Each filter is given its own identifier 0x40 x bank + 4 x filter-in-bank (masks compare
+ * every bit), so that exactly one filter takes it. */
+typedef struct {
+    unsigned bank, k;  /* filter k of the bank */
+    unsigned fifo, fmi; /* from the figure; fifo 2: deactivated bank, rejected */
+} fig_filter;
+
+static const fig_filter figure[] = {
+    {0, 0, 0, 0},   {0, 1, 0, 1},   {1, 0, 0, 2},   {3, 0, 0, 3},   {3, 1, 0, 4},
+    {3, 2, 0, 5},   {3, 3, 0, 6},   {5, 0, 2, 7},   {5, 1, 2, 8},   {6, 0, 0, 9},
+    {6, 1, 0, 10},  {9, 0, 0, 11},  {9, 1, 0, 12},  {13, 0, 0, 13}, {2, 0, 1, 0},
+    {2, 1, 1, 1},   {4, 0, 1, 2},   {4, 1, 1, 3},   {7, 0, 2, 4},   {7, 1, 2, 5},
+    {8, 0, 1, 6},   {8, 1, 1, 7},   {10, 0, 2, 8},  {10, 3, 2, 11}, {11, 0, 1, 12},
+    {11, 1, 1, 13}, {12, 0, 1, 14},
+};
+
+static uint16_t fig_id(unsigned bank, unsigned k)
+{
+    return (uint16_t)(0x40u * bank + 4u * k);
+}
+
+static void test_the_manuals_filter_numbering_example(void)
+{
+    to_init();
+    to_normal(0);
+    const uint32_t s32 = (1u << 0) | (1u << 1) | (1u << 4) | (1u << 5) | (1u << 9) |
+                         (1u << 11) | (1u << 12) | (1u << 13);
+    const uint32_t list = (1u << 0) | (1u << 3) | (1u << 4) | (1u << 5) | (1u << 9) |
+                          (1u << 10) | (1u << 11);
+    const uint32_t fifo1 = (1u << 2) | (1u << 4) | (1u << 7) | (1u << 8) | (1u << 10) |
+                           (1u << 11) | (1u << 12);
+    const uint32_t active = 0x3FFFu & ~((1u << 5) | (1u << 7) | (1u << 10));
+    wr(FMR, 0x2A1C0E01u);
+    wr(FS1R, s32);
+    wr(FM1R, list);
+    wr(FFA1R, fifo1);
+    for (unsigned b = 0; b < 14; b++) {
+        bool is32 = (s32 >> b) & 1u, isl = (list >> b) & 1u;
+        uint32_t r1, r2;
+        if (is32 && isl) {
+            r1 = (uint32_t)fig_id(b, 0) << 21;
+            r2 = (uint32_t)fig_id(b, 1) << 21;
+        } else if (is32) {
+            r1 = (uint32_t)fig_id(b, 0) << 21;
+            r2 = 0xFFE00006u; /* every STID bit, IDE, RTR */
+        } else if (isl) {
+            r1 = ((uint32_t)fig_id(b, 1) << 21) | ((uint32_t)fig_id(b, 0) << 5);
+            r2 = ((uint32_t)fig_id(b, 3) << 21) | ((uint32_t)fig_id(b, 2) << 5);
+        } else {
+            r1 = (0xFFF8u << 16) | ((uint32_t)fig_id(b, 0) << 5);
+            r2 = (0xFFF8u << 16) | ((uint32_t)fig_id(b, 1) << 5);
+        }
+        wr(FR1(b), r1);
+        wr(FR2(b), r2);
+    }
+    wr(FA1R, active);
+    wr(FMR, 0x2A1C0E00u);
+    for (unsigned i = 0; i < sizeof figure / sizeof figure[0]; i++)
+        expect_route(fig_id(figure[i].bank, figure[i].k), figure[i].fifo, figure[i].fmi);
+    /* an identifier no filter has */
+    expect_route(0x7FF, 2, 0);
+}
+
 static void test_filter_priority_scale_then_mode_then_number(void)
 {
     to_init();
@@ -915,6 +986,7 @@ int main(void)
     RUN_TEST(test_filter_registers_write_rules);
     RUN_TEST(test_list16_takes_exactly_its_four_ids_with_fmi_0_to_3);
     RUN_TEST(test_four_scale_mode_combinations_and_fmi_numbering);
+    RUN_TEST(test_the_manuals_filter_numbering_example);
     RUN_TEST(test_filter_priority_scale_then_mode_then_number);
     RUN_TEST(test_16_bit_mask_without_rtr_ide_bits);
     RUN_TEST(test_finit_deactivates_reception);

@@ -1,4 +1,4 @@
-/* Tests of host_sim's IWDG model (host_sim/src/emu_iwdg.c) against RM0091 §25: reset values,
+/* Tests of host_sim's IWDG model (host_sim/src/emu_iwdg.c) against RM0091 §23: reset values,
  * the keys (start, reload, register access), the write protection, the SR busy bits for five
  * LSI periods, the timeout = prescaler x (RL + 1) / f_LSI (the manual's timeout table), the
  * port's 50 ms configuration, the window option, a prescaler change while counting, an LSI
@@ -135,7 +135,7 @@ static void test_window_reload_too_early_resets_at_once(void)
     wr(KR, 0x5555u);
     wr(RLR, 1000u);
     now = BUSY_NS;
-    wr(WINR, 500u); /* refreshes the counter to 1000 (RM0091 §25.3.3) */
+    wr(WINR, 500u); /* refreshes the counter to 1000 (RM0091 §23.3) */
     TEST_ASSERT_EQUAL_UINT64(BUSY_NS + 1001u * 100000u, emu_iwdg_expiry_ns(&w));
     /* 400 counts later (counter 600 > 500): a reload is too early -> reset now */
     now = BUSY_NS + 400u * 100000u;
