@@ -299,6 +299,16 @@ static void test_can_pins_pa11_pa12_or_pb8_pb9_af4_with_the_clock(void)
     TEST_ASSERT_FALSE(emu_rcc_can_in_reset(&rcc));
 }
 
+static void test_cfgr_writable_bits_and_the_pllxtpre_alias(void)
+{
+    wr(RCC_CFGR, 0xFFFFFFFFu); /* PLL off: all writable; SW = HSI48 (off): SWS stays HSI */
+    TEST_ASSERT_EQUAL_HEX32(0xFF3FC7F3u, rd(RCC_CFGR));
+    TEST_ASSERT_EQUAL_HEX32(0x1u, rd(RCC_CFGR2)); /* PLLXTPRE is PREDIV[0] */
+    wr(RCC_CFGR2, 0xFFFFFFFEu);
+    TEST_ASSERT_EQUAL_HEX32(0xEu, rd(RCC_CFGR2));
+    TEST_ASSERT_EQUAL_HEX32(0xFF3DC7F3u, rd(RCC_CFGR));
+}
+
 static void test_reset_flags_rmvf_and_system_reset(void)
 {
     wr(RCC_CSR, 0x01000000u); /* RMVF */
@@ -357,6 +367,7 @@ int main(void)
     RUN_TEST(test_flash_acr_rules);
     RUN_TEST(test_gpio_storage_bsrr_brr_idr_and_clock_gate);
     RUN_TEST(test_can_pins_pa11_pa12_or_pb8_pb9_af4_with_the_clock);
+    RUN_TEST(test_cfgr_writable_bits_and_the_pllxtpre_alias);
     RUN_TEST(test_reset_flags_rmvf_and_system_reset);
     RUN_TEST(test_lsi_start_up_and_the_iwdg_forcing_it);
     RUN_TEST(test_reserved_offsets_are_refused);

@@ -82,7 +82,7 @@ static void test_one_ms_ticks_in_lockstep(void)
     unsigned ticks = 0;
     for (unsigned k = 0; k < 5000; k++) {
         uint64_t n = emu_systick_cycles_to_wrap(&s);
-        TEST_ASSERT_EQUAL_UINT64(k == 0 ? 48000u : 48000u, n);
+        TEST_ASSERT_EQUAL_UINT64(48000u, n); /* from every tick to the next */
         emu_systick_advance(&s, n);
         ticks += emu_systick_take_pending(&s) ? 1u : 0u;
     }
