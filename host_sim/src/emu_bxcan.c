@@ -34,9 +34,12 @@
  *                           F042 has 14 banks, RM0091 §29.7.4: refused.)
  *
  * Modes (RM0091 §29.4, Figure "bxCAN operating modes"):
- *   Sleep -> Init      INRQ . ACK          Init -> Normal   !INRQ . !SLEEP . SYNC
+ *   Sleep -> Init      INRQ . ACK              Init -> Normal   !INRQ . !SLEEP . SYNC
  *   Sleep -> Normal    !INRQ . !SLEEP . SYNC   Init -> Sleep    SLEEP . !INRQ . ACK
- *   Normal -> Init     INRQ . !SLEEP . ACK  Normal -> Sleep  SLEEP . !INRQ . ACK
+ *   Normal -> Init     INRQ . !SLEEP . ACK     Normal -> Sleep  SLEEP . ACK
+ * (so INRQ with SLEEP still set leaves sleep for init - the order ST's HAL uses - and SLEEP
+ * with INRQ set in normal mode goes to sleep; the section's text asks software to clear
+ * SLEEP when it sets INRQ in sleep mode, which the model does not require).
  * ACK: the manual waits for the current bus activity; the model's wire has no activity
  * between frames, and chooses a delay of one bit time (from BTR and PCLK) so that a driver
  * that does not wait for INAK/SLAK fails here as it could on silicon.  SYNC: 11 recessive
@@ -253,13 +256,8 @@ static bool target_mode(const emu_bxcan *c, emu_bxcan_mode *t, bool *sync)
         }
         return false;
     case EMU_BXCAN_NORMAL:
-        if (inrq && !sleep) {
-            *t = EMU_BXCAN_INIT;
-            *sync = false;
-            return true;
-        }
-        if (sleep && !inrq) {
-            *t = EMU_BXCAN_SLEEP;
+        if (sleep || inrq) { /* SLEEP . ACK, or INRQ . !SLEEP . ACK */
+            *t = sleep ? EMU_BXCAN_SLEEP : EMU_BXCAN_INIT;
             *sync = false;
             return true;
         }

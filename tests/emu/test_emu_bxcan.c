@@ -248,6 +248,114 @@ static void test_bus_activity_in_sleep_sets_wkui_and_awum_wakes_after_11_bits(vo
     TEST_ASSERT_EQUAL_HEX32(1u, rd(RF0R));
 }
 
+static void test_sleep_with_inrq_set_in_normal_mode_goes_to_sleep(void)
+{
+    to_init();
+    to_normal(0);
+    wr(MCR, DBF | INRQ | SLEEP); /* Normal -> Sleep: SLEEP . ACK */
+    at(now + BIT_NS);
+    TEST_ASSERT_EQUAL_HEX32(0x00000C12u, rd(MSR));
+    /* and from sleep INRQ (SLEEP still set) is Sleep -> Init */
+    TEST_ASSERT_EQUAL_UINT64(now + BIT_NS, emu_bxcan_next_event_ns(&can, PCLK));
+    at(now + BIT_NS);
+    TEST_ASSERT_EQUAL_HEX32(0x00000C11u, rd(MSR)); /* INAK, SLAKI still to clear */
+}
+
+static void test_init_to_sleep_and_sleep_to_normal_by_software(void)
+{
+    to_init();
+    /* Init -> Sleep: SLEEP . !INRQ . ACK (one bit) */
+    wr(MCR, DBF | SLEEP);
+    at(now + BIT_NS - 1u);
+    TEST_ASSERT_EQUAL_HEX32(0x00000C01u, rd(MSR));
+    at(now + 1u);
+    TEST_ASSERT_EQUAL_HEX32(0x00000C12u, rd(MSR)); /* SLAK, SLAKI */
+    wr(MSR, 0x10u);
+    /* Sleep -> Normal: !INRQ . !SLEEP . SYNC (11 bits) */
+    wr(MCR, DBF);
+    TEST_ASSERT_EQUAL_UINT64(now + 11u * BIT_NS, emu_bxcan_next_event_ns(&can, PCLK));
+    at(now + 11u * BIT_NS - 1u);
+    TEST_ASSERT_EQUAL_HEX32(0x00000C02u, rd(MSR));
+    at(now + 1u);
+    TEST_ASSERT_EQUAL_HEX32(0x00000C00u, rd(MSR));
+}
+
+static void test_requests_that_no_transition_takes(void)
+{
+    to_init();
+    to_normal(0);
+    /* init with INRQ and SLEEP both set stays in init (Init -> Sleep needs !INRQ) */
+    wr(MCR, DBF | INRQ);
+    at(now + BIT_NS);
+    wr(MCR, DBF | INRQ | SLEEP);
+    TEST_ASSERT_EQUAL_UINT64(UINT64_MAX, emu_bxcan_next_event_ns(&can, PCLK));
+    at(now + 100u * BIT_NS);
+    TEST_ASSERT_EQUAL_HEX32(0x00000C01u, rd(MSR));
+    to_normal(0);
+    /* a request withdrawn before its acknowledgement: nothing happens */
+    wr(MCR, DBF | INRQ);
+    at(now + BIT_NS / 2u);
+    wr(MCR, DBF);
+    TEST_ASSERT_EQUAL_UINT64(UINT64_MAX, emu_bxcan_next_event_ns(&can, PCLK));
+    at(now + 10u * BIT_NS);
+    TEST_ASSERT_EQUAL_HEX32(0x00000C00u, rd(MSR));
+    /* sleep with SLEEP still set and INRQ clear stays asleep */
+    wr(MCR, DBF | SLEEP);
+    at(now + BIT_NS);
+    wr(MSR, 0x10u);
+    at(now + 100u * BIT_NS);
+    TEST_ASSERT_EQUAL_HEX32(0x00000C02u, rd(MSR));
+}
+
+static void test_fifo1_lines_and_overrun(void)
+{
+    to_init();
+    to_normal(0);
+    wr(FMR, 0x2A1C0E01u);
+    wr(FM1R, 1u);
+    wr(FFA1R, 1u); /* bank 0 to FIFO 1 */
+    wr(FR1(0), ((0x081u << 5) << 16) | (0x010u << 5));
+    wr(FR2(0), ((0x701u << 5) << 16) | (0x181u << 5));
+    wr(FA1R, 1u);
+    wr(FMR, 0x2A1C0E00u);
+    wr(IER, 0x10u); /* FMPIE1 */
+    lm_can_frame f = frame(0x181, 0, 0);
+    emu_bxcan_wire_rx(&can, &f, now);
+    TEST_ASSERT_EQUAL_HEX32(0u, rd(RF0R));
+    TEST_ASSERT_EQUAL_HEX32(1u, rd(RF1R));
+    TEST_ASSERT_EQUAL_HEX32(0x200u, rd(RDTR(1)));
+    TEST_ASSERT_EQUAL_UINT(EMU_BXCAN_IRQ_RX1, emu_bxcan_irq_lines(&can));
+    for (unsigned k = 0; k < 3; k++)
+        emu_bxcan_wire_rx(&can, &f, now);
+    TEST_ASSERT_EQUAL_HEX32(0x1Bu, rd(RF1R));
+    wr(IER, 0x40u); /* FOVIE1 only */
+    TEST_ASSERT_EQUAL_UINT(EMU_BXCAN_IRQ_RX1, emu_bxcan_irq_lines(&can));
+    wr(RF1R, 0x10u);
+    TEST_ASSERT_EQUAL_UINT(0u, emu_bxcan_irq_lines(&can));
+    wr(IER, 0x20u); /* FFIE1 */
+    TEST_ASSERT_EQUAL_UINT(EMU_BXCAN_IRQ_RX1, emu_bxcan_irq_lines(&can));
+}
+
+static void test_lec_interrupt_and_software_lec_7(void)
+{
+    to_init();
+    to_normal(TXFP | NART);
+    wr(IER, 0x00008800u); /* ERRIE, LECIE */
+    wr(ESR, 0x70u);       /* LEC = 7: never set by hardware (the driver's "seen" marker) */
+    TEST_ASSERT_EQUAL_HEX32(0x70u, rd(ESR));
+    request(0, 0x010);
+    send_one(EMU_TX_ACK_ERROR, 0x010);
+    TEST_ASSERT_EQUAL_HEX32(0x00080030u, rd(ESR));
+    TEST_ASSERT_EQUAL_HEX32(0x00000C04u, rd(MSR)); /* ERRI */
+    TEST_ASSERT_EQUAL_UINT(EMU_BXCAN_IRQ_SCE, emu_bxcan_irq_lines(&can));
+    wr(MSR, 0x4u);
+    wr(IER, 0x00000800u); /* LECIE without ERRIE: ERRI set, no line */
+    request(0, 0x010);
+    send_one(EMU_TX_BIT_ERROR, 0x010);
+    TEST_ASSERT_EQUAL_HEX32(0x00000C04u, rd(MSR));
+    TEST_ASSERT_EQUAL_UINT(0u, emu_bxcan_irq_lines(&can));
+}
+
 static void test_btr_is_written_only_in_init_mode(void)
 {
     wr_refused(BTR, BTR_500K); /* sleep */
@@ -982,6 +1090,9 @@ int main(void)
     RUN_TEST(test_leaving_init_takes_11_recessive_bits_at_the_programmed_rate);
     RUN_TEST(test_sleep_from_normal_sets_slak_slaki_and_the_sce_line);
     RUN_TEST(test_bus_activity_in_sleep_sets_wkui_and_awum_wakes_after_11_bits);
+    RUN_TEST(test_init_to_sleep_and_sleep_to_normal_by_software);
+    RUN_TEST(test_sleep_with_inrq_set_in_normal_mode_goes_to_sleep);
+    RUN_TEST(test_requests_that_no_transition_takes);
     RUN_TEST(test_btr_is_written_only_in_init_mode);
     RUN_TEST(test_filter_registers_write_rules);
     RUN_TEST(test_list16_takes_exactly_its_four_ids_with_fmi_0_to_3);
@@ -1000,6 +1111,8 @@ int main(void)
     RUN_TEST(test_fifo_fills_1_to_3_full_then_overrun_overwrites_with_rflm0);
     RUN_TEST(test_overrun_with_rflm1_discards_the_new_frame);
     RUN_TEST(test_rx_interrupt_line_is_gated_by_ier);
+    RUN_TEST(test_fifo1_lines_and_overrun);
+    RUN_TEST(test_lec_interrupt_and_software_lec_7);
     RUN_TEST(test_error_counters_warning_passive_bus_off_and_the_sce_line);
     RUN_TEST(test_success_decrements_tec_and_clears_lec);
     RUN_TEST(test_receive_errors_count_rec);
