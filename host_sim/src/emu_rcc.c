@@ -219,8 +219,12 @@ void emu_rcc_advance(emu_rcc *r, uint64_t now_ns)
         r->cr2 |= CR2_HSI48RDY;
     if (((r->csr & CSR_LSION) || r->lsi_forced) && ready_at(r->lsi_ready_ns, now))
         r->csr |= CSR_LSIRDY;
+    /* the PLL is locked while on with its input running (an input stopped while the PLL is
+     * on - allowed when the PLL is not SYSCLK - unlocks it; it relocks after its input) */
     if ((r->cr & CR_PLLON) && ready_at(pll_ready_time(r), now))
         r->cr |= CR_PLLRDY;
+    else
+        r->cr &= ~CR_PLLRDY;
     /* a pending switch happens when its clock is ready (§6.2.6) */
     uint32_t sw = r->cfgr & CFGR_SW;
     if (sw != sws(r) && source_ready(r, sw))

@@ -341,6 +341,53 @@ static void test_lsi_start_up_and_the_iwdg_forcing_it(void)
     TEST_ASSERT_EQUAL_HEX32(0x0C000002u, rd(RCC_CSR));
 }
 
+static void test_the_pll_unlocks_when_its_input_stops(void)
+{
+    wr(RCC_CR, 0x00010083u);
+    at(2000000u);
+    wr(RCC_CFGR, CFGR_PLL_HSE_X6);
+    wr(RCC_CR, 0x01030083u);
+    at(2200000u);
+    TEST_ASSERT_EQUAL_HEX32(0x03030083u, rd(RCC_CR));
+    wr(RCC_CR, 0x01000083u); /* HSE off (SYSCLK is HSI): the PLL loses its input */
+    TEST_ASSERT_EQUAL_HEX32(0x01000083u, rd(RCC_CR));
+    wr(RCC_CR, 0x01010083u); /* HSE on again: 2 ms start-up, then 200 us lock */
+    TEST_ASSERT_EQUAL_UINT64(now + 2000000u, emu_rcc_next_event_ns(&rcc));
+    at(now + 2000000u);
+    TEST_ASSERT_EQUAL_HEX32(0x01030083u, rd(RCC_CR));
+    TEST_ASSERT_EQUAL_UINT64(now + 200000u, emu_rcc_next_event_ns(&rcc));
+    at(now + 200000u);
+    TEST_ASSERT_EQUAL_HEX32(0x03030083u, rd(RCC_CR));
+}
+
+static void test_hsi14_and_hsi_restart_times(void)
+{
+    wr(RCC_CR2, 0x00000081u); /* HSI14ON */
+    TEST_ASSERT_EQUAL_UINT64(2000u, emu_rcc_next_event_ns(&rcc));
+    at(1999u);
+    TEST_ASSERT_EQUAL_HEX32(0x00000081u, rd(RCC_CR2));
+    at(2000u);
+    TEST_ASSERT_EQUAL_HEX32(0x00000083u, rd(RCC_CR2)); /* HSI14RDY */
+    wr(RCC_CR2, 0x00000080u);
+    TEST_ASSERT_EQUAL_HEX32(0x00000080u, rd(RCC_CR2));
+    /* HSI stopped while SYSCLK runs on HSE, then restarted: HSIRDY after 2 us */
+    wr(RCC_CR, 0x00010083u);
+    at(2002000u);
+    wr(RCC_CFGR, 0x1u); /* SW = HSE */
+    TEST_ASSERT_EQUAL_HEX32(0x5u, rd(RCC_CFGR));
+    wr(RCC_CR, 0x00030080u); /* HSION = 0 (HSITRIM kept) */
+    TEST_ASSERT_EQUAL_HEX32(0x00030080u, rd(RCC_CR));
+    wr(RCC_CR, 0x00030081u);
+    TEST_ASSERT_EQUAL_UINT64(now + 2000u, emu_rcc_next_event_ns(&rcc));
+    at(now + 2000u);
+    TEST_ASSERT_EQUAL_HEX32(0x00030083u, rd(RCC_CR));
+    /* back to HSI; now HSE can be stopped */
+    wr(RCC_CFGR, 0x0u);
+    TEST_ASSERT_EQUAL_HEX32(0x0u, rd(RCC_CFGR));
+    wr(RCC_CR, 0x00000083u);
+    TEST_ASSERT_EQUAL_HEX32(0x00000083u, rd(RCC_CR));
+}
+
 static void test_reserved_offsets_are_refused(void)
 {
     uint32_t v;
@@ -370,6 +417,8 @@ int main(void)
     RUN_TEST(test_cfgr_writable_bits_and_the_pllxtpre_alias);
     RUN_TEST(test_reset_flags_rmvf_and_system_reset);
     RUN_TEST(test_lsi_start_up_and_the_iwdg_forcing_it);
+    RUN_TEST(test_the_pll_unlocks_when_its_input_stops);
+    RUN_TEST(test_hsi14_and_hsi_restart_times);
     RUN_TEST(test_reserved_offsets_are_refused);
     return UNITY_END();
 }
