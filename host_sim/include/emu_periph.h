@@ -127,6 +127,10 @@ void emu_rcc_advance(emu_rcc *r, uint64_t now_ns);
 uint32_t emu_rcc_sysclk_hz(const emu_rcc *r);
 uint32_t emu_rcc_hclk_hz(const emu_rcc *r);
 uint32_t emu_rcc_pclk_hz(const emu_rcc *r);
+/** RCC_CFGR.SWS (0 HSI, 1 HSE, 2 PLL, 3 HSI48) and PLLSRC (0 HSI/2, 1 HSI/PREDIV,
+ *  2 HSE/PREDIV, 3 HSI48/PREDIV). */
+unsigned emu_rcc_sysclk_source(const emu_rcc *r);
+unsigned emu_rcc_pll_source(const emu_rcc *r);
 /** FLASH_ACR.LATENCY (wait states) and PRFTBS (prefetch buffer on). */
 unsigned emu_rcc_flash_latency(const emu_rcc *r);
 bool emu_rcc_prefetch(const emu_rcc *r);
@@ -172,6 +176,8 @@ void emu_systick_advance(emu_systick *s, uint64_t hclk_cycles);
 uint64_t emu_systick_cycles_to_wrap(const emu_systick *s);
 /** A 1 -> 0 count with TICKINT since the last take (clears it). */
 bool emu_systick_take_pending(emu_systick *s);
+/** STK_CSR.ENABLE */
+bool emu_systick_enabled(const emu_systick *s);
 
 /* ------------------------------------------------------------------------------------- */
 /* IWDG (RM0091 §23), 0x40003000                                                          */
@@ -310,6 +316,8 @@ bool emu_bxcan_rx_has_room(const emu_bxcan *c, const lm_can_frame *f);
 unsigned emu_bxcan_irq_lines(const emu_bxcan *c);
 /** The counters. */
 emu_bxcan_stats emu_bxcan_get_stats(const emu_bxcan *c);
+/** Messages pending in FIFO `fifo` (0 or 1): RFxR.FMP. */
+unsigned emu_bxcan_fifo_level(const emu_bxcan *c, unsigned fifo);
 /** The bit time in ns from BTR and `pclk_hz` (RM0091 §29.7.7): (BRP+1) x (3+TS1+TS2) PCLK
  *  periods, rounded up. */
 uint64_t emu_bxcan_bit_ns(const emu_bxcan *c, uint32_t pclk_hz);

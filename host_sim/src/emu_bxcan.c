@@ -1017,3 +1017,8 @@ emu_bxcan_stats emu_bxcan_get_stats(const emu_bxcan *c)
 {
     return c->stats;
 }
+
+unsigned emu_bxcan_fifo_level(const emu_bxcan *c, unsigned fifo)
+{
+    return fifo < 2u ? c->fifo[fifo].fmp : 0u;
+}

@@ -173,6 +173,8 @@ static uint32_t source_hz(const emu_rcc *r, uint32_t sw)
 }
 
 uint32_t emu_rcc_sysclk_hz(const emu_rcc *r) { return source_hz(r, sws(r)); }
+unsigned emu_rcc_sysclk_source(const emu_rcc *r) { return sws(r); }
+unsigned emu_rcc_pll_source(const emu_rcc *r) { return pllsrc(r); }
 
 uint32_t emu_rcc_hclk_hz(const emu_rcc *r)
 {

@@ -165,3 +165,8 @@ bool emu_systick_take_pending(emu_systick *s)
     s->pending = false;
     return p;
 }
+
+bool emu_systick_enabled(const emu_systick *s)
+{
+    return (s->csr & CSR_ENABLE) != 0;
+}

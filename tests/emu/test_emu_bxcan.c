@@ -783,6 +783,8 @@ static void test_fifo_fills_1_to_3_full_then_overrun_overwrites_with_rflm0(void)
         TEST_ASSERT_EQUAL_HEX32(k + 1u == 3u ? 0x0Bu : k + 1u, rd(RF0R)); /* FMP, FULL at 3 */
         TEST_ASSERT_EQUAL_UINT(EMU_BXCAN_IRQ_RX0, emu_bxcan_irq_lines(&can));
     }
+    TEST_ASSERT_EQUAL_UINT(3u, emu_bxcan_fifo_level(&can, 0));
+    TEST_ASSERT_EQUAL_UINT(0u, emu_bxcan_fifo_level(&can, 1));
     lm_can_frame late = frame(0x701, 1, 9);
     TEST_ASSERT_FALSE(emu_bxcan_rx_has_room(&can, &late));
     emu_bxcan_wire_rx(&can, &late, now);

@@ -116,6 +116,8 @@ static void test_the_ports_clock_sequence_hse_pll_x6_48mhz(void)
     TEST_ASSERT_EQUAL_UINT32(48000000u, emu_rcc_pclk_hz(&rcc));
     TEST_ASSERT_EQUAL_UINT(1u, emu_rcc_flash_latency(&rcc));
     TEST_ASSERT_TRUE(emu_rcc_prefetch(&rcc));
+    TEST_ASSERT_EQUAL_UINT(2u, emu_rcc_sysclk_source(&rcc));
+    TEST_ASSERT_EQUAL_UINT(2u, emu_rcc_pll_source(&rcc));
 }
 
 static void test_a_switch_to_a_clock_not_ready_waits_for_it(void)

@@ -34,6 +34,7 @@ static void start_1ms(void)
     wr(RVR, 47999u);
     wr(CVR, 0u);
     wr(CSR, 0x7u); /* CLKSOURCE (HCLK), TICKINT, ENABLE */
+    TEST_ASSERT_TRUE(emu_systick_enabled(&s));
 }
 
 static void test_reset_values_and_calib(void)
@@ -143,6 +144,7 @@ static void test_disabled_does_not_count_and_reserved_bits_read_0(void)
     emu_systick_advance(&s, 10u);
     wr(CSR, 0xFFFEFFF8u); /* ENABLE etc. off; COUNTFLAG and reserved bits not writable */
     TEST_ASSERT_EQUAL_HEX32(0u, rd(CSR));
+    TEST_ASSERT_FALSE(emu_systick_enabled(&s));
     emu_systick_advance(&s, 1000000u);
     TEST_ASSERT_EQUAL_HEX32(47999u - 9u, rd(CVR));
     TEST_ASSERT_EQUAL_UINT64(UINT64_MAX, emu_systick_cycles_to_wrap(&s));
