@@ -223,7 +223,7 @@ typedef enum { EMU_TX_OK, EMU_TX_BIT_ERROR, EMU_TX_ACK_ERROR } emu_tx_outcome;
 typedef struct {
     uint32_t tx_frames;       /**< transmissions completed with TXOK */
     uint32_t rx_frames;       /**< frames stored in a FIFO (overwriting ones included) */
-    uint32_t rx_filtered;     /**< frames the acceptance filters rejected */
+    uint32_t rx_filtered;     /**< frames the acceptance filters rejected (or FINIT = 1) */
     uint32_t rx_overruns;     /**< frames lost to a full FIFO (FOVR events) */
     uint32_t fifo_max;        /**< most messages pending in a FIFO at once */
     uint32_t bus_off_entries; /**< times TEC went above 255 */

@@ -81,7 +81,11 @@
  *
  * Not modelled: the CAN timer and time stamps (TIME fields read 0; TTCM and TGT are storage),
  * DBF (debug freeze: storage), arbitration loss (ALST is never set: the simulated wire has
- * no contention), bit-level timing of frames (the wire is instantaneous), CANRX/CANTX pins.
+ * no contention), bit-level timing of frames (the wire is instantaneous: MSR.RXM is always 0,
+ * TXM is 1 only between emu_bxcan_wire_take and wire_done, SAMP and RX read 1, the idle
+ * recessive level), CANRX/CANTX pins, the wake-up frame's content (lost, as the manual
+ * says), bus activity other than frames (error frames, overload frames: the ISO rules for
+ * them are summarised by the two outcomes and emu_bxcan_wire_rx_error).
  */
 #include "emu_periph.h"
 
