@@ -4,7 +4,7 @@
  *        FLASH interface's ACR and GPIOA/GPIOB storage), SysTick, IWDG and bxCAN.
  *
  * Written from RM0091 (STM32F0x1/x2/x8 reference manual: FLASH §3, RCC §6, GPIO §8, IWDG §23
- * - the issue 16 contract's "§25" is the RTC chapter -, bxCAN §29) and PM0215 (Cortex-M0
+ * (§25 is the RTC chapter, §26 I2C), bxCAN §29) and PM0215 (Cortex-M0
  * programming manual, SysTick §4.4).  Pure C: no unicorn, no I/O, no allocation; every
  * model is a caller-owned struct (defined here so that callers allocate it statically) and
  * functions that take the emulated time.
