@@ -3,8 +3,8 @@
  * @brief Register-level models of the STM32F042 peripherals the port uses: RCC (with the
  *        FLASH interface's ACR and GPIOA/GPIOB storage), SysTick, IWDG and bxCAN.
  *
- * Written from RM0091 (STM32F0x1/x2/x8 reference manual; chapter numbers as in the issue 16
- * contract: RCC §6, GPIO §8, FLASH §3, IWDG §25, bxCAN §29) and PM0215 (Cortex-M0
+ * Written from RM0091 (STM32F0x1/x2/x8 reference manual: FLASH §3, RCC §6, GPIO §8, IWDG §23
+ * (§25 is the RTC chapter, §26 I2C), bxCAN §29) and PM0215 (Cortex-M0
  * programming manual, SysTick §4.4).  Pure C: no unicorn, no I/O, no allocation; every
  * model is a caller-owned struct (defined here so that callers allocate it statically) and
  * functions that take the emulated time.
@@ -127,6 +127,10 @@ void emu_rcc_advance(emu_rcc *r, uint64_t now_ns);
 uint32_t emu_rcc_sysclk_hz(const emu_rcc *r);
 uint32_t emu_rcc_hclk_hz(const emu_rcc *r);
 uint32_t emu_rcc_pclk_hz(const emu_rcc *r);
+/** RCC_CFGR.SWS (0 HSI, 1 HSE, 2 PLL, 3 HSI48) and PLLSRC (0 HSI/2, 1 HSI/PREDIV,
+ *  2 HSE/PREDIV, 3 HSI48/PREDIV). */
+unsigned emu_rcc_sysclk_source(const emu_rcc *r);
+unsigned emu_rcc_pll_source(const emu_rcc *r);
 /** FLASH_ACR.LATENCY (wait states) and PRFTBS (prefetch buffer on). */
 unsigned emu_rcc_flash_latency(const emu_rcc *r);
 bool emu_rcc_prefetch(const emu_rcc *r);
@@ -142,7 +146,7 @@ bool emu_rcc_can_pins(const emu_rcc *r);
 uint64_t emu_rcc_next_event_ns(const emu_rcc *r);
 /** A board without a crystal: HSERDY never comes (HSE bypass too: no external clock). */
 void emu_rcc_set_hse_present(emu_rcc *r, bool present);
-/** The IWDG forces the LSI on when started (RM0091 §25.3.2): the core calls this when the
+/** The IWDG forces the LSI on when started (RM0091 §23.3): the core calls this when the
  *  IWDG model has started; LSIRDY then follows after the LSI start-up time. */
 void emu_rcc_force_lsi(emu_rcc *r, uint64_t now_ns);
 
@@ -172,13 +176,15 @@ void emu_systick_advance(emu_systick *s, uint64_t hclk_cycles);
 uint64_t emu_systick_cycles_to_wrap(const emu_systick *s);
 /** A 1 -> 0 count with TICKINT since the last take (clears it). */
 bool emu_systick_take_pending(emu_systick *s);
+/** STK_CSR.ENABLE */
+bool emu_systick_enabled(const emu_systick *s);
 
 /* ------------------------------------------------------------------------------------- */
-/* IWDG (RM0091 §25), 0x40003000                                                          */
+/* IWDG (RM0091 §23), 0x40003000                                                          */
 
-/** LSI nominal frequency (RM0091 §25.3.2; DS10152: 30..50 kHz). */
+/** LSI nominal frequency (RM0091 §23.3; DS10152: 30..50 kHz). */
 #define EMU_IWDG_LSI_HZ 40000u
-/** PVU/RVU/WVU stay set this many LSI periods after a write (RM0091 §25.4.4: "up to five
+/** PVU/RVU/WVU stay set this many LSI periods after a write (RM0091 §23.4.4: "up to five
  *  RC 40 kHz cycles"; the model takes the worst case). */
 #define EMU_IWDG_UPDATE_LSI_CYCLES 5u
 
@@ -217,7 +223,7 @@ typedef enum { EMU_TX_OK, EMU_TX_BIT_ERROR, EMU_TX_ACK_ERROR } emu_tx_outcome;
 typedef struct {
     uint32_t tx_frames;       /**< transmissions completed with TXOK */
     uint32_t rx_frames;       /**< frames stored in a FIFO (overwriting ones included) */
-    uint32_t rx_filtered;     /**< frames the acceptance filters rejected */
+    uint32_t rx_filtered;     /**< frames the acceptance filters rejected (or FINIT = 1) */
     uint32_t rx_overruns;     /**< frames lost to a full FIFO (FOVR events) */
     uint32_t fifo_max;        /**< most messages pending in a FIFO at once */
     uint32_t bus_off_entries; /**< times TEC went above 255 */
@@ -310,6 +316,8 @@ bool emu_bxcan_rx_has_room(const emu_bxcan *c, const lm_can_frame *f);
 unsigned emu_bxcan_irq_lines(const emu_bxcan *c);
 /** The counters. */
 emu_bxcan_stats emu_bxcan_get_stats(const emu_bxcan *c);
+/** Messages pending in FIFO `fifo` (0 or 1): RFxR.FMP. */
+unsigned emu_bxcan_fifo_level(const emu_bxcan *c, unsigned fifo);
 /** The bit time in ns from BTR and `pclk_hz` (RM0091 §29.7.7): (BRP+1) x (3+TS1+TS2) PCLK
  *  periods, rounded up. */
 uint64_t emu_bxcan_bit_ns(const emu_bxcan *c, uint32_t pclk_hz);

@@ -34,9 +34,12 @@
  *                           F042 has 14 banks, RM0091 §29.7.4: refused.)
  *
  * Modes (RM0091 §29.4, Figure "bxCAN operating modes"):
- *   Sleep -> Init      INRQ . ACK          Init -> Normal   !INRQ . !SLEEP . SYNC
+ *   Sleep -> Init      INRQ . ACK              Init -> Normal   !INRQ . !SLEEP . SYNC
  *   Sleep -> Normal    !INRQ . !SLEEP . SYNC   Init -> Sleep    SLEEP . !INRQ . ACK
- *   Normal -> Init     INRQ . !SLEEP . ACK  Normal -> Sleep  SLEEP . !INRQ . ACK
+ *   Normal -> Init     INRQ . !SLEEP . ACK     Normal -> Sleep  SLEEP . ACK
+ * (so INRQ with SLEEP still set leaves sleep for init - the order ST's HAL uses - and SLEEP
+ * with INRQ set in normal mode goes to sleep; the section's text asks software to clear
+ * SLEEP when it sets INRQ in sleep mode, which the model does not require).
  * ACK: the manual waits for the current bus activity; the model's wire has no activity
  * between frames, and chooses a delay of one bit time (from BTR and PCLK) so that a driver
  * that does not wait for INAK/SLAK fails here as it could on silicon.  SYNC: 11 recessive
@@ -65,7 +68,8 @@
  * Reception (§29.7.4, §29.7.5): acceptance filters (priority: 32-bit before 16-bit, list
  * before mask, then the lower filter number - compared in bank order), FMI numbered per FIFO
  * over the banks assigned to it, in bank order, 1/2/2/4 filters for 32-bit mask/32-bit
- * list/16-bit mask/16-bit list, active or not.  While FINIT = 1 reception is deactivated
+ * list/16-bit mask/16-bit list, active or not (the manual's Figure "Example of filter
+ * numbering" is reproduced in tests/emu/test_emu_bxcan.c).  While FINIT = 1 reception is deactivated
  * (§29.7.4).  FIFO 3 deep: FULL when the third message is stored; a fourth: FOVR, and with
  * RFLM = 0 it overwrites the last message, with RFLM = 1 it is discarded.
  *
@@ -77,7 +81,11 @@
  *
  * Not modelled: the CAN timer and time stamps (TIME fields read 0; TTCM and TGT are storage),
  * DBF (debug freeze: storage), arbitration loss (ALST is never set: the simulated wire has
- * no contention), bit-level timing of frames (the wire is instantaneous), CANRX/CANTX pins.
+ * no contention), bit-level timing of frames (the wire is instantaneous: MSR.RXM is always 0,
+ * TXM is 1 only between emu_bxcan_wire_take and wire_done, SAMP and RX read 1, the idle
+ * recessive level), CANRX/CANTX pins, the wake-up frame's content (lost, as the manual
+ * says), bus activity other than frames (error frames, overload frames: the ISO rules for
+ * them are summarised by the two outcomes and emu_bxcan_wire_rx_error).
  */
 #include "emu_periph.h"
 
@@ -252,13 +260,8 @@ static bool target_mode(const emu_bxcan *c, emu_bxcan_mode *t, bool *sync)
         }
         return false;
     case EMU_BXCAN_NORMAL:
-        if (inrq && !sleep) {
-            *t = EMU_BXCAN_INIT;
-            *sync = false;
-            return true;
-        }
-        if (sleep && !inrq) {
-            *t = EMU_BXCAN_SLEEP;
+        if (sleep || inrq) { /* SLEEP . ACK, or INRQ . !SLEEP . ACK */
+            *t = sleep ? EMU_BXCAN_SLEEP : EMU_BXCAN_INIT;
             *sync = false;
             return true;
         }
@@ -1017,4 +1020,9 @@ unsigned emu_bxcan_irq_lines(const emu_bxcan *c)
 emu_bxcan_stats emu_bxcan_get_stats(const emu_bxcan *c)
 {
     return c->stats;
+}
+
+unsigned emu_bxcan_fifo_level(const emu_bxcan *c, unsigned fifo)
+{
+    return fifo < 2u ? c->fifo[fifo].fmp : 0u;
 }

@@ -173,6 +173,8 @@ static uint32_t source_hz(const emu_rcc *r, uint32_t sw)
 }
 
 uint32_t emu_rcc_sysclk_hz(const emu_rcc *r) { return source_hz(r, sws(r)); }
+unsigned emu_rcc_sysclk_source(const emu_rcc *r) { return sws(r); }
+unsigned emu_rcc_pll_source(const emu_rcc *r) { return pllsrc(r); }
 
 uint32_t emu_rcc_hclk_hz(const emu_rcc *r)
 {
@@ -219,8 +221,12 @@ void emu_rcc_advance(emu_rcc *r, uint64_t now_ns)
         r->cr2 |= CR2_HSI48RDY;
     if (((r->csr & CSR_LSION) || r->lsi_forced) && ready_at(r->lsi_ready_ns, now))
         r->csr |= CSR_LSIRDY;
+    /* the PLL is locked while on with its input running (an input stopped while the PLL is
+     * on - allowed when the PLL is not SYSCLK - unlocks it; it relocks after its input) */
     if ((r->cr & CR_PLLON) && ready_at(pll_ready_time(r), now))
         r->cr |= CR_PLLRDY;
+    else
+        r->cr &= ~CR_PLLRDY;
     /* a pending switch happens when its clock is ready (§6.2.6) */
     uint32_t sw = r->cfgr & CFGR_SW;
     if (sw != sws(r) && source_ready(r, sw))

@@ -248,6 +248,114 @@ static void test_bus_activity_in_sleep_sets_wkui_and_awum_wakes_after_11_bits(vo
     TEST_ASSERT_EQUAL_HEX32(1u, rd(RF0R));
 }
 
+static void test_sleep_with_inrq_set_in_normal_mode_goes_to_sleep(void)
+{
+    to_init();
+    to_normal(0);
+    wr(MCR, DBF | INRQ | SLEEP); /* Normal -> Sleep: SLEEP . ACK */
+    at(now + BIT_NS);
+    TEST_ASSERT_EQUAL_HEX32(0x00000C12u, rd(MSR));
+    /* and from sleep INRQ (SLEEP still set) is Sleep -> Init */
+    TEST_ASSERT_EQUAL_UINT64(now + BIT_NS, emu_bxcan_next_event_ns(&can, PCLK));
+    at(now + BIT_NS);
+    TEST_ASSERT_EQUAL_HEX32(0x00000C11u, rd(MSR)); /* INAK, SLAKI still to clear */
+}
+
+static void test_init_to_sleep_and_sleep_to_normal_by_software(void)
+{
+    to_init();
+    /* Init -> Sleep: SLEEP . !INRQ . ACK (one bit) */
+    wr(MCR, DBF | SLEEP);
+    at(now + BIT_NS - 1u);
+    TEST_ASSERT_EQUAL_HEX32(0x00000C01u, rd(MSR));
+    at(now + 1u);
+    TEST_ASSERT_EQUAL_HEX32(0x00000C12u, rd(MSR)); /* SLAK, SLAKI */
+    wr(MSR, 0x10u);
+    /* Sleep -> Normal: !INRQ . !SLEEP . SYNC (11 bits) */
+    wr(MCR, DBF);
+    TEST_ASSERT_EQUAL_UINT64(now + 11u * BIT_NS, emu_bxcan_next_event_ns(&can, PCLK));
+    at(now + 11u * BIT_NS - 1u);
+    TEST_ASSERT_EQUAL_HEX32(0x00000C02u, rd(MSR));
+    at(now + 1u);
+    TEST_ASSERT_EQUAL_HEX32(0x00000C00u, rd(MSR));
+}
+
+static void test_requests_that_no_transition_takes(void)
+{
+    to_init();
+    to_normal(0);
+    /* init with INRQ and SLEEP both set stays in init (Init -> Sleep needs !INRQ) */
+    wr(MCR, DBF | INRQ);
+    at(now + BIT_NS);
+    wr(MCR, DBF | INRQ | SLEEP);
+    TEST_ASSERT_EQUAL_UINT64(UINT64_MAX, emu_bxcan_next_event_ns(&can, PCLK));
+    at(now + 100u * BIT_NS);
+    TEST_ASSERT_EQUAL_HEX32(0x00000C01u, rd(MSR));
+    to_normal(0);
+    /* a request withdrawn before its acknowledgement: nothing happens */
+    wr(MCR, DBF | INRQ);
+    at(now + BIT_NS / 2u);
+    wr(MCR, DBF);
+    TEST_ASSERT_EQUAL_UINT64(UINT64_MAX, emu_bxcan_next_event_ns(&can, PCLK));
+    at(now + 10u * BIT_NS);
+    TEST_ASSERT_EQUAL_HEX32(0x00000C00u, rd(MSR));
+    /* sleep with SLEEP still set and INRQ clear stays asleep */
+    wr(MCR, DBF | SLEEP);
+    at(now + BIT_NS);
+    wr(MSR, 0x10u);
+    at(now + 100u * BIT_NS);
+    TEST_ASSERT_EQUAL_HEX32(0x00000C02u, rd(MSR));
+}
+
+static void test_fifo1_lines_and_overrun(void)
+{
+    to_init();
+    to_normal(0);
+    wr(FMR, 0x2A1C0E01u);
+    wr(FM1R, 1u);
+    wr(FFA1R, 1u); /* bank 0 to FIFO 1 */
+    wr(FR1(0), ((0x081u << 5) << 16) | (0x010u << 5));
+    wr(FR2(0), ((0x701u << 5) << 16) | (0x181u << 5));
+    wr(FA1R, 1u);
+    wr(FMR, 0x2A1C0E00u);
+    wr(IER, 0x10u); /* FMPIE1 */
+    lm_can_frame f = frame(0x181, 0, 0);
+    emu_bxcan_wire_rx(&can, &f, now);
+    TEST_ASSERT_EQUAL_HEX32(0u, rd(RF0R));
+    TEST_ASSERT_EQUAL_HEX32(1u, rd(RF1R));
+    TEST_ASSERT_EQUAL_HEX32(0x200u, rd(RDTR(1)));
+    TEST_ASSERT_EQUAL_UINT(EMU_BXCAN_IRQ_RX1, emu_bxcan_irq_lines(&can));
+    for (unsigned k = 0; k < 3; k++)
+        emu_bxcan_wire_rx(&can, &f, now);
+    TEST_ASSERT_EQUAL_HEX32(0x1Bu, rd(RF1R));
+    wr(IER, 0x40u); /* FOVIE1 only */
+    TEST_ASSERT_EQUAL_UINT(EMU_BXCAN_IRQ_RX1, emu_bxcan_irq_lines(&can));
+    wr(RF1R, 0x10u);
+    TEST_ASSERT_EQUAL_UINT(0u, emu_bxcan_irq_lines(&can));
+    wr(IER, 0x20u); /* FFIE1 */
+    TEST_ASSERT_EQUAL_UINT(EMU_BXCAN_IRQ_RX1, emu_bxcan_irq_lines(&can));
+}
+
+static void test_lec_interrupt_and_software_lec_7(void)
+{
+    to_init();
+    to_normal(TXFP | NART);
+    wr(IER, 0x00008800u); /* ERRIE, LECIE */
+    wr(ESR, 0x70u);       /* LEC = 7: never set by hardware (the driver's "seen" marker) */
+    TEST_ASSERT_EQUAL_HEX32(0x70u, rd(ESR));
+    request(0, 0x010);
+    send_one(EMU_TX_ACK_ERROR, 0x010);
+    TEST_ASSERT_EQUAL_HEX32(0x00080030u, rd(ESR));
+    TEST_ASSERT_EQUAL_HEX32(0x00000C04u, rd(MSR)); /* ERRI */
+    TEST_ASSERT_EQUAL_UINT(EMU_BXCAN_IRQ_SCE, emu_bxcan_irq_lines(&can));
+    wr(MSR, 0x4u);
+    wr(IER, 0x00000800u); /* LECIE without ERRIE: ERRI set, no line */
+    request(0, 0x010);
+    send_one(EMU_TX_BIT_ERROR, 0x010);
+    TEST_ASSERT_EQUAL_HEX32(0x00000C04u, rd(MSR));
+    TEST_ASSERT_EQUAL_UINT(0u, emu_bxcan_irq_lines(&can));
+}
+
 static void test_btr_is_written_only_in_init_mode(void)
 {
     wr_refused(BTR, BTR_500K); /* sleep */
@@ -402,6 +510,77 @@ static void test_four_scale_mode_combinations_and_fmi_numbering(void)
     /* 32-bit list (FIFO 1): both, and a miss */
     expect_route(0x300, 1, 4);
     expect_route(0x301, 2, 0);
+}
+
+/* RM0091 §29.7.4 Figure "Example of filter numbering", all 14 banks as the manual draws them;
+ * the FMI of every filter read off the figure (per FIFO, deactivated banks counted):
+ *   FIFO 0: bank 0 list32 -> 0, 1;   bank 1 mask32 -> 2;       bank 3 list16 -> 3..6;
+ *           bank 5 list32 (off) -> 7, 8;  bank 6 mask16 -> 9, 10;  bank 9 list32 -> 11, 12;
+ *           bank 13 mask32 -> 13
+ *   FIFO 1: bank 2 mask16 -> 0, 1;   bank 4 list32 -> 2, 3;    bank 7 mask16 (off) -> 4, 5;
+ *           bank 8 mask16 -> 6, 7;   bank 10 list16 (off) -> 8..11;  bank 11 list32 -> 12, 13;
+ *           bank 12 mask32 -> 14
+ * Each filter is given its own identifier 0x40 x bank + 4 x filter-in-bank (masks compare
+ * every bit), so that exactly one filter takes it. */
+typedef struct {
+    unsigned bank, k;  /* filter k of the bank */
+    unsigned fifo, fmi; /* from the figure; fifo 2: deactivated bank, rejected */
+} fig_filter;
+
+static const fig_filter figure[] = {
+    {0, 0, 0, 0},   {0, 1, 0, 1},   {1, 0, 0, 2},   {3, 0, 0, 3},   {3, 1, 0, 4},
+    {3, 2, 0, 5},   {3, 3, 0, 6},   {5, 0, 2, 7},   {5, 1, 2, 8},   {6, 0, 0, 9},
+    {6, 1, 0, 10},  {9, 0, 0, 11},  {9, 1, 0, 12},  {13, 0, 0, 13}, {2, 0, 1, 0},
+    {2, 1, 1, 1},   {4, 0, 1, 2},   {4, 1, 1, 3},   {7, 0, 2, 4},   {7, 1, 2, 5},
+    {8, 0, 1, 6},   {8, 1, 1, 7},   {10, 0, 2, 8},  {10, 3, 2, 11}, {11, 0, 1, 12},
+    {11, 1, 1, 13}, {12, 0, 1, 14},
+};
+
+static uint16_t fig_id(unsigned bank, unsigned k)
+{
+    return (uint16_t)(0x40u * bank + 4u * k);
+}
+
+static void test_the_manuals_filter_numbering_example(void)
+{
+    to_init();
+    to_normal(0);
+    const uint32_t s32 = (1u << 0) | (1u << 1) | (1u << 4) | (1u << 5) | (1u << 9) |
+                         (1u << 11) | (1u << 12) | (1u << 13);
+    const uint32_t list = (1u << 0) | (1u << 3) | (1u << 4) | (1u << 5) | (1u << 9) |
+                          (1u << 10) | (1u << 11);
+    const uint32_t fifo1 = (1u << 2) | (1u << 4) | (1u << 7) | (1u << 8) | (1u << 10) |
+                           (1u << 11) | (1u << 12);
+    const uint32_t active = 0x3FFFu & ~((1u << 5) | (1u << 7) | (1u << 10));
+    wr(FMR, 0x2A1C0E01u);
+    wr(FS1R, s32);
+    wr(FM1R, list);
+    wr(FFA1R, fifo1);
+    for (unsigned b = 0; b < 14; b++) {
+        bool is32 = (s32 >> b) & 1u, isl = (list >> b) & 1u;
+        uint32_t r1, r2;
+        if (is32 && isl) {
+            r1 = (uint32_t)fig_id(b, 0) << 21;
+            r2 = (uint32_t)fig_id(b, 1) << 21;
+        } else if (is32) {
+            r1 = (uint32_t)fig_id(b, 0) << 21;
+            r2 = 0xFFE00006u; /* every STID bit, IDE, RTR */
+        } else if (isl) {
+            r1 = ((uint32_t)fig_id(b, 1) << 21) | ((uint32_t)fig_id(b, 0) << 5);
+            r2 = ((uint32_t)fig_id(b, 3) << 21) | ((uint32_t)fig_id(b, 2) << 5);
+        } else {
+            r1 = (0xFFF8u << 16) | ((uint32_t)fig_id(b, 0) << 5);
+            r2 = (0xFFF8u << 16) | ((uint32_t)fig_id(b, 1) << 5);
+        }
+        wr(FR1(b), r1);
+        wr(FR2(b), r2);
+    }
+    wr(FA1R, active);
+    wr(FMR, 0x2A1C0E00u);
+    for (unsigned i = 0; i < sizeof figure / sizeof figure[0]; i++)
+        expect_route(fig_id(figure[i].bank, figure[i].k), figure[i].fifo, figure[i].fmi);
+    /* an identifier no filter has */
+    expect_route(0x7FF, 2, 0);
 }
 
 static void test_filter_priority_scale_then_mode_then_number(void)
@@ -604,6 +783,8 @@ static void test_fifo_fills_1_to_3_full_then_overrun_overwrites_with_rflm0(void)
         TEST_ASSERT_EQUAL_HEX32(k + 1u == 3u ? 0x0Bu : k + 1u, rd(RF0R)); /* FMP, FULL at 3 */
         TEST_ASSERT_EQUAL_UINT(EMU_BXCAN_IRQ_RX0, emu_bxcan_irq_lines(&can));
     }
+    TEST_ASSERT_EQUAL_UINT(3u, emu_bxcan_fifo_level(&can, 0));
+    TEST_ASSERT_EQUAL_UINT(0u, emu_bxcan_fifo_level(&can, 1));
     lm_can_frame late = frame(0x701, 1, 9);
     TEST_ASSERT_FALSE(emu_bxcan_rx_has_room(&can, &late));
     emu_bxcan_wire_rx(&can, &late, now);
@@ -911,10 +1092,14 @@ int main(void)
     RUN_TEST(test_leaving_init_takes_11_recessive_bits_at_the_programmed_rate);
     RUN_TEST(test_sleep_from_normal_sets_slak_slaki_and_the_sce_line);
     RUN_TEST(test_bus_activity_in_sleep_sets_wkui_and_awum_wakes_after_11_bits);
+    RUN_TEST(test_init_to_sleep_and_sleep_to_normal_by_software);
+    RUN_TEST(test_sleep_with_inrq_set_in_normal_mode_goes_to_sleep);
+    RUN_TEST(test_requests_that_no_transition_takes);
     RUN_TEST(test_btr_is_written_only_in_init_mode);
     RUN_TEST(test_filter_registers_write_rules);
     RUN_TEST(test_list16_takes_exactly_its_four_ids_with_fmi_0_to_3);
     RUN_TEST(test_four_scale_mode_combinations_and_fmi_numbering);
+    RUN_TEST(test_the_manuals_filter_numbering_example);
     RUN_TEST(test_filter_priority_scale_then_mode_then_number);
     RUN_TEST(test_16_bit_mask_without_rtr_ide_bits);
     RUN_TEST(test_finit_deactivates_reception);
@@ -928,6 +1113,8 @@ int main(void)
     RUN_TEST(test_fifo_fills_1_to_3_full_then_overrun_overwrites_with_rflm0);
     RUN_TEST(test_overrun_with_rflm1_discards_the_new_frame);
     RUN_TEST(test_rx_interrupt_line_is_gated_by_ier);
+    RUN_TEST(test_fifo1_lines_and_overrun);
+    RUN_TEST(test_lec_interrupt_and_software_lec_7);
     RUN_TEST(test_error_counters_warning_passive_bus_off_and_the_sce_line);
     RUN_TEST(test_success_decrements_tec_and_clears_lec);
     RUN_TEST(test_receive_errors_count_rec);
