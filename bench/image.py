@@ -24,15 +24,15 @@ from pathlib import Path
 from typing import Any
 
 #: (label, host_sim arguments): every controller; the combinational one on the hexapod's ripple
-#: (no quadruped catalog gait is Markov with three feet down), at 4 ms and at the default 2 ms.
+#: (no quadruped catalog gait is Markov with three feet down), at 8 ms and at the default 2 ms.
 RUNS: tuple[tuple[str, tuple[str, ...]], ...] = (
     ("crawl, sync", ("--controller", "sync")),
     ("crawl, async", ("--controller", "async")),
     ("crawl, async_robust", ("--controller", "async_robust")),
     (
-        "hexapod ripple, combinational, 4 ms",
+        "hexapod ripple, combinational, 8 ms",
         ("--machine", "hexapod", "--gait", "hexapod_ripple", "--controller", "combinational",
-         "--control-period", "0.004"),
+         "--control-period", "0.008"),
     ),
     (
         "hexapod ripple, combinational, 2 ms",

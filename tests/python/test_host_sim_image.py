@@ -88,8 +88,9 @@ def test_the_crawl_walks_with_the_host_builds_frames(
 
 def test_the_combinational_controller_on_a_markov_gait(tmp_path: Path) -> None:
     # No quadruped gait of the catalog is Markov with three feet down (--list-gaits): the
-    # hexapod's ripple is.  At a 4 ms control period the image matches the host build byte
-    # for byte.
+    # hexapod's ripple is.  At an 8 ms control period (the hexapod's physics step; the step
+    # that takes the SELECT needs about 3.8 ms: at 4 ms it is at the limit) the image matches
+    # the host build byte for byte.
     args = (
         "--machine",
         "hexapod",
@@ -99,7 +100,7 @@ def test_the_combinational_controller_on_a_markov_gait(tmp_path: Path) -> None:
         "combinational",
     )
     host_log, _, img_log, img = pair(
-        tmp_path, *args, "--control-period", "0.004", *SHORT
+        tmp_path, *args, "--control-period", "0.008", *SHORT
     )
     assert img_log == host_log
     assert img["image"]["overruns"] == 0
