@@ -73,14 +73,20 @@ def stack_depths(ci_path: Path) -> dict[str, object]:
     if "dynamic" in text:
         raise SizeError(f"{ci_path}: a function with a dynamic stack frame")
 
+    active: set[str] = set()
+
     @functools.cache
     def deepest(fn: str) -> tuple[int, tuple[str, ...]]:
         own = frames.get(fn)
         best: tuple[int, tuple[str, ...]] = (0, ())
-        for callee in calls.get(fn, ()):
-            if callee == fn:
-                raise SizeError(f"{ci_path}: {fn} is recursive: no bound on the stack")
+        active.add(fn)
+        for callee in sorted(calls.get(fn, ())):
+            if callee in active:
+                raise SizeError(
+                    f"{ci_path}: {fn} -> {callee} closes a recursion: no bound on the stack"
+                )
             best = max(best, deepest(callee))
+        active.discard(fn)
         return (LIBGCC_FRAME if own is None else own) + best[0], (fn, *best[1])
 
     for root in (THREAD_ROOT, FAULT_ROOT, *ISR_ROOTS):
