@@ -575,3 +575,162 @@ def test_every_instruction_of_an_image_has_the_pythons_cost(tmp_path: Path) -> N
         assert (r["cycles"], r["taken"]) == ((1, 3) if cond else (cyc, cyc)), r
         compared += 1
     assert compared >= 15
+
+
+def test_icer_and_icpr_keep_an_interrupt_from_running(tmp_path: Path) -> None:
+    # ICER disables IRQ0: pending, not taken; ICPR clears it: enabling again takes nothing;
+    # pending again and enabled: taken (PM0215 §4.2.3-4.2.6).
+    body = f"""
+.thumb_func
+reset:
+{NVIC}
+  ldr r6, =0xE000E180  @ ICER
+  movs r0, #1
+  str r0, [r6]
+  ldr r6, =0xE000E200  @ ISPR
+  str r0, [r6]
+  nop
+  ldr r6, =0xE000E200
+  ldr r1, [r6]         @ pending reads back
+  ldr r2, =seen
+  str r1, [r2]
+  ldr r6, =0xE000E280  @ ICPR
+  str r0, [r6]
+  ldr r6, =0xE000E100
+  str r0, [r6]         @ enabled again: nothing pending
+  nop
+  ldr r6, =count
+  ldr r1, [r6]
+  ldr r2, =before
+  str r1, [r2]
+  ldr r6, =0xE000E200
+  str r0, [r6]         @ pending and enabled: taken
+  nop
+  bkpt #0
+.thumb_func
+irq0:
+  ldr r0, =count
+  ldr r1, [r0]
+  adds r1, r1, #1
+  str r1, [r0]
+  bx lr
+.bss
+.global count, before, seen
+count: .word 0
+before: .word 0
+seen: .word 0
+"""
+    out = run(
+        image(tmp_path, body, {16: "irq0"}),
+        "--read", "seen", "--read", "before", "--read", "count",
+    )  # fmt: skip
+    assert out["read"] == {"seen": [1], "before": [0], "count": [1]}
+
+
+def test_shpr3_icsr_and_sleeponexit(tmp_path: Path) -> None:
+    # SysTick at priority 0xC0 (SHPR3 bits 31:30), IRQ0 at 0x40: pended from the SysTick
+    # handler, IRQ0 preempts it; ICSR.VECTACTIVE reads 15 in the SysTick handler and 16 in
+    # IRQ0's.  SCR.SLEEPONEXIT: after the handler the thread does not run again (it would
+    # count), the part sleeps to the next wrap (PM0215 §4.3.3, §4.3.6, §4.3.10).
+    body = f"""
+.thumb_func
+reset:
+{NVIC}
+  ldr r6, =0xE000E400
+  movs r0, #0x40
+  str r0, [r6]         @ IRQ0 priority 0x40
+  ldr r6, =0xE000ED20
+  ldr r0, =0xC0000000
+  str r0, [r6]         @ SysTick priority 0xC0
+  ldr r6, =0xE000ED10
+  movs r0, #2
+  str r0, [r6]         @ SLEEPONEXIT
+{SYSTICK_1MS}
+thread:
+  ldr r0, =thread_runs
+  ldr r1, [r0]
+  adds r1, r1, #1
+  str r1, [r0]
+  wfi
+  b thread
+.thumb_func
+systick:
+  push {{lr}}
+  ldr r6, =0xE000ED04
+  ldr r0, [r6]
+  ldr r1, =vect_systick
+  str r0, [r1]
+  ldr r6, =0xE000E200
+  movs r0, #1
+  str r0, [r6]         @ pend IRQ0: it preempts
+  nop
+  ldr r0, =ticks
+  ldr r1, [r0]
+  adds r1, r1, #1
+  str r1, [r0]
+  cmp r1, #3
+  bne 1f
+  bkpt #0
+1:
+  pop {{pc}}
+.thumb_func
+irq0:
+  ldr r6, =0xE000ED04
+  ldr r0, [r6]
+  ldr r1, =vect_irq0
+  str r0, [r1]
+  ldr r0, =ticks
+  ldr r1, [r0]
+  ldr r2, =irq_at
+  str r1, [r2]         @ the SysTick handler had not counted yet
+  bx lr
+.bss
+.global ticks, thread_runs, vect_systick, vect_irq0, irq_at
+ticks: .word 0
+thread_runs: .word 0
+vect_systick: .word 0
+vect_irq0: .word 0
+irq_at: .word 0
+"""
+    out = run(
+        image(tmp_path, body, {15: "systick", 16: "irq0"}),
+        "--read", "ticks", "--read", "thread_runs", "--read", "vect_systick",
+        "--read", "vect_irq0", "--read", "irq_at",
+    )  # fmt: skip
+    r = out["read"]
+    assert out["halted"] and r["ticks"] == [3]
+    assert r["thread_runs"] == [1]  # SLEEPONEXIT: the thread never ran again
+    assert r["vect_systick"][0] & 0x3F == 15 and r["vect_irq0"][0] & 0x3F == 16
+    assert r["irq_at"] == [
+        2
+    ]  # IRQ0 ran inside the 3rd SysTick handler, before its count
+    assert out["tail_chains"] == 0 and out["exceptions"] == 6
+
+
+def test_48_mhz_with_zero_wait_states_is_an_error(tmp_path: Path) -> None:
+    # HSI/2 x 12 = 48 MHz through the PLL with FLASH_ACR.LATENCY left 0: RM0091 §3.5.1 allows
+    # zero wait states only up to 24 MHz.
+    body = """
+.thumb_func
+reset:
+  ldr r6, =0x40021000  @ RCC
+  ldr r0, =(10 << 18)  @ CFGR: PLLMUL x12, PLLSRC HSI/2
+  str r0, [r6, #4]
+  ldr r0, [r6]
+  ldr r1, =(1 << 24)   @ PLLON
+  orrs r0, r1
+  str r0, [r6]
+  ldr r1, =(1 << 25)
+wait:
+  ldr r0, [r6]
+  tst r0, r1           @ PLLRDY
+  beq wait
+  ldr r0, [r6, #4]
+  movs r1, #2          @ SW = PLL
+  orrs r0, r1
+  str r0, [r6, #4]
+spin:
+  b spin
+"""
+    out = run(image(tmp_path, body), ok=False)
+    assert "RM0091 §3.5.1" in out["error"] and "LATENCY" in out["error"], out["error"]
