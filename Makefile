@@ -434,6 +434,8 @@ $(BUILD)/gen/emu_m0_cycles.h: scripts/gen_m0_cycles.py tests/m0/emulator.py $(VE
 	@mkdir -p $(@D)
 	$(Q)$(VENV)/bin/python scripts/gen_m0_cycles.py $@
 $(BUILD)/host_sim/emu_mcu.o: $(BUILD)/gen/emu_m0_cycles.h
+# the include and library paths come from the venv: it exists before anything compiles (-j)
+$(SIM_OBJS) $(BUILD)/host_sim/emu_run: | $(VENV_STAMP)
 
 sim: venv sim-deps $(BUILD)/host_sim/host_sim ## build host_sim/host_sim
 	@cp $(BUILD)/host_sim/host_sim host_sim/host_sim.tmp && mv -f host_sim/host_sim.tmp host_sim/host_sim
