@@ -42,8 +42,8 @@
 #define EMU_EXC_SYSTICK 15u
 #define EMU_EXC_IRQ0 16u
 /** Cycles of an exception entry and return (Cortex-M0 TRM §3.3: 16 cycles interrupt
- *  latency with zero wait states; the return is charged the same, a tail-chain too: upper
- *  bounds, docs/simulator.md). */
+ *  latency with zero wait states; the return is assumed to cost the same; a tail-chain is
+ *  charged the return's cycles only: docs/simulator.md). */
 #define EMU_EXC_ENTRY_CYCLES 16u
 #define EMU_EXC_RETURN_CYCLES 16u
 /** Calls of a measured function kept (emu_mcu_config.measure). */

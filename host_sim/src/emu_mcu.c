@@ -73,10 +73,12 @@ enum {
     K_PRIMASK = 32u, /* CPSIE/CPSID/MSR: the execution priority may change */
     K_WFE = 64u,
     K_BKPT = 128u,
+    K_UNDECODABLE = 256u, /* capstone cannot decode it */
 };
 
 typedef struct {
-    uint8_t size, cycles, kind, pad;
+    uint8_t size, cycles;
+    uint16_t kind;
 } insn_info;
 
 typedef struct {
@@ -125,7 +127,7 @@ struct emu_mcu {
     /* the instruction being executed and the one before */
     uint32_t pc;            /* address of the current instruction (for messages) */
     uint32_t prev_pc, prev_next;
-    uint8_t prev_kind;
+    uint16_t prev_kind;
     bool have_prev;
     /* run control */
     bool stop_req, failed, halted, systick_seen;
@@ -144,7 +146,7 @@ struct emu_mcu {
     bool measuring;
     uint32_t measure_ret;
     uint64_t measure_cyc0;
-    uc_hook h_code, h_intr, h_unmapped, h_prot, h_flash0, h_flash8, h_ram_gap, h_invalid;
+    uc_hook h_code, h_intr, h_unmapped, h_flash0, h_flash8, h_invalid;
 };
 
 static uint64_t now_ns(const emu_mcu *m);
@@ -642,7 +644,7 @@ static int timing_cmp(const void *key, const void *elem)
 /* Decode the instruction at addr with capstone, as tests/m0/emulator.py's cost() does. */
 static insn_info decode(emu_mcu *m, uint32_t addr, char *mn, size_t mlen)
 {
-    insn_info ii = {0, 0, K_DECODED, 0};
+    insn_info ii = {0, 0, K_DECODED};
     uint8_t code[4];
     if (uc_mem_read(m->uc, addr, code, sizeof code) != UC_ERR_OK &&
         uc_mem_read(m->uc, addr, code, 2) != UC_ERR_OK) {
@@ -653,7 +655,7 @@ static insn_info decode(emu_mcu *m, uint32_t addr, char *mn, size_t mlen)
     size_t n = cs_disasm(m->cs, code, sizeof code, addr, 1, &insn);
     if (n == 0) {
         ii.size = 2;
-        ii.kind |= K_NOTIME;
+        ii.kind |= K_NOTIME | K_UNDECODABLE;
         if (mn != NULL) {
             snprintf(mn, mlen, "(undecodable)");
         }
@@ -760,11 +762,7 @@ unsigned emu_mcu_insn_cost(emu_mcu *m, uint32_t addr, unsigned *cycles, unsigned
     insn_info ii = decode(m, addr, mnemonic, mlen);
     *cycles = (ii.kind & K_NOTIME) != 0 ? 0u : (ii.kind & K_COND) != 0 ? 1u : ii.cycles;
     *taken = (ii.kind & K_NOTIME) != 0 ? 0u : (ii.kind & K_COND) != 0 ? 3u : ii.cycles;
-    if ((ii.kind & K_NOTIME) != 0 && (ii.kind & (K_WFE | K_BKPT)) == 0 && mnemonic != NULL &&
-        mlen > 0 && ii.size == 2 && strcmp(mnemonic, "(undecodable)") == 0) {
-        return 0;
-    }
-    return ii.size;
+    return (ii.kind & K_UNDECODABLE) != 0 ? 0u : ii.size;
 }
 
 /* ---- the hooks ------------------------------------------------------------------------- */

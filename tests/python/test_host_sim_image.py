@@ -308,3 +308,74 @@ def test_the_cycle_model_charges_every_instruction_of_the_image_as_tests_m0(
         assert (r["cycles"], r["taken"]) == ((1, 3) if cond else (cyc, cyc)), r
         compared += 1
     assert compared > 5000, (compared, untimed)
+
+
+def hand_image(tmp: Path, body: str) -> Path:
+    """A hand-written image: vector table (SP, reset) at 0x08000000, .bss at 0x20000000."""
+    src = tmp / "hand.s"
+    src.write_text(
+        ".syntax unified\n.cpu cortex-m0\n.thumb\n.global reset\n.text\n"
+        ".word 0x20001800\n.word reset\n" + body + "\n.ltorg\n"
+    )
+    obj, elf = tmp / "hand.o", tmp / "hand.elf"
+    subprocess.run(["arm-none-eabi-as", "-o", str(obj), str(src)], check=True)
+    subprocess.run(
+        ["arm-none-eabi-ld", "-e", "reset", "-Ttext=0x08000000", "-Tbss=0x20000000",
+         "-o", str(elf), str(obj)],
+        check=True,
+    )  # fmt: skip
+    return elf
+
+
+def host_sim_error(elf: Path) -> tuple[int, str]:
+    done = subprocess.run(
+        [
+            str(built()),
+            "--controller-image",
+            str(elf),
+            "--duration",
+            "0.5",
+            "--no-progress",
+        ],
+        capture_output=True,
+        text=True,
+        check=False,
+        timeout=60,
+    )
+    return done.returncode, done.stderr
+
+
+def test_an_image_that_never_starts_systick_is_an_error(tmp_path: Path) -> None:
+    elf = hand_image(tmp_path, ".thumb_func\nreset:\n  b reset\n")
+    rc, err = host_sim_error(elf)
+    assert (
+        rc == 1 and str(elf) in err and "did not enable SysTick within 500 ms" in err
+    ), err
+
+
+def test_a_node_that_halts_is_an_error_naming_why(tmp_path: Path) -> None:
+    # The port's status word (firmware/port/stm32f0/stm32f0_port.h): stage 7 (halted), halt 1
+    # (a bad configuration page).  This image starts SysTick, then says it halted.
+    body = """
+.thumb_func
+reset:
+  ldr r0, =0xE000E010
+  ldr r1, =7999
+  str r1, [r0, #4]
+  movs r1, #5          @ ENABLE, CLKSOURCE = HCLK, no interrupt
+  str r1, [r0]
+  ldr r0, =lm_stm32f0_status
+  movs r1, #7
+  str r1, [r0, #4]     @ stage: halted
+  movs r1, #1
+  str r1, [r0, #48]    @ halt: LM_STM32F0_HALT_CONFIG
+loop:
+  b loop
+.bss
+.global lm_stm32f0_status
+.type lm_stm32f0_status, %object
+.size lm_stm32f0_status, 80
+lm_stm32f0_status: .space 80
+"""
+    rc, err = host_sim_error(hand_image(tmp_path, body))
+    assert rc == 1 and "the node halted: bad configuration page" in err, err
