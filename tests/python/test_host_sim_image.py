@@ -11,6 +11,7 @@ timestamps (the tick's) are identical."""
 from __future__ import annotations
 
 import json
+import os
 import subprocess
 from functools import cache
 from pathlib import Path
@@ -32,7 +33,12 @@ def image() -> Path:
     return IMAGE
 
 
-def run(tmp: Path, name: str, *args: str) -> tuple[bytes, dict[str, Any]]:
+STDERR: dict[str, str] = {}
+
+
+def run(
+    tmp: Path, name: str, *args: str, env: dict[str, str] | None = None
+) -> tuple[bytes, dict[str, Any]]:
     log = tmp / f"{name}.log"
     done = subprocess.run(
         [str(built()), "--no-progress", *args, "--log", str(log), "--json"],
@@ -40,15 +46,19 @@ def run(tmp: Path, name: str, *args: str) -> tuple[bytes, dict[str, Any]]:
         text=True,
         check=False,
         timeout=300,
+        env={**os.environ, **(env or {})},
     )
     assert done.returncode == 0, done.stderr
+    STDERR[name] = done.stderr
     return log.read_bytes(), json.loads(done.stdout)
 
 
-def pair(tmp: Path, *args: str) -> tuple[bytes, dict[str, Any], bytes, dict[str, Any]]:
+def pair(
+    tmp: Path, *args: str, env: dict[str, str] | None = None
+) -> tuple[bytes, dict[str, Any], bytes, dict[str, Any]]:
     """The host-built node's run and the image's, with the same arguments."""
     host_log, host = run(tmp, "host", *args)
-    img_log, img = run(tmp, "image", "--controller-image", str(image()), *args)
+    img_log, img = run(tmp, "image", "--controller-image", str(image()), *args, env=env)
     return host_log, host, img_log, img
 
 
@@ -120,9 +130,14 @@ def test_an_overrun_is_counted_and_its_frames_fall_in_the_next_tick(
         "--controller",
         "combinational",
     )
-    host_log, _, img_log, img = pair(tmp_path, *args, *SHORT)
+    host_log, _, img_log, img = pair(
+        tmp_path, *args, *SHORT, env={"SIM_IMAGE_DEBUG": "1"}
+    )
     m = img["image"]
     assert m["overruns"] >= 2
+    # SIM_IMAGE_DEBUG names each overrun's tick (docs/simulator.md)
+    assert STDERR["image"].count("overrun at tick ") == m["overruns"]
+    assert "overrun" not in STDERR["host"]
     assert m["cycles_per_step"]["max"] > 96_000  # longer than the 2 ms period
     # the late frames leave in the next tick's window [D_k+1, D_k+2), some before its SysTick
     assert m["tx"]["after_tick_min_s"] < 0
