@@ -60,6 +60,8 @@ typedef struct {
     const char *node_stage;             /**< its stage ("running", "halted", ...) */
     unsigned node_halt, node_halt_detail, node_steps, node_late_steps, node_wait_timeouts;
     unsigned node_clock;                /**< lm_stm32f0_clock */
+    unsigned node_config, node_gait_id, node_min_support_legs, node_step_period_us; /**< the
+                                           configuration page as the node read it */
     bool have_can_status;               /**< the image has the driver's lm_stm32f0_can */
     unsigned drv_tx_refused_busoff, drv_tx_refused_full, drv_rx_ring_full, drv_fifo_overrun,
         drv_boff_entries, drv_irqs;

@@ -180,6 +180,10 @@ out:
 #define ST_HALT 48u
 #define ST_HALT_DETAIL 52u
 #define ST_WAIT 44u
+#define ST_CONFIG 20u
+#define ST_GAIT 24u
+#define ST_SUPPORT 28u
+#define ST_PERIOD 32u
 #define ST_STEPS 56u
 #define ST_LATE 60u
 #define CAN_TX_REFUSED_FULL 4u
@@ -293,6 +297,15 @@ void sim_image_results_get(const sim_image *im, sim_image_results *r)
         r->node_late_steps = w[4];
         r->node_wait_timeouts = w[5];
         r->hse_fallback = w[0] != 1u; /* LM_STM32F0_CLOCK_HSE_PLL48 */
+        uint32_t c[4] = {0};
+        const uint32_t coff[4] = {ST_CONFIG, ST_GAIT, ST_SUPPORT, ST_PERIOD};
+        for (int i = 0; i < 4; i++) {
+            (void)status_word(im, "lm_stm32f0_status", coff[i], &c[i]);
+        }
+        r->node_config = c[0];
+        r->node_gait_id = c[1];
+        r->node_min_support_legs = c[2];
+        r->node_step_period_us = c[3];
     }
     if (status_word(im, "lm_stm32f0_can", CAN_IRQS, &v)) {
         r->have_can_status = true;

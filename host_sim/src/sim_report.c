@@ -237,6 +237,10 @@ static cJSON *image_json(const sim_image_results *m)
         cJSON_AddNumberToObject(ns, "steps", m->node_steps);
         cJSON_AddNumberToObject(ns, "late_steps", m->node_late_steps);
         cJSON_AddNumberToObject(ns, "wait_timeouts", m->node_wait_timeouts);
+        cJSON_AddNumberToObject(ns, "config", m->node_config);
+        cJSON_AddNumberToObject(ns, "gait_id", m->node_gait_id);
+        cJSON_AddNumberToObject(ns, "min_support_legs", m->node_min_support_legs);
+        cJSON_AddNumberToObject(ns, "step_period_us", m->node_step_period_us);
         cJSON_AddItemToObject(j, "node_status", ns);
     } else {
         cJSON_AddNullToObject(j, "node_status");

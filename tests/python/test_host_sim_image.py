@@ -73,6 +73,10 @@ def test_the_crawl_walks_with_the_host_builds_frames(
     m = img["image"]
     assert m["overruns"] == 0 and m["watchdog_resets"] == 0 and m["wire_lost"] == 0
     assert m["node_status"]["stage"] == "running" and not m["hse_fallback"]
+    # the configuration page host_sim wrote, as the node read it (LM_CFGPAGE_OK = 0)
+    page = {k: m["node_status"][k] for k in ("config", "gait_id", "min_support_legs")}
+    assert page == {"config": 0, "gait_id": img["gait_id"], "min_support_legs": 3}
+    assert m["node_status"]["step_period_us"] == 2000
     assert m["clock"] == "PLL from HSE/PREDIV" and m["hclk_hz"] == 48_000_000
     assert m["flash_latency"] == 1  # RM0091 §3.5.1: 48 MHz needs one wait state
     # one step per 2 ms tick from the first SysTick (3.5 s: 1750 steps)
@@ -114,6 +118,8 @@ def test_the_combinational_controller_on_a_markov_gait(tmp_path: Path) -> None:
     )
     assert img_log == host_log
     assert img["image"]["overruns"] == 0
+    assert img["image"]["node_status"]["step_period_us"] == 8000
+    assert img["image"]["node_status"]["gait_id"] == img["gait_id"] == 23
 
 
 def test_an_overrun_is_counted_and_its_frames_fall_in_the_next_tick(
