@@ -474,7 +474,14 @@ EMU_OBJS := $(patsubst host_sim/src/%.c,$(BUILD)/host_sim/%.o,$(wildcard host_si
 $(BUILD)/host_sim/emu_run: tests/emu/emu_run.c $(EMU_OBJS) $(SIM_HDRS) $(SIM_CS_LINK)
 	@echo "  LD      $@"
 	$(Q)$(CC) $(SIM_CFLAGS) tests/emu/emu_run.c $(EMU_OBJS) $(SIM_LIBS) -o $@
-emu-run: venv sim-deps $(BUILD)/host_sim/emu_run ## build the emulated MCU's test driver
+# The same under ASan + UBSan (the project's rule for C under test): the driver the tests run.
+EMU_SAN := -O1 -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
+$(BUILD)/host_sim/emu_run_asan: tests/emu/emu_run.c $(wildcard host_sim/src/emu_*.c) $(SIM_HDRS) \
+        $(BUILD)/gen/emu_m0_cycles.h $(SIM_CS_LINK) | $(VENV_STAMP)
+	@echo "  LD      $@ (ASan + UBSan)"
+	$(Q)$(CC) $(SIM_CFLAGS) $(EMU_SAN) tests/emu/emu_run.c $(wildcard host_sim/src/emu_*.c) \
+	    $(SIM_LIBS) -o $@
+emu-run: venv sim-deps $(BUILD)/host_sim/emu_run $(BUILD)/host_sim/emu_run_asan ## build the emulated MCU's test driver (plain and ASan + UBSan)
 
 # Suite e2e: run host_sim and check that it walks (tests/python/test_host_sim*.py).
 e2e: sim emu-run firmware-stm32f0 venv ## suite: host_sim walks, end to end (the STM32F042 image too)

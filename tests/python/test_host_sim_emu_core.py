@@ -1,5 +1,5 @@
 """The emulated STM32F042's CPU core (host_sim/src/emu_mcu.c) on hand-assembled images, run by
-the test driver build/host_sim/emu_run (tests/emu/emu_run.c): exception entry and return,
+the test driver build/host_sim/emu_run_asan (tests/emu/emu_run.c, under ASan + UBSan): exception entry and return,
 tail-chaining, PRIMASK, WFI, NVIC priorities and preemption, SYSRESETREQ, the watchdog's
 reset, bad accesses, and the cycle model against tests/m0/emulator.py.
 
@@ -9,6 +9,7 @@ Expected values come from PM0215 (the Cortex-M0 programming manual) and the Cort
 from __future__ import annotations
 
 import json
+import os
 import subprocess
 from functools import cache
 from pathlib import Path
@@ -20,8 +21,15 @@ from elftools.elf.elffile import ELFFile
 from tests.m0 import emulator
 
 ROOT = Path(__file__).resolve().parents[2]
-EMU_RUN = ROOT / "build" / "host_sim" / "emu_run"
+#: the driver built with ASan + UBSan (make emu-run): a memory or undefined-behaviour error in
+#: the emulator fails the test that runs into it
+EMU_RUN = ROOT / "build" / "host_sim" / "emu_run_asan"
 RAM_TOP = 0x20001800
+#: a sanitizer's report exits 98/99, apart from the driver's own 0/1/2
+SANITIZERS = {
+    "ASAN_OPTIONS": "exitcode=99:detect_leaks=1",
+    "UBSAN_OPTIONS": "exitcode=98:halt_on_error=1:print_stacktrace=1",
+}
 RCC_CSR = 0x40021024
 SFTRSTF = 1 << 28
 IWDGRSTF = 1 << 29
@@ -75,7 +83,9 @@ def run(elf: Path, *args: str, ok: bool = True) -> dict[str, Any]:
         text=True,
         check=False,
         timeout=60,
+        env={**os.environ, **SANITIZERS},
     )
+    assert done.returncode not in (98, 99), done.stderr  # a sanitizer's report
     out: dict[str, Any] = json.loads(done.stdout)
     if ok:
         assert done.returncode == 0 and "error" not in out, done.stderr
