@@ -284,10 +284,14 @@ firmware-m0: $(BENCH_DIR)/bench_firmware $(BENCH_DIR)/bench_m0.elf venv ## suite
 # ---------------------------------------------------------------------------
 # Suites pytest, scanner-asan, lint: the Python package and the Python tools of tests/ and
 # bench/.  tests/ is a package tree (tests/__init__.py): modules import one another by full name.
-pytest: venv ## suite: pytest (tests/python, host_sim tests and doc examples apart)
+# The test files are spread over the machine's cores by pytest-xdist, a file's tests on one
+# worker (so module fixtures run once); `make pytest PYTEST_JOBS=` runs them in one process.
+# host_sim is built first: the tests that run it must not build it from two workers at once.
+PYTEST_JOBS ?= -n auto --dist loadfile
+pytest: venv sim ## suite: pytest (tests/python, host_sim tests and doc examples apart)
 	@scripts/ensure-apt.sh $(APT_VIEW)
-	$(VENV)/bin/python -m pytest -q tests/python --ignore-glob='tests/python/test_host_sim*' \
-	    --ignore=tests/python/test_docs.py
+	$(VENV)/bin/python -m pytest -q $(PYTEST_JOBS) tests/python \
+	    --ignore-glob='tests/python/test_host_sim*' --ignore=tests/python/test_docs.py
 
 # Suite doc-examples: every command-line example in README.md and docs/*.md runs and prints
 # what the docs show (tests/python/test_docs.py; regenerate with scripts/gen_docs.py).
@@ -348,7 +352,7 @@ $(BUILD)/host_sim/host_sim: $(SIM_OBJS) $(FW_OBJS)
 
 # Suite e2e: run host_sim and check that it walks (tests/python/test_host_sim*.py).
 e2e: sim venv ## suite: host_sim walks, end to end
-	$(VENV)/bin/python -m pytest -q tests/python/test_host_sim*.py
+	$(VENV)/bin/python -m pytest -q $(PYTEST_JOBS) tests/python/test_host_sim*.py
 
 # ---------------------------------------------------------------------------
 # Suite test-vcan: real SocketCAN in a throwaway qemu VM (Debian kernel with vcan), see

@@ -8,14 +8,17 @@ support, Unity and newlib-nano, compiled for ``-mcpu=cortex-m0 -mthumb`` and lin
 ``main``; Unity's characters arrive as writes to one memory-mapped word and ``main``'s
 status as a write to the next.  The output and the verdict are those of
 ``scripts/run-unity.sh``: a binary fails when its status is not 0, when Unity's summary line
-is missing, or when it does not finish within ``--timeout`` seconds.
+is missing, or when it does not finish within ``--timeout`` seconds.  The binaries run in
+``--jobs`` processes at once (default: one per CPU); the report keeps the order given.
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 import re
 import sys
+from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 from unicorn import arm_const
@@ -46,6 +49,14 @@ def run(elf: Path, timeout_s: float) -> tuple[int | None, str]:
     return (status[0] if status else None), out.decode("utf-8", errors="replace")
 
 
+def attempt(elf: Path, timeout_s: float) -> tuple[int | None, str] | str:
+    """run(), or the message of the error that stopped it (raised in a worker process)."""
+    try:
+        return run(elf, timeout_s)
+    except (emulator.EmulatorError, OSError, KeyError) as exc:
+        return str(exc)
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(
         prog="python -m tests.m0.run_unity",
@@ -54,16 +65,26 @@ def main() -> int:
     )
     ap.add_argument("elf", type=Path, nargs="+", help="build/m0/test_*.elf")
     ap.add_argument("--timeout", type=float, default=120.0, help="seconds per binary")
+    ap.add_argument(
+        "--jobs",
+        type=int,
+        default=os.cpu_count() or 1,
+        help="binaries run at once, each in its own process (default: the CPUs, %(default)s)",
+    )
     args = ap.parse_args()
+    if args.jobs < 1:
+        ap.error(f"--jobs: {args.jobs} is not a positive number of processes")
     tests = failures = ignored = bad = 0
-    for elf in args.elf:
+    with ProcessPoolExecutor(max_workers=args.jobs) as pool:
+        results = [pool.submit(attempt, elf, args.timeout) for elf in args.elf]
+        outcomes = [r.result() for r in results]
+    for elf, outcome in zip(args.elf, outcomes, strict=True):
         name = elf.stem
-        try:
-            status, text = run(elf, args.timeout)
-        except (emulator.EmulatorError, OSError, KeyError) as exc:
-            print(f"FAIL {name} (Cortex-M0): {exc}")
+        if isinstance(outcome, str):
+            print(f"FAIL {name} (Cortex-M0): {outcome}")
             bad += 1
             continue
+        status, text = outcome
         m = None
         for m in SUMMARY.finditer(text):
             pass

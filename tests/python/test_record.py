@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import json
-import os
 import signal
 import subprocess
 import sys
@@ -272,9 +271,13 @@ def test_socketcan_without_kernel_support_fails_clearly(
     ],
 )
 def test_bad_arguments_exit_with_a_clear_message(
-    capsys: pytest.CaptureFixture[str], tmp_path: Path, args: list[str], why: str
+    capsys: pytest.CaptureFixture[str],
+    monkeypatch: pytest.MonkeyPatch,
+    tmp_path: Path,
+    args: list[str],
+    why: str,
 ) -> None:
-    os.chdir(tmp_path)
+    monkeypatch.chdir(tmp_path)
     status = cli.main(["record", *args])
     err = capsys.readouterr().err
     assert status in (1, 2)
