@@ -226,8 +226,9 @@ $(STM32F0_BUILD)/locomata-ctrl.bin: $(STM32F0_ELF)
 $(STM32F0_BUILD)/locomata-ctrl.hex: $(STM32F0_ELF)
 	$(Q)$(ARM_OBJCOPY) -O ihex $< $@
 
-firmware-stm32f0: $(STM32F0_ELF) $(STM32F0_BUILD)/locomata-ctrl-libgcc.elf $(STM32F0_BUILD)/locomata-ctrl.bin \
-                  $(STM32F0_BUILD)/locomata-ctrl.hex ## suite: the STM32F042 controller image (.elf .bin .hex, map, size report)
+STM32F0_OUTPUTS := $(STM32F0_ELF) $(STM32F0_BUILD)/locomata-ctrl-libgcc.elf \
+                   $(STM32F0_BUILD)/locomata-ctrl.bin $(STM32F0_BUILD)/locomata-ctrl.hex
+firmware-stm32f0: $(STM32F0_OUTPUTS) ## suite: the STM32F042 controller image (.elf .bin .hex, map, size and stack report)
 	$(Q)ARM_NM=$(ARM_NM) ARM_CC=$(ARM_CC) HOST_CC=$(CC) scripts/check-firmware-cross.sh $(STM32F0_BUILD) \
 	    $(STM32F0_BUILD)/locomata-ctrl-libgcc.elf $(STM32F0_ELF) $(STM32F0_BUILD)/locomata-ctrl.map \
 	    $(STM32F0_FW_OBJS) $(STM32F0_OBJS)
