@@ -89,9 +89,9 @@ typedef struct {
     uint32_t tx_aborted;      /* 24 frames dropped at bus-off entry (mailboxes aborted + queue) */
     uint32_t tx_queue_len;    /* 28 the software queue's length, frames (16) */
     uint32_t rx_frames;       /* 32 frames taken from FIFO 0 into the ring */
-    uint32_t rx_ring_full;    /* 36 frames dropped: the ring (32) was full */
+    uint32_t rx_ring_full;    /* 36 frames dropped: the ring (31 frames) was full */
     uint32_t rx_dropped_other;/* 40 frames dropped: RTR or extended id (the filters pass neither) */
-    uint32_t rx_ring_len;     /* 44 the ring's length, frames (32) */
+    uint32_t rx_ring_len;     /* 44 the ring's slots (32; it holds 31 frames) */
     uint32_t fifo_full;       /* 48 times RF0R.FULL0 was seen */
     uint32_t fifo_overrun;    /* 52 times RF0R.FOVR0 was seen (a frame was lost in hardware) */
     uint32_t ewg_entries;     /* 56 ESR.EWGF rising edges seen */
