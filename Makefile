@@ -226,8 +226,9 @@ $(STM32F0_BUILD)/locomata-ctrl.bin: $(STM32F0_ELF)
 $(STM32F0_BUILD)/locomata-ctrl.hex: $(STM32F0_ELF)
 	$(Q)$(ARM_OBJCOPY) -O ihex $< $@
 
-firmware-stm32f0: $(STM32F0_ELF) $(STM32F0_BUILD)/locomata-ctrl-libgcc.elf $(STM32F0_BUILD)/locomata-ctrl.bin \
-                  $(STM32F0_BUILD)/locomata-ctrl.hex ## suite: the STM32F042 controller image (.elf .bin .hex, map, size report)
+STM32F0_OUTPUTS := $(STM32F0_ELF) $(STM32F0_BUILD)/locomata-ctrl-libgcc.elf \
+                   $(STM32F0_BUILD)/locomata-ctrl.bin $(STM32F0_BUILD)/locomata-ctrl.hex
+firmware-stm32f0: $(STM32F0_OUTPUTS) ## suite: the STM32F042 controller image (.elf .bin .hex, map, size and stack report)
 	$(Q)ARM_NM=$(ARM_NM) ARM_CC=$(ARM_CC) HOST_CC=$(CC) scripts/check-firmware-cross.sh $(STM32F0_BUILD) \
 	    $(STM32F0_BUILD)/locomata-ctrl-libgcc.elf $(STM32F0_ELF) $(STM32F0_BUILD)/locomata-ctrl.map \
 	    $(STM32F0_FW_OBJS) $(STM32F0_OBJS)
@@ -386,10 +387,14 @@ firmware-m0: $(BENCH_DIR)/bench_firmware $(BENCH_DIR)/bench_m0.elf venv ## suite
 # ---------------------------------------------------------------------------
 # Suites pytest, scanner-asan, lint: the Python package and the Python tools of tests/ and
 # bench/.  tests/ is a package tree (tests/__init__.py): modules import one another by full name.
-pytest: venv ## suite: pytest (tests/python, host_sim tests and doc examples apart)
+# The test files are spread over the machine's cores by pytest-xdist, a file's tests on one
+# worker (so module fixtures run once); `make pytest PYTEST_JOBS=` runs them in one process.
+# host_sim is built first: the tests that run it must not build it from two workers at once.
+PYTEST_JOBS ?= -n auto --dist loadfile
+pytest: venv sim ## suite: pytest (tests/python, host_sim tests and doc examples apart)
 	@scripts/ensure-apt.sh $(APT_VIEW)
-	$(VENV)/bin/python -m pytest -q tests/python --ignore-glob='tests/python/test_host_sim*' \
-	    --ignore=tests/python/test_docs.py
+	$(VENV)/bin/python -m pytest -q $(PYTEST_JOBS) tests/python \
+	    --ignore-glob='tests/python/test_host_sim*' --ignore=tests/python/test_docs.py
 
 # Suite doc-examples: every command-line example in README.md and docs/*.md runs and prints
 # what the docs show (tests/python/test_docs.py; regenerate with scripts/gen_docs.py).
@@ -485,7 +490,7 @@ emu-run: venv sim-deps $(BUILD)/host_sim/emu_run $(BUILD)/host_sim/emu_run_asan 
 
 # Suite e2e: run host_sim and check that it walks (tests/python/test_host_sim*.py).
 e2e: sim emu-run firmware-stm32f0 venv ## suite: host_sim walks, end to end (the STM32F042 image too)
-	$(VENV)/bin/python -m pytest -q tests/python/test_host_sim*.py
+	$(VENV)/bin/python -m pytest -q $(PYTEST_JOBS) tests/python/test_host_sim*.py
 
 # ---------------------------------------------------------------------------
 # Suite test-vcan: real SocketCAN in a throwaway qemu VM (Debian kernel with vcan), see
