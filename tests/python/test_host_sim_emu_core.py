@@ -8,6 +8,7 @@ Expected values come from PM0215 (the Cortex-M0 programming manual) and the Cort
 
 from __future__ import annotations
 
+import fcntl
 import json
 import os
 import subprocess
@@ -37,9 +38,14 @@ IWDGRSTF = 1 << 29
 
 @cache
 def driver() -> Path:
-    subprocess.run(
-        ["make", "-s", "--no-print-directory", "emu-run"], cwd=ROOT, check=True
-    )
+    # one make at a time: pytest-xdist's workers may get here together (make e2e has built
+    # it already: then a no-op)
+    (ROOT / "build").mkdir(exist_ok=True)
+    with (ROOT / "build" / ".test-make.lock").open("w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        subprocess.run(
+            ["make", "-s", "--no-print-directory", "emu-run"], cwd=ROOT, check=True
+        )
     return EMU_RUN
 
 

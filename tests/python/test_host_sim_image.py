@@ -10,6 +10,7 @@ timestamps (the tick's) are identical."""
 
 from __future__ import annotations
 
+import fcntl
 import json
 import os
 import subprocess
@@ -27,9 +28,16 @@ SHORT = ("--duration", "3", "--settle", "0.5")
 
 @cache
 def image() -> Path:
-    subprocess.run(
-        ["make", "-s", "--no-print-directory", "firmware-stm32f0"], cwd=ROOT, check=True
-    )
+    # one make at a time: pytest-xdist's workers may get here together (make e2e has built
+    # it already: then a no-op)
+    (ROOT / "build").mkdir(exist_ok=True)
+    with (ROOT / "build" / ".test-make.lock").open("w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        subprocess.run(
+            ["make", "-s", "--no-print-directory", "firmware-stm32f0"],
+            cwd=ROOT,
+            check=True,
+        )
     return IMAGE
 
 
