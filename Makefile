@@ -442,8 +442,10 @@ $(BUILD)/host_sim/emu_mcu.o: $(BUILD)/gen/emu_m0_cycles.h
 # the include and library paths come from the venv: it exists before anything compiles (-j)
 $(SIM_OBJS) $(BUILD)/host_sim/emu_run: | $(VENV_STAMP)
 
+# (a temporary file of this shell's own: pytest-xdist's workers run `make sim` together)
 sim: venv sim-deps $(BUILD)/host_sim/host_sim ## build host_sim/host_sim
-	@cp $(BUILD)/host_sim/host_sim host_sim/host_sim.tmp && mv -f host_sim/host_sim.tmp host_sim/host_sim
+	@cp $(BUILD)/host_sim/host_sim host_sim/host_sim.tmp.$$$$ && \
+	    mv -f host_sim/host_sim.tmp.$$$$ host_sim/host_sim
 sim-deps: ## the Debian packages host_sim needs
 	@scripts/ensure-apt.sh $(APT_HOST) $(APT_SIM)
 $(BUILD)/host_sim/%.o: host_sim/src/%.c $(SIM_HDRS) $(FW_HDRS)
