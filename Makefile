@@ -21,7 +21,7 @@ ARM_OBJCOPY := arm-none-eabi-objcopy
 # Debian packages, by what needs them (installed by scripts/ensure-apt.sh).
 APT_HOST  := gcc make python3-venv python3-dev valgrind
 APT_CROSS := gcc-arm-none-eabi libnewlib-arm-none-eabi
-APT_SIM   := libode-dev libcjson-dev pkg-config
+APT_SIM   := libode-dev libcjson-dev pkg-config libelf-dev
 APT_CAN   := can-utils qemu-system-x86 busybox-static kmod cpio
 APT_FUZZ  := clang libclang-rt-14-dev
 # headless chromium loads `locomata view`'s pages in tests/python/test_view_html.py; ffmpeg
@@ -73,7 +73,7 @@ VENV_STAMP := $(VENV)/.locomata-installed
 # (each one of TEST_SUITES below); the host simulator; benchmarks; cleaning.
 .PHONY: all help test tools deps apt venv unity three catalog transitions doc-examples \
         firmware firmware-cross firmware-stm32f0 unit unit-m0 firmware-m0 pytest scanner-asan lint e2e test-vcan \
-        sim sim-deps bench bench-firmware bench-analyze bench-sim bench-step bench-runs bench-mujoco bench-sweep study-rates fault-sweep walk-map readme-gifs fuzz fuzz-short \
+        sim sim-deps emu-run bench bench-image bench-firmware bench-analyze bench-sim bench-step bench-runs bench-mujoco bench-sweep study-rates fault-sweep walk-map readme-gifs fuzz fuzz-short \
         fuzz-build fuzz-build-fast fuzz-deps clean distclean
 
 all: firmware unit ## the firmware's host build and the Unity tests (the default)
@@ -418,11 +418,34 @@ SIM_HDRS   := $(wildcard host_sim/include/*.h)
 SIM_OBJS   := $(patsubst host_sim/src/%.c,$(BUILD)/host_sim/%.o,$(SIM_SRCS)) \
               $(BUILD)/host_sim/sim_machines_builtin.o
 FW_OBJS    := $(patsubst firmware/src/%.c,$(BUILD)/fw/%.o,$(FW_SRCS))
-SIM_CFLAGS := $(CSTD) $(WARN) -O2 -g -Ihost_sim/include $(FW_INC)
-SIM_LIBS   := -lode -lcjson -lm
+# The emulated MCU (host_sim/src/emu_mcu.c, --controller-image) links unicorn's and capstone's
+# C libraries from the pinned PyPI wheels in $(VENV) (tools/requirements.lock: the same core as
+# tests/m0/emulator.py), by rpath, and libelf (Debian's libelf-dev) to read the image.  The
+# paths are computed when used (the venv may not exist when make starts).
+SIM_SITE    = $(abspath $(firstword $(shell ls -d $(VENV)/lib/python3*/site-packages 2>/dev/null)))
+SIM_EMU_INC = -isystem $(SIM_SITE)/unicorn/include -isystem $(SIM_SITE)/capstone/include -I$(BUILD)/gen
+SIM_CFLAGS  = $(CSTD) $(WARN) -O2 -g -Ihost_sim/include $(FW_INC) $(SIM_EMU_INC)
+SIM_LIBS    = -lode -lcjson -lm -lelf \
+              -L$(SIM_SITE)/unicorn/lib -l:libunicorn.so.2 -Wl,-rpath,$(SIM_SITE)/unicorn/lib \
+              -L$(SIM_SITE)/capstone/lib -lcapstone -Wl,-rpath,$(abspath $(BUILD)/emu-lib)
+# The capstone wheel ships libcapstone.so whose SONAME is libcapstone.so.5: the loader finds it
+# under that name through a link in $(BUILD)/emu-lib (the rpath above).
+SIM_CS_LINK := $(BUILD)/emu-lib/libcapstone.so.5
+$(SIM_CS_LINK): $(VENV_STAMP)
+	@mkdir -p $(@D)
+	$(Q)ln -sf $(SIM_SITE)/capstone/lib/libcapstone.so $@
+# The Cortex-M0 timings of tests/m0/emulator.py as a C table (one table, written once).
+$(BUILD)/gen/emu_m0_cycles.h: scripts/gen_m0_cycles.py tests/m0/emulator.py $(VENV_STAMP)
+	@mkdir -p $(@D)
+	$(Q)$(VENV)/bin/python scripts/gen_m0_cycles.py $@
+$(BUILD)/host_sim/emu_mcu.o: $(BUILD)/gen/emu_m0_cycles.h
+# the include and library paths come from the venv: it exists before anything compiles (-j)
+$(SIM_OBJS) $(BUILD)/host_sim/emu_run: | $(VENV_STAMP)
 
-sim: sim-deps $(BUILD)/host_sim/host_sim ## build host_sim/host_sim
-	@cp $(BUILD)/host_sim/host_sim host_sim/host_sim.tmp && mv -f host_sim/host_sim.tmp host_sim/host_sim
+# (a temporary file of this shell's own: pytest-xdist's workers run `make sim` together)
+sim: venv sim-deps $(BUILD)/host_sim/host_sim ## build host_sim/host_sim
+	@cp $(BUILD)/host_sim/host_sim host_sim/host_sim.tmp.$$$$ && \
+	    mv -f host_sim/host_sim.tmp.$$$$ host_sim/host_sim
 sim-deps: ## the Debian packages host_sim needs
 	@scripts/ensure-apt.sh $(APT_HOST) $(APT_SIM)
 $(BUILD)/host_sim/%.o: host_sim/src/%.c $(SIM_HDRS) $(FW_HDRS)
@@ -449,12 +472,26 @@ $(BUILD)/host_sim/sim_machines_builtin.o: $(BUILD)/gen/sim_machines_builtin.c
 	@mkdir -p $(@D)
 	@echo "  CC      $<"
 	$(Q)$(CC) $(SIM_CFLAGS) -c $< -o $@
-$(BUILD)/host_sim/host_sim: $(SIM_OBJS) $(FW_OBJS)
+$(BUILD)/host_sim/host_sim: $(SIM_OBJS) $(FW_OBJS) $(SIM_CS_LINK)
 	@echo "  LD      $@"
 	$(Q)$(CC) $(SIM_OBJS) $(FW_OBJS) $(SIM_LIBS) -o $@
+# emu_run: the emulated MCU by itself (tests/emu/emu_run.c), the driver of
+# tests/python/test_emu_core.py (hand-assembled snippets, the cycle model against Python's).
+EMU_OBJS := $(patsubst host_sim/src/%.c,$(BUILD)/host_sim/%.o,$(wildcard host_sim/src/emu_*.c))
+$(BUILD)/host_sim/emu_run: tests/emu/emu_run.c $(EMU_OBJS) $(SIM_HDRS) $(SIM_CS_LINK)
+	@echo "  LD      $@"
+	$(Q)$(CC) $(SIM_CFLAGS) tests/emu/emu_run.c $(EMU_OBJS) $(SIM_LIBS) -o $@
+# The same under ASan + UBSan (the project's rule for C under test): the driver the tests run.
+EMU_SAN := -O1 -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
+$(BUILD)/host_sim/emu_run_asan: tests/emu/emu_run.c $(wildcard host_sim/src/emu_*.c) $(SIM_HDRS) \
+        $(BUILD)/gen/emu_m0_cycles.h $(SIM_CS_LINK) | $(VENV_STAMP)
+	@echo "  LD      $@ (ASan + UBSan)"
+	$(Q)$(CC) $(SIM_CFLAGS) $(EMU_SAN) tests/emu/emu_run.c $(wildcard host_sim/src/emu_*.c) \
+	    $(SIM_LIBS) -o $@
+emu-run: venv sim-deps $(BUILD)/host_sim/emu_run $(BUILD)/host_sim/emu_run_asan ## build the emulated MCU's test driver (plain and ASan + UBSan)
 
 # Suite e2e: run host_sim and check that it walks (tests/python/test_host_sim*.py).
-e2e: sim venv ## suite: host_sim walks, end to end
+e2e: sim emu-run firmware-stm32f0 venv ## suite: host_sim walks, end to end (the STM32F042 image too)
 	$(VENV)/bin/python -m pytest -q $(PYTEST_JOBS) tests/python/test_host_sim*.py
 
 # ---------------------------------------------------------------------------
@@ -584,7 +621,7 @@ fuzz-short: fuzz-build ## suite: each fuzzer replays its seeds and regression in
 
 # ---------------------------------------------------------------------------
 # Benchmarks (bench/; measurements, not tests: nothing fails on a slow machine).
-bench: bench-firmware bench-analyze bench-sim bench-step bench-runs bench-mujoco bench-sweep ## all seven benchmarks below
+bench: bench-firmware bench-analyze bench-sim bench-step bench-runs bench-mujoco bench-sweep bench-image ## all eight benchmarks below
 
 # bench-firmware: callgrind instruction counts of one step of each controller, the application
 # and a leg node, at two run lengths, the Cortex-M0 RAM/code sizes, and Cortex-M0 cycle counts
@@ -595,6 +632,17 @@ bench-firmware: $(BENCH_DIR)/bench_firmware $(ARM_DIR)/blank.elf $(BENCH_DIR)/be
 	    $(BENCH_DIR)/firmware.md
 	$(Q)$(VENV)/bin/python -m bench.m0 $(BENCH_DIR)/bench_m0.elf \
 	    --markdown $(BENCH_DIR)/firmware-m0.md
+
+# bench-image: the controller node's STM32F042 image in the closed loop (host_sim
+# --controller-image) for every controller, 30 s of walking each: cycles per step, the worst
+# interrupt latency, overruns, the emulation's speed; the tables in docs/simulator.md and
+# docs/porting.md (bench/image.py).  About a minute.
+BENCH_IMAGE_ARGS ?= --duration 30
+bench-image: sim firmware-stm32f0 venv ## the STM32F042 image in the closed loop: cycles per step, IRQ latency
+	@mkdir -p $(BENCH_DIR)
+	$(VENV)/bin/python -m bench.image --image $(BUILD)/stm32f0/locomata-ctrl.elf \
+	    --host-sim host_sim/host_sim $(BENCH_IMAGE_ARGS) --markdown $(BENCH_DIR)/image.md \
+	    --doc docs/simulator.md --doc docs/porting.md
 
 # bench-analyze: `locomata analyze` on a generated 1,000,000-frame candump log against merely
 # reading it with python-can's LogReader (docs/tools.md, "Speed").
