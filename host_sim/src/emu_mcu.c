@@ -90,7 +90,21 @@ typedef struct {
     uint64_t push_ns, fifo_ns;
 } rx_mark;
 
+/* which model answers a peripheral region (RCC also holds the FLASH interface and GPIO) */
+typedef enum { R_RCC, R_IWDG, R_CAN } periph_region;
+
+/* a memory-mapped peripheral region: the user data of its unicorn MMIO callbacks */
+typedef struct {
+    emu_mcu *m;
+    periph_region model;
+    uint32_t base, span;
+    const char *name;
+} mmio_region;
+
+#define MMIO_REGIONS 5u
+
 struct emu_mcu {
+    mmio_region mmio[MMIO_REGIONS]; /* RCC, FLASH interface, GPIOA/B, IWDG, bxCAN */
     uc_engine *uc;
     csh cs;
     emu_mcu_config cfg;
@@ -1085,8 +1099,6 @@ static void refused(emu_mcu *m, uint32_t addr, bool write, uint32_t v, emu_acces
     }
 }
 
-typedef enum { R_RCC, R_IWDG, R_CAN } periph_region;
-
 /* the bxCAN's RX FIFO 0 output mailbox released (RF0R.RFOM0, RM0091 §29.9.2) */
 static void can_rfom0(emu_mcu *m, uint64_t t)
 {
@@ -1182,56 +1194,18 @@ static void periph_write(emu_mcu *m, periph_region reg, uint32_t addr, unsigned 
     m->next_cyc = m->cyc; /* the events may have changed: service at the next instruction */
 }
 
-static uint64_t mmio_rcc_read(uc_engine *uc, uint64_t off, unsigned size, void *user)
+/* the unicorn MMIO callbacks of every peripheral region (user: its mmio_region) */
+static uint64_t mmio_periph_read(uc_engine *uc, uint64_t off, unsigned size, void *user)
 {
     (void)uc;
-    emu_mcu *m = user;
-    return periph_read(m, R_RCC, EMU_RCC_BASE + (uint32_t)off, size);
+    const mmio_region *r = user;
+    return periph_read(r->m, r->model, r->base + (uint32_t)off, size);
 }
-static void mmio_rcc_write(uc_engine *uc, uint64_t off, unsigned size, uint64_t v, void *user)
+static void mmio_periph_write(uc_engine *uc, uint64_t off, unsigned size, uint64_t v, void *user)
 {
     (void)uc;
-    periph_write(user, R_RCC, EMU_RCC_BASE + (uint32_t)off, size, (uint32_t)v);
-}
-static uint64_t mmio_flashif_read(uc_engine *uc, uint64_t off, unsigned size, void *user)
-{
-    (void)uc;
-    return periph_read(user, R_RCC, EMU_FLASH_BASE + (uint32_t)off, size);
-}
-static void mmio_flashif_write(uc_engine *uc, uint64_t off, unsigned size, uint64_t v, void *user)
-{
-    (void)uc;
-    periph_write(user, R_RCC, EMU_FLASH_BASE + (uint32_t)off, size, (uint32_t)v);
-}
-static uint64_t mmio_gpio_read(uc_engine *uc, uint64_t off, unsigned size, void *user)
-{
-    (void)uc;
-    return periph_read(user, R_RCC, EMU_GPIOA_BASE + (uint32_t)off, size);
-}
-static void mmio_gpio_write(uc_engine *uc, uint64_t off, unsigned size, uint64_t v, void *user)
-{
-    (void)uc;
-    periph_write(user, R_RCC, EMU_GPIOA_BASE + (uint32_t)off, size, (uint32_t)v);
-}
-static uint64_t mmio_iwdg_read(uc_engine *uc, uint64_t off, unsigned size, void *user)
-{
-    (void)uc;
-    return periph_read(user, R_IWDG, EMU_IWDG_BASE + (uint32_t)off, size);
-}
-static void mmio_iwdg_write(uc_engine *uc, uint64_t off, unsigned size, uint64_t v, void *user)
-{
-    (void)uc;
-    periph_write(user, R_IWDG, EMU_IWDG_BASE + (uint32_t)off, size, (uint32_t)v);
-}
-static uint64_t mmio_can_read(uc_engine *uc, uint64_t off, unsigned size, void *user)
-{
-    (void)uc;
-    return periph_read(user, R_CAN, EMU_BXCAN_BASE + (uint32_t)off, size);
-}
-static void mmio_can_write(uc_engine *uc, uint64_t off, unsigned size, uint64_t v, void *user)
-{
-    (void)uc;
-    periph_write(user, R_CAN, EMU_BXCAN_BASE + (uint32_t)off, size, (uint32_t)v);
+    const mmio_region *r = user;
+    periph_write(r->m, r->model, r->base + (uint32_t)off, size, (uint32_t)v);
 }
 
 /* ---- the System Control Space: SysTick, NVIC, SCB (PM0215 §4) ---------------------------- */
@@ -1543,6 +1517,27 @@ static bool map_ok(emu_mcu *m, uc_err e, const char *what, char *err, size_t err
     return true;
 }
 
+/* Map the peripheral regions, each to the model that answers it. */
+static bool map_periph(emu_mcu *m, char *err, size_t errlen)
+{
+    const mmio_region regions[MMIO_REGIONS] = {
+        {m, R_RCC, EMU_RCC_BASE, EMU_PERIPH_SPAN, "RCC"},
+        {m, R_RCC, EMU_FLASH_BASE, EMU_PERIPH_SPAN, "FLASH interface"},
+        {m, R_RCC, EMU_GPIOA_BASE, 2u * EMU_PERIPH_SPAN, "GPIO"},
+        {m, R_IWDG, EMU_IWDG_BASE, EMU_PERIPH_SPAN, "IWDG"},
+        {m, R_CAN, EMU_BXCAN_BASE, EMU_PERIPH_SPAN, "bxCAN"},
+    };
+    for (unsigned i = 0u; i < MMIO_REGIONS; i++) {
+        m->mmio[i] = regions[i];
+        mmio_region *r = &m->mmio[i];
+        if (!map_ok(m, uc_mmio_map(m->uc, r->base, r->span, mmio_periph_read, r, mmio_periph_write, r),
+                    r->name, err, errlen)) {
+            return false;
+        }
+    }
+    return true;
+}
+
 emu_mcu *emu_mcu_open(const char *path, const emu_mcu_config *cfg, char *err, size_t errlen)
 {
     emu_mcu *m = calloc(1, sizeof *m);
@@ -1591,21 +1586,7 @@ emu_mcu *emu_mcu_open(const char *path, const emu_mcu_config *cfg, char *err, si
                      errlen) &&
               map_ok(m, uc_mem_map(m->uc, EXC_RETURN_PAGE, 0x1000u, UC_PROT_ALL), "EXC_RETURN page",
                      err, errlen) &&
-              map_ok(m, uc_mmio_map(m->uc, EMU_RCC_BASE, EMU_PERIPH_SPAN, mmio_rcc_read, m,
-                                    mmio_rcc_write, m),
-                     "RCC", err, errlen) &&
-              map_ok(m, uc_mmio_map(m->uc, EMU_FLASH_BASE, EMU_PERIPH_SPAN, mmio_flashif_read, m,
-                                    mmio_flashif_write, m),
-                     "FLASH interface", err, errlen) &&
-              map_ok(m, uc_mmio_map(m->uc, EMU_GPIOA_BASE, 2u * EMU_PERIPH_SPAN, mmio_gpio_read, m,
-                                    mmio_gpio_write, m),
-                     "GPIO", err, errlen) &&
-              map_ok(m, uc_mmio_map(m->uc, EMU_IWDG_BASE, EMU_PERIPH_SPAN, mmio_iwdg_read, m,
-                                    mmio_iwdg_write, m),
-                     "IWDG", err, errlen) &&
-              map_ok(m, uc_mmio_map(m->uc, EMU_BXCAN_BASE, EMU_PERIPH_SPAN, mmio_can_read, m,
-                                    mmio_can_write, m),
-                     "bxCAN", err, errlen) &&
+              map_periph(m, err, errlen) &&
               map_ok(m, uc_mmio_map(m->uc, SCS_BASE, 0x1000u, mmio_scs_read, m, mmio_scs_write, m),
                      "System Control Space", err, errlen) &&
               map_ok(m, uc_hook_add(m->uc, &m->h_code, UC_HOOK_CODE, FN(hook_code), m, 1, 0),
