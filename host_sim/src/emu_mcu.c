@@ -105,6 +105,7 @@ typedef struct {
 
 struct emu_mcu {
     mmio_region mmio[MMIO_REGIONS]; /* RCC, FLASH interface, GPIOA/B, IWDG, bxCAN */
+    uint64_t tx_retry_ns;           /* a failed transmission's retry is due then (0: none) */
     uc_engine *uc;
     csh cs;
     emu_mcu_config cfg;
@@ -508,12 +509,25 @@ static void wire_deliver(emu_mcu *m)
     }
 }
 
-/* the node's frames go onto the wire at once (no bit time) */
+/* Bit times a failed transmission attempt keeps the wire before the retransmission: the bit
+ * in error, the error flag (6), its delimiter (8) and the intermission (3); an error-passive
+ * transmitter then also suspends transmission for 8 (ISO 11898-1, fault confinement; RM0091
+ * §29.7.6).  A frame that goes through has no bit time on this wire. */
+#define TX_ERROR_BITS 18u
+#define TX_SUSPEND_BITS 8u
+
+/* the node's frames go onto the wire at once (no bit time); after a failed attempt the next
+ * waits for the error to end, so the driver's interrupts run between attempts as on silicon */
 static void can_tx_drain(emu_mcu *m)
 {
     lm_can_frame f;
     unsigned mb;
     for (unsigned guard = 0; guard < 4096u; guard++) {
+        uint64_t t = now_ns(m);
+        if (m->tx_retry_ns != 0 && t < m->tx_retry_ns) {
+            return;
+        }
+        m->tx_retry_ns = 0;
         if (!emu_bxcan_wire_take(&m->can, &f, &mb)) {
             const char *why = emu_bxcan_wire_unsupported(&m->can);
             if (why != NULL) {
@@ -521,11 +535,16 @@ static void can_tx_drain(emu_mcu *m)
             }
             return;
         }
-        uint64_t t = now_ns(m);
         emu_tx_outcome o = m->cfg.tx != NULL ? m->cfg.tx(m->cfg.tx_user, &f, t) : EMU_TX_OK;
+        bool passive = m->can.tec > 127u;
         emu_bxcan_wire_done(&m->can, mb, o, t);
+        if (o != EMU_TX_OK) {
+            uint64_t bits = TX_ERROR_BITS + (passive ? TX_SUSPEND_BITS : 0u);
+            m->tx_retry_ns = t + bits * emu_bxcan_bit_ns(&m->can, emu_rcc_pclk_hz(&m->rcc));
+            return;
+        }
     }
-    fail(m, "bxCAN: a frame was retransmitted 4096 times at one instant");
+    fail(m, "bxCAN: 4096 frames went onto the wire at one instant");
 }
 
 static void can_update(emu_mcu *m)
@@ -555,9 +574,10 @@ static uint64_t next_event_cyc(emu_mcu *m)
     if (w != NONE_U64) {
         n = m->st_cyc + w;
     }
-    uint64_t t[3] = {emu_iwdg_expiry_ns(&m->iwdg), emu_rcc_next_event_ns(&m->rcc),
-                     emu_bxcan_next_event_ns(&m->can, emu_rcc_pclk_hz(&m->rcc))};
-    for (int i = 0; i < 3; i++) {
+    uint64_t t[4] = {emu_iwdg_expiry_ns(&m->iwdg), emu_rcc_next_event_ns(&m->rcc),
+                     emu_bxcan_next_event_ns(&m->can, emu_rcc_pclk_hz(&m->rcc)),
+                     m->tx_retry_ns != 0 ? m->tx_retry_ns : NONE_U64};
+    for (int i = 0; i < 4; i++) {
         uint64_t c = cyc_at(m, t[i]);
         n = c < n ? c : n;
     }
@@ -633,6 +653,7 @@ static void part_reset(emu_mcu *m, uint32_t flags)
     m->pend_systick = m->pend_pendsv = m->pend_nmi = false;
     m->nactive = 0;
     m->nmarks = 0;
+    m->tx_retry_ns = 0;
     m->st.in_step = false;
     m->sleep_on_exit = false;
     m->have_prev = false;

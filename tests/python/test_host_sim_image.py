@@ -185,6 +185,10 @@ def test_injected_bus_faults_reach_the_same_safe_states(
         # every attempt a bit error (TEC += 8): bus-off, and the driver refuses sends
         assert host["faults"] and m["bxcan"]["bus_off_entries"] >= 1
         assert m["driver"]["tx_refused_busoff"] > 0 and m["tx"]["refused"] > 0
+        # a failed attempt keeps the wire for its error frame (18 bit times, 36 us), so the
+        # driver's interrupt sees each recovery (ABOM, 128 x 11 bits) and each new bus-off:
+        # its count and the model's agree; retransmitted at once they did not (1 against 710)
+        assert m["driver"]["boff_entries"] == m["bxcan"]["bus_off_entries"] > 1
         assert m["node_status"]["stage"] == "running"
     if spec.startswith("garbage"):
         # the random frames meet the hardware filters: none reaches the FIFO
