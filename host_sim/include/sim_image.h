@@ -57,6 +57,13 @@ int sim_image_open(sim_image *im, const char *path, lm_hal_port *port, uint8_t g
  *  D_{k+1}.  @return 0, or -1 after an emulation error (message printed). */
 int sim_image_tick(sim_image *im, uint64_t k);
 
+/**
+ * The node's cycle time after its latest step (the port's lm_stm32f0_status.cycle_us), us:
+ * what --schedule follows, as lm_ctrlnode.cycle_us of the host-built node.
+ * @return false when the image has no such word (another port, or an older status layout)
+ */
+bool sim_image_cycle_us(const sim_image *im, uint32_t *cycle_us);
+
 /** The image section of the summary. */
 void sim_image_results_get(const sim_image *im, sim_image_results *r);
 

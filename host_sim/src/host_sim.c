@@ -677,6 +677,9 @@ static void plant_take_plan(sim_run *R, int id, double cycle_s)
 static void schedule_track_node(sim_run *R, uint64_t t_us)
 {
     uint32_t now = R->nodes.ctrl.cycle_us;
+    if (R->have_image && !sim_image_cycle_us(&R->img, &now)) {
+        return; /* not reached: an image without the word stops the run (the tick loop) */
+    }
     if (now == R->sched_cycle_us) {
         return;
     }
@@ -892,6 +895,17 @@ static int run(sim_run *R)
             /* the image: this tick's frames onto its wire, the emulator to D_{k+1} */
             if (sim_image_tick(&R->img, R->nsteps) != 0) {
                 return 1;
+            }
+            uint32_t cycle_us;
+            if (R->have_sched && R->op.start_sent) {
+                if (!sim_image_cycle_us(&R->img, &cycle_us)) {
+                    sim_err("--controller-image %s: --schedule follows the node's cycle time in "
+                            "the port's status (lm_stm32f0_status layout 2, cycle_us); this "
+                            "image has none",
+                            R->img.path);
+                    return 1;
+                }
+                schedule_track_node(R, R->t_us);
             }
         } else if (R->have_ctrl) {
             sim_nodes_step_ctrl(&R->nodes, (uint32_t)R->t_us);

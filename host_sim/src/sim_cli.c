@@ -171,8 +171,9 @@ static void print_help(void)
     "                         its configuration page is written from --gait's catalog id, the\n"
     "                         machine's min_support_legs and --control-period (a whole number\n"
     "                         of ms, 1..20); the summary gets an \"image\" section.  Needs the\n"
-    "                         in-process bus and --role both; not with --gait-file, --can or\n"
-    "                         --schedule (default none: the host-built controller node)\n"
+    "                         in-process bus and --role both; not with --gait-file or --can;\n"
+    "                         with --schedule the plant follows the cycle time in the port's\n"
+    "                         status word (default none: the host-built controller node)\n"
     "  --image-no-hse         the emulated board has no 8 MHz crystal (HSERDY never comes: the\n"
     "                         image falls back to HSI, reported as hse_fallback); only with\n"
     "                         --controller-image\n"
@@ -567,11 +568,6 @@ void sim_cli_parse(int argc, char **argv, sim_options *o)
             sim_usage_error("--controller-image %s: the lockstep needs the in-process bus: not "
                             "with --can %s",
                             img, o->can_iface);
-        }
-        if (o->schedule != NULL) {
-            sim_usage_error("--controller-image %s: not with --schedule (it tracks the host-built "
-                            "node's cycle time)",
-                            img);
         }
     }
     if (o->role != SIM_ROLE_BOTH && o->can_iface == NULL) {

@@ -201,6 +201,18 @@ static bool status_word(const sim_image *im, const char *sym, uint32_t off, uint
            emu_mcu_read(im->mcu, a + off, v, 4);
 }
 
+/* status layout 2 added cycle_us at offset 80 (the layout word says which) */
+#define ST_LAYOUT 0u
+#define ST_CYCLE 80u
+#define LAYOUT_CYCLE 2u
+
+bool sim_image_cycle_us(const sim_image *im, uint32_t *cycle_us)
+{
+    uint32_t layout;
+    return status_word(im, "lm_stm32f0_status", ST_LAYOUT, &layout) && layout >= LAYOUT_CYCLE &&
+           status_word(im, "lm_stm32f0_status", ST_CYCLE, cycle_us);
+}
+
 static const char *stage_name(uint32_t s)
 {
     static const char *const names[] = {"reset", "clock", "config", "can", "watchdog",

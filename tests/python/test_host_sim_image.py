@@ -195,6 +195,42 @@ def test_injected_bus_faults_reach_the_same_safe_states(
         assert m["bxcan"]["rx_filtered"] == img["injected_frames"]["garbage"] > 0
 
 
+@pytest.mark.parametrize(
+    ("args", "changes"),
+    [
+        # a gait change with a transition plan (sync) and the asynchronous splice
+        (("--schedule", "0:crawl:6,4:rs_walk_lateral_43:4", "--duration", "10"), 1),
+        (
+            ("--controller", "async", "--schedule", "0:crawl:6,4:rs_walk_lateral_43:4",
+             "--duration", "8"),
+            1,
+        ),
+        # speed alone, and a change the node refuses (no plan from the crawl to the trot)
+        (("--schedule", "0:crawl:6,3:crawl:4,6:trot:4", "--duration", "8"), 1),
+        # the hexapod: tripod -> ripple (a plan from the table in flash)
+        (
+            ("--machine", "hexapod", "--schedule", "0:hexapod_tripod:6,4:hexapod_ripple:7",
+             "--duration", "12"),
+            1,
+        ),
+    ],
+)  # fmt: skip
+def test_gait_and_speed_changes_while_walking_as_the_host_build(
+    tmp_path: Path, args: tuple[str, ...], changes: int
+) -> None:
+    # --schedule follows the image's cycle time in its status word (cycle_us): the same
+    # transitions, started and completed at the same instants, and the same log
+    host_log, host, img_log, img = pair(tmp_path, "--settle", "0.5", *args)
+    assert img_log == host_log
+    assert img["transitions"] == host["transitions"]
+    assert sum(t["refused"] is None for t in img["transitions"]) == changes
+    refused = [t["refused"] for t in img["transitions"] if t["refused"] is not None]
+    assert refused == (
+        [{"fault": "bad_config", "reason": "support"}] if "trot" in str(args) else []
+    )
+    assert img["image"]["overruns"] == 0 and img["faults"] == host["faults"]
+
+
 def test_a_board_without_the_crystal_falls_back_to_hsi(tmp_path: Path) -> None:
     host_log, _, img_log, img = pair(tmp_path, "--duration", "1", "--settle", "0.5")
     nohse_log, nohse = run(
@@ -255,7 +291,6 @@ def test_bad_images_are_errors_naming_the_file(tmp_path: Path) -> None:
         (("--gait-file", "g.json"), "not with --gait-file"),
         (("--role", "plant", "--can", "vcan0"), "--role both only"),
         (("--can", "vcan0"), "in-process bus"),
-        (("--schedule", "0:crawl"), "not with --schedule"),
         (("--control-period", "0.0025"), "--control-period"),
     ],
 )

@@ -13,6 +13,7 @@ import re
 import signal
 import struct
 import subprocess
+import sys
 import termios
 import time
 from pathlib import Path
@@ -748,8 +749,14 @@ def test_interrupted_sweep_keeps_its_rows_and_resumes(
         "[fixed]\nduration = 120\n[grid]\nseed = [1, 2, 3, 4, 5, 6, 7, 8, 9, 10]\n"
     )
     out = tmp_path / "out"
+    # SIGINT as a terminal's Ctrl-C gives it: a background job of a shell without job control
+    # (e.g. `make test &` in a script) inherits it ignored, and Python then keeps it ignored
+    # (through a launcher that sets SIGINT's default action and execs the sweep: exec keeps it)
+    argv = [str(LOCOMATA), "sweep", str(spec), "-o", str(out), "--workers", "1"]
+    launch = "import os, signal, sys; signal.signal(signal.SIGINT, signal.SIG_DFL); "
+    launch += "os.execv(sys.argv[1], sys.argv[1:])"
     p = subprocess.Popen(
-        [str(LOCOMATA), "sweep", str(spec), "-o", str(out), "--workers", "1"],
+        [sys.executable, "-c", launch, *argv],
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
     )  # fmt: skip
     try:

@@ -145,6 +145,7 @@ int main(void)
         }
         lm_stm32f0_status.now_us = now_us;
         lm_ctrlnode_step(&node, now_us);
+        lm_stm32f0_status.cycle_us = node.cycle_us;
         lm_stm32f0_iwdg_kick();
         lm_stm32f0_status.steps++;
         due += period_ms;

@@ -10,7 +10,7 @@
 #include "locomata/hal.h"
 
 /** Layout version of both status structs (the first word of lm_stm32f0_status). */
-#define LM_STM32F0_STATUS_LAYOUT 1u
+#define LM_STM32F0_STATUS_LAYOUT 2u
 
 /** How far main() got (lm_stm32f0_status.stage). */
 typedef enum {
@@ -76,6 +76,8 @@ typedef struct {
     uint32_t now_us;          /* 68 control time of the latest step */
     uint32_t assert_line;     /* 72 */
     uint32_t assert_file;     /* 76 address of the file name (a C string in flash) */
+    uint32_t cycle_us;        /* 80 the node's cycle time (lm_ctrlnode.cycle_us) after the
+                                    latest step: a SET_CYCLE or a gait change taken shows here */
 } lm_stm32f0_node_status;
 
 /** The bxCAN driver's counters: ELF symbol `lm_stm32f0_can`, in .bss. */
@@ -104,7 +106,7 @@ typedef struct {
     uint32_t irqs;            /* 80 CEC_CAN interrupts taken */
 } lm_stm32f0_can_status;
 
-_Static_assert(sizeof(lm_stm32f0_node_status) == 80u, "status layout: offsets above");
+_Static_assert(sizeof(lm_stm32f0_node_status) == 84u, "status layout: offsets above");
 _Static_assert(sizeof(lm_stm32f0_can_status) == 84u, "CAN status layout: offsets above");
 
 extern volatile lm_stm32f0_node_status lm_stm32f0_status;
