@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import fcntl
 import json
 import subprocess
 from functools import cache
@@ -18,6 +19,17 @@ def built() -> Path:
     """Build the simulator through the Makefile once per session (a no-op when up to date)."""
     subprocess.run(["make", "-s", "--no-print-directory", "sim"], cwd=ROOT, check=True)
     return HOST_SIM
+
+
+def locked_make(target: str) -> None:
+    """`make TARGET`, one at a time: pytest-xdist's workers may get here together (when the
+    suite's make has built it already, a no-op)."""
+    (ROOT / "build").mkdir(exist_ok=True)
+    with (ROOT / "build" / ".test-make.lock").open("w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        subprocess.run(
+            ["make", "-s", "--no-print-directory", target], cwd=ROOT, check=True
+        )
 
 
 def logged_run(log: Path, *args: str) -> tuple[Path, dict[str, Any]]:

@@ -8,7 +8,6 @@ Expected values come from PM0215 (the Cortex-M0 programming manual) and the Cort
 
 from __future__ import annotations
 
-import fcntl
 import json
 import os
 import subprocess
@@ -20,8 +19,8 @@ import pytest
 from elftools.elf.elffile import ELFFile
 
 from tests.m0 import emulator
+from tests.python.host_sim_binary import ROOT, locked_make
 
-ROOT = Path(__file__).resolve().parents[2]
 #: the driver built with ASan + UBSan (make emu-run): a memory or undefined-behaviour error in
 #: the emulator fails the test that runs into it
 EMU_RUN = ROOT / "build" / "host_sim" / "emu_run_asan"
@@ -38,14 +37,7 @@ IWDGRSTF = 1 << 29
 
 @cache
 def driver() -> Path:
-    # one make at a time: pytest-xdist's workers may get here together (make e2e has built
-    # it already: then a no-op)
-    (ROOT / "build").mkdir(exist_ok=True)
-    with (ROOT / "build" / ".test-make.lock").open("w") as lock:
-        fcntl.flock(lock, fcntl.LOCK_EX)
-        subprocess.run(
-            ["make", "-s", "--no-print-directory", "emu-run"], cwd=ROOT, check=True
-        )
+    locked_make("emu-run")
     return EMU_RUN
 
 

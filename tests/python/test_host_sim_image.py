@@ -10,7 +10,6 @@ timestamps (the tick's) are identical."""
 
 from __future__ import annotations
 
-import fcntl
 import json
 import os
 import subprocess
@@ -20,7 +19,7 @@ from typing import Any
 
 import pytest
 
-from tests.python.host_sim_binary import ROOT, built
+from tests.python.host_sim_binary import ROOT, built, locked_make
 
 IMAGE = ROOT / "build" / "stm32f0" / "locomata-ctrl.elf"
 SHORT = ("--duration", "3", "--settle", "0.5")
@@ -28,16 +27,7 @@ SHORT = ("--duration", "3", "--settle", "0.5")
 
 @cache
 def image() -> Path:
-    # one make at a time: pytest-xdist's workers may get here together (make e2e has built
-    # it already: then a no-op)
-    (ROOT / "build").mkdir(exist_ok=True)
-    with (ROOT / "build" / ".test-make.lock").open("w") as lock:
-        fcntl.flock(lock, fcntl.LOCK_EX)
-        subprocess.run(
-            ["make", "-s", "--no-print-directory", "firmware-stm32f0"],
-            cwd=ROOT,
-            check=True,
-        )
+    locked_make("firmware-stm32f0")
     return IMAGE
 
 
