@@ -23,22 +23,42 @@ import tempfile
 from pathlib import Path
 from typing import Any
 
-#: (label, host_sim arguments): every controller; the combinational one on the hexapod's ripple
-#: (no quadruped catalog gait is Markov with three feet down), at 8 ms and at the default 2 ms.
-RUNS: tuple[tuple[str, tuple[str, ...]], ...] = (
-    ("crawl, sync", ("--controller", "sync")),
-    ("crawl, async", ("--controller", "async")),
-    ("crawl, async_robust", ("--controller", "async_robust")),
+#: (label, host_sim arguments, walking time or None for --duration): every controller; the
+#: combinational one on the hexapod's ripple (no quadruped catalog gait is Markov with three
+#: feet down), at the default 2 ms and at 8 ms; gait changes while walking (--schedule: the
+#: SELECT with a transition plan is the heaviest step), each with its own walking time.
+RUNS: tuple[tuple[str, tuple[str, ...], float | None], ...] = (
+    ("crawl, sync", ("--controller", "sync"), None),
+    ("crawl, async", ("--controller", "async"), None),
+    ("crawl, async_robust", ("--controller", "async_robust"), None),
+    (
+        "hexapod ripple, combinational",
+        ("--machine", "hexapod", "--gait", "hexapod_ripple", "--controller", "combinational"),
+        None,
+    ),
     (
         "hexapod ripple, combinational, 8 ms",
         ("--machine", "hexapod", "--gait", "hexapod_ripple", "--controller", "combinational",
          "--control-period", "0.008"),
+        None,
+    ),
+    ("hexapod ripple, sync", ("--machine", "hexapod", "--gait", "hexapod_ripple"), None),
+    (
+        "crawl 6 s -> rs_walk_lateral_43 4 s at 10 s, sync, 30 s",
+        ("--schedule", "0:crawl:6,10:rs_walk_lateral_43:4"),
+        30.0,
     ),
     (
-        "hexapod ripple, combinational, 2 ms",
-        ("--machine", "hexapod", "--gait", "hexapod_ripple", "--controller", "combinational"),
+        "crawl 6 s -> rs_walk_lateral_43 4 s at 10 s, async, 30 s",
+        ("--controller", "async", "--schedule", "0:crawl:6,10:rs_walk_lateral_43:4"),
+        30.0,
     ),
-    ("hexapod ripple, sync", ("--machine", "hexapod", "--gait", "hexapod_ripple")),
+    (
+        "hexapod wave 8 s -> tetrapod 7 s -> tripod 6 s (30, 60 s), sync, 90 s",
+        ("--machine", "hexapod",
+         "--schedule", "0:hexapod_wave:8,30:hexapod_tetrapod:7,60:hexapod_tripod:6"),
+        90.0,
+    ),
 )  # fmt: skip
 
 BEGIN, END = "<!-- bench-image:begin -->", "<!-- bench-image:end -->"
@@ -62,7 +82,8 @@ def run(host_sim: Path, log: Path, args: tuple[str, ...]) -> dict[str, Any]:
 
 def table(rows: list[dict[str, Any]], duration: float) -> str:
     head = (
-        f"Measured by `make bench-image` ({duration:g} s of walking after 0.5 s standing, seed 1; "
+        f"Measured by `make bench-image` ({duration:g} s of walking, or what the label says, "
+        "after 0.5 s standing, seed 1; "
         "48 MHz HCLK, one flash wait state with prefetch; cycles from the SysTick that "
         "schedules a step to the WFI after it; latency from the line becoming pending to the "
         "handler's first instruction; CPU time of the whole host_sim run, image against the "
@@ -106,8 +127,9 @@ def main(argv: list[str] | None = None) -> int:
     a = ap.parse_args(argv)
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
-        for label, args in RUNS:
-            common = (*args, "--duration", f"{a.duration:g}", "--settle", "0.5")
+        for label, args, walk in RUNS:
+            duration = a.duration if walk is None else walk
+            common = (*args, "--duration", f"{duration:g}", "--settle", "0.5")
             h = run(a.host_sim, Path(tmp) / "h.log", common)
             i = run(
                 a.host_sim,

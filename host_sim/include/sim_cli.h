@@ -95,6 +95,8 @@ typedef struct {
     double settle_s;             /**< --settle, standing time before START */
     const char *controller_image; /**< --controller-image FILE, or NULL (sim_image.h) */
     bool image_no_hse;           /**< --image-no-hse: the emulated board has no crystal */
+    double image_guard_s;        /**< --image-guard: a tick's frames reach the image's wire this
+                                      long before its SysTick, s (default SIM_IMAGE_GUARD_US) */
     const char *inject[SIM_MAX_INJECT_OPTS]; /**< --inject SPEC, in order (sim_inject.h) */
     int ninject;
 } sim_options;

@@ -21,7 +21,7 @@
 #include "sim_bus.h"
 #include "sim_report.h"
 
-/** The guard before the SysTick at which a tick's frames enter the wire, us. */
+/** The default guard (--image-guard) before the SysTick at which a tick's frames enter the wire, us. */
 #define SIM_IMAGE_GUARD_US 200u
 /** The longest the image may take from reset to enabling SysTick (emulated), ms. */
 #define SIM_IMAGE_BOOT_MAX_MS 500u
@@ -31,6 +31,7 @@ typedef struct {
     const char *path;
     lm_hal_port *port;        /**< the controller's port */
     uint32_t period_us;       /**< step_period_us (the control period) */
+    uint32_t guard_us;        /**< G: a tick's frames enter the wire at D_k = E_k - G (--image-guard) */
     uint8_t config[16];       /**< the configuration page written before reset */
     bool locked;              /**< E_0 is known (SysTick enabled) */
     uint64_t e0_ns;           /**< E_0 */
@@ -51,7 +52,8 @@ void sim_image_config_page(uint8_t out[16], uint8_t gait_id, uint8_t min_support
  * @return 0 or -1
  */
 int sim_image_open(sim_image *im, const char *path, lm_hal_port *port, uint8_t gait_id,
-                   uint8_t min_support_legs, uint32_t period_us, bool hse_absent);
+                   uint8_t min_support_legs, uint32_t period_us, uint32_t guard_us,
+                   bool hse_absent);
 
 /** Host tick k (the caller's step 2): the tick's frames onto the wire, the emulator to
  *  D_{k+1}.  @return 0, or -1 after an emulation error (message printed). */

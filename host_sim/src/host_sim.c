@@ -1245,7 +1245,7 @@ static void setup(sim_run *R)
          * image for the part is a usage error naming it */
         if (sim_image_open(&R->img, o->controller_image, R->nodes.ctrl_port, (uint8_t)R->gait.id,
                            (uint8_t)R->machine.min_support_legs, R->image_period_us,
-                           o->image_no_hse) != 0) {
+                           (uint32_t)lround(o->image_guard_s * 1e6), o->image_no_hse) != 0) {
             sim_bus_close(&R->bus);
             sim_exit(2);
         }

@@ -1,6 +1,7 @@
 #define _POSIX_C_SOURCE 200809L
 #include "sim_cli.h"
 #include "sim_err.h"
+#include "sim_image.h"
 #include "sim_inject.h"
 
 #include <errno.h>
@@ -174,6 +175,11 @@ static void print_help(void)
     "                         in-process bus and --role both; not with --gait-file or --can;\n"
     "                         with --schedule the plant follows the cycle time in the port's\n"
     "                         status word (default none: the host-built controller node)\n"
+    "  --image-guard SECONDS  with --controller-image: a tick's frames for the controller reach\n"
+    "                         the image's wire this long before the SysTick of its step, a\n"
+    "                         whole number of us shorter than --control-period; the step must\n"
+    "                         be over this long before the next tick's SysTick, or it overruns\n"
+    "                         (default 0.0002 s)\n"
     "  --image-no-hse         the emulated board has no 8 MHz crystal (HSERDY never comes: the\n"
     "                         image falls back to HSI, reported as hse_fallback); only with\n"
     "                         --controller-image\n"
@@ -323,6 +329,12 @@ uint32_t sim_cli_image_period_us(const sim_options *o)
                         "page's step_period_us)",
                         o->control_s);
     }
+    const double guard_us = o->image_guard_s * 1e6;
+    if (fabs(guard_us - (double)lround(guard_us)) > 1e-6 || lround(guard_us) >= us) {
+        sim_usage_error("--image-guard %g s: a whole number of microseconds shorter than the "
+                        "control period (%ld us)",
+                        o->image_guard_s, us);
+    }
     return (uint32_t)us;
 }
 
@@ -358,7 +370,9 @@ void sim_cli_parse(int argc, char **argv, sim_options *o)
         o->transfer_scale[i] = SIM_DEFAULT_SPEED_SCALE;
     }
     bool gait_given = false, no_progress = false, record_rate_given = false;
+    bool image_guard_given = false;
     o->record_rate_hz = SIM_DEFAULT_RECORD_RATE_HZ;
+    o->image_guard_s = SIM_IMAGE_GUARD_US * 1e-6;
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
         /* options with a value accept "--opt VALUE" and "--opt=VALUE" */
@@ -534,6 +548,10 @@ void sim_cli_parse(int argc, char **argv, sim_options *o)
             o->controller_image = val;
         } else if (strcmp(name, "--image-no-hse") == 0 && val == NULL) {
             o->image_no_hse = true;
+        } else if (strcmp(name, "--image-guard") == 0) {
+            NEED_VALUE();
+            o->image_guard_s = parse_seconds(name, val, 0.000001, 0.02);
+            image_guard_given = true;
         } else if (strcmp(name, "--no-progress") == 0 && val == NULL) {
             no_progress = true;
         } else if (name[0] == '-') {
@@ -545,6 +563,10 @@ void sim_cli_parse(int argc, char **argv, sim_options *o)
     }
     if (o->gait_file != NULL && gait_given) {
         sim_usage_error("give --gait or --gait-file, not both");
+    }
+    if (image_guard_given && o->controller_image == NULL) {
+        sim_usage_error("--image-guard is when the image's frames reach its wire: it needs "
+                        "--controller-image FILE");
     }
     if (o->image_no_hse && o->controller_image == NULL) {
         sim_usage_error("--image-no-hse is a property of the emulated board: it needs "

@@ -75,12 +75,14 @@ static emu_tx_outcome image_tx(void *user, const lm_can_frame *f, uint64_t now_n
 }
 
 int sim_image_open(sim_image *im, const char *path, lm_hal_port *port, uint8_t gait_id,
-                   uint8_t min_support_legs, uint32_t period_us, bool hse_absent)
+                   uint8_t min_support_legs, uint32_t period_us, uint32_t guard_us,
+                   bool hse_absent)
 {
     memset(im, 0, sizeof *im);
     im->path = path;
     im->port = port;
     im->period_us = period_us;
+    im->guard_us = guard_us;
     sim_image_config_page(im->config, gait_id, min_support_legs, period_us);
     emu_mcu_config cfg;
     memset(&cfg, 0, sizeof cfg);
@@ -123,7 +125,7 @@ int sim_image_tick(sim_image *im, uint64_t k)
     double c0 = cpu_now();
     int rc = -1;
     const uint64_t p_ns = (uint64_t)im->period_us * NS_PER_US;
-    const uint64_t g_ns = (uint64_t)SIM_IMAGE_GUARD_US * NS_PER_US;
+    const uint64_t g_ns = (uint64_t)im->guard_us * NS_PER_US;
     if (!im->locked) {
         /* from reset to SysTick enabled: S, and E_0 = S + 1 ms */
         emu_run_result r =

@@ -52,11 +52,17 @@ def run(
 
 
 def pair(
-    tmp: Path, *args: str, env: dict[str, str] | None = None
+    tmp: Path,
+    *args: str,
+    env: dict[str, str] | None = None,
+    image_args: tuple[str, ...] = (),
 ) -> tuple[bytes, dict[str, Any], bytes, dict[str, Any]]:
-    """The host-built node's run and the image's, with the same arguments."""
+    """The host-built node's run and the image's, with the same arguments (and image_args for
+    the image's run only)."""
     host_log, host = run(tmp, "host", *args)
-    img_log, img = run(tmp, "image", "--controller-image", str(image()), *args, env=env)
+    img_log, img = run(
+        tmp, "image", "--controller-image", str(image()), *image_args, *args, env=env
+    )
     return host_log, host, img_log, img
 
 
@@ -98,11 +104,15 @@ def test_the_crawl_walks_with_the_host_builds_frames(
     assert m["bxcan"]["rx_overruns"] == 0 and m["driver"]["fifo_overrun"] == 0
 
 
-def test_the_combinational_controller_on_a_markov_gait(tmp_path: Path) -> None:
+@pytest.mark.parametrize("period", ["0.002", "0.008"])
+def test_the_combinational_controller_on_a_markov_gait(
+    tmp_path: Path, period: str
+) -> None:
     # No quadruped gait of the catalog is Markov with three feet down (--list-gaits): the
-    # hexapod's ripple is.  At an 8 ms control period (the hexapod's physics step; the step
-    # that takes the SELECT needs about 3.8 ms: at 4 ms it is at the limit) the image matches
-    # the host build byte for byte.
+    # hexapod's ripple is.  At the default 2 ms and at 8 ms (the hexapod's physics step) the
+    # image matches the host build byte for byte.  (The step that takes the SELECT built the
+    # network in about 183,000 cycles, 3.8 ms, until combinational.c stopped validating the
+    # gait once per row: now about 30,000.)
     args = (
         "--machine",
         "hexapod",
@@ -112,37 +122,34 @@ def test_the_combinational_controller_on_a_markov_gait(tmp_path: Path) -> None:
         "combinational",
     )
     host_log, _, img_log, img = pair(
-        tmp_path, *args, "--control-period", "0.008", *SHORT
+        tmp_path, *args, "--control-period", period, *SHORT
     )
     assert img_log == host_log
     assert img["image"]["overruns"] == 0
-    assert img["image"]["node_status"]["step_period_us"] == 8000
+    assert img["image"]["cycles_per_step"]["max"] < 48_000  # within 1 ms at 48 MHz
+    assert img["image"]["node_status"]["step_period_us"] == round(float(period) * 1e6)
     assert img["image"]["node_status"]["gait_id"] == img["gait_id"] == 23
 
 
 def test_an_overrun_is_counted_and_its_frames_fall_in_the_next_tick(
     tmp_path: Path,
 ) -> None:
-    # At the default 2 ms, the steps that take the combinational SELECT and START (the node
-    # builds the network, about 185,000 cycles: 3.9 ms at 48 MHz) run past the next tick:
-    # counted as overruns; their frames leave one tick later, the same frames otherwise.
-    args = (
-        "--machine",
-        "hexapod",
-        "--gait",
-        "hexapod_ripple",
-        "--controller",
-        "combinational",
-    )
+    # --image-guard 0.0017: a tick's frames reach the wire 1.7 ms before the SysTick of its
+    # step, so a step has 0.3 ms (14,400 cycles) before the next tick's frames arrive: the
+    # crawl's longest steps (about 17,000 cycles) run past it, counted as overruns; their
+    # frames leave one tick later, the same frames otherwise.
     host_log, _, img_log, img = pair(
-        tmp_path, *args, *SHORT, env={"SIM_IMAGE_DEBUG": "1"}
+        tmp_path,
+        *SHORT,
+        env={"SIM_IMAGE_DEBUG": "1"},
+        image_args=("--image-guard", "0.0017"),
     )
     m = img["image"]
     assert m["overruns"] >= 2
     # SIM_IMAGE_DEBUG names each overrun's tick (docs/simulator.md)
     assert STDERR["image"].count("overrun at tick ") == m["overruns"]
     assert "overrun" not in STDERR["host"]
-    assert m["cycles_per_step"]["max"] > 96_000  # longer than the 2 ms period
+    assert m["cycles_per_step"]["max"] > 14_400  # longer than the 0.3 ms left
     # the late frames leave in the next tick's window [D_k+1, D_k+2), some before its SysTick
     assert m["tx"]["after_tick_min_s"] < 0
 
@@ -150,7 +157,7 @@ def test_an_overrun_is_counted_and_its_frames_fall_in_the_next_tick(
         return [line.split()[2] for line in log.splitlines()]
 
     assert sorted(frames(img_log)) == sorted(frames(host_log))
-    assert frames(img_log) != frames(host_log)
+    assert img_log != host_log  # the late frames' timestamps are a tick later
 
 
 @pytest.mark.parametrize(
