@@ -17,9 +17,8 @@ from typing import Any
 
 import pytest
 
-from tests.python.host_sim_binary import built
+from tests.python.host_sim_binary import ROOT, built, locked_make
 
-ROOT = Path(__file__).resolve().parents[2]
 HOST_SIM = ROOT / "host_sim" / "host_sim"
 
 OPTION = re.compile(r"^  (?:-h, )?(--[a-z][a-z-]*)(?: [A-Z]+)?(?:\s|$)")
@@ -100,6 +99,27 @@ def check_record_rate(v: str, s: dict[str, Any], first_line: str) -> None:
     assert len(lines) == 1 + (hz + 1) + 1
 
 
+def check_image_guard(v: str, s: dict[str, Any], _: str) -> None:
+    # only with --controller-image: an image run without the option is the run with the
+    # stated default (the same image section, CPU times apart)
+    assert_eq(v, "0.0002 s")
+    locked_make("firmware-stm32f0")
+    image = ROOT / "build" / "stm32f0" / "locomata-ctrl.elf"
+    sections = []
+    for extra in ([], ["--image-guard", v.split()[0]]):
+        done = subprocess.run(
+            [str(built()), "--controller-image", str(image), *extra, "--duration", "0.5",
+             "--no-progress", "--json"],
+            capture_output=True, text=True, check=True, timeout=120,
+        )  # fmt: skip
+        m = json.loads(done.stdout)["image"]
+        for key in ("cpu_time_s", "emulated_per_cpu"):
+            m.pop(key)
+        sections.append(m)
+    assert_eq(sections[0], sections[1])
+    assert_eq("image" in s, False)
+
+
 #: option -> check(help default, summary, first log line)
 CHECKS: dict[str, Callable[[str, dict[str, Any], str], None]] = {
     "--gait": lambda v, s, _: assert_eq(s["gait"], v),
@@ -145,6 +165,7 @@ CHECKS: dict[str, Callable[[str, dict[str, Any], str], None]] = {
         assert_eq(v.split(":")[0], "none"),
         assert_eq("image" in s, False),
     ),
+    "--image-guard": check_image_guard,
 }
 
 

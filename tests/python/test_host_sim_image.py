@@ -289,6 +289,8 @@ def test_bad_images_are_errors_naming_the_file(tmp_path: Path) -> None:
         (("--role", "plant", "--can", "vcan0"), "--role both only"),
         (("--can", "vcan0"), "in-process bus"),
         (("--control-period", "0.0025"), "--control-period"),
+        (("--image-guard", "0.002"), "shorter than the control period (2000 us)"),
+        (("--image-guard", "0.0000015"), "a whole number of microseconds"),
     ],
 )
 def test_options_that_cannot_apply_to_an_image_are_usage_errors(
@@ -304,9 +306,10 @@ def test_options_that_cannot_apply_to_an_image_are_usage_errors(
     assert done.returncode == 2 and words in done.stderr, done.stderr
 
 
-def test_image_no_hse_needs_an_image() -> None:
+@pytest.mark.parametrize("args", [("--image-no-hse",), ("--image-guard", "0.001")])
+def test_image_options_need_an_image(args: tuple[str, ...]) -> None:
     done = subprocess.run(
-        [str(built()), "--image-no-hse"],
+        [str(built()), *args],
         capture_output=True,
         text=True,
         check=False,
