@@ -398,7 +398,7 @@ pytest: venv sim ## suite: pytest (tests/python, host_sim tests and doc examples
 
 # Suite doc-examples: every command-line example in README.md and docs/*.md runs and prints
 # what the docs show (tests/python/test_docs.py; regenerate with scripts/gen_docs.py).
-doc-examples: sim venv ## suite: every CLI example in the docs prints what the docs show
+doc-examples: sim firmware-stm32f0 venv ## suite: every CLI example in the docs prints what the docs show
 	$(VENV)/bin/python -m pytest -q tests/python/test_docs.py
 
 # The C candump scanner under ASan + UBSan, fuzzed against the numpy scanner.
