@@ -447,3 +447,26 @@ lm_stm32f0_status: .space 80
 """
     rc, err = host_sim_error(hand_image(tmp_path, body))
     assert rc == 1 and "the node halted: bad configuration page" in err, err
+
+
+def test_the_docs_state_the_images_size_report() -> None:
+    # docs/porting.md's memory budget and the README quote `make firmware-stm32f0`'s size
+    # report (build/stm32f0/size.json): a change to the firmware that moves them fails here
+    image()
+    size = json.loads((ROOT / "build" / "stm32f0" / "size.json").read_text())
+    used, free = size["flash_used_bytes"], size["flash_free_bytes"]
+    porting = (ROOT / "docs" / "porting.md").read_text()
+    assert f"| 32,768 | {used:,} ({used / 32768 * 100:.1f} %) | {free} |" in porting
+    ram = size["ram_used_bytes"]
+    assert (
+        f"| 6,144 | {ram:,} ({ram / 6144 * 100:.1f} %) | {size['ram_free_bytes']} |"
+        in porting
+    )
+    assert (
+        f"the transition tables, the port) | {size['flash_sections']['.text']:,} |"
+        in porting
+    )
+    assert f"**The flash is the tight one.** {free} bytes are left." in porting
+    readme = (ROOT / "README.md").read_text()
+    assert f"{used:,} of 32,768 bytes of flash" in readme
+    assert f"{ram:,} of 6,144 of RAM" in readme
