@@ -634,9 +634,11 @@ bench-firmware: $(BENCH_DIR)/bench_firmware $(ARM_DIR)/blank.elf $(BENCH_DIR)/be
 	    --markdown $(BENCH_DIR)/firmware-m0.md
 
 # bench-image: the controller node's STM32F042 image in the closed loop (host_sim
-# --controller-image) for every controller, 30 s of walking each: cycles per step, the worst
-# interrupt latency, overruns, the emulation's speed; the tables in docs/simulator.md and
-# docs/porting.md (bench/image.py).  About a minute.
+# --controller-image) for every controller and three gait changes, 30 s of walking each (90 s
+# for the hexapod's two changes): cycles per step, the worst interrupt latency, overruns, the
+# emulation's speed; then every machine x catalog gait x controller, 10 s each, its log against
+# the host build's; the tables in docs/simulator.md and docs/porting.md (bench/image.py).
+# About two minutes.
 BENCH_IMAGE_ARGS ?= --duration 30
 bench-image: sim firmware-stm32f0 venv ## the STM32F042 image in the closed loop: cycles per step, IRQ latency
 	@mkdir -p $(BENCH_DIR)

@@ -6,11 +6,16 @@ emulation's speed (emulated seconds per CPU second, and the run's CPU time again
 host-built node's in the same minute).  Each image run's candump log is compared with the host
 build's: byte-identical or not is reported.
 
+Then (unless --catalog-duration 0) every machine x catalog gait x controller that host_sim takes
+(`host_sim --machine M --list-gaits --json`: the controllers each gait accepts), a short walk
+each with the image and with the host-built node: how many give the same candump log byte for
+byte, and the ones that do not.
+
 Writes a Markdown table (--markdown FILE) and, with --doc FILE, replaces the text between the
 markers ``<!-- bench-image:begin -->`` and ``<!-- bench-image:end -->`` in FILE.
 
-Usage: python -m bench.image --image ELF --host-sim PATH [--duration S] [--markdown FILE]
-       [--doc FILE]...
+Usage: python -m bench.image --image ELF --host-sim PATH [--duration S] [--catalog-duration S]
+       [--markdown FILE] [--doc FILE]...
 """
 
 from __future__ import annotations
@@ -112,6 +117,42 @@ def table(rows: list[dict[str, Any]], duration: float) -> str:
     return head + "\n".join(lines) + "\n"
 
 
+MACHINES = ("quadruped", "hexapod")
+
+
+def catalog(
+    host_sim: Path, image: Path, duration: float, tmp: Path
+) -> tuple[list[str], list[str]]:
+    """(cells with the same log, cells without) over machine x catalog gait x controller."""
+    same, differ = [], []
+    for machine in MACHINES:
+        done = subprocess.run(
+            [str(host_sim), "--machine", machine, "--list-gaits", "--json"],
+            capture_output=True, text=True, check=True, timeout=60,
+        )  # fmt: skip
+        for g in json.loads(done.stdout):
+            for ctrl in g["controllers"]:
+                args = ("--machine", machine, "--gait", g["name"], "--controller", ctrl,
+                        "--duration", f"{duration:g}", "--settle", "0.5")  # fmt: skip
+                run(host_sim, tmp / "h.log", args)
+                run(host_sim, tmp / "i.log", ("--controller-image", str(image), *args))
+                cell = f"{machine} {g['name']} {ctrl}"
+                ok = (tmp / "h.log").read_bytes() == (tmp / "i.log").read_bytes()
+                (same if ok else differ).append(cell)
+        print(f"bench-image: catalog on the {machine}: done", file=sys.stderr)
+    return same, differ
+
+
+def catalog_text(same: list[str], differ: list[str], duration: float) -> str:
+    n = len(same) + len(differ)
+    text = (
+        f"\nEvery machine x catalog gait x controller host_sim takes ({n} runs of {duration:g} s "
+        f"of walking): the image's candump log is the host build's, byte for byte, in "
+        f"{len(same)} of {n}"
+    )
+    return text + (": " + ", ".join(differ) + " differ.\n" if differ else ".\n")
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument(
@@ -120,6 +161,13 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--host-sim", type=Path, required=True, help="the host_sim binary")
     ap.add_argument(
         "--duration", type=float, default=30.0, help="walking time, s (default 30)"
+    )
+    ap.add_argument(
+        "--catalog-duration",
+        type=float,
+        default=10.0,
+        help="walking time of each machine x catalog gait x controller run, s (default 10; "
+        "0: none)",
     )
     ap.add_argument("--markdown", type=Path, help="write the table here")
     ap.add_argument("--doc", type=Path, action="append", default=[],
@@ -149,7 +197,12 @@ def main(argv: list[str] | None = None) -> int:
                 }
             )
             print(f"bench-image: {label}: done", file=sys.stderr)
-    text = table(rows, a.duration)
+        text = table(rows, a.duration)
+        if a.catalog_duration > 0:
+            text += catalog_text(
+                *catalog(a.host_sim, a.image, a.catalog_duration, Path(tmp)),
+                a.catalog_duration,
+            )
     print(text)
     if a.markdown is not None:
         a.markdown.parent.mkdir(parents=True, exist_ok=True)
