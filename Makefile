@@ -180,7 +180,8 @@ firmware-cross: $(ARM_DIR)/blank.elf $(ARM_DIR)/blank-libgcc.elf ## suite: the C
 # ---------------------------------------------------------------------------
 # Suite firmware-stm32f0: the controller node's image for the STM32F042 (docs/porting.md):
 # every firmware source plus firmware/port/stm32f0, -Os with link-time optimisation (the
-# node fits the part's 32 KB only so), the same checks as firmware-cross (no soft float;
+# node fits the part's 32 KB only so; LM_GAIT_CATALOG_NO_SOURCES leaves the catalog's literature
+# references out of its flash), the same checks as firmware-cross (no soft float;
 # nothing undefined but mem*; only mem* from libc), a .bin/.hex for st-flash/OpenOCD, a map
 # and the size report with the deepest stack from GCC's call graph of the link
 # (scripts/stm32f0_size.py, the numbers in docs/porting.md).  The port's
@@ -191,7 +192,7 @@ STM32F0_SRCS    := $(sort $(wildcard $(STM32F0_DIR)/*.c))
 STM32F0_HDRS    := $(wildcard $(STM32F0_DIR)/*.h)
 STM32F0_PURE    := bxcan_config config_page
 STM32F0_CFLAGS  := $(ARM_CFLAGS) -flto -ffat-lto-objects -fno-jump-tables \
-                   -fmacro-prefix-map=firmware/src/= -I$(STM32F0_DIR)
+                   -fmacro-prefix-map=firmware/src/= -DLM_GAIT_CATALOG_NO_SOURCES -I$(STM32F0_DIR)
 STM32F0_FW_OBJS := $(patsubst firmware/src/%.c,$(STM32F0_BUILD)/obj/fw/%.o,$(FW_SRCS))
 STM32F0_OBJS    := $(patsubst $(STM32F0_DIR)/%.c,$(STM32F0_BUILD)/obj/port/%.o,$(STM32F0_SRCS))
 STM32F0_LDFLAGS := -mcpu=cortex-m0 -mthumb -Os -flto -nostdlib -nostartfiles -Wl,--gc-sections \

@@ -49,6 +49,14 @@ def render(gaits: list[dict[str, Any]], source: str) -> str:
         "",
         "#include <stddef.h>",
         "",
+        "/* A build for a part short of flash (-DLM_GAIT_CATALOG_NO_SOURCES: the STM32F042 image,",
+        ' * docs/porting.md) leaves the literature references out; `source` is then "". */',
+        "#ifdef LM_GAIT_CATALOG_NO_SOURCES",
+        '#define SOURCE(s) ""',
+        "#else",
+        "#define SOURCE(s) s",
+        "#endif",
+        "",
         "static const lm_gait_catalog_entry catalog[] = {",
     ]
     if len(gaits) > 255:
@@ -70,7 +78,7 @@ def render(gaits: list[dict[str, Any]], source: str) -> str:
         durs = ", ".join(f"{d}u" for d in durations)
         lines.append(f"    /* {i}: {' '.join(matrix)} */")
         lines.append(
-            f"    {{{c_string(name)}, {c_string(str(g.get('source', '')))},\n"
+            f"    {{{c_string(name)}, SOURCE({c_string(str(g.get('source', '')))}),\n"
             f"     {{{k}u, {len(matrix)}u, {{{rows}}}, {{{durs}}}}}}},"
         )
     lines += [

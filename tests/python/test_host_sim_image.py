@@ -456,7 +456,7 @@ def test_the_docs_state_the_images_size_report() -> None:
     size = json.loads((ROOT / "build" / "stm32f0" / "size.json").read_text())
     used, free = size["flash_used_bytes"], size["flash_free_bytes"]
     porting = (ROOT / "docs" / "porting.md").read_text()
-    assert f"| 32,768 | {used:,} ({used / 32768 * 100:.1f} %) | {free} |" in porting
+    assert f"| 32,768 | {used:,} ({used / 32768 * 100:.1f} %) | {free:,} |" in porting
     ram = size["ram_used_bytes"]
     assert (
         f"| 6,144 | {ram:,} ({ram / 6144 * 100:.1f} %) | {size['ram_free_bytes']} |"
@@ -466,7 +466,7 @@ def test_the_docs_state_the_images_size_report() -> None:
         f"the transition tables, the port) | {size['flash_sections']['.text']:,} |"
         in porting
     )
-    assert f"**The flash is the tight one.** {free} bytes are left." in porting
+    assert f"**Flash.** {free:,} bytes are left" in porting
     readme = (ROOT / "README.md").read_text()
     assert f"{used:,} of 32,768 bytes of flash" in readme
     assert f"{ram:,} of 6,144 of RAM" in readme

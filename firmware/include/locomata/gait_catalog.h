@@ -18,7 +18,8 @@ extern "C" {
 /** One catalog entry: a canonical gait realization with integer durations. */
 typedef struct {
     const char *name;     /**< short identifier, e.g. "crawl" */
-    const char *source;   /**< where it comes from, e.g. "McGhee 1968, Fig. 1" */
+    const char *source;   /**< where it comes from, e.g. "McGhee 1968, Fig. 1"; "" in a build
+                               with -DLM_GAIT_CATALOG_NO_SOURCES (the STM32F042 image) */
     lm_gait gait;         /**< canonical {G, t} */
 } lm_gait_catalog_entry;
 
