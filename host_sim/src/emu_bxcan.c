@@ -647,6 +647,22 @@ static const char *const RESERVED = "bxCAN: reserved offset (RM0091 §29.9.5 reg
 static const char *const NO_BANK =
     "bxCAN: filter banks 14..27 do not exist on the STM32F042 (RM0091 §29.7.4: 14 banks)";
 
+/* word `w` (0x0 IR, 0x4 DTR, 0x8 DLR, 0xC DHR) of a mailbox: TIxR..TDHxR or RIxR..RDHxR
+ * (RM0091 §29.9.3) */
+static uint32_t mailbox_word(const emu_bxcan_mailbox *m, unsigned w)
+{
+    switch (w) {
+    case 0x0u:
+        return m->ir;
+    case 0x4u:
+        return m->dtr;
+    case 0x8u:
+        return m->dlr;
+    default:
+        return m->dhr;
+    }
+}
+
 emu_access emu_bxcan_read(emu_bxcan *c, uint32_t off, uint32_t *v, uint64_t now_ns)
 {
     apply(c, now_ns, c->pclk_hz);
@@ -696,40 +712,14 @@ emu_access emu_bxcan_read(emu_bxcan *c, uint32_t off, uint32_t *v, uint64_t now_
     }
     if (off >= 0x180u && off < 0x1B0u) {
         unsigned mb = (off - 0x180u) / 16u;
-        const emu_bxcan_mailbox *m = &c->tx[mb];
-        switch ((off - 0x180u) % 16u) {
-        case 0x0:
-            *v = m->ir | (c->tx_pending[mb] ? IR_TXRQ : 0u);
-            break;
-        case 0x4:
-            *v = m->dtr;
-            break;
-        case 0x8:
-            *v = m->dlr;
-            break;
-        default:
-            *v = m->dhr;
-            break;
+        *v = mailbox_word(&c->tx[mb], (off - 0x180u) % 16u);
+        if ((off - 0x180u) % 16u == 0u && c->tx_pending[mb]) {
+            *v |= IR_TXRQ;
         }
         return ok();
     }
     if (off >= 0x1B0u && off < 0x1D0u) {
-        unsigned f = (off - 0x1B0u) / 16u;
-        const emu_bxcan_mailbox *m = &c->fifo[f].m[0];
-        switch ((off - 0x1B0u) % 16u) {
-        case 0x0:
-            *v = m->ir;
-            break;
-        case 0x4:
-            *v = m->dtr;
-            break;
-        case 0x8:
-            *v = m->dlr;
-            break;
-        default:
-            *v = m->dhr;
-            break;
-        }
+        *v = mailbox_word(&c->fifo[(off - 0x1B0u) / 16u].m[0], (off - 0x1B0u) % 16u);
         return ok();
     }
     if (off >= 0x240u && off < 0x240u + 8u * EMU_BXCAN_BANKS) {
