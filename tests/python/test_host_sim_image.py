@@ -4,7 +4,7 @@ with the same frames in the same order as the host-built controller node (docs/s
 "The controller image on the simulated machine").
 
 The candump logs are compared byte for byte: ids, data, order and timestamps.  The image's
-frames leave 0.1..0.3 ms after its SysTick (its interrupt latency and step time, reported in
+frames leave 0.07..0.8 ms after its SysTick (its interrupt latency and step time, reported in
 the summary), inside the host tick in which the host-built node sends its own, so the logged
 timestamps (the tick's) are identical."""
 
