@@ -86,11 +86,12 @@ int sim_out_open(sim_out *o, const char *what, const char *path, char *msg, size
     return 0;
 }
 
-static int write_all(sim_out *o)
+/* Write n bytes at p whole (retrying after EINTR and short writes); a failure is kept in o. */
+static int write_bytes(sim_out *o, const char *p, size_t n)
 {
     size_t off = 0;
-    while (off < o->pending) {
-        ssize_t w = write(o->fd, o->buf + off, o->pending - off);
+    while (off < n) {
+        ssize_t w = write(o->fd, p + off, n - off);
         if (w < 0 && errno == EINTR) {
             continue;
         }
@@ -100,6 +101,14 @@ static int write_all(sim_out *o)
             return -1;
         }
         off += (size_t)w;
+    }
+    return 0;
+}
+
+static int write_all(sim_out *o)
+{
+    if (write_bytes(o, o->buf, o->pending) != 0) {
+        return -1;
     }
     o->pending = 0;
     return 0;
@@ -116,20 +125,7 @@ int sim_out_line(sim_out *o, const char *line, size_t n)
     if (n > sizeof o->buf) {
         /* a line longer than the buffer (a --record sample with many events): written
          * directly, after what was buffered, so the file still gets whole lines */
-        size_t off = 0;
-        while (off < n) {
-            ssize_t w = write(o->fd, line + off, n - off);
-            if (w < 0 && errno == EINTR) {
-                continue;
-            }
-            if (w <= 0) {
-                o->failed = true;
-                o->err = w < 0 ? errno : EIO;
-                return -1;
-            }
-            off += (size_t)w;
-        }
-        return 0;
+        return write_bytes(o, line, n);
     }
     memcpy(o->buf + o->pending, line, n);
     o->pending += n;
