@@ -73,3 +73,41 @@ def analyze(log: Path) -> dict[str, Any]:
     assert done.returncode == 0, done.stderr
     result: dict[str, Any] = json.loads(done.stdout)
     return result
+
+
+#: the top of the STM32F042's 6 KB of RAM: the initial stack pointer of the assembled images
+RAM_TOP = 0x20001800
+
+
+def assemble_image(
+    tmp: Path, body: str, vectors: dict[int, str] | None = None, sp: int = RAM_TOP
+) -> Path:
+    """Assemble ``body`` (Thumb, labels ``reset`` and the handlers named in ``vectors``:
+    exception number -> label; the others 0) after a vector table at 0x08000000 with the initial
+    SP `sp` (default RAM_TOP); .bss at 0x20000000."""
+    table = [f".word {sp:#x}", ".word reset"]
+    for n in range(2, 48):
+        table.append(f".word {(vectors or {}).get(n, '0')}")
+    src = "\n".join(
+        [
+            ".syntax unified",
+            ".cpu cortex-m0",
+            ".thumb",
+            ".global reset",
+            ".text",
+            *table,
+            body,
+            ".ltorg",
+            "",
+        ]
+    )
+    s = tmp / "img.s"
+    s.write_text(src)
+    obj, elf = tmp / "img.o", tmp / "img.elf"
+    subprocess.run(["arm-none-eabi-as", "-o", str(obj), str(s)], check=True)
+    subprocess.run(
+        ["arm-none-eabi-ld", "-e", "reset", "-Ttext=0x08000000", "-Tbss=0x20000000",
+         "-o", str(elf), str(obj)],
+        check=True,
+    )  # fmt: skip
+    return elf

@@ -20,11 +20,11 @@ from elftools.elf.elffile import ELFFile
 
 from tests.m0 import emulator
 from tests.python.host_sim_binary import ROOT, locked_make
+from tests.python.host_sim_binary import assemble_image as image
 
 #: the driver built with ASan + UBSan (make emu-run): a memory or undefined-behaviour error in
 #: the emulator fails the test that runs into it
 EMU_RUN = ROOT / "build" / "host_sim" / "emu_run_asan"
-RAM_TOP = 0x20001800
 #: a sanitizer's report exits 98/99, apart from the driver's own 0/1/2
 SANITIZERS = {
     "ASAN_OPTIONS": "exitcode=99:detect_leaks=1",
@@ -39,39 +39,6 @@ IWDGRSTF = 1 << 29
 def driver() -> Path:
     locked_make("emu-run")
     return EMU_RUN
-
-
-def image(
-    tmp: Path, body: str, vectors: dict[int, str] | None = None, sp: int = RAM_TOP
-) -> Path:
-    """Assemble ``body`` (Thumb, labels ``reset`` and the handlers named in ``vectors``:
-    exception number -> label) after a vector table at 0x08000000; .bss at 0x20000000."""
-    table = [f".word {sp:#x}", ".word reset"]
-    for n in range(2, 48):
-        table.append(f".word {(vectors or {}).get(n, '0')}")
-    src = "\n".join(
-        [
-            ".syntax unified",
-            ".cpu cortex-m0",
-            ".thumb",
-            ".global reset",
-            ".text",
-            *table,
-            body,
-            ".ltorg",
-            "",
-        ]
-    )
-    s = tmp / "img.s"
-    s.write_text(src)
-    obj, elf = tmp / "img.o", tmp / "img.elf"
-    subprocess.run(["arm-none-eabi-as", "-o", str(obj), str(s)], check=True)
-    subprocess.run(
-        ["arm-none-eabi-ld", "-e", "reset", "-Ttext=0x08000000", "-Tbss=0x20000000",
-         "-o", str(elf), str(obj)],
-        check=True,
-    )  # fmt: skip
-    return elf
 
 
 def run(elf: Path, *args: str, ok: bool = True) -> dict[str, Any]:

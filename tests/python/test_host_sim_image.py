@@ -19,7 +19,7 @@ from typing import Any
 
 import pytest
 
-from tests.python.host_sim_binary import ROOT, built, locked_make
+from tests.python.host_sim_binary import ROOT, assemble_image, built, locked_make
 
 IMAGE = ROOT / "build" / "stm32f0" / "locomata-ctrl.elf"
 SHORT = ("--duration", "3", "--settle", "0.5")
@@ -378,23 +378,6 @@ def test_the_cycle_model_charges_every_instruction_of_the_image_as_tests_m0(
     assert compared > 5000, (compared, untimed)
 
 
-def hand_image(tmp: Path, body: str) -> Path:
-    """A hand-written image: vector table (SP, reset) at 0x08000000, .bss at 0x20000000."""
-    src = tmp / "hand.s"
-    src.write_text(
-        ".syntax unified\n.cpu cortex-m0\n.thumb\n.global reset\n.text\n"
-        ".word 0x20001800\n.word reset\n" + body + "\n.ltorg\n"
-    )
-    obj, elf = tmp / "hand.o", tmp / "hand.elf"
-    subprocess.run(["arm-none-eabi-as", "-o", str(obj), str(src)], check=True)
-    subprocess.run(
-        ["arm-none-eabi-ld", "-e", "reset", "-Ttext=0x08000000", "-Tbss=0x20000000",
-         "-o", str(elf), str(obj)],
-        check=True,
-    )  # fmt: skip
-    return elf
-
-
 def host_sim_error(elf: Path) -> tuple[int, str]:
     done = subprocess.run(
         [
@@ -414,7 +397,7 @@ def host_sim_error(elf: Path) -> tuple[int, str]:
 
 
 def test_an_image_that_never_starts_systick_is_an_error(tmp_path: Path) -> None:
-    elf = hand_image(tmp_path, ".thumb_func\nreset:\n  b reset\n")
+    elf = assemble_image(tmp_path, ".thumb_func\nreset:\n  b reset\n")
     rc, err = host_sim_error(elf)
     assert (
         rc == 1 and str(elf) in err and "did not enable SysTick within 500 ms" in err
@@ -445,7 +428,7 @@ loop:
 .size lm_stm32f0_status, 80
 lm_stm32f0_status: .space 80
 """
-    rc, err = host_sim_error(hand_image(tmp_path, body))
+    rc, err = host_sim_error(assemble_image(tmp_path, body))
     assert rc == 1 and "the node halted: bad configuration page" in err, err
 
 
