@@ -4,7 +4,9 @@ from __future__ import annotations
 
 import fcntl
 import json
+import signal
 import subprocess
+import time
 from functools import cache
 from pathlib import Path
 from typing import Any
@@ -30,6 +32,17 @@ def locked_make(target: str) -> None:
         subprocess.run(
             ["make", "-s", "--no-print-directory", target], cwd=ROOT, check=True
         )
+
+
+def cli(*args: str) -> subprocess.CompletedProcess[str]:
+    """host_sim --no-progress `args`, its status and outputs, whatever they are."""
+    return subprocess.run(
+        [str(built()), "--no-progress", *args],
+        capture_output=True,
+        text=True,
+        check=False,
+        timeout=120,
+    )
 
 
 def logged_run(log: Path, *args: str) -> tuple[Path, dict[str, Any]]:
@@ -111,3 +124,23 @@ def assemble_image(
         check=True,
     )  # fmt: skip
     return elf
+
+
+def signalled_run(
+    out: Path, size: int, sig: signal.Signals, *args: str
+) -> tuple[int, str, str]:
+    """Run host_sim with `args` (which write the file `out`), send it `sig` once its temporary
+    file (OUT.tmp.XXXXXX beside OUT) has grown past `size` bytes (well into the run), and
+    return its exit status, stdout and stderr."""
+    p = subprocess.Popen(
+        [str(built()), *args], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
+    )
+    deadline = time.monotonic() + 60
+    while time.monotonic() < deadline:
+        tmp = [q for q in out.parent.iterdir() if q.name.startswith(out.name + ".tmp.")]
+        if tmp and tmp[0].stat().st_size > size:
+            break
+        time.sleep(0.02)
+    p.send_signal(sig)
+    stdout, stderr = p.communicate(timeout=60)
+    return p.returncode, stdout, stderr

@@ -16,7 +16,7 @@ from pathlib import Path
 
 import pytest
 
-from tests.python.host_sim_binary import built
+from tests.python.host_sim_binary import built, signalled_run
 
 ROOT = Path(__file__).resolve().parents[2]
 HOST_SIM = ROOT / "host_sim" / "host_sim"
@@ -131,30 +131,19 @@ def test_a_signal_stops_the_run_with_a_whole_log_and_the_summary(
     tmp_path: Path, sig: signal.Signals, status: int, name: str
 ) -> None:
     log = tmp_path / "run.log"
-    p = subprocess.Popen(
-        [
-            str(built()),
-            "--no-progress",
-            "--json",
-            "--duration",
-            "3600",
-            "--log",
-            str(log),
-        ],
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
+    # signalled well into the run (its temporary log has grown past one buffer)
+    rc, out, err = signalled_run(
+        log,
+        200_000,
+        sig,
+        "--no-progress",
+        "--json",
+        "--duration",
+        "3600",
+        "--log",
+        str(log),
     )
-    # wait until it is well into the run (its temporary log has grown past one buffer)
-    deadline = time.monotonic() + 60
-    while time.monotonic() < deadline:
-        tmp = [q for q in tmp_path.iterdir() if q.name.startswith("run.log.tmp.")]
-        if tmp and tmp[0].stat().st_size > 200_000:
-            break
-        time.sleep(0.05)
-    p.send_signal(sig)
-    out, err = p.communicate(timeout=60)
-    assert p.returncode == status, err
+    assert rc == status, err
     s = json.loads(out)  # the summary, one object
     assert s["interrupted"] == name
     assert 0 < s["sim_total_s"] < 3600

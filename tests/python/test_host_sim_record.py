@@ -14,7 +14,6 @@ import math
 import resource
 import signal
 import subprocess
-import time
 from dataclasses import dataclass
 from functools import cache
 from pathlib import Path
@@ -22,7 +21,8 @@ from typing import Any
 
 import pytest
 
-from tests.python.host_sim_binary import ROOT, built
+from tests.python.host_sim_binary import ROOT, built, signalled_run
+from tests.python.host_sim_binary import cli as host_sim
 
 CTRL_STATUS_ID = 0x180
 STATES = {0: "IDLE", 1: "RUNNING", 2: "SAFE"}
@@ -37,16 +37,6 @@ class Run:
     log: Path
     trace: Path | None
     record: Path
-
-
-def host_sim(*args: str) -> subprocess.CompletedProcess[str]:
-    return subprocess.run(
-        [str(built()), "--no-progress", *args],
-        capture_output=True,
-        text=True,
-        check=False,
-        timeout=120,
-    )
 
 
 def recorded(tmp: Path, name: str, *args: str, trace: bool = False) -> Run:
@@ -708,29 +698,11 @@ def test_sigint_keeps_the_recording_up_to_the_stop_with_its_end_line(
     tmp_path: Path,
 ) -> None:
     rec = tmp_path / "run.jsonl"
-    p = subprocess.Popen(
-        [
-            str(built()),
-            "--no-progress",
-            "--json",
-            "--duration",
-            "3600",
-            "--record",
-            str(rec),
-        ],
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-    )
-    deadline = time.monotonic() + 60
-    while time.monotonic() < deadline:
-        tmp = [q for q in tmp_path.iterdir() if q.name.startswith("run.jsonl.tmp.")]
-        if tmp and tmp[0].stat().st_size > 300_000:
-            break
-        time.sleep(0.02)
-    p.send_signal(signal.SIGINT)
-    out, err = p.communicate(timeout=60)
-    assert p.returncode == 130, err
+    rc, out, err = signalled_run(
+        rec, 300_000, signal.SIGINT,
+        "--no-progress", "--json", "--duration", "3600", "--record", str(rec),
+    )  # fmt: skip
+    assert rc == 130, err
     s = json.loads(out)
     assert [q.name for q in tmp_path.iterdir()] == ["run.jsonl"]
     lines = [json.loads(x) for x in rec.read_text().splitlines()]
