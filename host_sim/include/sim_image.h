@@ -33,6 +33,11 @@ typedef struct {
     uint32_t period_us;       /**< step_period_us (the control period) */
     uint32_t guard_us;        /**< G: a tick's frames enter the wire at D_k = E_k - G (--image-guard) */
     uint8_t config[16];       /**< the configuration page written before reset */
+    /** The port's status structs in the image's RAM, looked up once at open: [0]
+     *  lm_stm32f0_status, [1] lm_stm32f0_can (size 0: the image has no such symbol) */
+    struct {
+        uint32_t addr, size;
+    } status[2];
     bool locked;              /**< E_0 is known (SysTick enabled) */
     uint64_t e0_ns;           /**< E_0 */
     uint64_t ek_ns;           /**< E_k of the tick being run */

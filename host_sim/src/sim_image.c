@@ -98,6 +98,12 @@ int sim_image_open(sim_image *im, const char *path, lm_hal_port *port, uint8_t g
         sim_err("--controller-image %s", err);
         return -1;
     }
+    static const char *const names[2] = {"lm_stm32f0_status", "lm_stm32f0_can"};
+    for (unsigned i = 0; i < 2u; i++) {
+        if (!emu_mcu_symbol(im->mcu, names[i], &im->status[i].addr, &im->status[i].size)) {
+            im->status[i].size = 0;
+        }
+    }
     return 0;
 }
 
@@ -196,11 +202,14 @@ out:
 #define CAN_IRQS 80u
 #define STAGE_HALTED 7u
 
-static bool status_word(const sim_image *im, const char *sym, uint32_t off, uint32_t *v)
+/* which status struct (sim_image.status) */
+#define NODE_STATUS 0u
+#define CAN_STATUS 1u
+
+static bool status_word(const sim_image *im, unsigned which, uint32_t off, uint32_t *v)
 {
-    uint32_t a, size;
-    return emu_mcu_symbol(im->mcu, sym, &a, &size) && size >= off + 4u &&
-           emu_mcu_read(im->mcu, a + off, v, 4);
+    return im->status[which].size >= off + 4u &&
+           emu_mcu_read(im->mcu, im->status[which].addr + off, v, 4);
 }
 
 /* status layout 2 added cycle_us at offset 80 (the layout word says which) */
@@ -211,8 +220,8 @@ static bool status_word(const sim_image *im, const char *sym, uint32_t off, uint
 bool sim_image_cycle_us(const sim_image *im, uint32_t *cycle_us)
 {
     uint32_t layout;
-    return status_word(im, "lm_stm32f0_status", ST_LAYOUT, &layout) && layout >= LAYOUT_CYCLE &&
-           status_word(im, "lm_stm32f0_status", ST_CYCLE, cycle_us);
+    return status_word(im, NODE_STATUS, ST_LAYOUT, &layout) && layout >= LAYOUT_CYCLE &&
+           status_word(im, NODE_STATUS, ST_CYCLE, cycle_us);
 }
 
 static const char *stage_name(uint32_t s)
@@ -234,11 +243,11 @@ static const char *halt_name(uint32_t h)
 static int check_halt(sim_image *im)
 {
     uint32_t stage, halt = 0, detail = 0;
-    if (!status_word(im, "lm_stm32f0_status", ST_STAGE, &stage) || stage != STAGE_HALTED) {
+    if (!status_word(im, NODE_STATUS, ST_STAGE, &stage) || stage != STAGE_HALTED) {
         return 0;
     }
-    (void)status_word(im, "lm_stm32f0_status", ST_HALT, &halt);
-    (void)status_word(im, "lm_stm32f0_status", ST_HALT_DETAIL, &detail);
+    (void)status_word(im, NODE_STATUS, ST_HALT, &halt);
+    (void)status_word(im, NODE_STATUS, ST_HALT_DETAIL, &detail);
     sim_err("--controller-image %s: the node halted: %s (lm_stm32f0_status.halt %u, detail %u)",
             im->path, halt_name(halt), (unsigned)halt, (unsigned)detail);
     return -1;
@@ -296,13 +305,13 @@ void sim_image_results_get(const sim_image *im, sim_image_results *r)
     r->clock = emu_mcu_clock_source(im->mcu, &from_hse);
     r->hse_fallback = !from_hse;
     uint32_t v;
-    if (status_word(im, "lm_stm32f0_status", ST_STAGE, &v)) {
+    if (status_word(im, NODE_STATUS, ST_STAGE, &v)) {
         r->have_status = true;
         r->node_stage = stage_name(v);
         uint32_t w[6] = {0};
         const uint32_t off[6] = {ST_CLOCK, ST_HALT, ST_HALT_DETAIL, ST_STEPS, ST_LATE, ST_WAIT};
         for (int i = 0; i < 6; i++) {
-            (void)status_word(im, "lm_stm32f0_status", off[i], &w[i]);
+            (void)status_word(im, NODE_STATUS, off[i], &w[i]);
         }
         r->node_clock = w[0];
         r->node_halt = w[1];
@@ -314,21 +323,21 @@ void sim_image_results_get(const sim_image *im, sim_image_results *r)
         uint32_t c[4] = {0};
         const uint32_t coff[4] = {ST_CONFIG, ST_GAIT, ST_SUPPORT, ST_PERIOD};
         for (int i = 0; i < 4; i++) {
-            (void)status_word(im, "lm_stm32f0_status", coff[i], &c[i]);
+            (void)status_word(im, NODE_STATUS, coff[i], &c[i]);
         }
         r->node_config = c[0];
         r->node_gait_id = c[1];
         r->node_min_support_legs = c[2];
         r->node_step_period_us = c[3];
     }
-    if (status_word(im, "lm_stm32f0_can", CAN_IRQS, &v)) {
+    if (status_word(im, CAN_STATUS, CAN_IRQS, &v)) {
         r->have_can_status = true;
         r->drv_irqs = v;
         uint32_t w[5] = {0};
         const uint32_t off[5] = {CAN_TX_REFUSED_BUSOFF, CAN_TX_REFUSED_FULL, CAN_RX_RING_FULL,
                                  CAN_FIFO_OVERRUN, CAN_BOFF};
         for (int i = 0; i < 5; i++) {
-            (void)status_word(im, "lm_stm32f0_can", off[i], &w[i]);
+            (void)status_word(im, CAN_STATUS, off[i], &w[i]);
         }
         r->drv_tx_refused_busoff = w[0];
         r->drv_tx_refused_full = w[1];
